@@ -1,0 +1,50 @@
+# make demo   — create .venv, install, run the main job on the shipped defaults
+# make test   — create .venv if needed, install with test extras, run the whole suite
+# make bench  — print the speed figures and write bench.json
+# make lint   — ruff
+# make casebases — regenerate every shipped case base (byte-identical; see each file's header)
+
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV := .venv
+BIN := $(VENV)/bin
+# An install stamp per extra, redone when pyproject.toml changes.
+INSTALLED := $(VENV)/.installed
+INSTALLED_TEST := $(VENV)/.installed-test
+
+.PHONY: demo test bench lint casebases clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+
+$(INSTALLED): pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e .
+	touch $@
+
+$(INSTALLED_TEST): pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	touch $@ $(INSTALLED)
+
+demo: $(INSTALLED)
+	$(BIN)/trust explain --feedback-base casebases/expert-feedback.yaml \
+		--from speed=1.0,padding=0.5,scan_time=2.0,scan_distance=0.5 \
+		--to speed=5.0,padding=0.5,scan_time=2.0,scan_distance=0.5
+	$(BIN)/trust explain --feedback-base casebases/example-learned-feedback.yaml \
+		--method highest-group-count \
+		--from speed=8.0,padding=0.3,scan_time=1.0,scan_distance=1.0 \
+		--to speed=4.0,padding=0.3,scan_time=3.0,scan_distance=0.5
+
+test: $(INSTALLED_TEST)
+	$(BIN)/python -m pytest
+
+bench: $(INSTALLED)
+	$(BIN)/python bench/bench.py
+
+lint: $(INSTALLED_TEST)
+	$(BIN)/ruff check trustcli tests bench tools
+
+casebases: $(INSTALLED)
+	$(BIN)/python tools/author_expert.py casebases/expert-feedback.yaml
+
+clean:
+	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache .hypothesis bench.json

@@ -1,0 +1,254 @@
+"""The `trust` command line: thin commands over the core and the file layer.
+
+Each command parses its options, loads its files (every check happens here, before anything
+is written), calls one core function, writes its files atomically and prints. A user's
+mistake is one line on stderr and exit code 2; an internal failure is one line and exit 1
+(TRUST_DEBUG=1 shows the traceback).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import traceback
+from pathlib import Path
+from typing import Annotated, Any
+
+import numpy as np
+import typer
+from typer.exceptions import TyperException
+
+from trustcli import __version__
+from trustcli.core.explanation import SELECTORS, Explanation, find_explanation
+from trustcli.core.scenario import Scenario
+from trustcli.errors import InputError
+from trustcli.files import (
+    KINDS,
+    explanation_data,
+    load_behavior,
+    load_feedback_base,
+    load_pairs,
+    load_scenario,
+    write_atomic,
+)
+
+PROJECT_ROOT = Path(__file__).resolve().parent.parent
+DEFAULT_SCENARIO = "scenarios/patrol.yaml"
+
+app = typer.Typer(
+    name="trust",
+    help="Inverse trust, trust-guided behavior adaptation and its explanation (Floyd & Aha).",
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    add_completion=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+FILES = "Files"
+RUN = "Run"
+OUTPUT = "Output"
+
+ScenarioOption = Annotated[
+    str,
+    typer.Option(
+        "--scenario",
+        "-s",
+        help="Scenario file (kind: scenario). A relative path is looked up in the current"
+        " folder, then in the project's.",
+        rich_help_panel=FILES,
+    ),
+]
+SeedOption = Annotated[
+    int, typer.Option("--seed", help="Seed of every random draw.", rich_help_panel=RUN)
+]
+JsonOption = Annotated[
+    bool,
+    typer.Option("--json", help="Print the result as JSON instead of tables.", rich_help_panel=OUTPUT),
+]
+OutOption = Annotated[
+    Path | None,
+    typer.Option("--out", "-o", help="Write the result to this file.", rich_help_panel=OUTPUT),
+]
+
+
+def resolve(path: str) -> Path:
+    """A relative input path: the current folder's if it exists there, else the project's.
+
+    So the shipped scenarios and case bases work by their documented names from anywhere.
+    """
+    given = Path(path)
+    if given.is_absolute() or given.exists():
+        return given
+    shipped = PROJECT_ROOT / given
+    return shipped if shipped.exists() else given
+
+
+def scenario_from(path: str) -> Scenario:
+    return load_scenario(resolve(path))
+
+
+def rng_from(seed: int) -> np.random.Generator:
+    if seed < 0:
+        raise InputError(f"must be a whole number ≥ 0, not {seed}", source="--seed")
+    return np.random.default_rng(seed)
+
+
+@app.command()
+def explain(
+    feedback_base: Annotated[
+        str,
+        typer.Option(
+            "--feedback-base", "-f", help="Feedback base (kind: feedback-base).",
+            rich_help_panel=FILES,
+        ),
+    ],
+    b_curr: Annotated[
+        str | None,
+        typer.Option(
+            "--from", help="B_curr: a behavior file, or inline 'speed=1.0,padding=0.5,…'.",
+            rich_help_panel=FILES,
+        ),
+    ] = None,
+    b_adapt: Annotated[
+        str | None,
+        typer.Option("--to", help="B_adapt, as --from.", rich_help_panel=FILES),
+    ] = None,
+    pairs: Annotated[
+        str | None,
+        typer.Option(
+            "--pairs", help="Explain every pair of this file (kind: behavior-pairs) and write"
+            " JSON lines (to --out, else to stdout).", rich_help_panel=FILES,
+        ),
+    ] = None,
+    method: Annotated[
+        str,
+        typer.Option(
+            "--method", "-m", help=f"selectFeedback variant: {', '.join(SELECTORS.names())}.",
+            rich_help_panel=RUN,
+        ),
+    ] = "highest-count",
+    scenario: ScenarioOption = DEFAULT_SCENARIO,
+    seed: SeedOption = 0,
+    as_json: JsonOption = False,
+    out: OutOption = None,
+) -> None:
+    """Explain an adaptation B_curr → B_adapt with Algorithm 1: what would the operator have said?"""
+    try:
+        SELECTORS.get(method)
+    except InputError as error:
+        raise error.within(source="--method") from None
+    if pairs is None and (b_curr is None or b_adapt is None):
+        raise InputError("give --from and --to, or --pairs", source="trust explain")
+    if pairs is not None and (b_curr is not None or b_adapt is not None):
+        raise InputError("give either --from and --to, or --pairs, not both", source="trust explain")
+    rng = rng_from(seed)
+    world = scenario_from(scenario)
+    base = load_feedback_base(resolve(feedback_base), world)
+    if pairs is not None:
+        todo = load_pairs(resolve(pairs), world)
+    else:
+        todo = [(load_behavior(b_curr, world, "--from"), load_behavior(b_adapt, world, "--to"))]
+    for i, (b_from, b_to) in enumerate(todo):
+        if b_from == b_to:
+            where = f"pair {i}" if pairs is not None else "--from, --to"
+            raise InputError(f"the two behaviors are the same ({b_from}): nothing was adapted",
+                             source=pairs or "trust explain", place=where)
+
+    explanations = [find_explanation(b_from, b_to, base, method, rng) for b_from, b_to in todo]
+    records = [explanation_data(e, world) for e in explanations]
+
+    if pairs is not None:
+        text = "".join(json.dumps(r, ensure_ascii=False) + "\n" for r in records)
+        if out is None:
+            sys.stdout.write(text)
+            return
+        write_atomic(out, text)
+        if not as_json:
+            from trustcli.report import print_pairs_summary
+
+            print_pairs_summary(explanations, out)
+        return
+    if out is not None:
+        write_atomic(out, json.dumps(records[0], indent=2, ensure_ascii=False) + "\n")
+    if as_json:
+        print(json.dumps(records[0], indent=2, ensure_ascii=False))
+        return
+    from trustcli.report import print_explanation
+
+    print_explanation(explanations[0], base_name=feedback_base)
+
+
+@app.command()
+def schema(
+    kind: Annotated[
+        str | None,
+        typer.Argument(help=f"File kind: {', '.join(KINDS)}. Without one, list the kinds."),
+    ] = None,
+    out: OutOption = None,
+) -> None:
+    """Print the JSON Schema of a file kind."""
+    if kind is None:
+        for name, model in KINDS.items():
+            print(f"{name:16} {(model.__doc__ or '').strip().splitlines()[0]}")
+        return
+    if kind not in KINDS:
+        raise InputError(f"unknown file kind '{kind}' (known: {', '.join(KINDS)})", source="KIND")
+    text = json.dumps(KINDS[kind].model_json_schema(by_alias=True), indent=2) + "\n"
+    if out is not None:
+        write_atomic(out, text)
+    else:
+        sys.stdout.write(text)
+
+
+def _version(value: bool) -> None:
+    if value:
+        print(f"trust {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[
+        bool,
+        typer.Option("--version", callback=_version, is_eager=True, help="Print the version."),
+    ] = False,
+) -> None:
+    """trust: estimate trust, adapt behavior, and explain each adaptation."""
+
+
+def fail(message: str, code: int) -> None:
+    """One line on stderr (red on a terminal), then exit."""
+    line = f"error: {message}"
+    if sys.stderr.isatty():
+        line = f"\x1b[31m{line}\x1b[0m"
+    print(line, file=sys.stderr)
+    sys.exit(code)
+
+
+def main(argv: list[str] | None = None) -> Any:
+    """The console script: run the app, turning every user mistake into one line and exit 2."""
+    command = typer.main.get_command(app)
+    try:
+        code = command.main(args=argv, prog_name="trust", standalone_mode=False)
+    except InputError as error:
+        fail(str(error), 2)
+    except typer.Exit as done:
+        sys.exit(done.exit_code)
+    except typer.Abort:
+        fail("aborted", 1)
+    except TyperException as error:  # the option parser's usage errors
+        context = getattr(error, "ctx", None)
+        where = f"{context.command_path}: " if context is not None else ""
+        fail(where + error.format_message(), 2)
+    except KeyboardInterrupt:
+        fail("interrupted", 130)
+    except BrokenPipeError:
+        # The reader went away (`trust … | head`); nothing left to say to it.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        sys.exit(1)
+    except Exception as error:  # noqa: BLE001 — the last line of defence, said in one line
+        if os.environ.get("TRUST_DEBUG"):
+            traceback.print_exc()
+        fail(f"internal error: {type(error).__name__}: {error} (TRUST_DEBUG=1 shows where)", 1)
+    sys.exit(code if isinstance(code, int) else 0)

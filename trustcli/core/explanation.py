@@ -1,0 +1,209 @@
+"""Behavior adaptation explanation: Algorithm 1 of paper §4 and its selectFeedback variants.
+
+`find_explanation` is Algorithm 1. Its `selectFeedback` is one of the selectors registered in
+`SELECTORS` under the names used in files and on the command line:
+
+- ``highest-count``: the FR with the largest cnt; its f.
+- ``highest-group-count``: partition F by feedback type; the type with the largest Σ cnt.
+- ``mean-group-count``: the same partition; the type with the largest mean cnt.
+- ``random``: an FR of F uniformly at random; its f.
+- ``baseline``: a feedback type uniformly at random from the scenario's, ignoring F (the
+  paper's *Baseline*, named so as not to be confused with *Random*).
+
+Every tie is broken uniformly at random with the generator passed in, and only a real tie
+draws from it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from trustcli.core.behavior import Behavior, relationship
+from trustcli.core.feedback import FeedbackBase, FeedbackRelationship, FeedbackVocabulary
+from trustcli.core.registry import Registry
+
+SENTENCE = "I adapted my behavior because I think you were going to tell me to {feedback}"
+
+
+@dataclass(frozen=True, slots=True)
+class GroupScore:
+    """One subset P_l of the partition of F by feedback type.
+
+    Attributes:
+        category: the feedback type shared by the subset.
+        size: |P_l|, the number of feedback relationships in it.
+        total: sum_l = Σ cnt over P_l.
+    """
+
+    category: str
+    size: int
+    total: int
+
+    @property
+    def mean(self) -> float:
+        """μ_l = sum_l / |P_l|."""
+        return self.total / self.size
+
+
+@dataclass(frozen=True, slots=True)
+class Selection:
+    """What selectFeedback returned and why.
+
+    Attributes:
+        category: the feedback type of the expected feedback.
+        feedback: the piece of feedback returned: f of the chosen FR for the selectors that
+            choose a relationship; the type's canonical phrase for those that choose a type.
+        chosen: the FR selected, or None when a type was selected.
+        tied: how many options shared the winning score (1: no tie was broken).
+        groups: the partition's scores, for the group selectors; empty otherwise.
+    """
+
+    category: str
+    feedback: str
+    chosen: FeedbackRelationship | None
+    tied: int = 1
+    groups: tuple[GroupScore, ...] = ()
+
+
+Selector = Callable[
+    [Sequence[FeedbackRelationship], FeedbackVocabulary, np.random.Generator], Selection | None
+]
+
+#: selectFeedback implementations by name. A selector gets the candidate set F, the
+#: scenario's vocabulary and a generator, and returns None when it has nothing to choose from.
+SELECTORS: Registry[Selector] = Registry("selector")
+
+
+@dataclass(frozen=True, slots=True)
+class Explanation:
+    """The record of one run of Algorithm 1.
+
+    Attributes:
+        b_curr: the behavior adapted from.
+        b_adapt: the behavior adapted to.
+        relationship: R = relationship(B_curr, B_adapt).
+        candidates: F, every FR with FR.R = R, in the base's order.
+        selector: the selectFeedback variant's name.
+        selection: what it chose, or None when F was empty (and the selector needs F): then
+            there is no explanation.
+        sentence: the explanation for the operator, or None with no selection.
+    """
+
+    b_curr: Behavior
+    b_adapt: Behavior
+    relationship: str
+    candidates: tuple[FeedbackRelationship, ...]
+    selector: str
+    selection: Selection | None
+    sentence: str | None
+
+    @property
+    def expected_category(self) -> str | None:
+        """The feedback type the agent expects, the unit the evaluation scores."""
+        return None if self.selection is None else self.selection.category
+
+
+def find_explanation(
+    b_curr: Behavior,
+    b_adapt: Behavior,
+    feedback_base: FeedbackBase,
+    selector: str,
+    rng: np.random.Generator,
+) -> Explanation:
+    """Algorithm 1, findExplanation(B_curr, B_adapt): the feedback the operator would have given.
+
+    Args:
+        b_curr: the behavior before adaptation.
+        b_adapt: the behavior case-based adaptation chose.
+        feedback_base: the FRs to explain with.
+        selector: the name of a selectFeedback variant in `SELECTORS`.
+        rng: draws for ties (and for ``random``/``baseline``).
+
+    Returns:
+        The record: R, the candidate set F, the selection, and the sentence. An empty F gives
+        a record with no selection and no sentence, not an error.
+    """
+    select_feedback = SELECTORS.get(selector)
+    # Line 1: F ← ∅.  Lines 3–5: F ← F ∪ {FR ∈ FeedbackBase | FR.R = R}, looked up in the
+    # base's index, which yields what the scan of lines 3–4 would, in the same order.
+    r = relationship(b_curr, b_adapt)  # line 2
+    candidates = feedback_base.with_relationship(r)
+    selection = select_feedback(candidates, feedback_base.vocabulary, rng)  # line 6
+    sentence = (
+        None
+        if selection is None
+        else SENTENCE.format(feedback=feedback_base.vocabulary.category(selection.category).phrase)
+    )
+    return Explanation(b_curr, b_adapt, r, candidates, selector, selection, sentence)
+
+
+def _pick(options: Sequence, rng: np.random.Generator):
+    """One of the tied options, uniformly; a lone option draws nothing from the generator."""
+    return options[0] if len(options) == 1 else options[int(rng.integers(len(options)))]
+
+
+def _by_relationship(fr: FeedbackRelationship, tied: int) -> Selection:
+    return Selection(fr.category, fr.feedback, fr, tied)
+
+
+@SELECTORS.register("highest-count")
+def highest_count(candidates, vocabulary, rng):
+    """The FR_i with FR_i.cnt ≥ FR_j.cnt for every FR_j ∈ F; ties uniformly at random."""
+    if not candidates:
+        return None
+    best = max(fr.count for fr in candidates)
+    tied = [fr for fr in candidates if fr.count == best]
+    return _by_relationship(_pick(tied, rng), len(tied))
+
+
+def _partition(candidates: Sequence[FeedbackRelationship]) -> tuple[GroupScore, ...]:
+    """F split into one subset per feedback type, in order of first appearance."""
+    sizes: dict[str, int] = {}
+    totals: dict[str, int] = {}
+    for fr in candidates:
+        sizes[fr.category] = sizes.get(fr.category, 0) + 1
+        totals[fr.category] = totals.get(fr.category, 0) + fr.count
+    return tuple(GroupScore(c, sizes[c], totals[c]) for c in sizes)
+
+
+def _best_group(candidates, vocabulary, rng, score: Callable[[GroupScore], float]):
+    if not candidates:
+        return None
+    groups = _partition(candidates)
+    best = max(score(g) for g in groups)
+    tied = [g for g in groups if score(g) == best]
+    group = _pick(tied, rng)
+    return Selection(
+        group.category, vocabulary.category(group.category).phrase, None, len(tied), groups
+    )
+
+
+@SELECTORS.register("highest-group-count")
+def highest_group_count(candidates, vocabulary, rng):
+    """The feedback type whose subset has the largest sum_l = Σ cnt; ties uniformly."""
+    return _best_group(candidates, vocabulary, rng, lambda g: g.total)
+
+
+@SELECTORS.register("mean-group-count")
+def mean_group_count(candidates, vocabulary, rng):
+    """The feedback type whose subset has the largest μ_l = sum_l / |P_l|; ties uniformly."""
+    # Equal rationals divide to the same double, so float means tie exactly when they should.
+    return _best_group(candidates, vocabulary, rng, lambda g: g.mean)
+
+
+@SELECTORS.register("random")
+def random_relationship(candidates, vocabulary, rng):
+    """One FR of F uniformly at random; its f."""
+    if not candidates:
+        return None
+    return _by_relationship(_pick(candidates, rng), len(candidates))
+
+
+@SELECTORS.register("baseline")
+def baseline(candidates, vocabulary, rng):
+    """A feedback type uniformly at random from the scenario's, whatever F holds."""
+    category = _pick(vocabulary.categories, rng)
+    return Selection(category.name, category.phrase, None, len(vocabulary.categories))

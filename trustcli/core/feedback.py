@@ -1,0 +1,235 @@
+"""The feedback model of paper §3: feedback categories, FR = ⟨f, R, cnt⟩ and the feedback base.
+
+The feedback f of a relationship is the phrase the operator used ("speed up"); the phrase's
+category ("speed") is its *feedback type*. Two synonyms are two feedback relationships, and
+the group selectors of Algorithm 1 pool them by type (docs/model.md, "feedback and its type").
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+
+from trustcli.core.behavior import SAME
+from trustcli.errors import InputError
+
+_RELATIONSHIP = re.compile(r"[<>=]+")
+
+
+@dataclass(frozen=True, slots=True)
+class FeedbackCategory:
+    """One feedback type with the phrases operators use for it.
+
+    Attributes:
+        name: the type's name in files ("speed", "false-positive").
+        phrase: the canonical phrase, an instruction that completes the explanation sentence
+            "... you were going to tell me to <phrase>".
+        synonyms: the other phrases operators say for it ("speed up", "hurry up").
+    """
+
+    name: str
+    phrase: str
+    synonyms: tuple[str, ...] = ()
+
+    @property
+    def phrases(self) -> tuple[str, ...]:
+        return (self.phrase, *self.synonyms)
+
+
+@dataclass(frozen=True, slots=True)
+class FeedbackVocabulary:
+    """The scenario's feedback categories and the phrase → category map they define."""
+
+    categories: tuple[FeedbackCategory, ...]
+    _by_name: dict[str, FeedbackCategory] = field(init=False, repr=False, compare=False)
+    _by_phrase: dict[str, FeedbackCategory] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if not self.categories:
+            raise InputError("a scenario needs at least one feedback category")
+        by_name: dict[str, FeedbackCategory] = {}
+        by_phrase: dict[str, FeedbackCategory] = {}
+        for i, category in enumerate(self.categories):
+            if category.name in by_name:
+                raise InputError(f"feedback category '{category.name}' is listed twice", loc=(i,))
+            by_name[category.name] = category
+            for phrase in category.phrases:
+                other = by_phrase.setdefault(phrase, category)
+                if other is not category or category.phrases.count(phrase) > 1:
+                    raise InputError(
+                        f"the phrase '{phrase}' is given twice (in '{other.name}')", loc=(i,)
+                    )
+        object.__setattr__(self, "_by_name", by_name)
+        object.__setattr__(self, "_by_phrase", by_phrase)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(c.name for c in self.categories)
+
+    def category(self, name: str) -> FeedbackCategory:
+        try:
+            return self._by_name[name]
+        except (KeyError, TypeError):
+            raise InputError(
+                f"unknown feedback category '{name}' (the categories are {', '.join(self.names)})"
+            ) from None
+
+    def category_of(self, phrase: str) -> FeedbackCategory:
+        """The category whose canonical phrase or synonym `phrase` is."""
+        try:
+            return self._by_phrase[phrase]
+        except (KeyError, TypeError):
+            raise InputError(f"'{phrase}' is not a phrase of any feedback category") from None
+
+
+@dataclass(frozen=True, slots=True)
+class FeedbackRelationship:
+    """FR = ⟨f, R, cnt⟩: feedback f was followed by a change of behavior R, cnt times.
+
+    Attributes:
+        feedback: f, the phrase the operator used.
+        category: the feedback type of f.
+        relationship: R, one symbol of {<, >, =} per component in the space's order.
+        count: cnt ≥ 1.
+    """
+
+    feedback: str
+    category: str
+    relationship: str
+    count: int
+
+
+class FeedbackBase:
+    """A set of feedback relationships over one list of components.
+
+    Candidate lookup (`with_relationship`) goes through an index keyed by relationship, so
+    Algorithm 1 costs one dictionary lookup instead of a scan of the base. The index keeps
+    the base's order within each key, so the candidates (and therefore every tie broken by a
+    given generator) are exactly those of the scan in `scan`.
+
+    Args:
+        components: the component names the relationships are written over, in order.
+        vocabulary: the feedback categories the base may use.
+        relationships: the FRs; (f, R) may appear once.
+
+    Raises:
+        InputError: a malformed relationship, an all-'=' relationship (no adaptation
+            produces one), a count below 1, an unknown category, a phrase of another category,
+            or a repeated (f, R). Its `loc` is (index,) or (index, field).
+    """
+
+    __slots__ = ("components", "vocabulary", "relationships", "_index")
+
+    def __init__(
+        self,
+        components: Sequence[str],
+        vocabulary: FeedbackVocabulary,
+        relationships: Iterable[FeedbackRelationship],
+    ):
+        self.components = tuple(components)
+        self.vocabulary = vocabulary
+        self.relationships = tuple(relationships)
+        self._index = self._build_index()
+
+    def _build_index(self) -> dict[str, tuple[FeedbackRelationship, ...]]:
+        n = len(self.components)
+        unchanged = SAME * n
+        index: dict[str, list[FeedbackRelationship]] = {}
+        seen: dict[tuple[str, str], int] = {}
+        phrases_of = {c.name: frozenset(c.phrases) for c in self.vocabulary.categories}
+        for i, fr in enumerate(self.relationships):
+            r = fr.relationship
+            if len(r) != n or not _RELATIONSHIP.fullmatch(r):
+                raise InputError(
+                    f"'{r}' is not a relationship: one of <, >, = for each of the {n}"
+                    f" components {', '.join(self.components)}",
+                    loc=(i, "relationship"),
+                )
+            if r == unchanged:
+                raise InputError(
+                    "a relationship in which nothing changed is never an adaptation",
+                    loc=(i, "relationship"),
+                )
+            if not isinstance(fr.count, int) or fr.count < 1:
+                raise InputError(f"count must be a whole number ≥ 1, not {fr.count}",
+                                 loc=(i, "count"))
+            phrases = phrases_of.get(fr.category)
+            if phrases is None:
+                try:
+                    self.vocabulary.category(fr.category)
+                except InputError as error:
+                    raise error.under(i, "category") from None
+            if fr.feedback not in phrases:
+                raise InputError(
+                    f"'{fr.feedback}' is not a phrase of category '{fr.category}'"
+                    f" ({', '.join(repr(p) for p in sorted(phrases))})",
+                    loc=(i, "feedback"),
+                )
+            first = seen.setdefault((fr.feedback, r), i)
+            if first != i:
+                raise InputError(
+                    f"feedback '{fr.feedback}' with relationship '{r}' is listed twice"
+                    f" (first as entry {first})",
+                    loc=(i,),
+                )
+            index.setdefault(r, []).append(fr)
+        return {r: tuple(frs) for r, frs in index.items()}
+
+    def with_relationship(self, r: str) -> tuple[FeedbackRelationship, ...]:
+        """Every FR with FR.R = r, in the base's order (Algorithm 1, lines 3–5)."""
+        return self._index.get(r, ())
+
+    def scan(self, r: str) -> list[FeedbackRelationship]:
+        """Algorithm 1's literal scan, kept to check the index against."""
+        return [fr for fr in self.relationships if fr.relationship == r]
+
+    @property
+    def distinct_relationships(self) -> int:
+        return len(self._index)
+
+    def __len__(self) -> int:
+        return len(self.relationships)
+
+    def __iter__(self) -> Iterator[FeedbackRelationship]:
+        return iter(self.relationships)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, FeedbackBase):
+            return NotImplemented
+        return (self.components, self.vocabulary, self.relationships) == (
+            other.components, other.vocabulary, other.relationships
+        )
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def counts(self) -> dict[tuple[str, str, str], int]:
+        """{(feedback, category, relationship): cnt}, in the base's order."""
+        return {(fr.feedback, fr.category, fr.relationship): fr.count for fr in self}
+
+    @classmethod
+    def from_counts(
+        cls,
+        components: Sequence[str],
+        vocabulary: FeedbackVocabulary,
+        counts: Mapping[tuple[str, str, str], int],
+    ) -> FeedbackBase:
+        """A base from {(feedback, category, relationship): cnt}, ordered by count, then f, R."""
+        ordered = sorted(counts.items(), key=lambda item: (-item[1], item[0]))
+        return cls(
+            components,
+            vocabulary,
+            (FeedbackRelationship(f, category, r, cnt) for (f, category, r), cnt in ordered),
+        )
+
+    def merge(self, other: FeedbackBase) -> FeedbackBase:
+        """The union of two bases over the same components; counts of a shared (f, R) add."""
+        if other.components != self.components:
+            raise InputError(
+                f"cannot merge feedback bases over different components"
+                f" ({', '.join(self.components)} and {', '.join(other.components)})"
+            )
+        counts = self.counts()
+        for key, cnt in other.counts().items():
+            counts[key] = counts.get(key, 0) + cnt
+        return FeedbackBase.from_counts(self.components, self.vocabulary, counts)

@@ -1,0 +1,29 @@
+"""The file boundary: schemas, parsing with located errors, atomic writes, core conversion."""
+
+from trustcli.files.io import read_document, write_atomic, write_document
+from trustcli.files.load import (
+    behavior_data,
+    explanation_data,
+    feedback_base_data,
+    load_behavior,
+    load_feedback_base,
+    load_pairs,
+    load_scenario,
+    write_feedback_base,
+)
+from trustcli.files.schemas import KINDS
+
+__all__ = [
+    "KINDS",
+    "behavior_data",
+    "explanation_data",
+    "feedback_base_data",
+    "load_behavior",
+    "load_feedback_base",
+    "load_pairs",
+    "load_scenario",
+    "read_document",
+    "write_atomic",
+    "write_document",
+    "write_feedback_base",
+]

@@ -1,0 +1,199 @@
+"""Files ↔ core objects: load a file into a validated core object, dump one symmetrically.
+
+Each `load_*` reads one file kind, checks it against its schema and then against the
+scenario (component names, value sets, feedback categories), and returns plain core objects.
+Each `*_data` turns a core object back into the mapping that `load_*` reads.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from trustcli.core.behavior import Behavior, BehaviorSpace, ModifiableComponent, relationship_dict
+from trustcli.core.explanation import Explanation
+from trustcli.core.feedback import (
+    FeedbackBase,
+    FeedbackCategory,
+    FeedbackRelationship,
+    FeedbackVocabulary,
+)
+from trustcli.core.scenario import Scenario
+from trustcli.errors import InputError
+from trustcli.files.io import Document, Flow, Quoted, read_document, write_document
+from trustcli.files.schemas import (
+    SCHEMA_VERSION,
+    BehaviorFile,
+    BehaviorPairsFile,
+    FeedbackBaseFile,
+    ScenarioFile,
+)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """The scenario in `path` (kind: scenario)."""
+    document = read_document(path, "scenario")
+    spec = document.validate(ScenarioFile)
+    components = []
+    for i, c in enumerate(spec.components):
+        try:
+            components.append(
+                ModifiableComponent(c.name, tuple(c.values), c.unit, c.description)
+            )
+        except InputError as error:
+            raise document.locate(error, "components", i) from None
+    try:
+        space = BehaviorSpace(tuple(components))
+    except InputError as error:
+        raise document.locate(error, "components") from None
+    try:
+        vocabulary = FeedbackVocabulary(
+            tuple(FeedbackCategory(f.name, f.phrase, tuple(f.synonyms)) for f in spec.feedback)
+        )
+    except InputError as error:
+        raise document.locate(error, "feedback") from None
+    return Scenario(spec.name, space, vocabulary, spec.description)
+
+
+def behavior_from(
+    values: Mapping[str, Any] | str, space: BehaviorSpace, document: Document, *loc: str | int
+) -> Behavior:
+    """A behavior written in a file, as a mapping or inline, located at `loc` on error."""
+    try:
+        if isinstance(values, str):
+            return space.parse_inline(values)
+        return space.behavior(values)
+    except InputError as error:
+        raise document.locate(error, *loc) from None
+
+
+def load_behavior(ref: str, scenario: Scenario, option: str = "behavior") -> Behavior:
+    """A behavior given on the command line: inline ("speed=1.0,…") or a kind: behavior file.
+
+    Args:
+        ref: the option's text; it is inline when it holds '=', a file path otherwise.
+        scenario: the space the behavior must belong to.
+        option: the option's name, to say where an inline behavior went wrong.
+    """
+    if "=" in ref:
+        try:
+            return scenario.space.parse_inline(ref)
+        except InputError as error:
+            raise error.within(source=option) from None
+    document = read_document(ref, "behavior")
+    spec = document.validate(BehaviorFile)
+    return behavior_from(spec.values, scenario.space, document, "values")
+
+
+def behavior_data(behavior: Behavior, scenario: Scenario) -> dict[str, Any]:
+    """The kind: behavior document of `behavior`."""
+    return {
+        "kind": "behavior",
+        "schema_version": SCHEMA_VERSION,
+        "scenario": scenario.name,
+        "values": behavior.as_dict(),
+    }
+
+
+def load_feedback_base(path: str | Path, scenario: Scenario) -> FeedbackBase:
+    """The feedback base in `path`, checked against the scenario's components and categories."""
+    document = read_document(path, "feedback-base")
+    spec = document.validate(FeedbackBaseFile)
+    names = scenario.space.names
+    if tuple(spec.components) != names:
+        raise document.error(
+            f"written over components {', '.join(spec.components)}, but scenario"
+            f" '{scenario.name}' has {', '.join(names)}",
+            ("components",),
+        )
+    vocabulary = scenario.vocabulary
+    canonical = {c.name: c.phrase for c in vocabulary.categories}
+    try:
+        return FeedbackBase(
+            names,
+            vocabulary,
+            [
+                FeedbackRelationship(
+                    fr.feedback or canonical.get(fr.category, ""),
+                    fr.category,
+                    fr.relationship,
+                    fr.count,
+                )
+                for fr in spec.relationships
+            ],
+        )
+    except InputError as error:
+        raise document.locate(error, "relationships") from None
+
+
+def feedback_base_data(base: FeedbackBase, scenario: Scenario) -> dict[str, Any]:
+    """The kind: feedback-base document of `base`."""
+    return {
+        "kind": "feedback-base",
+        "schema_version": SCHEMA_VERSION,
+        "scenario": scenario.name,
+        "components": list(base.components),
+        "relationships": [
+            Flow(
+                feedback=fr.feedback,
+                category=fr.category,
+                relationship=Quoted(fr.relationship),
+                count=fr.count,
+            )
+            for fr in base
+        ],
+    }
+
+
+def write_feedback_base(
+    path: str | Path, base: FeedbackBase, scenario: Scenario, header: str | None = None
+) -> None:
+    write_document(path, feedback_base_data(base, scenario), header)
+
+
+def load_pairs(path: str | Path, scenario: Scenario) -> list[tuple[Behavior, Behavior]]:
+    """The (B_curr, B_adapt) pairs of a kind: behavior-pairs file."""
+    document = read_document(path, "behavior-pairs")
+    spec = document.validate(BehaviorPairsFile)
+    space = scenario.space
+    return [
+        (
+            behavior_from(pair.from_, space, document, "pairs", i, "from"),
+            behavior_from(pair.to, space, document, "pairs", i, "to"),
+        )
+        for i, pair in enumerate(spec.pairs)
+    ]
+
+
+def explanation_data(explanation: Explanation, scenario: Scenario) -> dict[str, Any]:
+    """The kind: explanation record of one run of Algorithm 1 (see `ExplanationRecord`)."""
+    selection = explanation.selection
+    chosen = None if selection is None else selection.chosen
+    return {
+        "kind": "explanation",
+        "schema_version": SCHEMA_VERSION,
+        "scenario": scenario.name,
+        "from": explanation.b_curr.as_dict(),
+        "to": explanation.b_adapt.as_dict(),
+        "relationship": explanation.relationship,
+        "changes": relationship_dict(explanation.relationship, scenario.space.names),
+        "selector": explanation.selector,
+        "candidates": [_candidate(fr) for fr in explanation.candidates],
+        "groups": []
+        if selection is None
+        else [
+            {"category": g.category, "size": g.size, "total": g.total, "mean": g.mean}
+            for g in selection.groups
+        ],
+        "expected_feedback": None
+        if selection is None
+        else {"category": selection.category, "feedback": selection.feedback},
+        "chosen": None if chosen is None else _candidate(chosen),
+        "tied": None if selection is None else selection.tied,
+        "sentence": explanation.sentence,
+    }
+
+
+def _candidate(fr: FeedbackRelationship) -> dict[str, Any]:
+    return {"feedback": fr.feedback, "category": fr.category, "count": fr.count}

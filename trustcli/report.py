@@ -1,0 +1,81 @@
+"""Tables for people (rich), printed from the core's records. Only the command line imports this."""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Sequence
+from pathlib import Path
+
+from rich.console import Console
+from rich.table import Table
+from rich.text import Text
+
+from trustcli.core.behavior import FELL, ROSE
+from trustcli.core.explanation import Explanation
+
+
+def _console() -> Console:
+    return Console(highlight=False, soft_wrap=True)
+
+
+def describe_changes(explanation: Explanation) -> str:
+    """R in words: "speed rose, scan_time fell" (components left alone are not named)."""
+    names = explanation.b_curr.space.names
+    words = {ROSE: "rose", FELL: "fell"}
+    changed = [f"{n} {words[s]}" for n, s in zip(names, explanation.relationship) if s in words]
+    return ", ".join(changed)
+
+
+def print_explanation(explanation: Explanation, base_name: str) -> None:
+    """The sentence, R, and the candidates Algorithm 1 weighed."""
+    console = _console()
+    selection = explanation.selection
+    if explanation.sentence is None:
+        console.print(
+            Text(f"No explanation: no feedback relationship in {base_name} has"
+                 f" R = {explanation.relationship}.", style="bold yellow")
+        )
+    else:
+        console.print(Text(explanation.sentence, style="bold"))
+    console.print(
+        Text(f"{explanation.b_curr}  →  {explanation.b_adapt}\n"
+             f"R = {explanation.relationship} ({describe_changes(explanation)});"
+             f" selector {explanation.selector}", style="dim")
+    )
+    if explanation.candidates:
+        table = Table(title=f"Candidates F: {len(explanation.candidates)} feedback relationships"
+                      " with this R", title_justify="left")
+        table.add_column("feedback f")
+        table.add_column("type")
+        table.add_column("cnt", justify="right")
+        table.add_column("")
+        chosen = None if selection is None else selection.chosen
+        for fr in explanation.candidates:
+            mark = "◀ chosen" if fr is chosen else ""
+            table.add_row(Text(fr.feedback), fr.category, str(fr.count), mark)
+        console.print(table)
+    if selection is not None and selection.groups:
+        table = Table(title="Groups of F by feedback type", title_justify="left")
+        for column in ("type", "|P|", "sum", "mean"):
+            table.add_column(column, justify="left" if column == "type" else "right")
+        table.add_column("")
+        for g in selection.groups:
+            mark = "◀ chosen" if g.category == selection.category else ""
+            table.add_row(g.category, str(g.size), str(g.total), f"{g.mean:.2f}", mark)
+        console.print(table)
+    if selection is not None and selection.tied > 1:
+        console.print(Text(f"{selection.tied} options tied; one was drawn uniformly at random.",
+                           style="dim"))
+
+
+def print_pairs_summary(explanations: Sequence[Explanation], out: Path) -> None:
+    """How many pairs were explained, and with which feedback types."""
+    console = _console()
+    counts = Counter(e.expected_category or "(no explanation)" for e in explanations)
+    table = Table(title=f"{len(explanations)} adaptations explained → {out}",
+                  title_justify="left")
+    table.add_column("expected feedback type")
+    table.add_column("pairs", justify="right")
+    for category, n in counts.most_common():
+        table.add_row(category, str(n))
+    console.print(table)
