@@ -20,7 +20,7 @@ import typer
 from typer.exceptions import TyperException
 
 from trustcli import __version__
-from trustcli.core.explanation import SELECTORS, Explanation, find_explanation
+from trustcli.core.explanation import SELECTORS, find_explanation
 from trustcli.core.scenario import Scenario
 from trustcli.errors import InputError
 from trustcli.files import (
@@ -64,7 +64,9 @@ SeedOption = Annotated[
 ]
 JsonOption = Annotated[
     bool,
-    typer.Option("--json", help="Print the result as JSON instead of tables.", rich_help_panel=OUTPUT),
+    typer.Option(
+        "--json", help="Print the result as JSON instead of tables.", rich_help_panel=OUTPUT
+    ),
 ]
 OutOption = Annotated[
     Path | None,
@@ -99,14 +101,17 @@ def explain(
     feedback_base: Annotated[
         str,
         typer.Option(
-            "--feedback-base", "-f", help="Feedback base (kind: feedback-base).",
+            "--feedback-base",
+            "-f",
+            help="Feedback base (kind: feedback-base).",
             rich_help_panel=FILES,
         ),
     ],
     b_curr: Annotated[
         str | None,
         typer.Option(
-            "--from", help="B_curr: a behavior file, or inline 'speed=1.0,padding=0.5,…'.",
+            "--from",
+            help="B_curr: a behavior file, or inline 'speed=1.0,padding=0.5,…'.",
             rich_help_panel=FILES,
         ),
     ] = None,
@@ -117,14 +122,18 @@ def explain(
     pairs: Annotated[
         str | None,
         typer.Option(
-            "--pairs", help="Explain every pair of this file (kind: behavior-pairs) and write"
-            " JSON lines (to --out, else to stdout).", rich_help_panel=FILES,
+            "--pairs",
+            help="Explain every pair of this file (kind: behavior-pairs) and write"
+            " JSON lines (to --out, else to stdout).",
+            rich_help_panel=FILES,
         ),
     ] = None,
     method: Annotated[
         str,
         typer.Option(
-            "--method", "-m", help=f"selectFeedback variant: {', '.join(SELECTORS.names())}.",
+            "--method",
+            "-m",
+            help=f"selectFeedback variant: {', '.join(SELECTORS.names())}.",
             rich_help_panel=RUN,
         ),
     ] = "highest-count",
@@ -133,7 +142,7 @@ def explain(
     as_json: JsonOption = False,
     out: OutOption = None,
 ) -> None:
-    """Explain an adaptation B_curr → B_adapt with Algorithm 1: what would the operator have said?"""
+    """Explain an adaptation B_curr → B_adapt (Algorithm 1): what would the operator have said?"""
     try:
         SELECTORS.get(method)
     except InputError as error:
@@ -141,7 +150,9 @@ def explain(
     if pairs is None and (b_curr is None or b_adapt is None):
         raise InputError("give --from and --to, or --pairs", source="trust explain")
     if pairs is not None and (b_curr is not None or b_adapt is not None):
-        raise InputError("give either --from and --to, or --pairs, not both", source="trust explain")
+        raise InputError(
+            "give either --from and --to, or --pairs, not both", source="trust explain"
+        )
     rng = rng_from(seed)
     world = scenario_from(scenario)
     base = load_feedback_base(resolve(feedback_base), world)
@@ -152,8 +163,11 @@ def explain(
     for i, (b_from, b_to) in enumerate(todo):
         if b_from == b_to:
             where = f"pair {i}" if pairs is not None else "--from, --to"
-            raise InputError(f"the two behaviors are the same ({b_from}): nothing was adapted",
-                             source=pairs or "trust explain", place=where)
+            raise InputError(
+                f"the two behaviors are the same ({b_from}): nothing was adapted",
+                source=pairs or "trust explain",
+                place=where,
+            )
 
     explanations = [find_explanation(b_from, b_to, base, method, rng) for b_from, b_to in todo]
     records = [explanation_data(e, world) for e in explanations]
@@ -247,7 +261,7 @@ def main(argv: list[str] | None = None) -> Any:
         # The reader went away (`trust … | head`); nothing left to say to it.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         sys.exit(1)
-    except Exception as error:  # noqa: BLE001 — the last line of defence, said in one line
+    except Exception as error:
         if os.environ.get("TRUST_DEBUG"):
             traceback.print_exc()
         fail(f"internal error: {type(error).__name__}: {error} (TRUST_DEBUG=1 shows where)", 1)

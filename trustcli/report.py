@@ -32,19 +32,27 @@ def print_explanation(explanation: Explanation, base_name: str) -> None:
     selection = explanation.selection
     if explanation.sentence is None:
         console.print(
-            Text(f"No explanation: no feedback relationship in {base_name} has"
-                 f" R = {explanation.relationship}.", style="bold yellow")
+            Text(
+                f"No explanation: no feedback relationship in {base_name} has"
+                f" R = {explanation.relationship}.",
+                style="bold yellow",
+            )
         )
     else:
         console.print(Text(explanation.sentence, style="bold"))
     console.print(
-        Text(f"{explanation.b_curr}  →  {explanation.b_adapt}\n"
-             f"R = {explanation.relationship} ({describe_changes(explanation)});"
-             f" selector {explanation.selector}", style="dim")
+        Text(
+            f"{explanation.b_curr}  →  {explanation.b_adapt}\n"
+            f"R = {explanation.relationship} ({describe_changes(explanation)});"
+            f" selector {explanation.selector}",
+            style="dim",
+        )
     )
     if explanation.candidates:
-        table = Table(title=f"Candidates F: {len(explanation.candidates)} feedback relationships"
-                      " with this R", title_justify="left")
+        table = Table(
+            title=f"Candidates F: {len(explanation.candidates)} feedback relationships with this R",
+            title_justify="left",
+        )
         table.add_column("feedback f")
         table.add_column("type")
         table.add_column("cnt", justify="right")
@@ -64,16 +72,16 @@ def print_explanation(explanation: Explanation, base_name: str) -> None:
             table.add_row(g.category, str(g.size), str(g.total), f"{g.mean:.2f}", mark)
         console.print(table)
     if selection is not None and selection.tied > 1:
-        console.print(Text(f"{selection.tied} options tied; one was drawn uniformly at random.",
-                           style="dim"))
+        console.print(
+            Text(f"{selection.tied} options tied; one was drawn uniformly at random.", style="dim")
+        )
 
 
 def print_pairs_summary(explanations: Sequence[Explanation], out: Path) -> None:
     """How many pairs were explained, and with which feedback types."""
     console = _console()
     counts = Counter(e.expected_category or "(no explanation)" for e in explanations)
-    table = Table(title=f"{len(explanations)} adaptations explained → {out}",
-                  title_justify="left")
+    table = Table(title=f"{len(explanations)} adaptations explained → {out}", title_justify="left")
     table.add_column("expected feedback type")
     table.add_column("pairs", justify="right")
     for category, n in counts.most_common():

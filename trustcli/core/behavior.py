@@ -182,9 +182,7 @@ class BehaviorSpace:
 
     def random_behavior(self, rng: np.random.Generator) -> Behavior:
         """A behavior drawn uniformly: each component's value uniformly from M_i (§5.2)."""
-        return Behavior(
-            self, tuple(int(rng.integers(len(c.values))) for c in self.components)
-        )
+        return Behavior(self, tuple(int(rng.integers(len(c.values))) for c in self.components))
 
 
 @dataclass(frozen=True, slots=True, eq=False)

@@ -119,7 +119,7 @@ class FeedbackBase:
             or a repeated (f, R). Its `loc` is (index,) or (index, field).
     """
 
-    __slots__ = ("components", "vocabulary", "relationships", "_index")
+    __slots__ = ("_index", "components", "relationships", "vocabulary")
 
     def __init__(
         self,
@@ -152,8 +152,9 @@ class FeedbackBase:
                     loc=(i, "relationship"),
                 )
             if not isinstance(fr.count, int) or fr.count < 1:
-                raise InputError(f"count must be a whole number ≥ 1, not {fr.count}",
-                                 loc=(i, "count"))
+                raise InputError(
+                    f"count must be a whole number ≥ 1, not {fr.count}", loc=(i, "count")
+                )
             phrases = phrases_of.get(fr.category)
             if phrases is None:
                 try:
@@ -198,7 +199,9 @@ class FeedbackBase:
         if not isinstance(other, FeedbackBase):
             return NotImplemented
         return (self.components, self.vocabulary, self.relationships) == (
-            other.components, other.vocabulary, other.relationships
+            other.components,
+            other.vocabulary,
+            other.relationships,
         )
 
     __hash__ = None  # type: ignore[assignment]

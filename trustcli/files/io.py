@@ -170,7 +170,9 @@ class Document:
         try:
             return model.model_validate(self.data)
         except pydantic.ValidationError as error:
-            first = error.errors(include_url=False)[0]
+            errors = error.errors(include_url=False)
+            # A misspelt field is both unknown and missing; its name is the better clue.
+            first = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
             raise self.error(_describe(first), first["loc"]) from None
 
 

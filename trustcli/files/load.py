@@ -38,9 +38,7 @@ def load_scenario(path: str | Path) -> Scenario:
     components = []
     for i, c in enumerate(spec.components):
         try:
-            components.append(
-                ModifiableComponent(c.name, tuple(c.values), c.unit, c.description)
-            )
+            components.append(ModifiableComponent(c.name, tuple(c.values), c.unit, c.description))
         except InputError as error:
             raise document.locate(error, "components", i) from None
     try:

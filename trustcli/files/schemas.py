@@ -8,7 +8,15 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StrictFloat, StrictInt, StrictStr, StringConstraints
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    StrictFloat,
+    StrictInt,
+    StrictStr,
+    StringConstraints,
+)
 
 SCHEMA_VERSION = 1
 
@@ -44,9 +52,7 @@ class CategorySpec(_Model):
     """A feedback type: its canonical phrase and the synonyms operators use."""
 
     name: Name
-    phrase: Phrase = Field(
-        description="Completes 'I think you were going to tell me to <phrase>'."
-    )
+    phrase: Phrase = Field(description="Completes 'I think you were going to tell me to <phrase>'.")
     synonyms: list[Phrase] = []
 
 

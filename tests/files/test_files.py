@@ -1,0 +1,157 @@
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+
+from tests.conftest import PATROL
+from tests.core.test_feedback import SMALL, feedback_bases
+from trustcli.errors import InputError
+from trustcli.files import (
+    KINDS,
+    behavior_data,
+    feedback_base_data,
+    load_behavior,
+    load_feedback_base,
+    load_scenario,
+    read_document,
+    write_atomic,
+    write_document,
+)
+from trustcli.files.io import dump_text
+
+SCENARIO_TEXT = PATROL.read_text()
+
+
+def small_scenario_file(tmp: Path) -> Path:
+    """SMALL written as a scenario file, to round-trip bases over it."""
+    data = {
+        "kind": "scenario",
+        "schema_version": 1,
+        "name": SMALL.name,
+        "components": [{"name": c.name, "values": list(c.values)} for c in SMALL.space.components],
+        "feedback": [
+            {"name": c.name, "phrase": c.phrase, "synonyms": list(c.synonyms)}
+            for c in SMALL.vocabulary.categories
+        ],
+    }
+    path = tmp / "small.yaml"
+    write_document(path, data)
+    return path
+
+
+@pytest.mark.parametrize("suffix", [".yaml", ".json"])
+@settings(max_examples=40, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(base=feedback_bases())
+def test_a_feedback_base_dumped_then_loaded_is_equal(tmp_path, suffix, base):
+    scenario = load_scenario(small_scenario_file(tmp_path))
+    path = tmp_path / f"base{suffix}"
+    write_document(path, feedback_base_data(base, scenario))
+    assert load_feedback_base(path, scenario) == base
+
+
+def test_a_behavior_dumped_then_loaded_is_equal(tmp_path, patrol):
+    b = patrol.space.parse_inline("speed=2.5,padding=1.1,scan_time=0.5,scan_distance=1.0")
+    for suffix in (".yaml", ".json"):
+        path = tmp_path / f"b{suffix}"
+        write_document(path, behavior_data(b, patrol))
+        assert load_behavior(str(path), patrol) == b
+
+
+def test_the_scenario_loads_back_from_json(tmp_path, patrol):
+    path = tmp_path / "patrol.json"
+    write_document(path, read_document(PATROL, "scenario").data)
+    assert load_scenario(path) == patrol
+
+
+def located(path: Path, text: str, load) -> InputError:
+    path.write_text(text)
+    with pytest.raises(InputError) as caught:
+        load(path)
+    return caught.value
+
+
+def test_yaml_schema_errors_name_the_line(tmp_path):
+    text = SCENARIO_TEXT.replace("name: scan_time", "name: scan_time\n    colour: red")
+    error = located(tmp_path / "s.yaml", text, load_scenario)
+    line = text.splitlines().index("    colour: red") + 1
+    assert error.place == f"line {line}, column 13 (components[2].colour)"
+    assert error.problem == "unknown field 'colour'"
+
+
+def test_yaml_syntax_errors_name_the_line(tmp_path):
+    error = located(tmp_path / "s.yaml", "kind: scenario\nname: [unclosed\n", load_scenario)
+    assert error.place.startswith("line 3")
+    assert "not valid YAML" in error.problem
+
+
+def test_core_errors_are_located_in_the_file(tmp_path, patrol):
+    base = tmp_path / "fb.yaml"
+    base.write_text(
+        "kind: feedback-base\nschema_version: 1\n"
+        "components: [speed, padding, scan_time, scan_distance]\n"
+        "relationships:\n- {category: speed, relationship: '<===', count: 1}\n"
+        "- {category: speeed, relationship: '<===', count: 1}\n"
+    )
+    with pytest.raises(InputError) as caught:
+        load_feedback_base(base, patrol)
+    assert caught.value.place == "line 6, column 14 (relationships[1].category)"
+    assert "unknown feedback category 'speeed'" in caught.value.problem
+
+
+def test_json_errors_name_the_path(tmp_path, patrol):
+    data = json.loads(json.dumps(read_document(PATROL, "scenario").data))
+    data["components"][1]["values"] = [0.1, "x"]
+    path = tmp_path / "s.json"
+    path.write_text(json.dumps(data))
+    with pytest.raises(InputError, match="mixes numbers") as caught:
+        load_scenario(path)
+    assert caught.value.place == "components[1].values"
+
+
+def test_a_key_given_twice_is_refused(tmp_path):
+    error = located(
+        tmp_path / "s.yaml",
+        SCENARIO_TEXT.replace("name: patrol", "name: patrol\nname: x"),
+        load_scenario,
+    )
+    assert "the key 'name' is given twice" in error.problem
+    error = located(tmp_path / "s.json", '{"kind": "scenario", "kind": "x"}', load_scenario)
+    assert "given twice" in error.problem
+
+
+def test_a_base_over_other_components_is_refused(tmp_path, patrol):
+    path = tmp_path / "fb.yaml"
+    path.write_text(
+        "kind: feedback-base\nschema_version: 1\ncomponents: [speed, padding]\nrelationships: []\n"
+    )
+    with pytest.raises(InputError, match="written over components speed, padding"):
+        load_feedback_base(path, patrol)
+
+
+def test_atomic_write_replaces_whole_and_leaves_no_temporary(tmp_path):
+    path = tmp_path / "out.json"
+    path.write_text("old")
+    write_atomic(path, "new\n")
+    assert path.read_text() == "new\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["out.json"]
+
+
+def test_atomic_write_refuses_a_folder(tmp_path):
+    with pytest.raises(InputError, match="is a folder"):
+        write_atomic(tmp_path, "x")
+
+
+def test_relationships_are_quoted_so_yaml_keys_do_not_swallow_them():
+    text = dump_text(
+        {"r": __import__("trustcli.files.io", fromlist=["Quoted"]).Quoted("<<")}, "yaml"
+    )
+    assert text == "r: '<<'\n"
+
+
+@pytest.mark.parametrize("kind", list(KINDS))
+def test_every_kind_has_a_json_schema(kind):
+    schema = KINDS[kind].model_json_schema(by_alias=True)
+    assert schema["properties"]["kind"]["const"] == kind
