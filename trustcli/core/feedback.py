@@ -11,7 +11,7 @@ import re
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 
-from trustcli.core.behavior import SAME
+from trustcli.core.behavior import SAME, SYMBOLS
 from trustcli.errors import InputError
 
 _RELATIONSHIP = re.compile(r"[<>=]+")
@@ -133,49 +133,67 @@ class FeedbackBase:
         self._index = self._build_index()
 
     def _build_index(self) -> dict[str, tuple[FeedbackRelationship, ...]]:
+        frs = self.relationships
+        # Whole-base checks run at C speed on sets; only when one fails are the entries
+        # checked one by one, to name the first bad one.
+        relationships = {fr.relationship for fr in frs}
         n = len(self.components)
-        unchanged = SAME * n
+        allowed = {(c.name, p) for c in self.vocabulary.categories for p in c.phrases}
+        if (
+            {len(r) for r in relationships} - {n}
+            or not set("".join(relationships)) <= SYMBOLS
+            or SAME * n in relationships
+            or not {(fr.category, fr.feedback) for fr in frs} <= allowed
+            or not all(type(fr.count) is int and fr.count >= 1 for fr in frs)
+        ):
+            for i, fr in enumerate(frs):
+                self._check_entry(i, fr)
         index: dict[str, list[FeedbackRelationship]] = {}
+        for fr in frs:
+            index.setdefault(fr.relationship, []).append(fr)
+        for group in index.values():
+            if len(group) > 1 and len({fr.feedback for fr in group}) < len(group):
+                self._raise_repeated()
+        return {r: tuple(group) for r, group in index.items()}
+
+    def _check_entry(self, i: int, fr: FeedbackRelationship) -> None:
+        """InputError, located at entry `i`, if `fr` cannot be part of this base."""
+        n = len(self.components)
+        r = fr.relationship
+        if len(r) != n or not _RELATIONSHIP.fullmatch(r):
+            raise InputError(
+                f"'{r}' is not a relationship: one of <, >, = for each of the {n}"
+                f" components {', '.join(self.components)}",
+                loc=(i, "relationship"),
+            )
+        if r == SAME * n:
+            raise InputError(
+                "a relationship in which nothing changed is never an adaptation",
+                loc=(i, "relationship"),
+            )
+        if type(fr.count) is not int or fr.count < 1:
+            raise InputError(f"count must be a whole number ≥ 1, not {fr.count}", loc=(i, "count"))
+        try:
+            category = self.vocabulary.category(fr.category)
+        except InputError as error:
+            raise error.under(i, "category") from None
+        if fr.feedback not in category.phrases:
+            raise InputError(
+                f"'{fr.feedback}' is not a phrase of category '{fr.category}'"
+                f" ({', '.join(repr(p) for p in category.phrases)})",
+                loc=(i, "feedback"),
+            )
+
+    def _raise_repeated(self) -> None:
         seen: dict[tuple[str, str], int] = {}
-        phrases_of = {c.name: frozenset(c.phrases) for c in self.vocabulary.categories}
         for i, fr in enumerate(self.relationships):
-            r = fr.relationship
-            if len(r) != n or not _RELATIONSHIP.fullmatch(r):
-                raise InputError(
-                    f"'{r}' is not a relationship: one of <, >, = for each of the {n}"
-                    f" components {', '.join(self.components)}",
-                    loc=(i, "relationship"),
-                )
-            if r == unchanged:
-                raise InputError(
-                    "a relationship in which nothing changed is never an adaptation",
-                    loc=(i, "relationship"),
-                )
-            if not isinstance(fr.count, int) or fr.count < 1:
-                raise InputError(
-                    f"count must be a whole number ≥ 1, not {fr.count}", loc=(i, "count")
-                )
-            phrases = phrases_of.get(fr.category)
-            if phrases is None:
-                try:
-                    self.vocabulary.category(fr.category)
-                except InputError as error:
-                    raise error.under(i, "category") from None
-            if fr.feedback not in phrases:
-                raise InputError(
-                    f"'{fr.feedback}' is not a phrase of category '{fr.category}'"
-                    f" ({', '.join(repr(p) for p in sorted(phrases))})",
-                    loc=(i, "feedback"),
-                )
-            first = seen.setdefault((fr.feedback, r), i)
+            first = seen.setdefault((fr.feedback, fr.relationship), i)
             if first != i:
                 raise InputError(
-                    f"feedback '{fr.feedback}' with relationship '{r}' is listed twice"
-                    f" (first as entry {first})",
+                    f"feedback '{fr.feedback}' with relationship '{fr.relationship}' is listed"
+                    f" twice (first as entry {first})",
                     loc=(i,),
                 )
-            index.setdefault(r, []).append(fr)
-        return {r: tuple(frs) for r, frs in index.items()}
 
     def with_relationship(self, r: str) -> tuple[FeedbackRelationship, ...]:
         """Every FR with FR.R = r, in the base's order (Algorithm 1, lines 3–5)."""

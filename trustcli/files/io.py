@@ -8,10 +8,12 @@ and then its schema (pydantic). Any failure is an `InputError` naming the file, 
 
 from __future__ import annotations
 
+import gc
 import json
 import os
 import tempfile
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
@@ -77,6 +79,23 @@ def _unique_pairs(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
         key = next(k for k, _ in pairs if k in seen or seen.add(k))  # type: ignore[func-returns-value]
         raise ValueError(f"the key '{key}' is given twice")
     return result
+
+
+@contextmanager
+def gc_paused() -> Iterator[None]:
+    """Pause the cyclic garbage collector while a large file becomes objects.
+
+    Loading a million feedback relationships allocates millions of acyclic objects, and
+    each allocation burst would trigger a full collection that finds nothing: that alone
+    doubled the load time (bench figure feedback_base_load_s).
+    """
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
 
 
 def file_format(path: Path) -> str:

@@ -21,7 +21,7 @@ from trustcli.core.feedback import (
 )
 from trustcli.core.scenario import Scenario
 from trustcli.errors import InputError
-from trustcli.files.io import Document, Flow, Quoted, read_document, write_document
+from trustcli.files.io import Document, Flow, Quoted, gc_paused, read_document, write_document
 from trustcli.files.schemas import (
     SCHEMA_VERSION,
     BehaviorFile,
@@ -96,6 +96,11 @@ def behavior_data(behavior: Behavior, scenario: Scenario) -> dict[str, Any]:
 
 def load_feedback_base(path: str | Path, scenario: Scenario) -> FeedbackBase:
     """The feedback base in `path`, checked against the scenario's components and categories."""
+    with gc_paused():
+        return _load_feedback_base(path, scenario)
+
+
+def _load_feedback_base(path: str | Path, scenario: Scenario) -> FeedbackBase:
     document = read_document(path, "feedback-base")
     spec = document.validate(FeedbackBaseFile)
     names = scenario.space.names

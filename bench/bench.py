@@ -1,0 +1,135 @@
+"""`make bench`: the project's speed figures, printed as a table and written to bench.json.
+
+Each figure is measured on one core in this process; bench.json is a flat mapping of figure
+name → number, so runs can be compared with a diff.
+
+Figures:
+    feedback_base_load_s   seconds to load (parse, validate, index) a feedback base file of
+                           1,000,000 relationships over a 12-component behavior space (JSON)
+    explain_queries_per_s  highest-count explanations per second against that base
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from trustcli.core import find_explanation  # noqa: E402
+from trustcli.files import load_feedback_base, load_scenario, write_document  # noqa: E402
+
+COMPONENTS = 12
+RELATIONSHIPS = 1_000_000
+CATEGORIES = 5
+SYNONYMS = 2  # phrases per category besides the canonical one
+
+
+def scenario_document() -> dict:
+    """A 12-component scenario: component i has 3 + i % 4 values; 5 categories of 3 phrases."""
+    return {
+        "kind": "scenario",
+        "schema_version": 1,
+        "name": "bench12",
+        "components": [
+            {"name": f"m{i}", "values": [float(v) for v in range(3 + i % 4)]}
+            for i in range(COMPONENTS)
+        ],
+        "feedback": [
+            {
+                "name": f"type{k}",
+                "phrase": f"do thing {k}",
+                "synonyms": [f"thing {k} variant {s}" for s in range(SYNONYMS)],
+            }
+            for k in range(CATEGORIES)
+        ],
+    }
+
+
+def feedback_base_document(rng: np.random.Generator) -> dict:
+    """RELATIONSHIPS distinct (f, R) with random counts; R never all '='."""
+    phrases = [
+        (f"type{k}", phrase)
+        for k in range(CATEGORIES)
+        for phrase in [f"do thing {k}"] + [f"thing {k} variant {s}" for s in range(SYNONYMS)]
+    ]
+    n_relationships = 3**COMPONENTS
+    # Code 0 is '===…=' in the base-3 encoding below; draw keys from the others.
+    keys = rng.choice((n_relationships - 1) * len(phrases), size=RELATIONSHIPS, replace=False)
+    codes, phrase_index = np.divmod(keys, len(phrases))
+    codes += 1
+    digits = (codes[:, None] // 3 ** np.arange(COMPONENTS)) % 3
+    symbols = np.array(list("=<>"))[digits]
+    relationships = ["".join(row) for row in symbols]
+    counts = rng.geometric(0.3, size=RELATIONSHIPS)
+    return {
+        "kind": "feedback-base",
+        "schema_version": 1,
+        "scenario": "bench12",
+        "components": [f"m{i}" for i in range(COMPONENTS)],
+        "relationships": [
+            {
+                "feedback": phrases[p][1],
+                "category": phrases[p][0],
+                "relationship": r,
+                "count": int(c),
+            }
+            for p, r, c in zip(phrase_index.tolist(), relationships, counts.tolist())
+        ],
+    }
+
+
+def bench_explain(figures: dict, queries: int) -> None:
+    rng = np.random.default_rng(20261213)
+    with tempfile.TemporaryDirectory() as tmp:
+        scenario_path = Path(tmp) / "bench12.yaml"
+        write_document(scenario_path, scenario_document())
+        base_path = Path(tmp) / "feedback-1m.json"
+        write_document(base_path, feedback_base_document(rng))
+        figures["feedback_base_file_mb"] = round(base_path.stat().st_size / 1e6, 1)
+        scenario = load_scenario(scenario_path)
+        start = time.perf_counter()
+        base = load_feedback_base(base_path, scenario)
+        figures["feedback_base_load_s"] = round(time.perf_counter() - start, 2)
+    assert len(base) == RELATIONSHIPS
+    space = scenario.space
+    pairs = [(space.random_behavior(rng), space.random_behavior(rng)) for _ in range(queries)]
+    explained = 0
+    start = time.perf_counter()
+    for b_curr, b_adapt in pairs:
+        explained += find_explanation(b_curr, b_adapt, base, "highest-count", rng).sentence is not None
+    elapsed = time.perf_counter() - start
+    figures["explain_queries_per_s"] = round(queries / elapsed)
+    figures["explain_matched_share"] = round(explained / queries, 3)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--queries", type=int, default=200_000)
+    parser.add_argument("--out", default=str(ROOT / "bench.json"))
+    args = parser.parse_args()
+
+    figures: dict[str, float] = {}
+    bench_explain(figures, args.queries)
+
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title="trust bench (one core)", title_justify="left")
+    table.add_column("figure")
+    table.add_column("value", justify="right")
+    for name, value in figures.items():
+        table.add_row(name, f"{value:,}")
+    Console().print(table)
+    Path(args.out).write_text(json.dumps(figures, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
