@@ -29,7 +29,7 @@ demo: $(INSTALLED)
 	$(BIN)/trust explain --feedback-base casebases/expert-feedback.yaml \
 		--from speed=1.0,padding=0.5,scan_time=2.0,scan_distance=0.5 \
 		--to speed=5.0,padding=0.5,scan_time=2.0,scan_distance=0.5
-	$(BIN)/trust explain --feedback-base casebases/example-learned-feedback.yaml \
+	$(BIN)/trust explain --feedback-base examples/noisy-feedback.yaml \
 		--method highest-group-count \
 		--from speed=8.0,padding=0.3,scan_time=1.0,scan_distance=1.0 \
 		--to speed=4.0,padding=0.3,scan_time=3.0,scan_distance=0.5
