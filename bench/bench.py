@@ -104,7 +104,9 @@ def bench_explain(figures: dict, queries: int) -> None:
     explained = 0
     start = time.perf_counter()
     for b_curr, b_adapt in pairs:
-        explained += find_explanation(b_curr, b_adapt, base, "highest-count", rng).sentence is not None
+        explained += (
+            find_explanation(b_curr, b_adapt, base, "highest-count", rng).sentence is not None
+        )
     elapsed = time.perf_counter() - start
     figures["explain_queries_per_s"] = round(queries / elapsed)
     figures["explain_matched_share"] = round(explained / queries, 3)

@@ -299,21 +299,41 @@ def test_out_that_is_a_folder_is_refused(trust, tmp_path):
 
 def test_a_scenario_of_seven_components_works_the_same(trust, tmp_path):
     components = [{"name": f"m{i}", "values": [0.0, 1.0, 2.0]} for i in range(7)]
-    scenario = {"kind": "scenario", "schema_version": 1, "name": "seven",
-                "components": components,
-                "feedback": [{"name": "up", "phrase": "turn it up", "synonyms": ["more"]},
-                             {"name": "down", "phrase": "turn it down"}]}
-    base = {"kind": "feedback-base", "schema_version": 1,
-            "components": [c["name"] for c in components],
-            "relationships": [{"feedback": "more", "category": "up", "relationship": "<=====>",
-                               "count": 2},
-                              {"category": "down", "relationship": "<=====>", "count": 1}]}
+    scenario = {
+        "kind": "scenario",
+        "schema_version": 1,
+        "name": "seven",
+        "components": components,
+        "feedback": [
+            {"name": "up", "phrase": "turn it up", "synonyms": ["more"]},
+            {"name": "down", "phrase": "turn it down"},
+        ],
+    }
+    base = {
+        "kind": "feedback-base",
+        "schema_version": 1,
+        "components": [c["name"] for c in components],
+        "relationships": [
+            {"feedback": "more", "category": "up", "relationship": "<=====>", "count": 2},
+            {"category": "down", "relationship": "<=====>", "count": 1},
+        ],
+    }
     (tmp_path / "seven.json").write_text(json.dumps(scenario))
     (tmp_path / "fb.json").write_text(json.dumps(base))
-    done = trust("explain", "-s", tmp_path / "seven.json", "-f", tmp_path / "fb.json", "--json",
-                 "--from", ",".join(f"m{i}={1.0 if i in (1, 2, 3, 4, 5) else v}"
-                                    for i, v in enumerate([0.0] * 6 + [2.0])),
-                 "--to", ",".join(f"m{i}={v}" for i, v in enumerate([2.0] + [1.0] * 5 + [0.0])))
+    done = trust(
+        "explain",
+        "-s",
+        tmp_path / "seven.json",
+        "-f",
+        tmp_path / "fb.json",
+        "--json",
+        "--from",
+        ",".join(
+            f"m{i}={1.0 if i in (1, 2, 3, 4, 5) else v}" for i, v in enumerate([0.0] * 6 + [2.0])
+        ),
+        "--to",
+        ",".join(f"m{i}={v}" for i, v in enumerate([2.0] + [1.0] * 5 + [0.0])),
+    )
     assert done.code == 0, done.stderr
     record = json.loads(done.stdout)
     assert record["relationship"] == "<=====>"
@@ -324,7 +344,9 @@ def test_the_core_imports_no_cli_rich_pymunk_or_matplotlib():
     import subprocess
     import sys
 
-    code = ("import sys, trustcli.core, trustcli.files; "
-            "print(sorted(m for m in ('typer', 'rich', 'pymunk', 'matplotlib') if m in sys.modules))")
+    code = (
+        "import sys, trustcli.core, trustcli.files; "
+        "print(sorted(m for m in ('typer', 'rich', 'pymunk', 'matplotlib') if m in sys.modules))"
+    )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     assert done.stdout.strip() == "[]", done.stderr
