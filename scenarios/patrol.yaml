@@ -48,3 +48,91 @@ feedback:
   - name: missed-object
     phrase: watch for the objects you pass
     synonyms: ["you missed one!", there was another object back there]
+
+# ---- The simulated world (trust simulate). docs/simulator.md argues for every number. ------
+# Metres, x to the east, y to the north. An L-shaped street: east along the south street,
+# round the corner of the big building, north up the east street, across a strip of grass.
+world:
+  size: [60, 40]
+  start: [3, 6]
+  goal: [44, 37.5]
+  obstacles:
+    - {kind: building, rect: [0, 12, 18, 40]}
+    - {kind: building, rect: [18, 12, 38, 40]}
+    - {kind: building, rect: [52, 0, 60, 20]}
+    - {kind: vehicle, rect: [8, 0.5, 12.5, 2.5]}       # parked at the south curb
+    - {kind: vehicle, rect: [16, 9, 22, 11.5]}         # a van at the north curb
+    - {kind: box, rect: [25, 5.5, 26, 6.5]}
+    - {kind: cone, circle: [30, 8, 0.25]}
+    - {kind: cone, circle: [31, 7.2, 0.25]}
+    - {kind: vehicle, rect: [34.5, 0.5, 39, 2.5]}
+    - {kind: vehicle, rect: [39, 15, 41, 19.5]}
+    - {kind: box, rect: [45, 20, 46, 21]}
+    - {kind: vehicle, rect: [46.5, 28, 49, 34]}        # a truck at the east curb
+    - {kind: cone, circle: [42, 28, 0.25]}
+    - {kind: cone, circle: [43, 28.5, 0.25]}
+    - {kind: box, rect: [40, 33, 41, 34]}
+  ground:
+    - {kind: grass, rect: [38, 22, 52, 26], speed_factor: 0.7}
+  object_regions:
+    - {name: south-street-west, rect: [4, 3.5, 15, 8.5]}
+    - {name: south-street-east, rect: [24, 3.5, 36, 8.5]}
+    - {name: east-street-south, rect: [41, 12, 47, 22]}
+    - {name: east-street-north, rect: [41, 26, 47, 36]}
+  objects:
+    count: 6
+    p_dangerous: 0.5
+    clearance_m: 1.0          # an object is at least this far from any obstacle
+    separation_m: 2.5
+    appearances:              # visibility scales detection; trace and clutter classification
+      - {name: backpack, radius_m: 0.25, visibility: 1.0, trace: 1.0, clutter: 1.0}
+      - {name: cardboard-box, radius_m: 0.3, visibility: 1.2, trace: 0.8, clutter: 1.2}
+      - {name: duffel-bag, radius_m: 0.2, visibility: 0.9, trace: 1.0, clutter: 0.8}
+      - {name: canister, radius_m: 0.15, visibility: 0.7, trace: 1.3, clutter: 1.0}
+      - {name: cooler, radius_m: 0.3, visibility: 1.1, trace: 0.9, clutter: 1.1}
+      - {name: pipe, radius_m: 0.1, visibility: 0.6, trace: 1.2, clutter: 0.9}
+
+robot:
+  radius_m: 0.35
+  mass_kg: 20.0
+  max_acceleration_mps2: 3.0
+  corner_speed_mps: 2.0       # the speed it slows to for a bend of the path
+  lookahead_min_m: 0.6        # pure-pursuit lookahead: max(min, lookahead_s * speed)
+  lookahead_s: 0.35
+  response_time_s: 0.25       # velocity controller: a = (v_wanted - v) / response_time
+  actuation_noise: 0.15       # relative error of the applied force, and its angle [rad]
+  goal_tolerance_m: 0.3
+
+sensor:                       # the camera that finds suspicious objects while driving
+  range_m: 6.0
+  rate_hz: 10.0
+  detection_rate_per_s: 3.0   # hazard of detecting an object in range, standing still
+  blur_speed_mps: 3.0         # the hazard falls as exp(-speed / blur_speed)
+  localisation_noise_m: 0.2   # error of an object position sensed at full range
+
+classifier:                   # the explosive-detection sensor used while standing at an object
+  trace_rate_per_s: 2.5       # trace arrivals from a dangerous object at zero distance
+  trace_decay_m: 0.5          # ... falling as exp(-gap / trace_decay)
+  false_alarm_base: 0.4       # false-alarm probability at false_alarm_distance, no averaging
+  false_alarm_distance_m: 1.0 # ... growing with (gap / false_alarm_distance)^2
+  false_alarm_time_s: 1.5     # ... falling as exp(-scan_time / false_alarm_time)
+
+simulation:
+  time_step_s: 0.02           # pymunk step
+  control_period_s: 0.1       # controller and sensor update
+  time_cap_s: 600             # a run still going then has failed
+  stuck_after_s: 30           # ... and so has one that made no progress for this long
+
+operators:                    # §5.2 of the paper
+  - name: speed-focused
+    time_limit_s: 120
+    p_late: 0.95
+    p_missed: 1.0
+    p_misclassified: 1.0
+    p_contact: 0.05
+  - name: detection-focused
+    time_limit_s: 120
+    p_late: 0.05
+    p_missed: 1.0
+    p_misclassified: 1.0
+    p_contact: 0.05

@@ -34,7 +34,11 @@ from trustcli.files.schemas import (
 def load_scenario(path: str | Path) -> Scenario:
     """The scenario in `path` (kind: scenario)."""
     document = read_document(path, "scenario")
-    spec = document.validate(ScenarioFile)
+    return scenario_from(document, document.validate(ScenarioFile))
+
+
+def scenario_from(document: Document, spec: ScenarioFile) -> Scenario:
+    """The core part of a validated scenario document: behavior space and vocabulary."""
     components = []
     for i, c in enumerate(spec.components):
         try:

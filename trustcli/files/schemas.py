@@ -56,14 +56,138 @@ class CategorySpec(_Model):
     synonyms: list[Phrase] = []
 
 
+Positive = Annotated[float, Field(gt=0)]
+NonNegative = Annotated[float, Field(ge=0)]
+Probability = Annotated[float, Field(ge=0, le=1)]
+Point = tuple[float, float]
+#: An axis-aligned rectangle [x_min, y_min, x_max, y_max] in metres.
+Rect = tuple[float, float, float, float]
+
+
+class ObstacleSpec(_Model):
+    """A static obstacle: a rectangle or a circle [x, y, radius] (metres)."""
+
+    kind: Literal["building", "vehicle", "cone", "box", "wall"]
+    rect: Rect | None = None
+    circle: tuple[float, float, Positive] | None = None
+
+
+class GroundSpec(_Model):
+    """A ground region; the robot's speed cap is scaled by `speed_factor` on it."""
+
+    kind: Name
+    rect: Rect
+    speed_factor: Annotated[float, Field(gt=0, le=1)] = 1.0
+
+
+class RegionSpec(_Model):
+    """A region in which suspicious objects are placed uniformly at random."""
+
+    name: Name
+    rect: Rect
+
+
+class AppearanceSpec(_Model):
+    """One look a suspicious object may have, and how it affects sensing."""
+
+    name: Name
+    radius_m: Positive
+    visibility: Positive = Field(1.0, description="Scales the detection rate.")
+    trace: Positive = Field(1.0, description="Scales the explosive-trace signal.")
+    clutter: NonNegative = Field(1.0, description="Scales the false-alarm probability.")
+
+
+class ObjectsSpec(_Model):
+    count: Annotated[int, Field(ge=1)]
+    p_dangerous: Probability
+    clearance_m: NonNegative = Field(description="Least distance from any obstacle.")
+    separation_m: NonNegative = Field(description="Least distance between two objects.")
+    appearances: list[AppearanceSpec] = Field(min_length=1)
+
+
+class WorldSpec(_Model):
+    """The patrol map (metres; x to the east, y to the north)."""
+
+    size: tuple[Positive, Positive]
+    start: Point
+    goal: Point
+    obstacles: list[ObstacleSpec] = []
+    ground: list[GroundSpec] = []
+    object_regions: list[RegionSpec] = Field(min_length=1)
+    objects: ObjectsSpec
+
+
+class RobotSpec(_Model):
+    radius_m: Positive
+    mass_kg: Positive
+    max_acceleration_mps2: Positive
+    corner_speed_mps: Positive
+    lookahead_min_m: Positive
+    lookahead_s: NonNegative
+    response_time_s: Positive
+    actuation_noise: NonNegative
+    goal_tolerance_m: Positive
+
+
+class SensorSpec(_Model):
+    range_m: Positive
+    rate_hz: Positive
+    detection_rate_per_s: Positive
+    blur_speed_mps: Positive
+    localisation_noise_m: NonNegative
+
+
+class ClassifierSpec(_Model):
+    trace_rate_per_s: Positive
+    trace_decay_m: Positive
+    false_alarm_base: Probability
+    false_alarm_distance_m: Positive
+    false_alarm_time_s: Positive
+
+
+class SimulationSpec(_Model):
+    time_step_s: Positive
+    control_period_s: Positive
+    time_cap_s: Positive
+    stuck_after_s: Positive
+
+
+class OperatorSpec(_Model):
+    """A simulated operator: when it interrupts, and the feedback type of each reason."""
+
+    name: Name
+    model: Name = "interrupting"
+    time_limit_s: Positive
+    p_late: Probability
+    p_missed: Probability
+    p_misclassified: Probability
+    p_contact: Probability
+    feedback: dict[str, Name] = Field(
+        default_factory=lambda: {
+            "late": "speed",
+            "contact": "safety",
+            "false_positive": "false-positive",
+            "false_negative": "false-negative",
+            "missed": "missed-object",
+        },
+        description="Interruption reason → feedback category.",
+    )
+
+
 class ScenarioFile(_File):
-    """kind: scenario: the behavior space and the feedback vocabulary."""
+    """kind: scenario: the behavior space, the feedback vocabulary and the simulated world."""
 
     kind: Literal["scenario"]
     name: Name
     description: str = ""
     components: list[ComponentSpec] = Field(min_length=1)
     feedback: list[CategorySpec] = Field(min_length=1)
+    world: WorldSpec | None = None
+    robot: RobotSpec | None = None
+    sensor: SensorSpec | None = None
+    classifier: ClassifierSpec | None = None
+    simulation: SimulationSpec | None = None
+    operators: list[OperatorSpec] = []
 
 
 class BehaviorFile(_File):

@@ -1,0 +1,204 @@
+"""Path planning around obstacles inflated by the robot's radius plus the behavior's padding.
+
+The default planner, ``visibility-graph``, gives the shortest path among convex obstacles:
+the path bends only at corners of the inflated obstacles, so a visibility graph over those
+corners plus the start and goal holds it. The corner graph depends only on the inflation, so
+its all-pairs shortest paths are computed once per padding (Floyd–Warshall, vectorised); a
+query then only needs which corners the start and the goal see, and one (n × n) minimum.
+Robots replan after every scan, so queries are many and the graph is built rarely.
+
+Inflating a rectangle by δ gives the rectangle grown by δ on every side with its corners cut
+at 45°, and a circle of radius r gives the regular octagon circumscribing radius r + δ: both
+contain the true Minkowski sum, so a path that keeps out of them keeps the robot's centre at
+least δ from every obstacle.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from trustcli.core.registry import Registry
+
+#: Planners by name: each takes (obstacle polygons, map size) and returns an object with
+#: `plan(start, goal) -> list of (x, y) | None`.
+PLANNERS: Registry[Callable[..., VisibilityGraph]] = Registry("planner")
+
+_EPS = 1e-7
+
+
+def rect_polygon(rect: Sequence[float], inflate: float = 0.0) -> np.ndarray:
+    """[x0, y0, x1, y1] grown by `inflate`, counter-clockwise.
+
+    The grown rectangle's corners are cut at 45°, tangent to the rounded corners of the
+    true Minkowski sum: square corners would reach δ·√2 out and close diagonal gaps that
+    the robot fits through.
+    """
+    x0, y0, x1, y1 = rect
+    d = inflate
+    if d <= 0:
+        return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=float)
+    t = d * math.tan(math.pi / 8)
+    return np.array(
+        [
+            [x0 - t, y0 - d], [x1 + t, y0 - d], [x1 + d, y0 - t], [x1 + d, y1 + t],
+            [x1 + t, y1 + d], [x0 - t, y1 + d], [x0 - d, y1 + t], [x0 - d, y0 - t],
+        ],
+        dtype=float,
+    )
+
+
+def circle_polygon(x: float, y: float, r: float, inflate: float = 0.0) -> np.ndarray:
+    """The regular octagon circumscribing the circle of radius r + inflate, counter-clockwise."""
+    big = (r + inflate) / math.cos(math.pi / 8)
+    angles = np.arange(8) * (math.pi / 4) + math.pi / 8
+    return np.column_stack((x + big * np.cos(angles), y + big * np.sin(angles)))
+
+
+def _axes(polygon: np.ndarray) -> np.ndarray:
+    """Unit outward normals of a counter-clockwise polygon's edges."""
+    edges = np.roll(polygon, -1, axis=0) - polygon
+    normals = np.column_stack((edges[:, 1], -edges[:, 0]))
+    return normals / np.linalg.norm(normals, axis=1, keepdims=True)
+
+
+@dataclass
+class _Polygons:
+    """Convex polygons packed for vectorised separating-axis tests."""
+
+    polygons: list[np.ndarray]
+    axes: np.ndarray = field(init=False)  # (P, K, 2), padded by repeating an axis
+    low: np.ndarray = field(init=False)  # (P, K) projection minima of each polygon
+    high: np.ndarray = field(init=False)
+
+    def __post_init__(self) -> None:
+        k = max((len(p) for p in self.polygons), default=1)
+        axes = np.zeros((len(self.polygons), k, 2))
+        low = np.zeros((len(self.polygons), k))
+        high = np.zeros((len(self.polygons), k))
+        for i, polygon in enumerate(self.polygons):
+            a = _axes(polygon)
+            a = np.vstack([a, np.repeat(a[:1], k - len(a), axis=0)])
+            projections = polygon @ a.T
+            axes[i], low[i], high[i] = a, projections.min(axis=0), projections.max(axis=0)
+        self.axes, self.low, self.high = axes, low, high
+
+    def blocks(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """(S, P) bool: segment a[s]→b[s] passes through the interior of polygon p.
+
+        A segment and a convex polygon overlap exactly when no separating axis exists among
+        the polygon's edge normals and the segment's normal; touching an edge or a corner is
+        not overlapping, so paths may run along inflated edges and bend at their corners.
+        """
+        if not self.polygons:
+            return np.zeros((len(a), 0), dtype=bool)
+        pa = np.einsum("sd,pkd->spk", a, self.axes)
+        pb = np.einsum("sd,pkd->spk", b, self.axes)
+        separated = (np.maximum(pa, pb) <= self.low + _EPS) | (np.minimum(pa, pb) >= self.high - _EPS)
+        overlap = ~separated.any(axis=2)
+        # The segment's own normal as a last axis.
+        d = b - a
+        n = np.column_stack((-d[:, 1], d[:, 0]))
+        length = np.linalg.norm(n, axis=1, keepdims=True)
+        n = np.divide(n, length, out=np.zeros_like(n), where=length > 0)
+        offset = np.einsum("sd,sd->s", a, n)
+        for p, polygon in enumerate(self.polygons):
+            proj = polygon @ n.T  # (V, S)
+            side = (proj.max(axis=0) <= offset[:] + _EPS) | (proj.min(axis=0) >= offset - _EPS)
+            overlap[:, p] &= ~side
+        return overlap
+
+    def contains(self, point: np.ndarray) -> np.ndarray:
+        """(P,) bool: the point lies strictly inside polygon p."""
+        if not self.polygons:
+            return np.zeros(0, dtype=bool)
+        proj = np.einsum("d,pkd->pk", point, self.axes)
+        return ((proj > self.low + _EPS) & (proj < self.high - _EPS)).all(axis=1)
+
+
+@PLANNERS.register("visibility-graph")
+class VisibilityGraph:
+    """Shortest paths among convex polygons, inside the rectangle [lo, hi]².
+
+    Args:
+        polygons: the inflated obstacles, each a counter-clockwise (k, 2) array.
+        bounds: (x_min, y_min, x_max, y_max) the robot's centre must stay within.
+    """
+
+    def __init__(self, polygons: Sequence[np.ndarray], bounds: Sequence[float]):
+        self.obstacles = _Polygons(list(polygons))
+        self.bounds = tuple(bounds)
+        corners = np.vstack(polygons) if polygons else np.zeros((0, 2))
+        inside_map = (
+            (corners[:, 0] >= bounds[0]) & (corners[:, 0] <= bounds[2])
+            & (corners[:, 1] >= bounds[1]) & (corners[:, 1] <= bounds[3])
+        )
+        corners = corners[inside_map]
+        free = np.array([not self.obstacles.contains(c).any() for c in corners], dtype=bool)
+        self.nodes = corners[free] if len(corners) else corners
+        n = len(self.nodes)
+        ii, jj = np.triu_indices(n, k=1)
+        blocked = self.obstacles.blocks(self.nodes[ii], self.nodes[jj]).any(axis=1)
+        dist = np.full((n, n), np.inf)
+        lengths = np.linalg.norm(self.nodes[ii] - self.nodes[jj], axis=1)
+        dist[ii[~blocked], jj[~blocked]] = lengths[~blocked]
+        dist[jj[~blocked], ii[~blocked]] = lengths[~blocked]
+        np.fill_diagonal(dist, 0.0)
+        # hop[i, j]: the corner after i on the shortest path i → j.
+        hop = np.where(np.isfinite(dist), np.arange(n)[None, :], -1)
+        for k in range(n):
+            through = dist[:, k : k + 1] + dist[k : k + 1, :]
+            better = through < dist
+            dist = np.where(better, through, dist)
+            hop = np.where(better, hop[:, k : k + 1], hop)
+        self.dist, self.hop = dist, hop
+
+    def in_bounds(self, point: np.ndarray) -> bool:
+        x0, y0, x1, y1 = self.bounds
+        return x0 <= point[0] <= x1 and y0 <= point[1] <= y1
+
+    def _visible_from(self, point: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        """Which targets a straight segment from `point` reaches, ignoring the obstacles that
+        contain `point` (so a robot pushed into an inflated margin can still leave it)."""
+        if len(targets) == 0:
+            return np.zeros(0, dtype=bool)
+        blocked = self.obstacles.blocks(np.repeat(point[None], len(targets), 0), targets)
+        blocked[:, self.obstacles.contains(point)] = False
+        return ~blocked.any(axis=1)
+
+    def plan(self, start: Sequence[float], goal: Sequence[float]) -> list[tuple[float, float]] | None:
+        """The shortest path start → goal as a list of points, or None when there is none."""
+        s, g = np.asarray(start, float), np.asarray(goal, float)
+        # Direct line first: the common case of a short hop in open space.
+        direct = self.obstacles.blocks(s[None], g[None])[0]
+        direct[self.obstacles.contains(s) | self.obstacles.contains(g)] = False
+        if not direct.any():
+            return [tuple(s), tuple(g)]
+        if len(self.nodes) == 0:
+            return None
+        start_cost = np.where(
+            self._visible_from(s, self.nodes), np.linalg.norm(self.nodes - s, axis=1), np.inf
+        )
+        goal_cost = np.where(
+            self._visible_from(g, self.nodes), np.linalg.norm(self.nodes - g, axis=1), np.inf
+        )
+        total = start_cost[:, None] + self.dist + goal_cost[None, :]
+        best = int(np.argmin(total))
+        i, j = divmod(best, len(self.nodes))
+        if not np.isfinite(total[i, j]):
+            return None
+        path = [tuple(s), tuple(self.nodes[i])]
+        while i != j:
+            i = int(self.hop[i, j])
+            path.append(tuple(self.nodes[i]))
+        path.append(tuple(g))
+        return path
+
+
+def path_length(path: Sequence[Sequence[float]]) -> float:
+    """Length of a polyline [m]."""
+    points = np.asarray(path, float)
+    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
