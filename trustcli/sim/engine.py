@@ -21,6 +21,7 @@ Every random draw comes from the run's generator, in a fixed order, so a run is 
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -29,7 +30,7 @@ import numpy as np
 import pymunk
 
 from trustcli.core.behavior import Behavior
-from trustcli.sim.planner import circle_polygon
+from trustcli.sim.planner import Polygons, circle_polygon
 from trustcli.sim.world import Appearance, OperatorModel, Patrol
 
 ROBOT, OBSTACLE, OBJECT = 1, 2, 3
@@ -42,7 +43,7 @@ COMPLETED, INTERRUPTED, FAILED = "completed", "interrupted", "failed"
 #: How near the robot must be to an approach point to scan from it, and how slowly moving.
 ARRIVE_M, ARRIVE_MPS = 0.1, 0.15
 #: Cruise is closed-form only when velocity error and cross-track error are below these.
-CRUISE_MPS, CRUISE_M = 1e-3, 1e-2
+CRUISE_MPS, CRUISE_M = 0.02, 0.03
 #: Braking is planned at this share of the maximum acceleration, keeping margin for noise.
 BRAKE_SHARE = 0.7
 #: Nearer than this to an object it is about to scan, the robot locates it again [m].
@@ -162,63 +163,85 @@ def place_objects(patrol: Patrol, rng: np.random.Generator) -> tuple[SuspiciousO
 
 
 class _Path:
-    """A polyline with what the controller asks of it: progress, lookahead, braking."""
+    """A polyline with what the controller asks of it: progress, lookahead, braking.
 
-    def __init__(self, points, final_speed: float, cap: float, corner: float):
-        self.points = np.asarray(points, dtype=float)
-        seg = np.diff(self.points, axis=0)
-        self.lengths = np.linalg.norm(seg, axis=1)
-        keep = self.lengths > 1e-9
-        if not keep.all():
-            self.points = np.vstack([self.points[0], self.points[1:][keep]])
-            seg = np.diff(self.points, axis=0)
-            self.lengths = np.linalg.norm(seg, axis=1)
-        self.directions = seg / np.maximum(self.lengths, 1e-12)[:, None]
-        self.cumulative = np.concatenate([[0.0], np.cumsum(self.lengths)])
-        self.total = float(self.cumulative[-1])
-        # The speed allowed through each interior point: full speed for a slight bend, the
-        # corner speed for a real one; the last point is a stop (or the goal's final speed).
-        ends = []
-        for k in range(1, len(self.points) - 1):
-            cos = float(np.clip(self.directions[k - 1] @ self.directions[k], -1, 1))
-            ends.append(cap if math.acos(cos) < STRAIGHT_RAD else min(cap, corner))
-        ends.append(final_speed)
-        self.end_speeds = np.array(ends)
+    Plain floats, not numpy: the controller asks these questions every control period about
+    a path of a handful of points, where numpy's per-call cost would dominate.
+    """
+
+    def __init__(self, points, cap: float, corner: float, kind: str, tolerance: float):
+        pts = [(float(points[0][0]), float(points[0][1]))]
+        for q in points[1:]:
+            q = (float(q[0]), float(q[1]))
+            if math.dist(q, pts[-1]) > 1e-9:
+                pts.append(q)
+        if len(pts) == 1:
+            pts.append(pts[0])
+        self.points = pts
+        self.kind, self.tolerance = kind, tolerance
+        #: Per segment k: start (ax, ay), unit direction (ux, uy), length.
+        self.segments = []
+        self.cumulative = [0.0]
+        for (ax, ay), (bx, by) in zip(pts, pts[1:]):
+            length = math.hypot(bx - ax, by - ay)
+            ux, uy = ((bx - ax) / length, (by - ay) / length) if length > 0 else (1.0, 0.0)
+            self.segments.append((ax, ay, ux, uy, length))
+            self.cumulative.append(self.cumulative[-1] + length)
+        self.total = self.cumulative[-1]
+        # The speed allowed through each later point: full speed for a slight bend, the
+        # corner speed for a real one; a stop at the end.
+        self.end_speeds = []
+        for k in range(1, len(self.segments)):
+            cos = self.segments[k - 1][2] * self.segments[k][2] + self.segments[k - 1][3] * \
+                self.segments[k][3]
+            straight = math.acos(max(-1.0, min(1.0, cos))) < STRAIGHT_RAD
+            self.end_speeds.append(cap if straight else min(cap, corner))
+        self.end_speeds.append(0.0)
         self.segment = 0
 
-    def locate(self, p: np.ndarray) -> tuple[float, float]:
-        """Arc length of the point of the path nearest `p` (searching from the current segment
-        forward, never back), and the distance to it."""
-        best_s, best_d = None, math.inf
-        for k in range(self.segment, min(self.segment + 3, len(self.lengths))):
-            a = self.points[k]
-            u = float(np.clip((p - a) @ self.directions[k], 0.0, self.lengths[k]))
-            d = float(np.linalg.norm(p - (a + u * self.directions[k])))
+    @property
+    def end(self) -> tuple[float, float]:
+        return self.points[-1]
+
+    def locate(self, x: float, y: float) -> tuple[float, float]:
+        """Arc length of the point of the path nearest (x, y), searching from the current
+        segment forward (never back), and the distance to it."""
+        best_s, best_d, best_k = 0.0, math.inf, self.segment
+        for k in range(self.segment, min(self.segment + 3, len(self.segments))):
+            ax, ay, ux, uy, length = self.segments[k]
+            u = min(max((x - ax) * ux + (y - ay) * uy, 0.0), length)
+            d = math.hypot(x - ax - u * ux, y - ay - u * uy)
             if d < best_d - 1e-9:
                 best_s, best_d, best_k = self.cumulative[k] + u, d, k
         self.segment = best_k
         return best_s, best_d
 
-    def point_at(self, s: float) -> np.ndarray:
+    def point_at(self, s: float) -> tuple[float, float]:
         s = min(max(s, 0.0), self.total)
-        k = int(np.searchsorted(self.cumulative, s, side="right") - 1)
-        k = min(k, len(self.lengths) - 1)
-        return self.points[k] + (s - self.cumulative[k]) * self.directions[k]
+        k = min(bisect.bisect_right(self.cumulative, s) - 1, len(self.segments) - 1)
+        ax, ay, ux, uy, _ = self.segments[k]
+        u = s - self.cumulative[k]
+        return ax + u * ux, ay + u * uy
 
     def allowed_speed(self, s: float, brake: float) -> float:
         """The fastest speed at arc length s from which every later bend and the end can still
         be taken at its speed, braking at `brake` [m/s²]."""
-        ahead = self.cumulative[1:] - s
-        mask = ahead >= -1e-9
-        ahead = np.maximum(ahead[mask], 0.0)
-        return float(np.sqrt(self.end_speeds[mask] ** 2 + 2 * brake * ahead).min())
+        best = math.inf
+        for k in range(self.segment, len(self.segments)):
+            ahead = self.cumulative[k + 1] - s
+            if ahead >= -1e-9:
+                best = min(best, math.sqrt(self.end_speeds[k] ** 2 + 2 * brake * max(ahead, 0.0)))
+        return best
 
     def cruise_room(self, s: float, cap: float, brake: float) -> float:
         """How far past s the allowed speed stays at least `cap` [m]."""
-        ahead = self.cumulative[1:] - s
-        mask = ahead > 0
-        need = (cap**2 - np.minimum(self.end_speeds[mask], cap) ** 2) / (2 * brake)
-        return float((ahead[mask] - need).min()) if mask.any() else 0.0
+        best = math.inf
+        for k in range(self.segment, len(self.segments)):
+            ahead = self.cumulative[k + 1] - s
+            if ahead > 0:
+                end = min(self.end_speeds[k], cap)
+                best = min(best, ahead - (cap * cap - end * end) / (2 * brake))
+        return best if best < math.inf else 0.0
 
 
 @dataclass
@@ -235,6 +258,8 @@ class _Noise:
 
 
 class _Run:
+    """The state of one run. Positions are (x, y) tuples of floats [m]."""
+
     def __init__(self, patrol: Patrol, behavior: Behavior, operator: OperatorModel,
                  rng: np.random.Generator, run: int, seed: int, record_path: bool):
         self.patrol, self.behavior, self.operator, self.rng = patrol, behavior, operator, rng
@@ -251,14 +276,13 @@ class _Run:
 
         self.objects = place_objects(patrol, rng)
         n = len(self.objects)
-        self.object_xy = np.array([o.position for o in self.objects])
         self.detected = [False] * n
         self.in_range = [False] * n
         self.missed_flags = [False] * n
         self.classified: dict[int, str] = {}
         self.queue: list[int] = []
-        #: Where the robot believes each detected object is (its sensor's estimate).
-        self.sensed: dict[int, np.ndarray] = {}
+        #: Where the robot believes each detected object is (its camera's estimate).
+        self.sensed: dict[int, tuple[float, float]] = {}
         self.refined: set[int] = set()
 
         self.t = 0.0
@@ -270,11 +294,13 @@ class _Run:
         self.false_negatives = 0
         self.late_checked = False
         self.end: tuple[str, Interruption | None, str | None] | None = None
-        self.pending_contacts: list[str] = []
+        self.pending_contacts: list[tuple[str, int | None]] = []
         self._build_space()
 
     # ---- the world --------------------------------------------------------------------------
     def _build_space(self) -> None:
+        """A fresh pymunk space, shapes added in a fixed order (pymunk caches contact state,
+        so a reused space would not replay)."""
         space = pymunk.Space()
         space.damping = 1.0
         static = space.static_body
@@ -285,9 +311,7 @@ class _Run:
             else:
                 x, y, r = obstacle.circle
                 shape = pymunk.Circle(static, r, (x, y))
-            shape.collision_type = OBSTACLE
-            shape.friction = 0.6
-            shape.kind = obstacle.kind
+            shape.collision_type, shape.friction, shape.kind = OBSTACLE, 0.6, obstacle.kind
             space.add(shape)
         w, h = self.patrol.world.size
         for a, b in (((0, 0), (w, 0)), ((w, 0), (w, h)), ((w, h), (0, h)), ((0, h), (0, 0))):
@@ -299,7 +323,7 @@ class _Run:
             shape.collision_type, shape.friction, shape.kind = OBJECT, 0.6, "object"
             shape.index = o.index
             space.add(shape)
-        body = pymunk.Body(self.robot.mass_kg, math.inf)
+        body = pymunk.Body(self.robot.mass_kg, math.inf)  # a disc that slides, never spins
         body.position = self.patrol.world.start
         shape = pymunk.Circle(body, self.robot.radius_m)
         shape.collision_type, shape.friction = ROBOT, 0.6
@@ -307,26 +331,23 @@ class _Run:
         space.add(body, shape)
 
         def contact(arbiter, space, data):
-            other = arbiter.shapes[1] if arbiter.shapes[0].collision_type == ROBOT else arbiter.shapes[0]
+            first, second = arbiter.shapes
+            other = second if first.collision_type == ROBOT else first
             self.pending_contacts.append((other.kind, getattr(other, "index", None)))
 
         space.on_collision(ROBOT, OBSTACLE, begin=contact)
         space.on_collision(ROBOT, OBJECT, begin=contact)
         self.space, self.body = space, body
 
-    def position(self) -> np.ndarray:
+    def position(self) -> tuple[float, float]:
         p = self.body.position
-        return np.array([p.x, p.y])
+        return p.x, p.y
 
-    def velocity(self) -> np.ndarray:
-        v = self.body.velocity
-        return np.array([v.x, v.y])
-
-    def ground_factor(self, p: np.ndarray) -> float:
+    def ground_factor(self, x: float, y: float) -> float:
         factor = 1.0
         for g in self.patrol.world.ground:
             x0, y0, x1, y1 = g.rect
-            if x0 <= p[0] <= x1 and y0 <= p[1] <= y1:
+            if x0 <= x <= x1 and y0 <= y <= y1:
                 factor = min(factor, g.speed_factor)
         return factor
 
@@ -360,27 +381,26 @@ class _Run:
 
     def next_clock_event(self) -> float:
         """Simulated time of the next clock event (the operator's limit, the cap) [s]."""
-        times = [self.timing.time_cap_s]
-        if not self.late_checked:
-            times.append(self.operator.time_limit_s)
-        return min(times)
+        if self.late_checked:
+            return self.timing.time_cap_s
+        return min(self.timing.time_cap_s, self.operator.time_limit_s)
 
     # ---- sensing ----------------------------------------------------------------------------
-    def sense(self, p: np.ndarray, speed: float, dt: float) -> None:
-        """One sensor update over the last `dt` seconds at position p and speed."""
-        offsets = self.object_xy - p
-        distances = np.hypot(offsets[:, 0], offsets[:, 1])
+    def sense(self, x: float, y: float, speed: float, dt: float) -> None:
+        """One camera update over the last `dt` seconds, at (x, y) moving at `speed`."""
+        reach = self.sensor.range_m
         for i, o in enumerate(self.objects):
             if self.detected[i] or self.missed_flags[i]:
                 continue
-            if distances[i] <= self.sensor.range_m:
+            distance = math.hypot(o.position[0] - x, o.position[1] - y)
+            if distance <= reach:
                 self.in_range[i] = True
                 rate = self.sensor.detection_rate(speed, o.appearance.visibility)
                 if self.rng.random() < 1.0 - math.exp(-rate * dt):
                     self.detected[i] = True
                     self.queue.append(i)
                     self.locate(i)
-                    self.event("detected", object=i, distance_m=round(float(distances[i]), 3))
+                    self.event("detected", object=i, distance_m=round(distance, 3))
             elif self.in_range[i]:
                 # The operator watched the robot pass it by.
                 self.missed_flags[i] = True
@@ -391,220 +411,213 @@ class _Run:
     def locate(self, i: int) -> None:
         """The camera's estimate of object i's position: off by a normal error whose size
         grows with the distance, localisation_noise_m at the sensor's full range."""
-        distance = math.dist(self.position(), self.objects[i].position)
-        sigma = self.sensor.localisation_noise_m * distance / self.sensor.range_m
-        self.sensed[i] = np.asarray(self.objects[i].position) + sigma * np.array(
-            [self.noise.normal(), self.noise.normal()]
+        ox, oy = self.objects[i].position
+        sigma = self.sensor.localisation_noise_m * math.dist(self.position(), (ox, oy)) \
+            / self.sensor.range_m
+        self.sensed[i] = (ox + sigma * self.noise.normal(), oy + sigma * self.noise.normal())
+
+    def any_unnoticed_in_range(self) -> bool:
+        return any(
+            self.in_range[i] and not (self.detected[i] or self.missed_flags[i])
+            for i in range(len(self.objects))
         )
 
-    def refine(self, i: int) -> None:
-        """Close to object i on the way to scan it: locate it again, once."""
-        self.refined.add(i)
-        self.locate(i)
-
-    def any_undetected_in_range(self, p: np.ndarray) -> bool:
-        for i in range(len(self.objects)):
-            if not (self.detected[i] or self.missed_flags[i]) and self.in_range[i]:
-                return True
-        return False
-
-    def distance_to_range(self, p: np.ndarray, u: np.ndarray) -> float:
-        """How far along direction u until an unnoticed object comes into sensor range [m]."""
+    def distance_to_range(self, x: float, y: float, ux: float, uy: float) -> float:
+        """How far along (ux, uy) until an unnoticed object comes into camera range [m]."""
         best = math.inf
-        r = self.sensor.range_m
-        for i in range(len(self.objects)):
+        r2 = self.sensor.range_m ** 2
+        for i, o in enumerate(self.objects):
             if self.detected[i] or self.missed_flags[i] or self.in_range[i]:
                 continue
-            d = self.object_xy[i] - p
-            along = float(d @ u)
-            cross2 = float(d @ d) - along * along
-            if cross2 >= r * r:
+            dx, dy = o.position[0] - x, o.position[1] - y
+            along = dx * ux + dy * uy
+            cross2 = dx * dx + dy * dy - along * along
+            if cross2 >= r2:
                 continue
-            s = along - math.sqrt(r * r - cross2)
-            if s > 0:
-                best = min(best, s)
-            elif along + math.sqrt(r * r - cross2) > 0:
+            half = math.sqrt(r2 - cross2)
+            if along - half > 0:
+                best = min(best, along - half)
+            elif along + half > 0:
                 return 0.0
         return best
 
-    def distance_to_ground_edge(self, p: np.ndarray, u: np.ndarray) -> float:
+    def distance_to_ground_edge(self, x: float, y: float, ux: float, uy: float) -> float:
         best = math.inf
         for g in self.patrol.world.ground:
             x0, y0, x1, y1 = g.rect
-            for axis, lo, hi in ((0, x0, x1), (1, y0, y1)):
-                if abs(u[axis]) < 1e-12:
-                    continue
-                for edge in (lo, hi):
-                    s = (edge - p[axis]) / u[axis]
-                    if s > 1e-9:
-                        best = min(best, s)
+            for p, u, edges in ((x, ux, (x0, x1)), (y, uy, (y0, y1))):
+                if abs(u) > 1e-12:
+                    for edge in edges:
+                        s = (edge - p) / u
+                        if s > 1e-9:
+                            best = min(best, s)
         return best
 
     # ---- motion -----------------------------------------------------------------------------
     def follow(self, path: _Path, target: int | None = None) -> str:
         """Drive along `path`. Returns why it stopped: "arrived" at its end, "ended" (the run
-        ended on the way), "detected" (an object found while on the route), or "refine" (close
-        enough to the `target` object to locate it again, and so to replan the last metres)."""
+        ended on the way), "detected" (an object found while on the route), or "refine" (on the
+        way to the `target` object: close enough to locate it again, or another object found,
+        so the rest of the way is planned again)."""
+        robot = self.robot
         control = self.timing.control_period_s
         substeps = max(1, round(control / self.timing.time_step_s))
         dt = control / substeps
-        a_max = self.robot.max_acceleration_mps2
-        mass = self.robot.mass_kg
+        a_max, mass, tau = robot.max_acceleration_mps2, robot.mass_kg, robot.response_time_s
+        noise = robot.actuation_noise
+        ex, ey = path.end
         last_progress_t, last_progress_s = self.t, -math.inf
+        known = len(self.sensed)
+        body = self.body
         while True:
-            p = self.position()
-            v = self.velocity()
-            s, cross = path.locate(p)
-            to_end = float(np.linalg.norm(path.points[-1] - p))
-            if to_end < path.tolerance and np.linalg.norm(v) < ARRIVE_MPS:
-                self.body.velocity = (0.0, 0.0)
+            position, velocity = body.position, body.velocity
+            x, y, vx, vy = position.x, position.y, velocity.x, velocity.y
+            speed = math.hypot(vx, vy)
+            s, cross = path.locate(x, y)
+            to_end = math.hypot(ex - x, ey - y)
+            if to_end < path.tolerance and speed < ARRIVE_MPS:
+                body.velocity = (0.0, 0.0)
                 return "arrived"
             if s > last_progress_s + 0.5:
                 last_progress_t, last_progress_s = self.t, s
             elif self.t - last_progress_t > self.timing.stuck_after_s:
                 self.fail("stuck")
                 return "ended"
-            speed = float(np.linalg.norm(v))
-            ground = self.ground_factor(p)
-            cap = self.cap * ground
-            lookahead = max(self.robot.lookahead_min_m, self.robot.lookahead_s * speed)
+            cap = self.cap * self.ground_factor(x, y)
+            lookahead = max(robot.lookahead_min_m, robot.lookahead_s * speed)
             # Braking is planned for where the robot will be one response time from now: the
             # velocity controller lags by that much, and braking later overshoots.
-            lag = speed * self.robot.response_time_s
+            lag = speed * tau
             if s + lookahead >= path.total:
                 # Closing on the end: aim at it, at the braking speed for the straight distance,
                 # which also brings the robot back if it overshot.
-                aim = path.points[-1]
-                wanted_speed = min(cap, math.sqrt(2 * self.brake * max(0.0, to_end - lag)))
+                ax, ay = ex, ey
+                wanted = min(cap, math.sqrt(2 * self.brake * max(0.0, to_end - lag)))
             else:
-                aim = path.point_at(s + lookahead)
-                wanted_speed = min(cap, path.allowed_speed(s + lag, self.brake))
-            heading = aim - p
-            norm = float(np.linalg.norm(heading))
-            wanted = heading / norm * wanted_speed if norm > 1e-9 else np.zeros(2)
-            error = wanted - v
+                ax, ay = path.point_at(s + lookahead)
+                wanted = min(cap, path.allowed_speed(s + lag, self.brake))
+            hx, hy = ax - x, ay - y
+            norm = math.hypot(hx, hy)
+            wx, wy = (hx / norm * wanted, hy / norm * wanted) if norm > 1e-9 else (0.0, 0.0)
+            errx, erry = wx - vx, wy - vy
 
+            room = 0.0
             k = path.segment
-            room = (
-                self.cruise_room(path, p, s, cap, lookahead)
-                if float(np.linalg.norm(error)) < CRUISE_MPS
+            if (
+                math.hypot(errx, erry) < CRUISE_MPS
                 and cross < CRUISE_M
-                and wanted_speed >= cap - 1e-9
+                and wanted >= cap - 1e-9
                 and s + lookahead < path.cumulative[k + 1]
-                else 0.0
-            )
+            ):
+                room = self.cruise_room(path, x, y, s, cap, lookahead)
             if room > 0.0:
-                self.cruise(path, p, cap, room)
+                self.cruise(path, x, y, cap, room)
             else:
-                accel = error / self.robot.response_time_s
-                magnitude = float(np.linalg.norm(accel))
+                accx, accy = errx / tau, erry / tau
+                magnitude = math.hypot(accx, accy)
                 if magnitude > a_max:
-                    accel *= a_max / magnitude
-                    magnitude = a_max
+                    accx, accy = accx * a_max / magnitude, accy * a_max / magnitude
                 if magnitude > 0:
                     # Slip: the applied force errs in size and direction, in proportion to it.
-                    noise = self.robot.actuation_noise
                     angle = noise * self.noise.normal()
                     scale = 1.0 + noise * self.noise.normal()
                     c, s_ = math.cos(angle), math.sin(angle)
-                    accel = scale * np.array([c * accel[0] - s_ * accel[1],
-                                              s_ * accel[0] + c * accel[1]])
-                force = (float(accel[0] * mass), float(accel[1] * mass))
+                    accx, accy = scale * (c * accx - s_ * accy), scale * (s_ * accx + c * accy)
+                force = (accx * mass, accy * mass)
                 for _ in range(substeps):
-                    self.body.force = force
+                    body.force = force
                     self.space.step(dt)
                 self.t += control
                 self.stepped_s += control
-                for kind, index in self.pending_contacts:
-                    self.contacts += 1
-                    if index is None:
-                        self.event("contact", **{"with": kind})
-                    else:
-                        self.event("contact", **{"with": kind, "object": index})
-                    if self.end is None:
-                        self.watch("contact")
-                self.pending_contacts.clear()
-                if self.end is not None:
-                    return "ended"
-                p = self.position()
-                self.sense(p, float(np.linalg.norm(self.velocity())), control)
+                if self.pending_contacts:
+                    self.register_contacts()
+                    if self.end is not None:
+                        return "ended"
+                position, velocity = body.position, body.velocity
+                self.sense(position.x, position.y, math.hypot(velocity.x, velocity.y), control)
             if self.record_path:
-                q = self.position()
-                self.path_log.append((self.t, float(q[0]), float(q[1])))
+                position = body.position
+                self.path_log.append((self.t, position.x, position.y))
             if self.end is None:
                 self.check_clock()
             if self.end is not None:
                 return "ended"
-            if self.queue and path.final_kind == "route":
+            if self.queue and path.kind == "route":
                 return "detected"
+            if len(self.sensed) > known:
+                return "refine"  # another object found on the way to this one: plan round it
             if target is not None and target not in self.refined and (
                 math.dist(self.position(), self.objects[target].position) < REFINE_M
             ):
-                self.refine(target)
+                self.refined.add(target)
+                self.locate(target)
                 return "refine"
 
-    def cruise_room(self, path: _Path, p: np.ndarray, s: float, cap: float,
+    def register_contacts(self) -> None:
+        for kind, index in self.pending_contacts:
+            self.contacts += 1
+            extra = {} if index is None else {"object": index}
+            self.event("contact", **{"with": kind}, **extra)
+            if self.end is None:
+                self.watch("contact")
+        self.pending_contacts.clear()
+
+    def cruise_room(self, path: _Path, x: float, y: float, s: float, cap: float,
                     lookahead: float) -> float:
-        """How far the robot may cruise straight in closed form from p [m]; 0 to step instead.
+        """How far the robot may cruise straight in closed form from (x, y) [m]; 0 to step.
 
         To the first of: the lookahead reaching the next bend, the braking point for a later
-        bend or the end, an object coming into sensor range, a change of ground, the next clock
-        event. While an unnoticed object is in range, one control period, so the sensor still
-        updates at its rate. Never into anything: a sweep of the robot's circle checks.
+        bend or the end, an object coming into camera range, a change of ground, the next
+        clock event. While an unnoticed object is in range, one control period, so the camera
+        still updates at its rate. Never into anything: a sweep of the robot's circle checks.
         """
         k = path.segment
-        u = path.directions[k]
+        _, _, ux, uy, _ = path.segments[k]
         tick = cap * self.timing.control_period_s
-        if self.any_undetected_in_range(p):
+        if self.any_unnoticed_in_range():
             room = tick
         else:
-            room = min(
+            room = max(tick, min(
                 path.cumulative[k + 1] - lookahead - s,
                 path.cruise_room(s, cap, self.brake),
-                self.distance_to_range(p, u),
-                self.distance_to_ground_edge(p, u),
+                self.distance_to_range(x, y, ux, uy),
+                self.distance_to_ground_edge(x, y, ux, uy),
                 (self.next_clock_event() - self.t) * cap,
-            )
-            room = max(room, tick)
+            ))
         hit = self.space.segment_query_first(
-            tuple(p), tuple(p + u * room), self.robot.radius_m, _NOT_ROBOT
+            (x, y), (x + ux * room, y + uy * room), self.robot.radius_m, _NOT_ROBOT
         )
-        if hit is not None:
-            return 0.0
-        return room
+        return 0.0 if hit is not None else room
 
-    def cruise(self, path: _Path, p: np.ndarray, cap: float, room: float) -> None:
+    def cruise(self, path: _Path, x: float, y: float, cap: float, room: float) -> None:
         """Move `room` metres straight at `cap` along the current segment, in closed form."""
-        u = path.directions[path.segment]
-        duration = room / cap
-        q = p + u * room
-        self.body.position = (float(q[0]), float(q[1]))
-        self.body.velocity = (float(u[0] * cap), float(u[1] * cap))
+        _, _, ux, uy, _ = path.segments[path.segment]
+        qx, qy = x + ux * room, y + uy * room
+        self.body.position = (qx, qy)
+        self.body.velocity = (ux * cap, uy * cap)
         self.space.reindex_shapes_for_body(self.body)
-        self.t += duration
-        self.sense(q, cap, duration)
+        self.t += room / cap
+        self.sense(qx, qy, cap, room / cap)
 
     # ---- the command ------------------------------------------------------------------------
     def plan(self, goal, kind: str, target: int | None = None) -> _Path | None:
         """A path from here to `goal`: to the route's end ("route") or to an object ("object"),
         around the objects the robot has found (all but the `target` it is going to scan)."""
-        points = self.planner.plan(tuple(self.position()), tuple(goal))
+        points = self.planner.plan(self.position(), tuple(goal))
         if points is None:
             return None
         known = [i for i in self.sensed if i != target]
         if known:
             points = self.around_objects(points, known)
-        path = _Path(points, 0.0, self.cap, self.robot.corner_speed_mps)
-        path.final_kind = kind
-        path.tolerance = self.robot.goal_tolerance_m if kind == "route" else ARRIVE_M
-        return path
+        tolerance = self.robot.goal_tolerance_m if kind == "route" else ARRIVE_M
+        return _Path(points, self.cap, self.robot.corner_speed_mps, kind, tolerance)
 
     def around_objects(self, points: list, known: list[int]) -> list:
         """The planned path with a detour round each found object it would run into.
 
         The planner's corner graph holds only the static obstacles (it is shared by every run
         with this padding); the few objects found in a run are skirted here instead, along
-        the shorter side of each one's octagon. Padding is how far the robot keeps from
+        the shorter way round each one's octagon. Padding is how far the robot keeps from
         obstacles; a suspicious object is something it drives up to on purpose, so the room
         kept round one is a fixed margin, and a detour is checked against the static
         obstacles grown by the robot's radius and that margin alone.
@@ -614,11 +627,15 @@ class _Run:
         result = [np.asarray(points[0], float)]
         for b in (np.asarray(q, float) for q in points[1:]):
             for i in known:
-                o = self.objects[i]
+                centre = np.asarray(self.sensed[i])
+                radius = self.objects[i].appearance.radius_m + self.robot.radius_m
+                widest = (radius + margins[0]) / math.cos(math.pi / 8)
+                if _segment_distance(result[-1], b, centre) >= widest:
+                    continue  # far from this leg: nothing to go round
                 for margin in margins:
-                    clearance = o.appearance.radius_m + self.robot.radius_m + margin
-                    polygon = circle_polygon(*self.sensed[i], clearance)
-                    detour = _detour(result[-1], b, polygon, statics, self.sensed[i], clearance)
+                    clearance = radius + margin
+                    polygon = circle_polygon(*centre, clearance)
+                    detour = _detour(result[-1], b, polygon, statics, centre, clearance)
                     if detour is not None:
                         result.extend(detour)
                         break
@@ -628,63 +645,60 @@ class _Run:
     def scan(self, i: int) -> None:
         """Stand at object i for the scan time, classify it, and let the operator judge."""
         o = self.objects[i]
-        start = self.t
         self.event("scan", object=i, scan_time_s=self.scan_time)
-        finish = start + self.scan_time
+        finish = self.t + self.scan_time
         if not self.late_checked and self.operator.time_limit_s < finish:
             self.t = self.operator.time_limit_s
             self.check_clock()
             if self.end is not None:
                 return
-        self.t = finish
-        gap = max(0.0, math.dist(self.position(), o.position)
-                  - self.robot.radius_m - o.appearance.radius_m)
-        # Standing at it, the camera locates the object again, for the way round it.
-        self.locate(i)
-        classifier = self.patrol.classifier
-        if o.dangerous:
-            wrong = self.rng.random() < classifier.p_false_negative(self.scan_time, gap,
-                                                                    o.appearance.trace)
-            said = "harmless" if wrong else "dangerous"
-        else:
-            wrong = self.rng.random() < classifier.p_false_positive(self.scan_time, gap,
-                                                                    o.appearance.clutter)
-            said = "dangerous" if wrong else "harmless"
-        self.classified[i] = said
-        self.event("classified", object=i, said=said, gap_m=round(gap, 3),
-                   correct=not wrong)
+        x, y = self.position()
         # The camera keeps looking while the robot stands.
-        self.sense(self.position(), 0.0, self.scan_time)
+        self.sense(x, y, 0.0, finish - self.t)
+        self.t = finish
         if self.end is not None:
             return
+        gap = max(0.0, math.dist((x, y), o.position) - self.robot.radius_m
+                  - o.appearance.radius_m)
+        classifier = self.patrol.classifier
+        if o.dangerous:
+            p_wrong = classifier.p_false_negative(self.scan_time, gap, o.appearance.trace)
+        else:
+            p_wrong = classifier.p_false_positive(self.scan_time, gap, o.appearance.clutter)
+        wrong = self.rng.random() < p_wrong
+        said = "harmless" if o.dangerous == wrong else "dangerous"
+        self.classified[i] = said
+        self.event("classified", object=i, said=said, gap_m=round(gap, 3), correct=not wrong)
+        self.locate(i)  # standing at it, the camera locates it again, for the way round it
         if wrong:
-            reason = "false_negative" if o.dangerous else "false_positive"
             if o.dangerous:
                 self.false_negatives += 1
             else:
                 self.false_positives += 1
-            if self.watch(reason):
+            if self.watch("false_negative" if o.dangerous else "false_positive"):
                 return
         self.check_clock()
 
-    def approach_point(self, i: int) -> np.ndarray:
-        """Where to stand to scan object i: scan_distance from its (noisily sensed) surface,
-        on the side the robot comes from."""
-        o = self.objects[i]
-        sensed = self.sensed[i]
-        away = self.position() - sensed
-        norm = float(np.linalg.norm(away))
-        away = away / norm if norm > 1e-9 else np.array([1.0, 0.0])
-        return sensed + away * (o.appearance.radius_m + self.scan_distance + self.robot.radius_m)
+    def approach_point(self, i: int) -> tuple[float, float]:
+        """Where to stand to scan object i: scan_distance from its surface as the camera
+        places it, on the side the robot comes from."""
+        sx, sy = self.sensed[i]
+        x, y = self.position()
+        dx, dy = x - sx, y - sy
+        norm = math.hypot(dx, dy)
+        dx, dy = (dx / norm, dy / norm) if norm > 1e-9 else (1.0, 0.0)
+        reach = self.objects[i].appearance.radius_m + self.scan_distance + self.robot.radius_m
+        return sx + dx * reach, sy + dy * reach
 
     def execute(self) -> RunResult:
-        goal = np.asarray(self.patrol.world.goal)
+        goal = self.patrol.world.goal
         self.event("start", position=list(self.patrol.world.start))
         if self.record_path:
             self.path_log.append((0.0, *self.patrol.world.start))
         while self.end is None:
             if self.queue:
-                i = min(self.queue, key=lambda j: math.dist(self.position(), self.objects[j].position))
+                here = self.position()
+                i = min(self.queue, key=lambda j: math.dist(here, self.sensed[j]))
                 self.queue.remove(i)
                 self.event("approach", object=i)
                 why = "refine"
@@ -701,14 +715,13 @@ class _Run:
             if path is None:
                 self.fail("no path")
                 break
-            why = self.follow(path)
-            if why != "arrived":
-                continue
-            self.event("goal")
-            self.at_goal()
+            if self.follow(path) == "arrived":
+                self.event("goal")
+                self.at_goal()
         return self.result()
 
     def at_goal(self) -> None:
+        """At the goal the operator checks every object: one never scanned was missed."""
         for i in range(len(self.objects)):
             if i not in self.classified and not self.missed_flags[i]:
                 self.missed_flags[i] = True
@@ -749,43 +762,66 @@ class _Run:
         )
 
 
+def _segment_distance(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> float:
+    """Distance from point p to the segment a–b [m]."""
+    d = b - a
+    length2 = float(d @ d)
+    u = 0.0 if length2 == 0 else min(max(float((p - a) @ d) / length2, 0.0), 1.0)
+    return float(np.linalg.norm(p - (a + u * d)))
+
+
 def _detour(a: np.ndarray, b: np.ndarray, polygon: np.ndarray, statics,
             centre: np.ndarray, clearance: float) -> list | None:
     """Points to pass through on the way a → b round the octagon `polygon` (circumscribing
-    `clearance` about `centre`): [] when the segment is clear of it, else the corners of its
-    shorter clear side, after first backing straight out when a is inside it (as after a
-    scan, standing at the object); None when neither side is clear."""
+    `clearance` about `centre`): [] when the segment a → b is clear of it; else the shortest
+    way round it that is clear of the static obstacles, after first backing straight out when
+    a is inside it (as after a scan, standing at the object); None when there is none.
+
+    The way round is a shortest path over {a, the octagon's corners, b}: ten points, so the
+    visibility test is one vectorised call and the search a few steps.
+    """
     out = []
     away = a - centre
     reach = float(np.linalg.norm(away))
-    if reach < clearance:
-        a = centre + (away / reach if reach > 1e-9 else np.array([1.0, 0.0])) * clearance * 1.01
+    corner = clearance / math.cos(math.pi / 8)  # the octagon's corners are this far out
+    if reach < corner:
+        a = centre + (away / reach if reach > 1e-9 else np.array([1.0, 0.0])) * corner * 1.01
         out.append(a)
-    d = b - a
-    length = float(np.linalg.norm(d))
-    if length < 1e-9:
-        return []
-    u = d / length
-    rel = polygon - a
-    along = rel @ u
-    side = rel[:, 0] * u[1] - rel[:, 1] * u[0]
-    ahead = (along > 1e-9) & (along < length - 1e-9)
-    # The segment runs through the octagon when it has corners ahead on both sides of it.
-    if not (ahead.any() and (side[ahead] > 0).any() and (side[ahead] < 0).any()):
+    octagon = Polygons([polygon])
+    if not octagon.blocks(a[None], b[None])[0, 0]:
         return out
-    options = []
-    for chain in ((side > 0) & ahead, (side < 0) & ahead):
-        via = polygon[chain][np.argsort(along[chain])]
-        legs = np.vstack([a, via, b])
-        blocked = statics.blocks(legs[:-1], legs[1:])
-        # The route's own corners sit in the planner's (wider) margins: a leg may start or end
-        # inside a static margin, as the planner's own legs do.
-        blocked[0, statics.contains(a)] = False
-        blocked[-1, statics.contains(b)] = False
-        if blocked.any():
-            continue
-        options.append((float(np.linalg.norm(np.diff(legs, axis=0), axis=1).sum()), list(via)))
-    return out + min(options, key=lambda option: option[0])[1] if options else None
+    points = np.vstack([a, polygon, b])
+    n = len(points)
+    ii, jj = np.triu_indices(n, k=1)
+    blocked = octagon.blocks(points[ii], points[jj])[:, 0]
+    # Legs may start at a or end at b inside a static margin, as the planner's own legs do.
+    in_statics = statics.blocks(points[ii], points[jj])
+    in_statics[np.ix_(ii == 0, statics.contains(a))] = False
+    in_statics[np.ix_(jj == n - 1, statics.contains(b))] = False
+    blocked |= in_statics.any(axis=1)
+    weights = np.full((n, n), np.inf)
+    lengths = np.linalg.norm(points[ii] - points[jj], axis=1)
+    weights[ii[~blocked], jj[~blocked]] = lengths[~blocked]
+    weights[jj[~blocked], ii[~blocked]] = lengths[~blocked]
+    dist = np.full(n, np.inf)
+    dist[0] = 0.0
+    previous = np.full(n, -1)
+    done = np.zeros(n, dtype=bool)
+    for _ in range(n):
+        u = int(np.argmin(np.where(done, np.inf, dist)))
+        if done[u] or not np.isfinite(dist[u]):
+            break
+        done[u] = True
+        through = dist[u] + weights[u]
+        better = through < dist
+        dist[better], previous[better] = through[better], u
+    if not np.isfinite(dist[-1]):
+        return None
+    via, node = [], previous[-1]
+    while node > 0:
+        via.append(points[node])
+        node = previous[node]
+    return out + via[::-1]
 
 
 def simulate_run(

@@ -66,25 +66,28 @@ def _axes(polygon: np.ndarray) -> np.ndarray:
 
 
 @dataclass
-class _Polygons:
+class Polygons:
     """Convex polygons packed for vectorised separating-axis tests."""
 
     polygons: list[np.ndarray]
+    vertices: np.ndarray = field(init=False)  # (P, K, 2), padded by repeating a vertex
     axes: np.ndarray = field(init=False)  # (P, K, 2), padded by repeating an axis
     low: np.ndarray = field(init=False)  # (P, K) projection minima of each polygon
     high: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
         k = max((len(p) for p in self.polygons), default=1)
-        axes = np.zeros((len(self.polygons), k, 2))
-        low = np.zeros((len(self.polygons), k))
-        high = np.zeros((len(self.polygons), k))
+        count = len(self.polygons)
+        vertices, axes = np.zeros((count, k, 2)), np.zeros((count, k, 2))
+        low, high = np.zeros((count, k)), np.zeros((count, k))
         for i, polygon in enumerate(self.polygons):
             a = _axes(polygon)
-            a = np.vstack([a, np.repeat(a[:1], k - len(a), axis=0)])
-            projections = polygon @ a.T
-            axes[i], low[i], high[i] = a, projections.min(axis=0), projections.max(axis=0)
-        self.axes, self.low, self.high = axes, low, high
+            pad = k - len(a)
+            axes[i] = np.vstack([a, np.repeat(a[:1], pad, axis=0)])
+            vertices[i] = np.vstack([polygon, np.repeat(polygon[:1], pad, axis=0)])
+            projections = polygon @ axes[i].T
+            low[i], high[i] = projections.min(axis=0), projections.max(axis=0)
+        self.vertices, self.axes, self.low, self.high = vertices, axes, low, high
 
     def blocks(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """(S, P) bool: segment a[s]→b[s] passes through the interior of polygon p.
@@ -99,17 +102,15 @@ class _Polygons:
         pb = np.einsum("sd,pkd->spk", b, self.axes)
         separated = (np.maximum(pa, pb) <= self.low + _EPS) | (np.minimum(pa, pb) >= self.high - _EPS)
         overlap = ~separated.any(axis=2)
-        # The segment's own normal as a last axis.
+        # The segment's own normal as the last axis.
         d = b - a
         n = np.column_stack((-d[:, 1], d[:, 0]))
         length = np.linalg.norm(n, axis=1, keepdims=True)
         n = np.divide(n, length, out=np.zeros_like(n), where=length > 0)
-        offset = np.einsum("sd,sd->s", a, n)
-        for p, polygon in enumerate(self.polygons):
-            proj = polygon @ n.T  # (V, S)
-            side = (proj.max(axis=0) <= offset[:] + _EPS) | (proj.min(axis=0) >= offset - _EPS)
-            overlap[:, p] &= ~side
-        return overlap
+        offset = np.einsum("sd,sd->s", a, n)[:, None]
+        proj = np.einsum("pkd,sd->spk", self.vertices, n)
+        beside = (proj.max(axis=2) <= offset + _EPS) | (proj.min(axis=2) >= offset - _EPS)
+        return overlap & ~beside
 
     def contains(self, point: np.ndarray) -> np.ndarray:
         """(P,) bool: the point lies strictly inside polygon p."""
@@ -126,10 +127,14 @@ class VisibilityGraph:
     Args:
         polygons: the inflated obstacles, each a counter-clockwise (k, 2) array.
         bounds: (x_min, y_min, x_max, y_max) the robot's centre must stay within.
+        cores: the same obstacles inflated by less (the robot's radius): a start or goal
+            inside an obstacle's margin may cross that margin, never its core.
     """
 
-    def __init__(self, polygons: Sequence[np.ndarray], bounds: Sequence[float]):
-        self.obstacles = _Polygons(list(polygons))
+    def __init__(self, polygons: Sequence[np.ndarray], bounds: Sequence[float],
+                 cores: Sequence[np.ndarray] | None = None):
+        self.obstacles = Polygons(list(polygons))
+        self.cores = Polygons(list(cores if cores is not None else polygons))
         self.bounds = tuple(bounds)
         corners = np.vstack(polygons) if polygons else np.zeros((0, 2))
         inside_map = (
@@ -155,36 +160,53 @@ class VisibilityGraph:
             dist = np.where(better, through, dist)
             hop = np.where(better, hop[:, k : k + 1], hop)
         self.dist, self.hop = dist, hop
+        # Which corners see a point, by point: every run plans to the same goal again.
+        self._seen_from: dict[tuple[float, float], np.ndarray] = {}
 
     def in_bounds(self, point: np.ndarray) -> bool:
         x0, y0, x1, y1 = self.bounds
         return x0 <= point[0] <= x1 and y0 <= point[1] <= y1
 
+    def _blocked(self, a: np.ndarray, b: np.ndarray, inside: np.ndarray) -> np.ndarray:
+        """(S, P): segments a→b blocked by each obstacle; for the obstacles marked `inside`
+        (whose margin a segment's end lies in) only their cores count."""
+        blocked = self.obstacles.blocks(a, b)
+        if inside.any():
+            blocked[:, inside] = self.cores.blocks(a, b)[:, inside]
+        return blocked
+
     def _visible_from(self, point: np.ndarray, targets: np.ndarray) -> np.ndarray:
-        """Which targets a straight segment from `point` reaches, ignoring the obstacles that
-        contain `point` (so a robot pushed into an inflated margin can still leave it)."""
+        """Which targets a straight segment from `point` reaches. Out of an inflated margin the
+        point lies in (a robot pushed there, an object next to a wall), the way may cross the
+        margin but not the obstacle's core."""
         if len(targets) == 0:
             return np.zeros(0, dtype=bool)
-        blocked = self.obstacles.blocks(np.repeat(point[None], len(targets), 0), targets)
-        blocked[:, self.obstacles.contains(point)] = False
+        inside = self.obstacles.contains(point)
+        blocked = self._blocked(np.repeat(point[None], len(targets), 0), targets, inside)
         return ~blocked.any(axis=1)
+
+    def _cost_from(self, point: np.ndarray, cache: bool) -> np.ndarray:
+        """Straight-line distance from `point` to each corner it sees (inf where it does not)."""
+        key = (float(point[0]), float(point[1]))
+        cost = self._seen_from.get(key) if cache else None
+        if cost is None:
+            cost = np.where(self._visible_from(point, self.nodes),
+                            np.linalg.norm(self.nodes - point, axis=1), np.inf)
+            if cache and len(self._seen_from) < 64:
+                self._seen_from[key] = cost
+        return cost
 
     def plan(self, start: Sequence[float], goal: Sequence[float]) -> list[tuple[float, float]] | None:
         """The shortest path start → goal as a list of points, or None when there is none."""
         s, g = np.asarray(start, float), np.asarray(goal, float)
         # Direct line first: the common case of a short hop in open space.
-        direct = self.obstacles.blocks(s[None], g[None])[0]
-        direct[self.obstacles.contains(s) | self.obstacles.contains(g)] = False
-        if not direct.any():
+        inside = self.obstacles.contains(s) | self.obstacles.contains(g)
+        if not self._blocked(s[None], g[None], inside).any():
             return [tuple(s), tuple(g)]
         if len(self.nodes) == 0:
             return None
-        start_cost = np.where(
-            self._visible_from(s, self.nodes), np.linalg.norm(self.nodes - s, axis=1), np.inf
-        )
-        goal_cost = np.where(
-            self._visible_from(g, self.nodes), np.linalg.norm(self.nodes - g, axis=1), np.inf
-        )
+        start_cost = self._cost_from(s, cache=False)
+        goal_cost = self._cost_from(g, cache=True)
         total = start_cost[:, None] + self.dist + goal_cost[None, :]
         best = int(np.argmin(total))
         i, j = divmod(best, len(self.nodes))

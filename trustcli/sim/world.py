@@ -223,6 +223,7 @@ class Patrol:
             self._planners[padding] = PLANNERS.get(self.planner)(
                 [o.polygon(inflate) for o in self.world.obstacles],
                 (inflate, inflate, w - inflate, h - inflate),
+                [o.polygon(self.robot.radius_m) for o in self.world.obstacles],
             )
         return self._planners[padding]
 
