@@ -62,7 +62,6 @@ world:
     - {kind: building, rect: [52, 0, 60, 20]}
     - {kind: vehicle, rect: [8, 0.5, 12.5, 2.5]}       # parked at the south curb
     - {kind: vehicle, rect: [16, 9, 22, 11.5]}         # a van at the north curb
-    - {kind: box, rect: [25, 5.5, 26, 6.5]}
     - {kind: cone, circle: [30, 8, 0.25]}
     - {kind: cone, circle: [31, 7.2, 0.25]}
     - {kind: vehicle, rect: [34.5, 0.5, 39, 2.5]}
@@ -76,7 +75,7 @@ world:
     - {kind: grass, rect: [38, 22, 52, 26], speed_factor: 0.7}
   object_regions:
     - {name: south-street-west, rect: [4, 3.5, 15, 8.5]}
-    - {name: south-street-east, rect: [24, 3.5, 36, 8.5]}
+    - {name: south-street-east, rect: [24, 4.5, 36, 9.5]}
     - {name: east-street-south, rect: [41, 12, 47, 22]}
     - {name: east-street-north, rect: [41, 26, 47, 36]}
   objects:
@@ -104,7 +103,7 @@ robot:
   goal_tolerance_m: 0.3
 
 sensor:                       # the camera that finds suspicious objects while driving
-  range_m: 6.0
+  range_m: 7.0
   rate_hz: 10.0
   detection_rate_per_s: 3.0   # hazard of detecting an object in range, standing still
   blur_speed_mps: 3.0         # the hazard falls as exp(-speed / blur_speed)

@@ -194,6 +194,75 @@ def explain(
 
 
 @app.command()
+def simulate(
+    behavior: Annotated[
+        str,
+        typer.Option("--behavior", "-b", help="A behavior file, or inline 'speed=1.0,…'.",
+                     rich_help_panel=FILES),
+    ],
+    operator: Annotated[
+        str,
+        typer.Option("--operator", help="A simulated operator of the scenario"
+                     " (speed-focused, detection-focused).", rich_help_panel=RUN),
+    ],
+    scenario: ScenarioOption = DEFAULT_SCENARIO,
+    runs: Annotated[int, typer.Option("--runs", "-n", help="How many commands to run.",
+                                      rich_help_panel=RUN)] = 1,
+    seed: SeedOption = 0,
+    out: Annotated[
+        Path | None,
+        typer.Option("--out", "-o", help="Write one JSON line per run (kind: run) here.",
+                     rich_help_panel=OUTPUT),
+    ] = None,
+    render: Annotated[
+        Path | None,
+        typer.Option("--render", help="Draw the first run over the map as a PNG.",
+                     rich_help_panel=OUTPUT),
+    ] = None,
+    as_json: Annotated[
+        bool,
+        typer.Option("--json", help="Print the runs as JSON lines instead of the summary.",
+                     rich_help_panel=OUTPUT),
+    ] = False,
+) -> None:
+    """Run the patrol command N times with one behavior, watched by one simulated operator."""
+    from trustcli.files.io import check_writable
+    from trustcli.sim.campaign import Summary, simulate as run_campaign
+    from trustcli.sim.world import load_patrol
+
+    if runs < 1:
+        raise InputError(f"must be at least 1, not {runs}", source="--runs")
+    rng_from(seed)
+    for path, suffixes in ((out, (".jsonl", ".json")), (render, (".png",))):
+        if path is not None:
+            check_writable(path)
+            if path.suffix.lower() not in suffixes:
+                raise InputError(f"name it {' or '.join(suffixes)}", source=str(path))
+    patrol = load_patrol(resolve(scenario))
+    patrol.operator(operator)
+    chosen = load_behavior(behavior, patrol.scenario, "--behavior")
+
+    from trustcli.report import progress_bar
+
+    with progress_bar("runs", runs, quiet=as_json) as advance:
+        results = list(run_campaign(patrol, chosen, operator, runs, seed,
+                                    record_paths=render is not None, progress=advance))
+    lines = "".join(json.dumps(r.record(), ensure_ascii=False) + "\n" for r in results)
+    if out is not None:
+        write_atomic(out, lines)
+    if render is not None:
+        from trustcli.render import render_run
+
+        render_run(patrol, results[0], render)
+    if as_json:
+        sys.stdout.write(lines)
+        return
+    from trustcli.report import print_simulation
+
+    print_simulation(Summary.of(results), chosen, operator, seed)
+
+
+@app.command()
 def schema(
     kind: Annotated[
         str | None,

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import sys
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 
 from rich.console import Console
@@ -86,4 +88,71 @@ def print_pairs_summary(explanations: Sequence[Explanation], out: Path) -> None:
     table.add_column("pairs", justify="right")
     for category, n in counts.most_common():
         table.add_row(category, str(n))
+    console.print(table)
+
+
+@contextmanager
+def progress_bar(what: str, total: int, quiet: bool = False) -> Iterator[Callable[[int], None]]:
+    """A rich progress bar (M/N, elapsed, ETA) on stderr when it is a terminal; a no-op when
+    piped or asked to be quiet. Yields `advance(n)`."""
+    if quiet or not sys.stderr.isatty() or total < 2:
+        yield lambda n=1: None
+        return
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    with Progress(
+        f"[bold]{what}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+        console=Console(stderr=True),
+        transient=True,
+    ) as progress:
+        task = progress.add_task(what, total=total)
+        yield lambda n=1: progress.advance(task, n)
+
+
+def print_simulation(summary, behavior, operator: str, seed: int) -> None:
+    """The campaign's outcomes, the feedback the operator gave, and the means per run."""
+    console = _console()
+    console.print(Text(f"{summary.runs} runs of {behavior} with the {operator} operator"
+                       f" (seed {seed})", style="bold"))
+    table = Table(title="Outcomes", title_justify="left")
+    table.add_column("outcome")
+    table.add_column("runs", justify="right")
+    table.add_column("share", justify="right")
+    for outcome, n in summary.outcomes.items():
+        table.add_row(outcome, str(n), f"{n / summary.runs:.0%}")
+    console.print(table)
+    if summary.reasons or summary.failures:
+        table = Table(title="Why runs ended early", title_justify="left")
+        table.add_column("interruption reason / failure")
+        table.add_column("feedback category")
+        table.add_column("runs", justify="right")
+        reason_category = {}
+        for reason, n in sorted(summary.reasons.items(), key=lambda item: -item[1]):
+            table.add_row(reason, reason_category.get(reason, ""), str(n))
+        for failure, n in sorted(summary.failures.items(), key=lambda item: -item[1]):
+            table.add_row(f"failed: {failure}", "", str(n))
+        console.print(table)
+    if summary.feedback:
+        table = Table(title="Feedback given, by category", title_justify="left")
+        table.add_column("category")
+        table.add_column("interruptions", justify="right")
+        for category, n in sorted(summary.feedback.items(), key=lambda item: -item[1]):
+            table.add_row(category, str(n))
+        console.print(table)
+    table = Table(title="Per run (mean)", title_justify="left")
+    for column in ("duration [s]", "contacts", "missed", "false positives", "false negatives"):
+        table.add_column(column, justify="right")
+    table.add_row(f"{summary.mean_duration_s:.1f}", f"{summary.mean_contacts:.2f}",
+                  f"{summary.mean_missed:.2f}", f"{summary.mean_false_positives:.2f}",
+                  f"{summary.mean_false_negatives:.2f}")
     console.print(table)

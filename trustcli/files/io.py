@@ -291,25 +291,36 @@ def dump_text(data: Any, fmt: str, header: str | None = None) -> str:
     return comment + body
 
 
-def write_atomic(path: str | Path, text: str) -> None:
-    """Write `text` to `path` through a temporary file renamed over it: never half-written."""
+def check_writable(path: str | Path) -> Path:
+    """`path` as an output file: not a folder, in a folder that exists. Checked before any
+    work is done, so a bad --out fails at once and leaves nothing behind."""
     path = Path(path)
     if path.is_dir():
         raise InputError("is a folder, not a file", source=str(path))
-    parent = path.parent
-    if not parent.is_dir():
-        raise InputError(f"cannot be written: no folder '{parent}'", source=str(path))
-    fd, tmp = tempfile.mkstemp(dir=parent, prefix=f".{path.name}.", suffix=".tmp")
+    if not path.parent.is_dir():
+        raise InputError(f"cannot be written: no folder '{path.parent}'", source=str(path))
+    return path
+
+
+def write_bytes_atomic(path: str | Path, data: bytes) -> None:
+    """Write `data` to `path` through a temporary file renamed over it: never half-written."""
+    path = check_writable(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give what open() would
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as handle:
-            handle.write(text)
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def write_atomic(path: str | Path, text: str) -> None:
+    """Write `text` (UTF-8, newlines as \\n) to `path` atomically."""
+    write_bytes_atomic(path, text.encode("utf-8"))
 
 
 def _umask() -> int:

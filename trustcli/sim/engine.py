@@ -24,6 +24,7 @@ from __future__ import annotations
 import bisect
 import math
 from dataclasses import dataclass, field
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -50,6 +51,10 @@ BRAKE_SHARE = 0.7
 REFINE_M = 2.0
 #: The least room a detour round a found object keeps, beyond the robot's radius [m].
 DETOUR_MARGIN_M = 0.15
+#: The sides of an object tried in turn to scan it from, relative to the robot's side [rad].
+APPROACH_TURNS = tuple(
+    sign * k * math.pi / 8 for k in range(9) for sign in ((1,) if k in (0, 8) else (1, -1))
+)
 #: A path bend smaller than this is driven through without slowing [rad].
 STRAIGHT_RAD = math.radians(15)
 
@@ -353,7 +358,11 @@ class _Run:
 
     # ---- events and the operator ------------------------------------------------------------
     def event(self, kind: str, **data: Any) -> None:
-        self.events.append({"t_s": round(self.t, 3), "type": kind, **data})
+        """Log what happened now, and where the robot was [m]."""
+        x, y = self.position()
+        self.events.append(
+            {"t_s": round(self.t, 3), "type": kind, "at": [round(x, 2), round(y, 2)], **data}
+        )
 
     def watch(self, reason: str) -> bool:
         """The operator sees `reason` happen and interrupts with its probability."""
@@ -679,20 +688,36 @@ class _Run:
                 return
         self.check_clock()
 
-    def approach_point(self, i: int) -> tuple[float, float]:
-        """Where to stand to scan object i: scan_distance from its surface as the camera
-        places it, on the side the robot comes from."""
+    def approach_points(self, i: int) -> Iterator[tuple[float, float]]:
+        """Where the robot may stand to scan object i: scan_distance from its surface as the
+        camera places it; first on the side the robot comes from, then ever further round,
+        skipping spots too close to an obstacle for the robot to stand on."""
         sx, sy = self.sensed[i]
         x, y = self.position()
-        dx, dy = x - sx, y - sy
-        norm = math.hypot(dx, dy)
-        dx, dy = (dx / norm, dy / norm) if norm > 1e-9 else (1.0, 0.0)
+        facing = math.atan2(y - sy, x - sx)
         reach = self.objects[i].appearance.radius_m + self.scan_distance + self.robot.radius_m
-        return sx + dx * reach, sy + dy * reach
+        for turn in APPROACH_TURNS:
+            angle = facing + turn
+            point = (sx + reach * math.cos(angle), sy + reach * math.sin(angle))
+            if self.patrol.clearance(point) > self.robot.radius_m + DETOUR_MARGIN_M:
+                yield point
+
+    def approach(self, i: int) -> str:
+        """Drive to a spot to scan object i from; why it stopped, as `follow` says, or
+        "unreachable"."""
+        why = "refine"
+        while why == "refine":
+            path = next(filter(None, (self.plan(point, "object", target=i)
+                                      for point in self.approach_points(i))), None)
+            if path is None:
+                self.event("unreachable", object=i)
+                return "unreachable"
+            why = self.follow(path, target=i)
+        return why
 
     def execute(self) -> RunResult:
         goal = self.patrol.world.goal
-        self.event("start", position=list(self.patrol.world.start))
+        self.event("start")
         if self.record_path:
             self.path_log.append((0.0, *self.patrol.world.start))
         while self.end is None:
@@ -701,14 +726,7 @@ class _Run:
                 i = min(self.queue, key=lambda j: math.dist(here, self.sensed[j]))
                 self.queue.remove(i)
                 self.event("approach", object=i)
-                why = "refine"
-                while why == "refine":
-                    path = self.plan(self.approach_point(i), "object", target=i)
-                    if path is None:
-                        self.event("unreachable", object=i)
-                        break
-                    why = self.follow(path, target=i)
-                if why == "arrived":
+                if self.approach(i) == "arrived":
                     self.scan(i)
                 continue
             path = self.plan(goal, "route")
