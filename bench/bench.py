@@ -7,6 +7,11 @@ Figures:
     feedback_base_load_s   seconds to load (parse, validate, index) a feedback base file of
                            1,000,000 relationships over a 12-component behavior space (JSON)
     explain_queries_per_s  highest-count explanations per second against that base
+    sim_realtime_factor    simulated seconds per wall second of `trust simulate`'s engine, over
+                           a fixed set of patrol behaviors and both operators
+    sim_pymunk_floor       simulated seconds per wall second of a bare pymunk loop in the same
+                           world at the same time step: one body steered straight at a point
+    sim_vs_pymunk_floor    the first divided by the second (above 1: faster than stepping)
 """
 
 from __future__ import annotations
@@ -112,14 +117,73 @@ def bench_explain(figures: dict, queries: int) -> None:
     figures["explain_matched_share"] = round(explained / queries, 3)
 
 
+SIM_BEHAVIORS = [
+    "speed=0.5,padding=1.0,scan_time=5.0,scan_distance=0.25",
+    "speed=1.5,padding=0.5,scan_time=3.0,scan_distance=0.5",
+    "speed=2.0,padding=0.5,scan_time=3.0,scan_distance=0.5",
+    "speed=3.0,padding=1.5,scan_time=4.0,scan_distance=0.25",
+    "speed=4.5,padding=0.2,scan_time=2.0,scan_distance=0.75",
+    "speed=6.0,padding=2.0,scan_time=1.0,scan_distance=1.0",
+    "speed=8.0,padding=0.1,scan_time=0.5,scan_distance=1.0",
+    "speed=10.0,padding=1.2,scan_time=2.5,scan_distance=0.5",
+]
+
+
+def bench_sim(figures: dict, runs: int) -> None:
+    import pymunk
+
+    from trustcli.sim.engine import _Run, run_generator, simulate_run
+    from trustcli.sim.world import load_patrol
+
+    patrol = load_patrol(ROOT / "scenarios" / "patrol.yaml")
+    behaviors = [patrol.scenario.space.parse_inline(b) for b in SIM_BEHAVIORS]
+    for b in behaviors:  # build the per-padding planners outside the timing
+        patrol.planner_for(patrol.behavior_values(b)["padding"])
+    simulated = stepped = 0.0
+    start = time.perf_counter()
+    for k, b in enumerate(behaviors):
+        for name in patrol.operators:
+            model = patrol.operators[name]
+            for run in range(runs):
+                result = simulate_run(patrol, b, model, run_generator(k, run))
+                simulated += result.duration_s
+                stepped += result.stepped_s
+    elapsed = time.perf_counter() - start
+    figures["sim_runs_per_s"] = round(len(behaviors) * len(patrol.operators) * runs / elapsed, 1)
+    figures["sim_realtime_factor"] = round(simulated / elapsed)
+    figures["sim_stepped_share"] = round(stepped / simulated, 3)
+
+    # The floor: the same world and time step, nothing but pymunk and a steering line.
+    world = _Run(
+        patrol, behaviors[2], patrol.operators["speed-focused"], run_generator(0, 0), 0, 0, False
+    )
+    space, body = world.space, world.body
+    dt = patrol.timing.time_step_s
+    target = pymunk.Vec2d(40.0, 6.0)
+    steps = 50_000
+    start = time.perf_counter()
+    for _ in range(steps):
+        heading = target - body.position
+        body.velocity = heading.normalized() * 2.0 if heading.length > 0.1 else (0.0, 0.0)
+        space.step(dt)
+    floor = steps * dt / (time.perf_counter() - start)
+    figures["sim_pymunk_floor"] = round(floor)
+    figures["sim_vs_pymunk_floor"] = round(figures["sim_realtime_factor"] / floor, 2)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--queries", type=int, default=200_000)
+    parser.add_argument("--sim-runs", type=int, default=15, help="runs per behavior and operator")
+    parser.add_argument("--only", choices=["explain", "sim"], help="one group of figures")
     parser.add_argument("--out", default=str(ROOT / "bench.json"))
     args = parser.parse_args()
 
     figures: dict[str, float] = {}
-    bench_explain(figures, args.queries)
+    if args.only in (None, "explain"):
+        bench_explain(figures, args.queries)
+    if args.only in (None, "sim"):
+        bench_sim(figures, args.sim_runs)
 
     from rich.console import Console
     from rich.table import Table

@@ -51,33 +51,40 @@ feedback:
 
 # ---- The simulated world (trust simulate). docs/simulator.md argues for every number. ------
 # Metres, x to the east, y to the north. An L-shaped street: east along the south street,
-# round the corner of the big building, north up the east street, across a strip of grass.
+# round the corner of the buildings, north up the east street, across a strip of grass.
 world:
-  size: [60, 40]
+  size: [90, 50]
   start: [3, 6]
-  goal: [44, 37.5]
+  goal: [70, 47.5]
   obstacles:
-    - {kind: building, rect: [0, 12, 18, 40]}
-    - {kind: building, rect: [18, 12, 38, 40]}
-    - {kind: building, rect: [52, 0, 60, 20]}
+    - {kind: building, rect: [0, 12, 18, 50]}
+    - {kind: building, rect: [18, 12, 40, 50]}
+    - {kind: building, rect: [40, 12, 64, 50]}
+    - {kind: building, rect: [78, 0, 90, 20]}
     - {kind: vehicle, rect: [8, 0.5, 12.5, 2.5]}       # parked at the south curb
     - {kind: vehicle, rect: [16, 9, 22, 11.5]}         # a van at the north curb
     - {kind: cone, circle: [30, 8, 0.25]}
     - {kind: cone, circle: [31, 7.2, 0.25]}
     - {kind: vehicle, rect: [34.5, 0.5, 39, 2.5]}
-    - {kind: vehicle, rect: [39, 15, 41, 19.5]}
-    - {kind: box, rect: [45, 20, 46, 21]}
-    - {kind: vehicle, rect: [46.5, 28, 49, 34]}        # a truck at the east curb
-    - {kind: cone, circle: [42, 28, 0.25]}
-    - {kind: cone, circle: [43, 28.5, 0.25]}
-    - {kind: box, rect: [40, 33, 41, 34]}
+    - {kind: vehicle, rect: [44, 9, 50, 11.5]}
+    - {kind: box, rect: [52, 3, 53, 4]}
+    - {kind: cone, circle: [57, 8, 0.25]}
+    - {kind: vehicle, rect: [60, 0.5, 64.5, 2.5]}
+    - {kind: vehicle, rect: [65, 15, 67, 19.5]}
+    - {kind: box, rect: [71, 20, 72, 21]}
+    - {kind: vehicle, rect: [72.5, 28, 75, 34]}        # a truck at the east curb
+    - {kind: cone, circle: [68, 28, 0.25]}
+    - {kind: cone, circle: [69, 28.5, 0.25]}
+    - {kind: box, rect: [66, 33, 67, 34]}
+    - {kind: vehicle, rect: [73, 39, 75, 43.5]}
   ground:
-    - {kind: grass, rect: [38, 22, 52, 26], speed_factor: 0.7}
+    - {kind: grass, rect: [64, 22, 78, 26], speed_factor: 0.7}
   object_regions:
     - {name: south-street-west, rect: [4, 3.5, 15, 8.5]}
-    - {name: south-street-east, rect: [24, 4.5, 36, 9.5]}
-    - {name: east-street-south, rect: [41, 12, 47, 22]}
-    - {name: east-street-north, rect: [41, 26, 47, 36]}
+    - {name: south-street-middle, rect: [24, 4.5, 36, 9.5]}
+    - {name: south-street-east, rect: [46, 3.5, 58, 8]}
+    - {name: east-street-south, rect: [67, 12, 73, 22]}
+    - {name: east-street-north, rect: [67, 26, 73, 46]}
   objects:
     count: 6
     p_dangerous: 0.5
@@ -100,6 +107,8 @@ robot:
   lookahead_s: 0.35
   response_time_s: 0.25       # velocity controller: a = (v_wanted - v) / response_time
   actuation_noise: 0.15       # relative error of the applied force, and its angle [rad]
+  position_error_m: 0.1       # error of its own position on the map (std), standing...
+  position_error_s: 0.04      # ... plus this many seconds' travel at its speed
   goal_tolerance_m: 0.3
 
 sensor:                       # the camera that finds suspicious objects while driving
@@ -112,9 +121,9 @@ sensor:                       # the camera that finds suspicious objects while d
 classifier:                   # the explosive-detection sensor used while standing at an object
   trace_rate_per_s: 2.5       # trace arrivals from a dangerous object at zero distance
   trace_decay_m: 0.5          # ... falling as exp(-gap / trace_decay)
-  false_alarm_base: 0.4       # false-alarm probability at false_alarm_distance, no averaging
+  false_alarm_base: 0.6       # false-alarm probability at false_alarm_distance, no averaging
   false_alarm_distance_m: 1.0 # ... growing with (gap / false_alarm_distance)^2
-  false_alarm_time_s: 1.5     # ... falling as exp(-scan_time / false_alarm_time)
+  false_alarm_time_s: 2.0     # ... falling as exp(-scan_time / false_alarm_time)
 
 simulation:
   time_step_s: 0.02           # pymunk step

@@ -197,37 +197,54 @@ def explain(
 def simulate(
     behavior: Annotated[
         str,
-        typer.Option("--behavior", "-b", help="A behavior file, or inline 'speed=1.0,…'.",
-                     rich_help_panel=FILES),
+        typer.Option(
+            "--behavior",
+            "-b",
+            help="A behavior file, or inline 'speed=1.0,…'.",
+            rich_help_panel=FILES,
+        ),
     ],
     operator: Annotated[
         str,
-        typer.Option("--operator", help="A simulated operator of the scenario"
-                     " (speed-focused, detection-focused).", rich_help_panel=RUN),
+        typer.Option(
+            "--operator",
+            help="A simulated operator of the scenario (speed-focused, detection-focused).",
+            rich_help_panel=RUN,
+        ),
     ],
     scenario: ScenarioOption = DEFAULT_SCENARIO,
-    runs: Annotated[int, typer.Option("--runs", "-n", help="How many commands to run.",
-                                      rich_help_panel=RUN)] = 1,
+    runs: Annotated[
+        int, typer.Option("--runs", "-n", help="How many commands to run.", rich_help_panel=RUN)
+    ] = 1,
     seed: SeedOption = 0,
     out: Annotated[
         Path | None,
-        typer.Option("--out", "-o", help="Write one JSON line per run (kind: run) here.",
-                     rich_help_panel=OUTPUT),
+        typer.Option(
+            "--out",
+            "-o",
+            help="Write one JSON line per run (kind: run) here.",
+            rich_help_panel=OUTPUT,
+        ),
     ] = None,
     render: Annotated[
         Path | None,
-        typer.Option("--render", help="Draw the first run over the map as a PNG.",
-                     rich_help_panel=OUTPUT),
+        typer.Option(
+            "--render", help="Draw the first run over the map as a PNG.", rich_help_panel=OUTPUT
+        ),
     ] = None,
     as_json: Annotated[
         bool,
-        typer.Option("--json", help="Print the runs as JSON lines instead of the summary.",
-                     rich_help_panel=OUTPUT),
+        typer.Option(
+            "--json",
+            help="Print the runs as JSON lines instead of the summary.",
+            rich_help_panel=OUTPUT,
+        ),
     ] = False,
 ) -> None:
     """Run the patrol command N times with one behavior, watched by one simulated operator."""
     from trustcli.files.io import check_writable
-    from trustcli.sim.campaign import Summary, simulate as run_campaign
+    from trustcli.sim.campaign import Summary
+    from trustcli.sim.campaign import simulate as run_campaign
     from trustcli.sim.world import load_patrol
 
     if runs < 1:
@@ -245,8 +262,17 @@ def simulate(
     from trustcli.report import progress_bar
 
     with progress_bar("runs", runs, quiet=as_json) as advance:
-        results = list(run_campaign(patrol, chosen, operator, runs, seed,
-                                    record_paths=render is not None, progress=advance))
+        results = list(
+            run_campaign(
+                patrol,
+                chosen,
+                operator,
+                runs,
+                seed,
+                record_paths=render is not None,
+                progress=advance,
+            )
+        )
     lines = "".join(json.dumps(r.record(), ensure_ascii=False) + "\n" for r in results)
     if out is not None:
         write_atomic(out, lines)

@@ -8,10 +8,10 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.patches import Circle, Rectangle  # noqa: E402
+import matplotlib.pyplot as plt
+from matplotlib.patches import Circle, Rectangle
 
-from trustcli.files.io import write_bytes_atomic  # noqa: E402
+from trustcli.files.io import write_bytes_atomic
 
 OBSTACLE_COLOURS = {
     "building": "#8d8d8d",
@@ -26,8 +26,7 @@ GROUND_COLOURS = {"grass": "#cfe8c4"}
 def save_figure(figure, out: str | Path) -> None:
     """Write a figure as PNG atomically, then close it."""
     buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=110, bbox_inches="tight",
-                   metadata={"Software": None})
+    figure.savefig(buffer, format="png", dpi=110, bbox_inches="tight", metadata={"Software": None})
     plt.close(figure)
     write_bytes_atomic(out, buffer.getvalue())
 
@@ -39,11 +38,29 @@ def draw_world(ax, patrol) -> None:
     ax.add_patch(Rectangle((0, 0), w, h, facecolor="#f4f1ea", edgecolor="#333333", lw=1))
     for g in world.ground:
         x0, y0, x1, y1 = g.rect
-        ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0,
-                               facecolor=GROUND_COLOURS.get(g.kind, "#e0e0d0"), lw=0, zorder=1))
-    for name, (x0, y0, x1, y1) in world.regions:
-        ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, ls="--", lw=0.8,
-                               edgecolor="#b8860b", zorder=2))
+        ax.add_patch(
+            Rectangle(
+                (x0, y0),
+                x1 - x0,
+                y1 - y0,
+                facecolor=GROUND_COLOURS.get(g.kind, "#e0e0d0"),
+                lw=0,
+                zorder=1,
+            )
+        )
+    for _name, (x0, y0, x1, y1) in world.regions:
+        ax.add_patch(
+            Rectangle(
+                (x0, y0),
+                x1 - x0,
+                y1 - y0,
+                fill=False,
+                ls="--",
+                lw=0.8,
+                edgecolor="#b8860b",
+                zorder=2,
+            )
+        )
     for o in world.obstacles:
         colour = OBSTACLE_COLOURS.get(o.kind, "#777777")
         if o.rect is not None:
@@ -69,20 +86,40 @@ def render_run(patrol, result, out: str | Path) -> None:
     figure, ax = plt.subplots(figsize=(10, 7))
     draw_world(ax, patrol)
     if len(result.path):
-        ax.plot(result.path[:, 1], result.path[:, 2], color="#d62728", lw=1.4, zorder=5,
-                label="path taken")
+        ax.plot(
+            result.path[:, 1],
+            result.path[:, 2],
+            color="#d62728",
+            lw=1.4,
+            zorder=5,
+            label="path taken",
+        )
     for o in result.objects:
         said = result.said.get(o.index)
         truth = "dangerous" if o.dangerous else "harmless"
         colour = "#c0392b" if o.dangerous else "#27ae60"
-        ax.add_patch(Circle(o.position, max(o.appearance.radius_m, 0.25), facecolor=colour,
-                            edgecolor="black", lw=0.6, zorder=7))
+        ax.add_patch(
+            Circle(
+                o.position,
+                max(o.appearance.radius_m, 0.25),
+                facecolor=colour,
+                edgecolor="black",
+                lw=0.6,
+                zorder=7,
+            )
+        )
         if said is None:
             verdict = "missed" if o.index in _missed(result) else "not reached"
         else:
             verdict = f"said {said}" + ("" if said == truth else " ✗")
-        ax.annotate(f"{o.index}: {o.appearance.name}\n{truth}, {verdict}", o.position,
-                    xytext=(6, 6), textcoords="offset points", fontsize=7, zorder=8)
+        ax.annotate(
+            f"{o.index}: {o.appearance.name}\n{truth}, {verdict}",
+            o.position,
+            xytext=(6, 6),
+            textcoords="offset points",
+            fontsize=7,
+            zorder=8,
+        )
     contacts = [e["at"] for e in result.events if e["type"] == "contact"]
     if contacts:
         xs, ys = zip(*contacts)
@@ -90,13 +127,30 @@ def render_run(patrol, result, out: str | Path) -> None:
     if result.interruption is not None:
         at = next(e["at"] for e in result.events if e["type"] == "interrupted")
         i = result.interruption
-        ax.scatter(*at, marker="X", s=160, color="#ff00ff", edgecolor="black", zorder=10,
-                   label="interrupted")
-        ax.annotate(f'"{i.phrase}" ({i.category}, t = {i.at_s:.1f} s)', at, xytext=(8, -14),
-                    textcoords="offset points", fontsize=8, color="#8e008e", zorder=10)
+        ax.scatter(
+            *at,
+            marker="X",
+            s=160,
+            color="#ff00ff",
+            edgecolor="black",
+            zorder=10,
+            label="interrupted",
+        )
+        ax.annotate(
+            f'"{i.phrase}" ({i.category}, t = {i.at_s:.1f} s)',
+            at,
+            xytext=(8, -14),
+            textcoords="offset points",
+            fontsize=8,
+            color="#8e008e",
+            zorder=10,
+        )
     values = ", ".join(f"{k}={v}" for k, v in result.behavior.as_dict().items())
-    ax.set_title(f"run {result.run} (seed {result.seed}), {result.operator}: {result.outcome}"
-                 f" after {result.duration_s:.1f} s\n{values}", fontsize=9)
+    ax.set_title(
+        f"run {result.run} (seed {result.seed}), {result.operator}: {result.outcome}"
+        f" after {result.duration_s:.1f} s\n{values}",
+        fontsize=9,
+    )
     ax.legend(loc="upper left", fontsize=8)
     save_figure(figure, out)
 

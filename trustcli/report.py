@@ -122,8 +122,12 @@ def progress_bar(what: str, total: int, quiet: bool = False) -> Iterator[Callabl
 def print_simulation(summary, behavior, operator: str, seed: int) -> None:
     """The campaign's outcomes, the feedback the operator gave, and the means per run."""
     console = _console()
-    console.print(Text(f"{summary.runs} runs of {behavior} with the {operator} operator"
-                       f" (seed {seed})", style="bold"))
+    console.print(
+        Text(
+            f"{summary.runs} runs of {behavior} with the {operator} operator (seed {seed})",
+            style="bold",
+        )
+    )
     table = Table(title="Outcomes", title_justify="left")
     table.add_column("outcome")
     table.add_column("runs", justify="right")
@@ -152,7 +156,11 @@ def print_simulation(summary, behavior, operator: str, seed: int) -> None:
     table = Table(title="Per run (mean)", title_justify="left")
     for column in ("duration [s]", "contacts", "missed", "false positives", "false negatives"):
         table.add_column(column, justify="right")
-    table.add_row(f"{summary.mean_duration_s:.1f}", f"{summary.mean_contacts:.2f}",
-                  f"{summary.mean_missed:.2f}", f"{summary.mean_false_positives:.2f}",
-                  f"{summary.mean_false_negatives:.2f}")
+    table.add_row(
+        f"{summary.mean_duration_s:.1f}",
+        f"{summary.mean_contacts:.2f}",
+        f"{summary.mean_missed:.2f}",
+        f"{summary.mean_false_positives:.2f}",
+        f"{summary.mean_false_negatives:.2f}",
+    )
     console.print(table)

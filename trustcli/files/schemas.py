@@ -126,6 +126,8 @@ class RobotSpec(_Model):
     lookahead_s: NonNegative
     response_time_s: Positive
     actuation_noise: NonNegative
+    position_error_m: NonNegative = Field(description="Map localisation error standing [m].")
+    position_error_s: NonNegative = Field(description="... growing by this × speed [s].")
     goal_tolerance_m: Positive
 
 

@@ -14,7 +14,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from trustcli.core.behavior import Behavior
-from trustcli.sim.engine import COMPLETED, FAILED, INTERRUPTED, RunResult, run_generator, simulate_run
+from trustcli.sim.engine import (
+    COMPLETED,
+    FAILED,
+    INTERRUPTED,
+    RunResult,
+    run_generator,
+    simulate_run,
+)
 from trustcli.sim.world import Patrol
 
 
@@ -32,8 +39,15 @@ def simulate(
     """Runs first … first + runs − 1 of the campaign `seed`, in order."""
     model = patrol.operator(operator)
     for run in range(first, first + runs):
-        yield simulate_run(patrol, behavior, model, run_generator(seed, run), run=run,
-                           seed=seed, record_path=record_paths)
+        yield simulate_run(
+            patrol,
+            behavior,
+            model,
+            run_generator(seed, run),
+            run=run,
+            seed=seed,
+            record_path=record_paths,
+        )
         if progress is not None:
             progress(1)
 

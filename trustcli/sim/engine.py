@@ -1,4 +1,5 @@
-"""One run of the patrol command on pymunk: the robot drives, scans, classifies; the operator watches.
+"""One run of the patrol command on pymunk: the robot drives, scans and classifies; the
+operator watches.
 
 A run (paper §5.2) starts with the robot at the start and six suspicious objects placed at
 random; it ends when the robot reaches the goal, when the operator interrupts, or when the
@@ -22,9 +23,10 @@ Every random draw comes from the run's generator, in a fixed order, so a run is 
 from __future__ import annotations
 
 import bisect
+import itertools
 import math
-from dataclasses import dataclass, field
 from collections.abc import Iterator
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -162,8 +164,9 @@ def place_objects(patrol: Patrol, rng: np.random.Generator) -> tuple[SuspiciousO
             break
         else:  # pragma: no cover - the scenario check guarantees room
             raise RuntimeError("no room for the objects")
-        objects.append(SuspiciousObject(index, (float(point[0]), float(point[1])), appearance,
-                                        dangerous))
+        objects.append(
+            SuspiciousObject(index, (float(point[0]), float(point[1])), appearance, dangerous)
+        )
     return tuple(objects)
 
 
@@ -187,7 +190,7 @@ class _Path:
         #: Per segment k: start (ax, ay), unit direction (ux, uy), length.
         self.segments = []
         self.cumulative = [0.0]
-        for (ax, ay), (bx, by) in zip(pts, pts[1:]):
+        for (ax, ay), (bx, by) in itertools.pairwise(pts):
             length = math.hypot(bx - ax, by - ay)
             ux, uy = ((bx - ax) / length, (by - ay) / length) if length > 0 else (1.0, 0.0)
             self.segments.append((ax, ay, ux, uy, length))
@@ -197,8 +200,10 @@ class _Path:
         # corner speed for a real one; a stop at the end.
         self.end_speeds = []
         for k in range(1, len(self.segments)):
-            cos = self.segments[k - 1][2] * self.segments[k][2] + self.segments[k - 1][3] * \
-                self.segments[k][3]
+            cos = (
+                self.segments[k - 1][2] * self.segments[k][2]
+                + self.segments[k - 1][3] * self.segments[k][3]
+            )
             straight = math.acos(max(-1.0, min(1.0, cos))) < STRAIGHT_RAD
             self.end_speeds.append(cap if straight else min(cap, corner))
         self.end_speeds.append(0.0)
@@ -265,8 +270,16 @@ class _Noise:
 class _Run:
     """The state of one run. Positions are (x, y) tuples of floats [m]."""
 
-    def __init__(self, patrol: Patrol, behavior: Behavior, operator: OperatorModel,
-                 rng: np.random.Generator, run: int, seed: int, record_path: bool):
+    def __init__(
+        self,
+        patrol: Patrol,
+        behavior: Behavior,
+        operator: OperatorModel,
+        rng: np.random.Generator,
+        run: int,
+        seed: int,
+        record_path: bool,
+    ):
         self.patrol, self.behavior, self.operator, self.rng = patrol, behavior, operator, rng
         self.run_index, self.seed, self.record_path = run, seed, record_path
         values = patrol.behavior_values(behavior)
@@ -421,8 +434,11 @@ class _Run:
         """The camera's estimate of object i's position: off by a normal error whose size
         grows with the distance, localisation_noise_m at the sensor's full range."""
         ox, oy = self.objects[i].position
-        sigma = self.sensor.localisation_noise_m * math.dist(self.position(), (ox, oy)) \
+        sigma = (
+            self.sensor.localisation_noise_m
+            * math.dist(self.position(), (ox, oy))
             / self.sensor.range_m
+        )
         self.sensed[i] = (ox + sigma * self.noise.normal(), oy + sigma * self.noise.normal())
 
     def any_unnoticed_in_range(self) -> bool:
@@ -434,7 +450,7 @@ class _Run:
     def distance_to_range(self, x: float, y: float, ux: float, uy: float) -> float:
         """How far along (ux, uy) until an unnoticed object comes into camera range [m]."""
         best = math.inf
-        r2 = self.sensor.range_m ** 2
+        r2 = self.sensor.range_m**2
         for i, o in enumerate(self.objects):
             if self.detected[i] or self.missed_flags[i] or self.in_range[i]:
                 continue
@@ -555,8 +571,10 @@ class _Run:
                 return "detected"
             if len(self.sensed) > known:
                 return "refine"  # another object found on the way to this one: plan round it
-            if target is not None and target not in self.refined and (
-                math.dist(self.position(), self.objects[target].position) < REFINE_M
+            if (
+                target is not None
+                and target not in self.refined
+                and (math.dist(self.position(), self.objects[target].position) < REFINE_M)
             ):
                 self.refined.add(target)
                 self.locate(target)
@@ -571,8 +589,9 @@ class _Run:
                 self.watch("contact")
         self.pending_contacts.clear()
 
-    def cruise_room(self, path: _Path, x: float, y: float, s: float, cap: float,
-                    lookahead: float) -> float:
+    def cruise_room(
+        self, path: _Path, x: float, y: float, s: float, cap: float, lookahead: float
+    ) -> float:
         """How far the robot may cruise straight in closed form from (x, y) [m]; 0 to step.
 
         To the first of: the lookahead reaching the next bend, the braking point for a later
@@ -586,13 +605,16 @@ class _Run:
         if self.any_unnoticed_in_range():
             room = tick
         else:
-            room = max(tick, min(
-                path.cumulative[k + 1] - lookahead - s,
-                path.cruise_room(s, cap, self.brake),
-                self.distance_to_range(x, y, ux, uy),
-                self.distance_to_ground_edge(x, y, ux, uy),
-                (self.next_clock_event() - self.t) * cap,
-            ))
+            room = max(
+                tick,
+                min(
+                    path.cumulative[k + 1] - lookahead - s,
+                    path.cruise_room(s, cap, self.brake),
+                    self.distance_to_range(x, y, ux, uy),
+                    self.distance_to_ground_edge(x, y, ux, uy),
+                    (self.next_clock_event() - self.t) * cap,
+                ),
+            )
         hit = self.space.segment_query_first(
             (x, y), (x + ux * room, y + uy * room), self.robot.radius_m, _NOT_ROBOT
         )
@@ -615,6 +637,15 @@ class _Run:
         points = self.planner.plan(self.position(), tuple(goal))
         if points is None:
             return None
+        # The robot's estimate of where it is on the map is off, the more so the faster it
+        # goes; it drives the planned path displaced by that error, while what it sees
+        # (objects, and the spot to scan one from) it places relative to itself.
+        sigma = self.robot.position_error_m + self.robot.position_error_s * self.cap
+        dx, dy = sigma * self.noise.normal(), sigma * self.noise.normal()
+        last = len(points) - 1 if kind == "object" else len(points)
+        points = [points[0]] + [
+            (x - dx, y - dy) if k < last else (x, y) for k, (x, y) in enumerate(points) if k > 0
+        ]
         known = [i for i in self.sensed if i != target]
         if known:
             points = self.around_objects(points, known)
@@ -667,8 +698,7 @@ class _Run:
         self.t = finish
         if self.end is not None:
             return
-        gap = max(0.0, math.dist((x, y), o.position) - self.robot.radius_m
-                  - o.appearance.radius_m)
+        gap = max(0.0, math.dist((x, y), o.position) - self.robot.radius_m - o.appearance.radius_m)
         classifier = self.patrol.classifier
         if o.dangerous:
             p_wrong = classifier.p_false_negative(self.scan_time, gap, o.appearance.trace)
@@ -707,8 +737,13 @@ class _Run:
         "unreachable"."""
         why = "refine"
         while why == "refine":
-            path = next(filter(None, (self.plan(point, "object", target=i)
-                                      for point in self.approach_points(i))), None)
+            path = next(
+                filter(
+                    None,
+                    (self.plan(point, "object", target=i) for point in self.approach_points(i)),
+                ),
+                None,
+            )
             if path is None:
                 self.event("unreachable", object=i)
                 return "unreachable"
@@ -788,8 +823,9 @@ def _segment_distance(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> float:
     return float(np.linalg.norm(p - (a + u * d)))
 
 
-def _detour(a: np.ndarray, b: np.ndarray, polygon: np.ndarray, statics,
-            centre: np.ndarray, clearance: float) -> list | None:
+def _detour(
+    a: np.ndarray, b: np.ndarray, polygon: np.ndarray, statics, centre: np.ndarray, clearance: float
+) -> list | None:
     """Points to pass through on the way a → b round the octagon `polygon` (circumscribing
     `clearance` about `centre`): [] when the segment a → b is clear of it; else the shortest
     way round it that is clear of the static obstacles, after first backing straight out when

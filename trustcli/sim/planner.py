@@ -44,8 +44,14 @@ def rect_polygon(rect: Sequence[float], inflate: float = 0.0) -> np.ndarray:
     t = d * math.tan(math.pi / 8)
     return np.array(
         [
-            [x0 - t, y0 - d], [x1 + t, y0 - d], [x1 + d, y0 - t], [x1 + d, y1 + t],
-            [x1 + t, y1 + d], [x0 - t, y1 + d], [x0 - d, y1 + t], [x0 - d, y0 - t],
+            [x0 - t, y0 - d],
+            [x1 + t, y0 - d],
+            [x1 + d, y0 - t],
+            [x1 + d, y1 + t],
+            [x1 + t, y1 + d],
+            [x0 - t, y1 + d],
+            [x0 - d, y1 + t],
+            [x0 - d, y0 - t],
         ],
         dtype=float,
     )
@@ -100,7 +106,9 @@ class Polygons:
             return np.zeros((len(a), 0), dtype=bool)
         pa = np.einsum("sd,pkd->spk", a, self.axes)
         pb = np.einsum("sd,pkd->spk", b, self.axes)
-        separated = (np.maximum(pa, pb) <= self.low + _EPS) | (np.minimum(pa, pb) >= self.high - _EPS)
+        separated = (np.maximum(pa, pb) <= self.low + _EPS) | (
+            np.minimum(pa, pb) >= self.high - _EPS
+        )
         overlap = ~separated.any(axis=2)
         # The segment's own normal as the last axis.
         d = b - a
@@ -131,15 +139,21 @@ class VisibilityGraph:
             inside an obstacle's margin may cross that margin, never its core.
     """
 
-    def __init__(self, polygons: Sequence[np.ndarray], bounds: Sequence[float],
-                 cores: Sequence[np.ndarray] | None = None):
+    def __init__(
+        self,
+        polygons: Sequence[np.ndarray],
+        bounds: Sequence[float],
+        cores: Sequence[np.ndarray] | None = None,
+    ):
         self.obstacles = Polygons(list(polygons))
         self.cores = Polygons(list(cores if cores is not None else polygons))
         self.bounds = tuple(bounds)
         corners = np.vstack(polygons) if polygons else np.zeros((0, 2))
         inside_map = (
-            (corners[:, 0] >= bounds[0]) & (corners[:, 0] <= bounds[2])
-            & (corners[:, 1] >= bounds[1]) & (corners[:, 1] <= bounds[3])
+            (corners[:, 0] >= bounds[0])
+            & (corners[:, 0] <= bounds[2])
+            & (corners[:, 1] >= bounds[1])
+            & (corners[:, 1] <= bounds[3])
         )
         corners = corners[inside_map]
         free = np.array([not self.obstacles.contains(c).any() for c in corners], dtype=bool)
@@ -167,22 +181,27 @@ class VisibilityGraph:
         x0, y0, x1, y1 = self.bounds
         return x0 <= point[0] <= x1 and y0 <= point[1] <= y1
 
-    def _blocked(self, a: np.ndarray, b: np.ndarray, inside: np.ndarray) -> np.ndarray:
-        """(S, P): segments a→b blocked by each obstacle; for the obstacles marked `inside`
-        (whose margin a segment's end lies in) only their cores count."""
+    def _blocked(self, a: np.ndarray, b: np.ndarray, ends: list[np.ndarray]) -> np.ndarray:
+        """(S, P): segments a→b blocked by each obstacle. An obstacle whose margin holds one of
+        the `ends` (a robot pushed there, an object by a wall) blocks only with its core; one
+        whose core holds it (the robot pressed against it) does not block at all, so the
+        robot can always leave where it is."""
         blocked = self.obstacles.blocks(a, b)
-        if inside.any():
-            blocked[:, inside] = self.cores.blocks(a, b)[:, inside]
+        in_margin = np.zeros(blocked.shape[1], dtype=bool)
+        in_core = np.zeros(blocked.shape[1], dtype=bool)
+        for end in ends:
+            in_margin |= self.obstacles.contains(end)
+            in_core |= self.cores.contains(end)
+        if in_margin.any():
+            blocked[:, in_margin] = self.cores.blocks(a, b)[:, in_margin]
+            blocked[:, in_core] = False
         return blocked
 
     def _visible_from(self, point: np.ndarray, targets: np.ndarray) -> np.ndarray:
-        """Which targets a straight segment from `point` reaches. Out of an inflated margin the
-        point lies in (a robot pushed there, an object next to a wall), the way may cross the
-        margin but not the obstacle's core."""
+        """Which targets a straight segment from `point` reaches (see `_blocked`)."""
         if len(targets) == 0:
             return np.zeros(0, dtype=bool)
-        inside = self.obstacles.contains(point)
-        blocked = self._blocked(np.repeat(point[None], len(targets), 0), targets, inside)
+        blocked = self._blocked(np.repeat(point[None], len(targets), 0), targets, [point])
         return ~blocked.any(axis=1)
 
     def _cost_from(self, point: np.ndarray, cache: bool) -> np.ndarray:
@@ -190,18 +209,22 @@ class VisibilityGraph:
         key = (float(point[0]), float(point[1]))
         cost = self._seen_from.get(key) if cache else None
         if cost is None:
-            cost = np.where(self._visible_from(point, self.nodes),
-                            np.linalg.norm(self.nodes - point, axis=1), np.inf)
+            cost = np.where(
+                self._visible_from(point, self.nodes),
+                np.linalg.norm(self.nodes - point, axis=1),
+                np.inf,
+            )
             if cache and len(self._seen_from) < 64:
                 self._seen_from[key] = cost
         return cost
 
-    def plan(self, start: Sequence[float], goal: Sequence[float]) -> list[tuple[float, float]] | None:
+    def plan(
+        self, start: Sequence[float], goal: Sequence[float]
+    ) -> list[tuple[float, float]] | None:
         """The shortest path start → goal as a list of points, or None when there is none."""
         s, g = np.asarray(start, float), np.asarray(goal, float)
         # Direct line first: the common case of a short hop in open space.
-        inside = self.obstacles.contains(s) | self.obstacles.contains(g)
-        if not self._blocked(s[None], g[None], inside).any():
+        if not self._blocked(s[None], g[None], [s, g]).any():
             return [tuple(s), tuple(g)]
         if len(self.nodes) == 0:
             return None

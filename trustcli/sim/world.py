@@ -79,6 +79,8 @@ class Robot:
     lookahead_s: float
     response_time_s: float
     actuation_noise: float
+    position_error_m: float
+    position_error_s: float
     goal_tolerance_m: float
 
 
@@ -269,8 +271,11 @@ def load_patrol(path: str | Path) -> Patrol:
         rect = None if o.rect is None else _rect(o.rect, "obstacle", document, (*loc, "rect"))
         obstacles.append(Obstacle(o.kind, rect, None if o.circle is None else tuple(o.circle)))
     ground = tuple(
-        Ground(g.kind, _rect(g.rect, "ground", document, ("world", "ground", i, "rect")),
-               g.speed_factor)
+        Ground(
+            g.kind,
+            _rect(g.rect, "ground", document, ("world", "ground", i, "rect")),
+            g.speed_factor,
+        )
         for i, g in enumerate(w.ground)
     )
     regions = tuple(
@@ -297,8 +302,9 @@ def load_patrol(path: str | Path) -> Patrol:
         if o.name in operators:
             raise document.error(f"operator '{o.name}' is listed twice", (*loc, "name"))
         if o.model != "interrupting":
-            raise document.error(f"unknown operator model '{o.model}' (known: interrupting)",
-                                 (*loc, "model"))
+            raise document.error(
+                f"unknown operator model '{o.model}' (known: interrupting)", (*loc, "model")
+            )
         unknown = sorted(set(o.feedback) - set(REASONS))
         if unknown or set(o.feedback) != set(REASONS):
             raise document.error(
@@ -331,11 +337,17 @@ def _check_world(patrol: Patrol, document) -> None:
     width, height = world.size
     for name in ("start", "goal"):
         point = np.asarray(getattr(world, name))
-        if not (robot.radius_m <= point[0] <= width - robot.radius_m
-                and robot.radius_m <= point[1] <= height - robot.radius_m):
-            raise document.error(f"the {name} {tuple(point)} is not inside the map", ("world", name))
+        if not (
+            robot.radius_m <= point[0] <= width - robot.radius_m
+            and robot.radius_m <= point[1] <= height - robot.radius_m
+        ):
+            raise document.error(
+                f"the {name} {tuple(point)} is not inside the map", ("world", name)
+            )
         if patrol.clearance(point) < robot.radius_m:
-            raise document.error(f"the {name} {tuple(point)} is inside an obstacle", ("world", name))
+            raise document.error(
+                f"the {name} {tuple(point)} is inside an obstacle", ("world", name)
+            )
     smallest = float(patrol.scenario.space.component(PADDING).values[0])
     if patrol.planner_for(smallest).plan(world.start, world.goal) is None:
         raise document.error(
@@ -345,8 +357,9 @@ def _check_world(patrol: Patrol, document) -> None:
     for i, (name, rect) in enumerate(world.regions):
         x0, y0, x1, y1 = rect
         if x0 < 0 or y0 < 0 or x1 > width or y1 > height:
-            raise document.error(f"region '{name}' reaches outside the map",
-                                 ("world", "object_regions", i, "rect"))
+            raise document.error(
+                f"region '{name}' reaches outside the map", ("world", "object_regions", i, "rect")
+            )
     # Room for the objects: place them on a fine grid of free points, greedily apart.
     free = free_region_points(patrol, spacing=0.25)
     chosen: list[np.ndarray] = []

@@ -1,0 +1,163 @@
+"""The patrol simulator: determinism, the record, and the trade-offs the model must show.
+
+Statistical tests use fixed seeds and enough runs that the asserted direction holds with a
+wide margin (the differences asserted are several standard errors); they assert a
+direction, not a number.
+"""
+
+from __future__ import annotations
+
+import json
+from collections import Counter
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from tests.conftest import PATROL
+from trustcli.sim.campaign import simulate
+from trustcli.sim.engine import run_generator, simulate_run
+from trustcli.sim.world import load_patrol
+
+BASE = {"speed": 2.0, "padding": 0.5, "scan_time": 3.0, "scan_distance": 0.5}
+
+
+@pytest.fixture(scope="session")
+def world():
+    return load_patrol(PATROL)
+
+
+def behavior(world, **changes):
+    return world.scenario.space.behavior({**BASE, **changes})
+
+
+def passive(world):
+    """An observer that never interrupts, so each run goes to the goal and counts everything."""
+    model = world.operator("speed-focused")
+    return replace(
+        model, name="passive", p_late=0.0, p_missed=0.0, p_misclassified=0.0, p_contact=0.0
+    )
+
+
+def full_runs(world, runs=80, seed=11, **changes):
+    b = behavior(world, **changes)
+    observer = passive(world)
+    return [simulate_run(world, b, observer, run_generator(seed, r)) for r in range(runs)]
+
+
+def mean(results, what):
+    return float(np.mean([what(r) for r in results]))
+
+
+def test_a_run_is_a_function_of_its_seed(world):
+    b = behavior(world)
+    model = world.operator("speed-focused")
+    first = simulate_run(world, b, model, run_generator(5, 3), run=3, seed=5).record()
+    again = simulate_run(world, b, model, run_generator(5, 3), run=3, seed=5).record()
+    other = simulate_run(world, b, model, run_generator(6, 3), run=3, seed=6).record()
+    assert json.dumps(first) == json.dumps(again)
+    assert json.dumps(first) != json.dumps(other)
+
+
+def test_a_campaign_run_does_not_depend_on_the_campaign(world):
+    b = behavior(world)
+    alone = next(simulate(world, b, "speed-focused", runs=1, seed=9, first=4))
+    within = list(simulate(world, b, "speed-focused", runs=6, seed=9))[4]
+    assert json.dumps(alone.record()) == json.dumps(within.record())
+
+
+def test_the_record_has_what_the_log_promises(world):
+    results = list(simulate(world, behavior(world, speed=6.0), "speed-focused", runs=20, seed=1))
+    for r in results:
+        record = r.record()
+        for key in (
+            "run",
+            "seed",
+            "behavior",
+            "operator",
+            "outcome",
+            "duration_s",
+            "contacts",
+            "missed",
+            "false_positives",
+            "false_negatives",
+            "events",
+        ):
+            assert key in record
+        assert record["outcome"] in ("completed", "interrupted", "failed")
+        if record["outcome"] == "interrupted":
+            i = record["interruption"]
+            assert set(i) == {"reason", "at_s", "feedback"}
+            category = world.scenario.vocabulary.category(i["feedback"]["category"])
+            assert i["feedback"]["phrase"] in category.synonyms
+        times = [e["t_s"] for e in record["events"]]
+        assert times == sorted(times)
+
+
+def test_more_padding_means_fewer_contacts(world):
+    tight = full_runs(world, speed=4.0, padding=0.1)
+    wide = full_runs(world, speed=4.0, padding=1.0)
+    assert mean(tight, lambda r: r.contacts) > mean(wide, lambda r: r.contacts) + 0.5
+
+
+def test_more_padding_means_a_longer_way(world):
+    tight = full_runs(world, padding=0.1, runs=30)
+    wide = full_runs(world, padding=2.0, runs=30)
+    assert mean(wide, lambda r: r.duration_s) > mean(tight, lambda r: r.duration_s) + 3
+
+
+def misclassified(r):
+    return r.false_positives + r.false_negatives
+
+
+def test_a_longer_scan_misclassifies_less(world):
+    short = full_runs(world, scan_time=1.0)
+    long = full_runs(world, scan_time=4.0)
+    assert mean(short, misclassified) > mean(long, misclassified) + 0.5
+    assert mean(short, lambda r: r.false_positives) > mean(long, lambda r: r.false_positives)
+    assert mean(short, lambda r: r.false_negatives) > mean(long, lambda r: r.false_negatives)
+
+
+def test_a_closer_scan_misclassifies_less(world):
+    far = full_runs(world, scan_distance=1.0)
+    near = full_runs(world, scan_distance=0.25)
+    assert mean(far, misclassified) > mean(near, misclassified) + 0.5
+
+
+def test_longer_scans_take_longer(world):
+    assert (
+        mean(full_runs(world, scan_time=5.0, runs=30), lambda r: r.duration_s)
+        > mean(full_runs(world, scan_time=0.5, runs=30), lambda r: r.duration_s) + 15
+    )
+
+
+def test_speed_trades_time_outs_for_misses_and_contacts(world):
+    slow = full_runs(world, speed=1.0)
+    fast = full_runs(world, speed=6.0)
+    late = lambda r: r.duration_s > 120
+    assert mean(slow, late) > mean(fast, late) + 0.5
+    assert mean(fast, lambda r: r.missed) > mean(slow, lambda r: r.missed) + 0.3
+    assert mean(fast, lambda r: r.contacts) > mean(slow, lambda r: r.contacts) + 0.5
+
+
+def test_each_feedback_category_occurs_in_a_campaign(world):
+    rng = np.random.default_rng(2)
+    seen = Counter()
+    for trial in range(150):
+        b = world.scenario.space.random_behavior(rng)
+        operator = ("speed-focused", "detection-focused")[trial % 2]
+        for r in simulate(world, b, operator, runs=2, seed=trial):
+            if r.interruption is not None:
+                seen[r.interruption.category] += 1
+    assert set(seen) == set(world.scenario.vocabulary.names), seen
+
+
+def test_the_operators_find_different_behaviors_trustworthy(world):
+    """Slow and careful suits the detection-focused operator, not the speed-focused one."""
+    b = behavior(world, speed=1.0, scan_time=4.0, scan_distance=0.25)
+
+    def completed(operator):
+        results = list(simulate(world, b, operator, runs=40, seed=3))
+        return mean(results, lambda r: r.completed)
+
+    assert completed("detection-focused") > completed("speed-focused") + 0.5
