@@ -50,17 +50,18 @@ feedback:
     synonyms: ["you missed one!", there was another object back there]
 
 # ---- The simulated world (trust simulate). docs/simulator.md argues for every number. ------
-# Metres, x to the east, y to the north. An L-shaped street: east along the south street,
-# round the corner of the buildings, north up the east street, across a strip of grass.
+# Metres, x to the east, y to the north. A U-shaped patrol round a city block: east along the
+# south street, north up the east street (across a strip of grass), west along the north street.
 world:
-  size: [90, 50]
+  size: [90, 62]
   start: [3, 6]
-  goal: [70, 47.5]
+  goal: [40, 56]
   obstacles:
     - {kind: building, rect: [0, 12, 18, 50]}
     - {kind: building, rect: [18, 12, 40, 50]}
     - {kind: building, rect: [40, 12, 64, 50]}
     - {kind: building, rect: [78, 0, 90, 20]}
+    - {kind: building, rect: [80, 38, 90, 62]}
     - {kind: vehicle, rect: [8, 0.5, 12.5, 2.5]}       # parked at the south curb
     - {kind: vehicle, rect: [16, 9, 22, 11.5]}         # a van at the north curb
     - {kind: cone, circle: [30, 8, 0.25]}
@@ -71,20 +72,23 @@ world:
     - {kind: cone, circle: [57, 8, 0.25]}
     - {kind: vehicle, rect: [60, 0.5, 64.5, 2.5]}
     - {kind: vehicle, rect: [65, 15, 67, 19.5]}
-    - {kind: box, rect: [71, 20, 72, 21]}
+    - {kind: box, rect: [73.5, 20, 74.5, 21]}
     - {kind: vehicle, rect: [72.5, 28, 75, 34]}        # a truck at the east curb
-    - {kind: cone, circle: [68, 28, 0.25]}
-    - {kind: cone, circle: [69, 28.5, 0.25]}
+    - {kind: cone, circle: [76, 25, 0.25]}
     - {kind: box, rect: [66, 33, 67, 34]}
     - {kind: vehicle, rect: [73, 39, 75, 43.5]}
+    - {kind: vehicle, rect: [58, 58.5, 62.5, 60.5]}   # the north street, at its north curb
+    - {kind: cone, circle: [52, 53, 0.25]}
+    - {kind: vehicle, rect: [44, 50.5, 48.5, 52.5]}
   ground:
     - {kind: grass, rect: [64, 22, 78, 26], speed_factor: 0.7}
   object_regions:
     - {name: south-street-west, rect: [4, 3.5, 15, 8.5]}
     - {name: south-street-middle, rect: [24, 4.5, 36, 9.5]}
     - {name: south-street-east, rect: [46, 3.5, 58, 8]}
-    - {name: east-street-south, rect: [67, 12, 73, 22]}
-    - {name: east-street-north, rect: [67, 26, 73, 46]}
+    - {name: east-street-south, rect: [66.5, 12, 71, 22]}
+    - {name: east-street-north, rect: [66.5, 26, 71, 46]}
+    - {name: north-street, rect: [48, 51.5, 66, 57]}
   objects:
     count: 6
     p_dangerous: 0.5

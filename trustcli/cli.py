@@ -285,7 +285,7 @@ def simulate(
         return
     from trustcli.report import print_simulation
 
-    print_simulation(Summary.of(results), chosen, operator, seed)
+    print_simulation(Summary.of(results), chosen, patrol.operator(operator), seed)
 
 
 @app.command()

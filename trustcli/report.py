@@ -119,12 +119,14 @@ def progress_bar(what: str, total: int, quiet: bool = False) -> Iterator[Callabl
         yield lambda n=1: progress.advance(task, n)
 
 
-def print_simulation(summary, behavior, operator: str, seed: int) -> None:
-    """The campaign's outcomes, the feedback the operator gave, and the means per run."""
+def print_simulation(summary, behavior, operator, seed: int) -> None:
+    """The campaign's outcomes, the feedback the operator gave, and the means per run.
+
+    `operator` is the operator model, whose feedback map names each reason's category."""
     console = _console()
     console.print(
         Text(
-            f"{summary.runs} runs of {behavior} with the {operator} operator (seed {seed})",
+            f"{summary.runs} runs of {behavior} with the {operator.name} operator (seed {seed})",
             style="bold",
         )
     )
@@ -136,25 +138,20 @@ def print_simulation(summary, behavior, operator: str, seed: int) -> None:
         table.add_row(outcome, str(n), f"{n / summary.runs:.0%}")
     console.print(table)
     if summary.reasons or summary.failures:
-        table = Table(title="Why runs ended early", title_justify="left")
-        table.add_column("interruption reason / failure")
+        table = Table(
+            title="Why runs ended early: interruptions, with the feedback given",
+            title_justify="left",
+        )
+        table.add_column("reason")
         table.add_column("feedback category")
         table.add_column("runs", justify="right")
-        reason_category = {}
         for reason, n in sorted(summary.reasons.items(), key=lambda item: -item[1]):
-            table.add_row(reason, reason_category.get(reason, ""), str(n))
+            table.add_row(reason, operator.feedback.get(reason, ""), str(n))
         for failure, n in sorted(summary.failures.items(), key=lambda item: -item[1]):
             table.add_row(f"failed: {failure}", "", str(n))
         console.print(table)
-    if summary.feedback:
-        table = Table(title="Feedback given, by category", title_justify="left")
-        table.add_column("category")
-        table.add_column("interruptions", justify="right")
-        for category, n in sorted(summary.feedback.items(), key=lambda item: -item[1]):
-            table.add_row(category, str(n))
-        console.print(table)
     table = Table(title="Per run (mean)", title_justify="left")
-    for column in ("duration [s]", "contacts", "missed", "false positives", "false negatives"):
+    for column in ("duration s", "contacts", "missed", "false pos.", "false neg."):
         table.add_column(column, justify="right")
     table.add_row(
         f"{summary.mean_duration_s:.1f}",

@@ -79,6 +79,12 @@ def scenario_with(tmp_path, old: str, new: str, name="s.yaml"):
     return path
 
 
+_TEXT = PATROL.read_text()
+#: The scenario's whole object_regions list, as written.
+REGIONS = _TEXT[
+    _TEXT.index("  object_regions:\n") + len("  object_regions:\n") : _TEXT.index("  objects:\n")
+]
+
 BAD_SCENARIOS = {
     "missing field": ("  radius_m: 0.35\n", "", "missing field 'radius_m'", "robot"),
     "negative radius": (
@@ -88,7 +94,7 @@ BAD_SCENARIOS = {
         "robot.radius_m",
     ),
     "goal inside an obstacle": (
-        "  goal: [70, 47.5]",
+        "  goal: [40, 56]",
         "  goal: [30, 30]",
         "inside an obstacle",
         "world.goal",
@@ -96,7 +102,7 @@ BAD_SCENARIOS = {
     "unreachable goal": (
         "    - {kind: building, rect: [78, 0, 90, 20]}",
         "    - {kind: building, rect: [78, 0, 90, 20]}\n"
-        "    - {kind: wall, rect: [64, 44, 90, 44.3]}",
+        "    - {kind: wall, rect: [0, 53, 90, 53.3]}",
         "cannot be reached",
         "world.goal",
     ),
@@ -107,21 +113,13 @@ BAD_SCENARIOS = {
         "world",
     ),
     "regions inside buildings": (
-        "    - {name: south-street-west, rect: [4, 3.5, 15, 8.5]}\n"
-        "    - {name: south-street-middle, rect: [24, 4.5, 36, 9.5]}\n"
-        "    - {name: south-street-east, rect: [46, 3.5, 58, 8]}\n"
-        "    - {name: east-street-south, rect: [67, 12, 73, 22]}\n"
-        "    - {name: east-street-north, rect: [67, 26, 73, 46]}\n",
+        REGIONS,
         "    - {name: roof, rect: [20, 20, 30, 30]}\n",
         "leave room for 0 of the 6 objects",
         "world.object_regions",
     ),
     "overlapping regions too small": (
-        "    - {name: south-street-west, rect: [4, 3.5, 15, 8.5]}\n"
-        "    - {name: south-street-middle, rect: [24, 4.5, 36, 9.5]}\n"
-        "    - {name: south-street-east, rect: [46, 3.5, 58, 8]}\n"
-        "    - {name: east-street-south, rect: [67, 12, 73, 22]}\n"
-        "    - {name: east-street-north, rect: [67, 26, 73, 46]}\n",
+        REGIONS,
         "    - {name: a, rect: [4, 4, 7, 7]}\n    - {name: b, rect: [5, 5, 8, 8]}\n",
         "leave room for",
         "world.object_regions",
@@ -185,3 +183,22 @@ def test_a_scenario_without_a_world_cannot_be_simulated(trust, tmp_path):
     done = trust("simulate", "-s", path, "-b", BEHAVIOR, "--operator", "speed-focused")
     assert done.code == 2
     assert "no 'world' section" in done.stderr
+
+
+def test_every_run_record_matches_its_schema(tmp_path, trust):
+    from trustcli.files.schemas import RunRecord
+
+    out = tmp_path / "runs.jsonl"
+    trust(
+        "simulate",
+        "-b",
+        "speed=6.0,padding=0.1,scan_time=1.0,scan_distance=1.0",
+        "--operator",
+        "speed-focused",
+        "-n",
+        "10",
+        "-o",
+        out,
+    )
+    for line in out.read_text().splitlines():
+        RunRecord.model_validate_json(line)

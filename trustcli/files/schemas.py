@@ -277,6 +277,49 @@ class ExplanationRecord(_File):
     sentence: str | None
 
 
+class RunFeedback(_Model):
+    category: str
+    phrase: str
+
+
+class RunInterruption(_Model):
+    reason: Literal["late", "contact", "false_positive", "false_negative", "missed"]
+    at_s: float
+    feedback: RunFeedback
+
+
+class RunObject(_Model):
+    position: tuple[float, float]
+    appearance: str
+    dangerous: bool
+    said: Literal["dangerous", "harmless"] | None
+
+
+class RunRecord(_File):
+    """kind: run: one command of `trust simulate`, one JSON line each."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    kind: Literal["run"]
+    run: int
+    seed: int
+    behavior: dict[str, Value]
+    operator: str
+    outcome: Literal["completed", "interrupted", "failed"]
+    duration_s: float
+    contacts: int
+    missed: int
+    false_positives: int
+    false_negatives: int
+    classified: int
+    interruption: RunInterruption | None = None
+    failure: str | None = None
+    objects: list[RunObject]
+    events: list[dict[str, object]] = Field(
+        description="Timed events: t_s, type, at (the robot's position) and their details."
+    )
+
+
 #: Every file kind and its schema.
 KINDS: dict[str, type[_File]] = {
     "scenario": ScenarioFile,
@@ -284,4 +327,5 @@ KINDS: dict[str, type[_File]] = {
     "feedback-base": FeedbackBaseFile,
     "behavior-pairs": BehaviorPairsFile,
     "explanation": ExplanationRecord,
+    "run": RunRecord,
 }
