@@ -43,8 +43,17 @@ bench: $(INSTALLED)
 lint: $(INSTALLED_TEST)
 	$(BIN)/ruff check trustcli tests bench tools
 
+# The seed of the Patrol Random campaign, whose sessions also teach the learned feedback base.
+CASEBASE_SEED := 2015
+
 casebases: $(INSTALLED)
 	$(BIN)/python tools/author_expert.py casebases/expert-feedback.yaml
+	mkdir -p build
+	$(BIN)/trust adapt --learn --operator speed-focused,detection-focused --cases 25 \
+		--seed $(CASEBASE_SEED) --feedback-rate 1.0 \
+		--out casebases/patrol-random.yaml --log build/patrol-random-sessions.jsonl
+	$(BIN)/trust learn-feedback build/patrol-random-sessions.jsonl \
+		--out casebases/learned-feedback.yaml
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache .hypothesis bench.json

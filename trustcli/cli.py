@@ -240,6 +240,30 @@ def simulate(
             rich_help_panel=OUTPUT,
         ),
     ] = False,
+    show_trust: Annotated[
+        bool,
+        typer.Option(
+            "--trust",
+            help="Add the running inverse trust estimate to the summary.",
+            rich_help_panel=OUTPUT,
+        ),
+    ] = False,
+    render_trust: Annotated[
+        Path | None,
+        typer.Option(
+            "--render-trust",
+            help="Plot the trust estimate over the runs as a PNG.",
+            rich_help_panel=OUTPUT,
+        ),
+    ] = None,
+    tau_t: Annotated[float, typer.Option("--tau-t", help="τ_T.", rich_help_panel=RUN)] = 5.0,
+    tau_u: Annotated[float, typer.Option("--tau-u", help="τ_U.", rich_help_panel=RUN)] = -5.0,
+    weights: Annotated[
+        str,
+        typer.Option(
+            "--weights", help="Trust weighting: uniform, recency, per-reason.", rich_help_panel=RUN
+        ),
+    ] = "uniform",
 ) -> None:
     """Run the patrol command N times with one behavior, watched by one simulated operator."""
     from trustcli.files.io import check_writable
@@ -250,7 +274,12 @@ def simulate(
     if runs < 1:
         raise InputError(f"must be at least 1, not {runs}", source="--runs")
     rng_from(seed)
-    for path, suffixes in ((out, (".jsonl", ".json")), (render, (".png",))):
+    trust = _trust_options(tau_t, tau_u, weights)
+    for path, suffixes in (
+        (out, (".jsonl", ".json")),
+        (render, (".png",)),
+        (render_trust, (".png",)),
+    ):
         if path is not None:
             check_writable(path)
             if path.suffix.lower() not in suffixes:
@@ -280,12 +309,376 @@ def simulate(
         from trustcli.render import render_run
 
         render_run(patrol, results[0], render)
+    from trustcli.core.trust import Command
+
+    commands = [
+        Command(r.outcome, r.interruption.reason if r.interruption else r.failure) for r in results
+    ]
+    estimates = [trust.estimate(commands[: k + 1]) for k in range(len(commands))]
+    if render_trust is not None:
+        from trustcli.render import render_trust_estimate
+
+        render_trust_estimate(
+            estimates,
+            trust,
+            render_trust,
+            title=f"{chosen} with the {operator} operator (seed {seed})",
+        )
     if as_json:
         sys.stdout.write(lines)
         return
-    from trustcli.report import print_simulation
+    from trustcli.report import print_simulation, print_trust
 
     print_simulation(Summary.of(results), chosen, patrol.operator(operator), seed)
+    if show_trust:
+        print_trust(estimates, trust)
+
+
+def _trust_options(threshold_t: float, threshold_u: float, weights: str) -> Any:
+    from trustcli.core.trust import InverseTrust
+
+    try:
+        return InverseTrust(threshold_t, threshold_u, weights)
+    except InputError as error:
+        raise error.within(source="--tau-t/--tau-u/--weights") from None
+
+
+@app.command()
+def adapt(
+    case_base: Annotated[
+        str | None,
+        typer.Option(
+            "--case-base",
+            "-c",
+            help="Adaptation case base (kind: adaptation-case-base) to retrieve from.",
+            rich_help_panel=FILES,
+        ),
+    ] = None,
+    evaluated: Annotated[
+        str | None,
+        typer.Option(
+            "--evaluated",
+            "-e",
+            help="E_past (kind: evaluated-pairs); the last"
+            " pair's behavior is the one adapted from.",
+            rich_help_panel=FILES,
+        ),
+    ] = None,
+    feedback_base: Annotated[
+        str | None,
+        typer.Option(
+            "--feedback-base",
+            "-f",
+            help="Explain each adaptation with this base.",
+            rich_help_panel=FILES,
+        ),
+    ] = None,
+    method: Annotated[
+        str,
+        typer.Option(
+            "--method", "-m", help="selectFeedback variant for explanations.", rich_help_panel=RUN
+        ),
+    ] = "highest-count",
+    learn: Annotated[
+        bool,
+        typer.Option(
+            "--learn", help="Learn a case base from trust-guided sessions.", rich_help_panel=RUN
+        ),
+    ] = False,
+    operator: Annotated[
+        str | None,
+        typer.Option(
+            "--operator",
+            help="With --learn: operators, comma-separated; sessions alternate between them.",
+            rich_help_panel=RUN,
+        ),
+    ] = None,
+    cases: Annotated[
+        int,
+        typer.Option(
+            "--cases",
+            help="With --learn: stop when this many cases are stored.",
+            rich_help_panel=RUN,
+        ),
+    ] = 25,
+    feedback_rate: Annotated[
+        float,
+        typer.Option(
+            "--feedback-rate",
+            help="With --learn: probability that the"
+            " operator's feedback on an interruption reaches the agent.",
+            rich_help_panel=RUN,
+        ),
+    ] = 1.0,
+    use_feedback: Annotated[
+        str | None,
+        typer.Option(
+            "--use-feedback",
+            help="With --learn: adapt at once to explicit feedback,"
+            " looked up in this feedback base.",
+            rich_help_panel=FILES,
+        ),
+    ] = None,
+    step: Annotated[
+        int,
+        typer.Option(
+            "--step", help="Values each component moves on explicit feedback.", rich_help_panel=RUN
+        ),
+    ] = 2,
+    adapt_with: Annotated[
+        str,
+        typer.Option(
+            "--adapt-with",
+            help="With --learn: 'search' (no cases: the paper's"
+            " Patrol Random) or 'case-base' (the cases learned so far).",
+            rich_help_panel=RUN,
+        ),
+    ] = "search",
+    max_behaviors: Annotated[
+        int,
+        typer.Option(
+            "--max-behaviors",
+            help="Give a session up after this many behaviors.",
+            rich_help_panel=RUN,
+        ),
+    ] = 30,
+    tau_t: Annotated[float, typer.Option("--tau-t", help="τ_T.", rich_help_panel=RUN)] = 5.0,
+    tau_u: Annotated[float, typer.Option("--tau-u", help="τ_U.", rich_help_panel=RUN)] = -5.0,
+    weights: Annotated[
+        str,
+        typer.Option(
+            "--weights", help="Trust weighting: uniform, recency, per-reason.", rich_help_panel=RUN
+        ),
+    ] = "uniform",
+    scenario: ScenarioOption = DEFAULT_SCENARIO,
+    seed: SeedOption = 0,
+    as_json: JsonOption = False,
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            "--out",
+            "-o",
+            help="The next behavior (kind: behavior); with --learn, the case base.",
+            rich_help_panel=OUTPUT,
+        ),
+    ] = None,
+    log: Annotated[
+        Path | None,
+        typer.Option(
+            "--log", help="With --learn: the session log (JSON lines).", rich_help_panel=OUTPUT
+        ),
+    ] = None,
+) -> None:
+    """Adapt a behavior by case-based reasoning; or, with --learn, learn a case base."""
+    from trustcli.core.explanation import SELECTORS
+    from trustcli.files.io import check_writable
+
+    try:
+        SELECTORS.get(method)
+    except InputError as error:
+        raise error.within(source="--method") from None
+    rng_from(seed)
+    for path in (out, log):
+        if path is not None:
+            check_writable(path)
+    if learn:
+        _learn(
+            operator,
+            cases,
+            feedback_rate,
+            use_feedback,
+            feedback_base,
+            method,
+            step,
+            adapt_with,
+            max_behaviors,
+            _trust_options(tau_t, tau_u, weights),
+            scenario,
+            seed,
+            as_json,
+            out,
+            log,
+        )
+        return
+    if case_base is None or evaluated is None:
+        raise InputError("give --case-base and --evaluated (or --learn)", source="trust adapt")
+    from trustcli.files.load import (
+        behavior_data,
+        load_case_base,
+        load_evaluated_pairs,
+    )
+    from trustcli.sim.session import retrieval_data
+
+    world = scenario_from(scenario)
+    base = load_case_base(resolve(case_base), world)
+    past = load_evaluated_pairs(resolve(evaluated), world)
+    explain_with = (
+        None if feedback_base is None else load_feedback_base(resolve(feedback_base), world)
+    )
+    rng = rng_from(seed)
+    retrieval = base.retrieve(past, [e.behavior for e in past], rng)
+    record: dict[str, Any] = {
+        "kind": "adaptation",
+        "schema_version": 1,
+        "from": past[-1].behavior.as_dict(),
+        "retrieval": retrieval_data(retrieval, shown=10),
+    }
+    explanation = None
+    if explain_with is not None:
+        explanation = find_explanation(
+            past[-1].behavior, retrieval.proposed, explain_with, method, rng
+        )
+        record["explanation"] = explanation_data(explanation, world)
+    if out is not None:
+        from trustcli.files import write_document
+
+        write_document(out, behavior_data(retrieval.proposed, world))
+    if as_json:
+        print(json.dumps(record, indent=2, ensure_ascii=False))
+        return
+    from trustcli.report import print_adaptation
+
+    print_adaptation(retrieval, past, base, explanation)
+
+
+def _learn(
+    operator,
+    cases,
+    feedback_rate,
+    use_feedback,
+    feedback_base,
+    method,
+    step,
+    adapt_with,
+    max_behaviors,
+    trust,
+    scenario,
+    seed,
+    as_json,
+    out,
+    log,
+) -> None:
+    """`trust adapt --learn`: sessions until `cases` cases; the case base and the log."""
+    from trustcli.files.load import case_base_data
+    from trustcli.sim.session import LEARNING, SessionSettings, learn_case_base
+    from trustcli.sim.world import load_patrol
+
+    if out is None:
+        raise InputError("--learn needs --out CASEBASE", source="trust adapt")
+    if operator is None:
+        raise InputError("--learn needs --operator NAME[,NAME…]", source="trust adapt")
+    if cases < 1:
+        raise InputError(f"must be at least 1, not {cases}", source="--cases")
+    if not 0.0 <= feedback_rate <= 1.0:
+        raise InputError(
+            f"must be a probability in [0, 1], not {feedback_rate}", source="--feedback-rate"
+        )
+    if step < 1:
+        raise InputError(f"must be at least 1, not {step}", source="--step")
+    if max_behaviors < 2:
+        raise InputError(f"must be at least 2, not {max_behaviors}", source="--max-behaviors")
+    if adapt_with not in LEARNING:
+        raise InputError(
+            f"unknown strategy '{adapt_with}' (known: {', '.join(LEARNING)})", source="--adapt-with"
+        )
+    patrol = load_patrol(resolve(scenario))
+    operators = [name.strip() for name in operator.split(",") if name.strip()]
+    for name in operators:
+        patrol.operator(name)
+    world = patrol.scenario
+    settings = SessionSettings(
+        trust=trust,
+        max_behaviors=max_behaviors,
+        feedback_rate=feedback_rate,
+        explain_with=None
+        if feedback_base is None
+        else load_feedback_base(resolve(feedback_base), world),
+        selector=method,
+        use_feedback=None
+        if use_feedback is None
+        else load_feedback_base(resolve(use_feedback), world),
+        step=step,
+    )
+    from trustcli.report import learning_progress, print_learning
+
+    lines: list[str] = []
+    sessions = []
+    with learning_progress(cases, quiet=as_json) as progress:
+        for result, base in learn_case_base(
+            patrol, operators, cases, settings, seed, adapt_with=adapt_with, on_run=progress.run
+        ):
+            lines.extend(json.dumps(e, ensure_ascii=False) + "\n" for e in result.events)
+            sessions.append(result)
+            progress.session(len(base))
+    header = (
+        f"Learned by `trust adapt --learn --operator {','.join(operators)} --cases {cases}"
+        f" --seed {seed} --adapt-with {adapt_with}`\n"
+        f"({len(sessions)} sessions, {sum(s.runs for s in sessions)} commands)."
+    )
+    from trustcli.files import write_document
+
+    write_document(out, case_base_data(base, world), header)
+    if log is not None:
+        write_atomic(log, "".join(lines))
+    if as_json:
+        print(
+            json.dumps(
+                {
+                    "sessions": len(sessions),
+                    "cases": len(base),
+                    "runs": sum(s.runs for s in sessions),
+                }
+            )
+        )
+        return
+    print_learning(sessions, base, out)
+
+
+@app.command("learn-feedback")
+def learn_feedback_command(
+    logs: Annotated[list[str], typer.Argument(help="Session logs (JSON lines) to learn from.")],
+    out: Annotated[
+        Path,
+        typer.Option("--out", "-o", help="The learned feedback base.", rich_help_panel=OUTPUT),
+    ],
+    merge: Annotated[
+        str | None,
+        typer.Option(
+            "--merge",
+            help="Add these counts to those of an existing feedback base.",
+            rich_help_panel=FILES,
+        ),
+    ] = None,
+    scenario: ScenarioOption = DEFAULT_SCENARIO,
+    as_json: JsonOption = False,
+) -> None:
+    """Learn ⟨f, R, cnt⟩ from session logs: what the agent did after each piece of feedback."""
+    from trustcli.core.feedback import FeedbackBase, learn_feedback
+    from trustcli.files.io import check_writable
+    from trustcli.files.load import read_session_logs, write_feedback_base
+
+    check_writable(out)
+    world = scenario_from(scenario)
+    observations = read_session_logs([resolve(p) for p in logs], world)
+    learned = FeedbackBase.from_counts(
+        world.space.names, world.vocabulary, learn_feedback(observations)
+    )
+    if merge is not None:
+        learned = load_feedback_base(resolve(merge), world).merge(learned)
+    header = (
+        f"Learned by `trust learn-feedback {' '.join(logs)}`"
+        + (f" merged into {merge}" if merge else "")
+        + f"\nfrom {len(observations)} pieces of feedback given to the agent."
+    )
+    write_feedback_base(out, learned, world, header)
+    if as_json:
+        from trustcli.files import feedback_base_data
+
+        print(json.dumps(feedback_base_data(learned, world), ensure_ascii=False))
+        return
+    from trustcli.report import print_feedback_base
+
+    print_feedback_base(learned, out, len(observations))
 
 
 @app.command()

@@ -157,3 +157,56 @@ def render_run(patrol, result, out: str | Path) -> None:
 
 def _missed(result) -> set[int]:
     return {e["object"] for e in result.events if e["type"] == "missed"}
+
+
+def render_trust_estimate(
+    estimates,
+    trust,
+    out,
+    title: str = "",
+    adaptations: list[int] | None = None,
+    labels: list[str] | None = None,
+) -> None:
+    """Trust_B over the commands, with τ_T and τ_U: the visual explanation the paper's §4
+    mentions. `adaptations` are the commands after which the behavior changed (the estimate
+    restarts there); without them, where the estimate first reached a threshold is marked."""
+    import numpy as np
+
+    figure, ax = plt.subplots(figsize=(9, 4))
+    x = np.arange(len(estimates))
+    ax.step(x, estimates, where="post", color="#1f77b4", lw=1.6, label="Trust_B")
+    ax.axhline(trust.trustworthy, color="#2ca02c", ls="--", lw=1, label="τ_T (trustworthy)")
+    ax.axhline(trust.untrustworthy, color="#d62728", ls="--", lw=1, label="τ_U (untrustworthy)")
+    ax.axhline(0, color="grey", lw=0.5)
+    if adaptations:
+        for n, k in enumerate(adaptations):
+            ax.axvline(
+                k + 0.5, color="#9467bd", lw=1, alpha=0.7, label="adaptation" if n == 0 else None
+            )
+            if labels:
+                ax.annotate(
+                    labels[n],
+                    (k + 0.5, trust.trustworthy),
+                    rotation=90,
+                    fontsize=7,
+                    va="top",
+                    ha="right",
+                    color="#6a3d9a",
+                )
+    else:
+        for verdict, colour in (("untrustworthy", "#d62728"), ("trustworthy", "#2ca02c")):
+            hits = [k for k, v in enumerate(estimates) if trust.verdict(v) == verdict]
+            if hits:
+                ax.scatter(
+                    [hits[0]],
+                    [estimates[hits[0]]],
+                    s=60,
+                    color=colour,
+                    zorder=5,
+                    label=f"first {verdict}",
+                )
+    ax.set_xlabel("command")
+    ax.set_ylabel("Trust_B")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8, loc="best")
+    save_figure(figure, out)

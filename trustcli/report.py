@@ -161,3 +161,194 @@ def print_simulation(summary, behavior, operator, seed: int) -> None:
         f"{summary.mean_false_negatives:.2f}",
     )
     console.print(table)
+
+
+def _values(behavior) -> str:
+    return ", ".join(f"{k}={v}" for k, v in behavior.as_dict().items())
+
+
+def print_adaptation(retrieval, past, base, explanation) -> None:
+    """The proposed behavior, the cases weighed, and the explanation if one was asked for."""
+    console = _console()
+    console.print(Text(f"Adapt {past[-1].behavior}  →  {retrieval.proposed}", style="bold"))
+    if retrieval.fallback is not None:
+        why = (
+            "the case base is empty"
+            if len(base) == 0
+            else "every case's B_final was evaluated already"
+        )
+        console.print(
+            Text(
+                f"No usable case ({why}): fell back to the '{retrieval.fallback}' search.",
+                style="yellow",
+            )
+        )
+    else:
+        used = retrieval.used
+        console.print(
+            Text(
+                f"Case {used.index} used, similarity {used.similarity:.3f}"
+                + (f" ({retrieval.tied} tied)" if retrieval.tied > 1 else ""),
+                style="dim",
+            )
+        )
+    if retrieval.ranked:
+        names = base.space.names
+        table = Table(title=f"Most similar cases (of {retrieval.considered})", title_justify="left")
+        table.add_column("case", justify="right")
+        table.add_column("similarity", justify="right")
+        for name in names:
+            table.add_column(name, justify="right")
+        table.add_column("B_final")
+        table.add_column("")
+        for r in retrieval.ranked:
+            first = r.per_component[-1]  # the pair adapted from
+            mark = (
+                "◀ used"
+                if retrieval.used is not None and r.index == retrieval.used.index
+                else ("evaluated" if not r.usable else "")
+            )
+            table.add_row(
+                str(r.index),
+                f"{r.similarity:.3f}",
+                *(f"{first[n]:.2f}" for n in names),
+                _values(base.cases[r.index].final),
+                mark,
+            )
+        console.print(table)
+    if explanation is not None:
+        console.print(
+            Text(
+                explanation.sentence
+                or f"No explanation: no feedback relationship has R = {explanation.relationship}.",
+                style="bold",
+            )
+        )
+
+
+class _LearningProgress:
+    def __init__(self, bar, task_sessions, task_cases, task_runs):
+        self.bar, self.tasks = bar, (task_sessions, task_cases, task_runs)
+
+    def run(self) -> None:
+        if self.bar is not None:
+            self.bar.advance(self.tasks[2])
+
+    def session(self, cases: int) -> None:
+        if self.bar is not None:
+            self.bar.advance(self.tasks[0])
+            self.bar.update(self.tasks[1], completed=cases)
+
+
+@contextmanager
+def learning_progress(cases: int, quiet: bool = False):
+    """Progress of `adapt --learn`: sessions and runs so far, cases out of the target."""
+    if quiet or not sys.stderr.isatty():
+        yield _LearningProgress(None, None, None, None)
+        return
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+    with Progress(
+        "[bold]{task.description}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=Console(stderr=True),
+        transient=True,
+    ) as bar:
+        yield _LearningProgress(
+            bar,
+            bar.add_task("sessions", total=None),
+            bar.add_task("cases", total=cases),
+            bar.add_task("runs", total=None),
+        )
+
+
+def print_learning(sessions, base, out) -> None:
+    console = _console()
+    runs = sum(s.runs for s in sessions)
+    found = sum(s.case is not None for s in sessions)
+    console.print(
+        Text(
+            f"{len(base)} cases → {out} ({len(sessions)} sessions, {runs} commands;"
+            f" {found} sessions made a case)",
+            style="bold",
+        )
+    )
+    table = Table(title="Cases by operator", title_justify="left")
+    table.add_column("operator")
+    table.add_column("cases", justify="right")
+    table.add_column("mean |E_past|", justify="right")
+    by: dict[str, list] = {}
+    for case in base:
+        by.setdefault(case.operator or "?", []).append(case)
+    for operator, group in by.items():
+        table.add_row(
+            operator, str(len(group)), f"{sum(len(c.past) for c in group) / len(group):.1f}"
+        )
+    console.print(table)
+
+
+def print_feedback_base(base, out, observations: int) -> None:
+    """A feedback base as a table, most counted first."""
+    console = _console()
+    console.print(
+        Text(
+            f"{len(base)} feedback relationships from {observations} pieces of feedback → {out}",
+            style="bold",
+        )
+    )
+    table = Table(title=f"R over {', '.join(base.components)}", title_justify="left")
+    table.add_column("feedback f")
+    table.add_column("type")
+    table.add_column("R")
+    table.add_column("cnt", justify="right")
+    for fr in sorted(base, key=lambda fr: (-fr.count, fr.category, fr.feedback, fr.relationship)):
+        table.add_row(Text(fr.feedback), fr.category, fr.relationship, str(fr.count))
+    console.print(table)
+
+
+def print_trust(estimates, trust) -> None:
+    """The running inverse trust estimate: where it first reached each threshold."""
+    console = _console()
+    table = Table(
+        title=f"Inverse trust Trust_B ({trust.weights} weights,"
+        f" τ_T = {trust.trustworthy:g}, τ_U = {trust.untrustworthy:g})",
+        title_justify="left",
+    )
+    table.add_column("after run", justify="right")
+    table.add_column("Trust_B", justify="right")
+    table.add_column("verdict")
+    shown = set()
+    first = {}
+    for k, value in enumerate(estimates):
+        verdict = trust.verdict(value)
+        if verdict != "undecided" and verdict not in first:
+            first[verdict] = k
+    shown.update(first.values())
+    shown.update(range(min(5, len(estimates))))
+    shown.add(len(estimates) - 1)
+    previous = -1
+    for k in sorted(shown):
+        if k > previous + 1:
+            table.add_row("…", "", "")
+        verdict = trust.verdict(estimates[k])
+        note = " (first)" if first.get(verdict) == k else ""
+        table.add_row(str(k), f"{estimates[k]:g}", verdict + note)
+        previous = k
+    console.print(table)
+    if "untrustworthy" in first:
+        console.print(
+            Text(
+                f"A trust-guided agent would have adapted after run {first['untrustworthy']}.",
+                style="dim",
+            )
+        )
+    elif "trustworthy" in first:
+        console.print(
+            Text(
+                f"A trust-guided agent would have judged this behavior trustworthy"
+                f" after run {first['trustworthy']}.",
+                style="dim",
+            )
+        )

@@ -11,7 +11,7 @@ import re
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 
-from trustcli.core.behavior import SAME, SYMBOLS
+from trustcli.core.behavior import SAME, SYMBOLS, Behavior
 from trustcli.errors import InputError
 
 _RELATIONSHIP = re.compile(r"[<>=]+")
@@ -254,3 +254,28 @@ class FeedbackBase:
         for key, cnt in other.counts().items():
             counts[key] = counts.get(key, 0) + cnt
         return FeedbackBase.from_counts(self.components, self.vocabulary, counts)
+
+
+def learn_feedback(
+    observations: Iterable[tuple[str, str, Behavior, Behavior]],
+) -> dict[tuple[str, str, str], int]:
+    """Feedback relationships learned from sessions (paper §3, its ref. [2]).
+
+    Each observation is (f, its category, B at the feedback, B_final of the session): the
+    operator said f while the agent behaved as B, and the session went on to find B_final
+    trustworthy. cnt(f, relationship(B, B_final)) counts them; a relationship in which
+    nothing changed says nothing about what f asks for, and is dropped.
+
+    Returns:
+        {(f, category, R): cnt}, ready for `FeedbackBase.from_counts`.
+    """
+    from trustcli.core.behavior import relationship
+
+    counts: dict[tuple[str, str, str], int] = {}
+    for phrase, category, at_feedback, final in observations:
+        r = relationship(at_feedback, final)
+        if set(r) == {SAME}:
+            continue
+        key = (phrase, category, r)
+        counts[key] = counts.get(key, 0) + 1
+    return counts

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from trustcli.core.behavior import Behavior, BehaviorSpace, ModifiableComponent, relationship_dict
+from trustcli.core.cases import Case, CaseBase, EvaluatedPair
 from trustcli.core.explanation import Explanation
 from trustcli.core.feedback import (
     FeedbackBase,
@@ -21,11 +22,21 @@ from trustcli.core.feedback import (
 )
 from trustcli.core.scenario import Scenario
 from trustcli.errors import InputError
-from trustcli.files.io import Document, Flow, Quoted, gc_paused, read_document, write_document
+from trustcli.files.io import (
+    Document,
+    Flow,
+    Quoted,
+    gc_paused,
+    read_document,
+    read_text,
+    write_document,
+)
 from trustcli.files.schemas import (
     SCHEMA_VERSION,
     BehaviorFile,
     BehaviorPairsFile,
+    CaseBaseFile,
+    EvaluatedPairsFile,
     FeedbackBaseFile,
     ScenarioFile,
 )
@@ -204,3 +215,134 @@ def explanation_data(explanation: Explanation, scenario: Scenario) -> dict[str, 
 
 def _candidate(fr: FeedbackRelationship) -> dict[str, Any]:
     return {"feedback": fr.feedback, "category": fr.category, "count": fr.count}
+
+
+def _pairs_from(specs, space: BehaviorSpace, document: Document, *loc) -> tuple[EvaluatedPair, ...]:
+    return tuple(
+        EvaluatedPair(
+            behavior_from(e.behavior, space, document, *loc, i, "behavior"), e.time_s, e.commands
+        )
+        for i, e in enumerate(specs)
+    )
+
+
+def _check_components(document: Document, names: list[str], scenario: Scenario) -> None:
+    if tuple(names) != scenario.space.names:
+        raise document.error(
+            f"written over components {', '.join(names)}, but scenario"
+            f" '{scenario.name}' has {', '.join(scenario.space.names)}",
+            ("components",),
+        )
+
+
+def load_case_base(path: str | Path, scenario: Scenario) -> CaseBase:
+    """The adaptation case base in `path`, checked against the scenario's behavior space."""
+    with gc_paused():
+        document = read_document(path, "adaptation-case-base")
+        spec = document.validate(CaseBaseFile)
+        _check_components(document, spec.components, scenario)
+        space = scenario.space
+        return CaseBase(
+            space,
+            [
+                Case(
+                    _pairs_from(c.past, space, document, "cases", k, "past"),
+                    behavior_from(c.final, space, document, "cases", k, "final"),
+                    c.operator,
+                )
+                for k, c in enumerate(spec.cases)
+            ],
+        )
+
+
+def _pair_data(e: EvaluatedPair) -> dict[str, Any]:
+    return Flow(behavior=Flow(e.behavior.as_dict()), time_s=round(e.time_s, 3), commands=e.commands)
+
+
+def case_base_data(base: CaseBase, scenario: Scenario) -> dict[str, Any]:
+    """The kind: adaptation-case-base document of `base`."""
+    cases = []
+    for case in base:
+        entry: dict[str, Any] = {
+            "past": [_pair_data(e) for e in case.past],
+            "final": Flow(case.final.as_dict()),
+        }
+        if case.operator is not None:
+            entry["operator"] = case.operator
+        cases.append(entry)
+    return {
+        "kind": "adaptation-case-base",
+        "schema_version": SCHEMA_VERSION,
+        "scenario": scenario.name,
+        "components": list(scenario.space.names),
+        "cases": cases,
+    }
+
+
+def load_evaluated_pairs(path: str | Path, scenario: Scenario) -> tuple[EvaluatedPair, ...]:
+    """E_past from a kind: evaluated-pairs file, oldest first."""
+    document = read_document(path, "evaluated-pairs")
+    spec = document.validate(EvaluatedPairsFile)
+    return _pairs_from(spec.pairs, scenario.space, document, "pairs")
+
+
+def read_session_logs(paths, scenario: Scenario):
+    """(f, category, B at the feedback, B_final) for every feedback given to the agent in
+    the sessions of these logs (JSON lines, kind: session-event), for `learn_feedback`.
+
+    Feedback the operator gave but that was not given to the agent (`feedback_given` false)
+    is not learned from; sessions that gave up (no B_final) teach nothing.
+    """
+    import json as _json
+
+    observations = []
+    space = scenario.space
+    for path in paths:
+        text = read_text(Path(path))
+        pending: dict[int, list] = {}
+        seen_event = False
+        for number, line in enumerate(text.splitlines(), start=1):
+            if not line.strip():
+                continue
+            place = f"line {number}"
+            try:
+                event = _json.loads(line)
+            except _json.JSONDecodeError as error:
+                raise InputError(
+                    f"not valid JSON ({error.msg}): a truncated line?",
+                    source=str(path),
+                    place=place,
+                ) from None
+            if not isinstance(event, dict) or event.get("kind") != "session-event":
+                found = event.get("kind") if isinstance(event, dict) else None
+                what = f"a '{found}' record" if found else "not a record"
+                raise InputError(
+                    f"not a session log ({what}; expected kind: session-event)",
+                    source=str(path),
+                    place=place,
+                )
+            seen_event = True
+            try:
+                session = int(event["session"])
+                kind = event["event"]
+                if kind == "run" and event.get("feedback_given"):
+                    feedback = event["record"]["interruption"]["feedback"]
+                    scenario.vocabulary.category(feedback["category"])
+                    at = space.behavior(event["record"]["behavior"])
+                    pending.setdefault(session, []).append(
+                        (feedback["phrase"], feedback["category"], at)
+                    )
+                elif kind == "session-end":
+                    given = pending.pop(session, [])
+                    if event.get("final") is not None:
+                        final = space.behavior(event["final"])
+                        observations.extend((f, c, at, final) for f, c, at in given)
+            except InputError as error:
+                raise InputError(error.problem, source=str(path), place=place) from None
+            except (KeyError, TypeError, ValueError) as error:
+                raise InputError(
+                    f"a session event without its fields ({error})", source=str(path), place=place
+                ) from None
+        if not seen_event:
+            raise InputError("no session events: not a session log", source=str(path))
+    return observations

@@ -320,6 +320,39 @@ class RunRecord(_File):
     )
 
 
+class EvaluatedPairSpec(_Model):
+    """E = ⟨B, t⟩: a behavior found untrustworthy, and the time it took."""
+
+    behavior: BehaviorRef
+    time_s: Annotated[float, Field(ge=0)]
+    commands: Annotated[int, Field(ge=0)] = 0
+
+
+class CaseSpec(_Model):
+    """C = ⟨E_past, B_final⟩."""
+
+    past: list[EvaluatedPairSpec] = Field(min_length=1)
+    final: BehaviorRef
+    operator: Name | None = None
+
+
+class CaseBaseFile(_File):
+    """kind: adaptation-case-base: cases ⟨E_past, B_final⟩ for case-based adaptation."""
+
+    kind: Literal["adaptation-case-base"]
+    scenario: Name | None = None
+    components: list[Name] = Field(min_length=1)
+    cases: list[CaseSpec]
+
+
+class EvaluatedPairsFile(_File):
+    """kind: evaluated-pairs: an agent's E_past; the last pair's behavior is its current one."""
+
+    kind: Literal["evaluated-pairs"]
+    scenario: Name | None = None
+    pairs: list[EvaluatedPairSpec] = Field(min_length=1)
+
+
 #: Every file kind and its schema.
 KINDS: dict[str, type[_File]] = {
     "scenario": ScenarioFile,
@@ -328,4 +361,6 @@ KINDS: dict[str, type[_File]] = {
     "behavior-pairs": BehaviorPairsFile,
     "explanation": ExplanationRecord,
     "run": RunRecord,
+    "adaptation-case-base": CaseBaseFile,
+    "evaluated-pairs": EvaluatedPairsFile,
 }

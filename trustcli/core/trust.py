@@ -1,0 +1,111 @@
+"""The inverse trust estimate of paper §2: Trust_B = Σ w_i · inf_i over the commands run with B.
+
+inf_i is +1 for a completed command and −1 for a failed or interrupted one. The weights w_i
+are pluggable by name (`WEIGHTS`): ``uniform`` (w_i = 1, the paper's evaluation),
+``recency`` (w_i = decay^(c − i), the most recent command weighing 1) and ``per-reason``
+(w_i from a table keyed by how the command ended, e.g. heavier for contacts, which involve
+safety). After each command the estimate is compared with τ_T and τ_U.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+from trustcli.core.registry import Registry
+from trustcli.errors import InputError
+
+TRUSTWORTHY, UNTRUSTWORTHY, UNDECIDED = "trustworthy", "untrustworthy", "undecided"
+
+
+@dataclass(frozen=True, slots=True)
+class Command:
+    """One command's implicit feedback: how it ended.
+
+    Attributes:
+        outcome: "completed", "interrupted" or "failed".
+        reason: why it ended early (an interruption reason or a failure), or None.
+    """
+
+    outcome: str
+    reason: str | None = None
+
+    @property
+    def influence(self) -> int:
+        """inf_i: +1 for a completed command, −1 for a failed or interrupted one."""
+        return 1 if self.outcome == "completed" else -1
+
+
+Weights = Callable[[Sequence[Command], "InverseTrust"], Sequence[float]]
+
+#: w_i by name: each gets the commands run with the behavior, oldest first.
+WEIGHTS: Registry[Weights] = Registry("trust weighting")
+
+
+@WEIGHTS.register("uniform")
+def uniform(commands, trust):
+    """w_i = 1: every command counts the same (the paper's evaluation)."""
+    return [1.0] * len(commands)
+
+
+@WEIGHTS.register("recency")
+def recency(commands, trust):
+    """w_i = decay^(c − i): the latest command weighs 1, each earlier one `decay` times less."""
+    c = len(commands)
+    return [trust.decay ** (c - 1 - i) for i in range(c)]
+
+
+@WEIGHTS.register("per-reason")
+def per_reason(commands, trust):
+    """w_i from `reason_weights` by how the command ended (1 where the table is silent)."""
+    table = trust.reason_weights
+    return [table.get(cmd.reason or cmd.outcome, 1.0) for cmd in commands]
+
+
+@dataclass(frozen=True, slots=True)
+class InverseTrust:
+    """The agent's estimate of its operator's trust in its current behavior.
+
+    Attributes:
+        trustworthy: τ_T; Trust_B ≥ τ_T means the behavior is trustworthy.
+        untrustworthy: τ_U; Trust_B ≤ τ_U means it is untrustworthy and should change.
+        weights: the name of a weighting in `WEIGHTS`.
+        decay: the factor of ``recency`` weights, in (0, 1].
+        reason_weights: the table of ``per-reason`` weights, e.g. {"contact": 2.0}.
+
+    Examples:
+        >>> trust = InverseTrust()
+        >>> trust.estimate([Command("completed"), Command("interrupted", "missed")])
+        0.0
+        >>> trust.verdict(-5.0)
+        'untrustworthy'
+    """
+
+    trustworthy: float = 5.0
+    untrustworthy: float = -5.0
+    weights: str = "uniform"
+    decay: float = 0.9
+    reason_weights: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        WEIGHTS.get(self.weights)
+        if not self.untrustworthy < 0 < self.trustworthy:
+            raise InputError(
+                f"the thresholds need τ_U < 0 < τ_T, not τ_U = {self.untrustworthy},"
+                f" τ_T = {self.trustworthy}"
+            )
+        if not 0 < self.decay <= 1:
+            raise InputError(f"the recency decay must be in (0, 1], not {self.decay}")
+
+    def estimate(self, commands: Sequence[Command]) -> float:
+        """Trust_B = Σ w_i · inf_i over the commands run with the behavior, oldest first."""
+        w = WEIGHTS.get(self.weights)(commands, self)
+        return float(sum(wi * cmd.influence for wi, cmd in zip(w, commands)))
+
+    def verdict(self, estimate: float) -> str:
+        """trustworthy (≥ τ_T), untrustworthy (≤ τ_U) or undecided (in between)."""
+        if estimate >= self.trustworthy:
+            return TRUSTWORTHY
+        if estimate <= self.untrustworthy:
+            return UNTRUSTWORTHY
+        return UNDECIDED
