@@ -77,7 +77,7 @@ def pair_similarity(a: EvaluatedPair, b: EvaluatedPair, time_weight: float = 1.0
     scale = np.array([max(len(c.values) - 1, 1) for c in space.components], dtype=float)
     gap = np.abs(np.array(a.behavior.indices) - np.array(b.behavior.indices)) / scale
     behavior_term = float(np.mean(1.0 - gap))
-    return behavior_term * _time_factor(a.time_s, b.time_s, time_weight)
+    return behavior_term * float(_time_factor(a.time_s, b.time_s, time_weight))
 
 
 def _time_factor(ta, tb, weight):
