@@ -1,0 +1,328 @@
+"""Trust-guided sessions, explicit-feedback adaptation, and learning both bases."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import ROOT
+from tests.sim.test_simulator import world  # noqa: F401  (the session-scoped fixture)
+from trustcli.core.cases import CaseBase
+from trustcli.files import load_feedback_base
+from trustcli.sim.session import SessionSettings, run_session
+
+BAD = "speed=9.0,padding=0.1,scan_time=0.5,scan_distance=1.0"
+
+
+@pytest.mark.parametrize("operator", ["speed-focused", "detection-focused"])
+def test_a_session_finds_a_trustworthy_behavior_for_each_operator(world, operator):  # noqa: F811
+    start = world.scenario.space.parse_inline(BAD)
+    result = run_session(
+        world,
+        operator,
+        CaseBase(world.scenario.space, ()),
+        SessionSettings(max_behaviors=60),
+        seed=3,
+        session=0,
+        initial=start,
+    )
+    assert result.outcome == "trustworthy"
+    assert result.final is not None and result.final != start
+    assert result.past[0].behavior == start and result.case is not None
+    kinds = [e["event"] for e in result.events]
+    assert kinds[0] == "session-start" and kinds[-1] == "session-end"
+    assert kinds.count("adapted") == len(result.past)
+    # Every adaptation happened exactly when the estimate reached τ_U.
+    for k, event in enumerate(result.events):
+        if event["event"] == "adapted":
+            assert result.events[k - 1]["verdict"] == "untrustworthy"
+    assert result.events[-2]["event"] == "trustworthy"
+
+
+def test_a_session_explains_its_adaptations(world, patrol):  # noqa: F811
+    expert = load_feedback_base(ROOT / "casebases" / "expert-feedback.yaml", patrol)
+    start = world.scenario.space.parse_inline(BAD)
+    result = run_session(
+        world,
+        "speed-focused",
+        CaseBase(world.scenario.space, ()),
+        SessionSettings(explain_with=expert),
+        seed=3,
+        session=0,
+        initial=start,
+    )
+    adapted = [e for e in result.events if e["event"] == "adapted"]
+    assert adapted and all(e["explanation"]["sentence"].startswith("I adapted") for e in adapted)
+
+
+def test_explicit_feedback_changes_the_behavior_at_once(world, patrol):  # noqa: F811
+    learned = load_feedback_base(ROOT / "casebases" / "learned-feedback.yaml", patrol)
+    start = world.scenario.space.parse_inline(BAD)
+    result = run_session(
+        world,
+        "speed-focused",
+        CaseBase(world.scenario.space, ()),
+        SessionSettings(use_feedback=learned, step=2),
+        seed=5,
+        session=0,
+        initial=start,
+    )
+    events = result.events
+    explicit = [k for k, e in enumerate(events) if e["event"] == "explicit-adaptation"]
+    assert explicit
+    for k in explicit:
+        run = events[k - 1]
+        assert run["event"] == "run" and run["verdict"] == "undecided"
+        assert events[k]["feedback"] == run["record"]["interruption"]["feedback"]
+        assert events[k]["from"] != events[k]["to"]
+
+
+def trust(*args, cwd=ROOT):
+    script = Path(sys.executable).parent / "trust"
+    done = subprocess.run(
+        [str(script), *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=300
+    )
+    return done
+
+
+def test_the_shipped_bases_are_what_make_casebases_writes(tmp_path):
+    cases, log, learned = tmp_path / "pr.yaml", tmp_path / "s.jsonl", tmp_path / "lf.yaml"
+    done = trust(
+        "adapt",
+        "--learn",
+        "--operator",
+        "speed-focused,detection-focused",
+        "--cases",
+        "25",
+        "--seed",
+        "2015",
+        "--feedback-rate",
+        "1.0",
+        "--out",
+        cases,
+        "--log",
+        log,
+    )
+    assert done.returncode == 0, done.stderr
+    shipped = (ROOT / "casebases" / "patrol-random.yaml").read_text()
+    assert cases.read_text() == shipped
+    done = trust("learn-feedback", log, "--out", learned)
+    assert done.returncode == 0, done.stderr
+    body = lambda text: text[text.index("kind:") :]
+    assert body(learned.read_text()) == body(
+        (ROOT / "casebases" / "learned-feedback.yaml").read_text()
+    )
+
+
+def test_the_patrol_random_base_has_cases_of_both_operators(patrol):
+    from trustcli.files.load import load_case_base
+
+    base = load_case_base(ROOT / "casebases" / "patrol-random.yaml", patrol)
+    assert len(base) == 25
+    assert {c.operator for c in base} == {"speed-focused", "detection-focused"}
+
+
+SESSION_LOG = [
+    {"kind": "session-event", "schema_version": 1, "session": 0, "event": "session-start"},
+    {
+        "kind": "session-event",
+        "schema_version": 1,
+        "session": 0,
+        "event": "run",
+        "feedback_given": True,
+        "record": {
+            "behavior": {"speed": 1.0, "padding": 0.5, "scan_time": 2.0, "scan_distance": 0.5},
+            "interruption": {"feedback": {"category": "speed", "phrase": "speed up"}},
+        },
+    },
+    {
+        "kind": "session-event",
+        "schema_version": 1,
+        "session": 0,
+        "event": "run",
+        "feedback_given": True,
+        "record": {
+            "behavior": {"speed": 1.0, "padding": 0.5, "scan_time": 2.0, "scan_distance": 0.5},
+            "interruption": {"feedback": {"category": "speed", "phrase": "speed up"}},
+        },
+    },
+    {
+        "kind": "session-event",
+        "schema_version": 1,
+        "session": 0,
+        "event": "run",
+        "feedback_given": False,
+        "record": {
+            "behavior": {"speed": 1.0, "padding": 0.5, "scan_time": 2.0, "scan_distance": 0.5},
+            "interruption": {"feedback": {"category": "safety", "phrase": "be careful"}},
+        },
+    },
+    {
+        "kind": "session-event",
+        "schema_version": 1,
+        "session": 0,
+        "event": "run",
+        "feedback_given": True,
+        "record": {
+            "behavior": {"speed": 3.0, "padding": 0.5, "scan_time": 2.0, "scan_distance": 0.5},
+            "interruption": {
+                "feedback": {"category": "false-negative", "phrase": "that was a threat!"}
+            },
+        },
+    },
+    {
+        "kind": "session-event",
+        "schema_version": 1,
+        "session": 0,
+        "event": "session-end",
+        "final": {"speed": 3.0, "padding": 0.5, "scan_time": 4.0, "scan_distance": 0.5},
+    },
+    {
+        "kind": "session-event",
+        "schema_version": 1,
+        "session": 1,
+        "event": "run",
+        "feedback_given": True,
+        "record": {
+            "behavior": {"speed": 1.0, "padding": 0.5, "scan_time": 2.0, "scan_distance": 0.5},
+            "interruption": {"feedback": {"category": "speed", "phrase": "go faster"}},
+        },
+    },
+    {
+        "kind": "session-event",
+        "schema_version": 1,
+        "session": 1,
+        "event": "session-end",
+        "final": None,
+    },
+]
+
+
+def test_learn_feedback_counts_a_hand_made_log(tmp_path):
+    log = tmp_path / "log.jsonl"
+    log.write_text("".join(json.dumps(e) + "\n" for e in SESSION_LOG))
+    out = tmp_path / "fb.json"
+    done = trust("learn-feedback", log, "--out", out)
+    assert done.returncode == 0, done.stderr
+    learned = {
+        (r["feedback"], r["relationship"]): r["count"]
+        for r in json.loads(out.read_text())["relationships"]
+    }
+    # Two "speed up" at speed 1.0 → final speed 3.0, scan 4.0: '<=<=' twice; "be careful" was
+    # not given; "that was a threat!" at speed 3.0: '==<='; session 1 found no B_final.
+    assert learned == {("speed up", "<=<="): 2, ("that was a threat!", "==<="): 1}
+    merged = tmp_path / "merged.json"
+    done = trust("learn-feedback", log, "--out", merged, "--merge", out)
+    assert done.returncode == 0, done.stderr
+    counts = {
+        (r["feedback"], r["relationship"]): r["count"]
+        for r in json.loads(merged.read_text())["relationships"]
+    }
+    assert counts == {("speed up", "<=<="): 4, ("that was a threat!", "==<="): 2}
+
+
+EVALUATED = """kind: evaluated-pairs
+schema_version: 1
+pairs:
+  - {behavior: {speed: 9.0, padding: 0.1, scan_time: 0.5, scan_distance: 1.0}, time_s: 41.2, commands: 5}
+"""
+
+
+def test_adapt_proposes_the_next_behavior_and_explains_it(tmp_path):
+    evaluated = tmp_path / "e.yaml"
+    evaluated.write_text(EVALUATED)
+    out = tmp_path / "next.yaml"
+    done = trust(
+        "adapt",
+        "-c",
+        "casebases/patrol-random.yaml",
+        "-e",
+        evaluated,
+        "-f",
+        "casebases/expert-feedback.yaml",
+        "-o",
+        out,
+        "--json",
+    )
+    assert done.returncode == 0, done.stderr
+    record = json.loads(done.stdout)
+    assert record["retrieval"]["fallback"] is None
+    assert record["explanation"]["sentence"].startswith("I adapted my behavior")
+    assert "kind: behavior" in out.read_text()
+    table = trust("adapt", "-c", "casebases/patrol-random.yaml", "-e", evaluated)
+    assert "Most similar cases" in table.stdout and "◀ used" in table.stdout
+
+
+def test_adapt_with_an_empty_case_base_falls_back_and_says_so(tmp_path):
+    evaluated, empty = tmp_path / "e.yaml", tmp_path / "empty.yaml"
+    evaluated.write_text(EVALUATED)
+    empty.write_text(
+        "kind: adaptation-case-base\nschema_version: 1\n"
+        "components: [speed, padding, scan_time, scan_distance]\ncases: []\n"
+    )
+    done = trust("adapt", "-c", empty, "-e", evaluated)
+    assert done.returncode == 0, done.stderr
+    assert "fell back to the 'random-unevaluated' search" in done.stdout
+
+
+@pytest.mark.parametrize(
+    ("files", "problem", "place"),
+    [
+        (
+            {"e.yaml": EVALUATED.replace("speed: 9.0", "speed: 9.25")},
+            "9.25 is not one of its values",
+            "pairs[0].behavior.speed",
+        ),
+        (
+            {
+                "c.yaml": "kind: adaptation-case-base\nschema_version: 1\ncomponents: [speed, padding]\n"
+                "cases: []\n"
+            },
+            "written over components speed, padding",
+            "components",
+        ),
+        ({"log.jsonl": '{"kind": "run", "run": 0}\n'}, "not a session log", "line 1"),
+        (
+            {"log.jsonl": json.dumps(SESSION_LOG[0]) + "\n" + json.dumps(SESSION_LOG[1])[:40]},
+            "truncated line",
+            "line 2",
+        ),
+    ],
+)
+def test_adapt_and_learn_feedback_bad_input(tmp_path, files, problem, place):
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    (tmp_path / "e.ok.yaml").write_text(EVALUATED)
+    name = next(iter(files))
+    if name.endswith(".jsonl"):
+        args = ["learn-feedback", tmp_path / name, "--out", tmp_path / "out.yaml"]
+    elif name.startswith("e"):
+        args = [
+            "adapt",
+            "-c",
+            ROOT / "casebases/patrol-random.yaml",
+            "-e",
+            tmp_path / name,
+            "-o",
+            tmp_path / "out.yaml",
+        ]
+    else:
+        args = [
+            "adapt",
+            "-c",
+            tmp_path / name,
+            "-e",
+            tmp_path / "e.ok.yaml",
+            "-o",
+            tmp_path / "out.yaml",
+        ]
+    done = trust(*args)
+    assert done.returncode == 2, (done.stdout, done.stderr)
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in done.stderr
+    assert problem in lines[0] and place in lines[0] and name in lines[0], lines[0]
+    assert not (tmp_path / "out.yaml").exists()
