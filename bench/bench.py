@@ -12,6 +12,8 @@ Figures:
     sim_pymunk_floor       simulated seconds per wall second of a bare pymunk loop in the same
                            world at the same time step: one body steered straight at a point
     sim_vs_pymunk_floor    the first divided by the second (above 1: faster than stepping)
+    retrieval_ms_100k      milliseconds per case-based retrieval on a base of 100,000 cases
+                           (1 to 3 evaluated pairs each) of the patrol scenario
 """
 
 from __future__ import annotations
@@ -171,11 +173,33 @@ def bench_sim(figures: dict, runs: int) -> None:
     figures["sim_vs_pymunk_floor"] = round(figures["sim_realtime_factor"] / floor, 2)
 
 
+def bench_retrieval(figures: dict, queries: int = 50) -> None:
+    from trustcli.core.cases import Case, CaseBase, EvaluatedPair
+    from trustcli.files import load_scenario
+
+    space = load_scenario(ROOT / "scenarios" / "patrol.yaml").space
+    rng = np.random.default_rng(7)
+
+    def pair():
+        return EvaluatedPair(space.random_behavior(rng), float(rng.uniform(20, 600)), 5)
+
+    cases = [Case(tuple(pair() for _ in range(int(rng.integers(1, 4)))),
+                  space.random_behavior(rng)) for _ in range(100_000)]
+    base = CaseBase(space, cases)
+    currents = [[pair() for _ in range(int(rng.integers(1, 3)))] for _ in range(queries)]
+    base.retrieve(currents[0], [], rng)
+    start = time.perf_counter()
+    for current in currents:
+        base.retrieve(current, [e.behavior for e in current], rng)
+    figures["retrieval_ms_100k"] = round((time.perf_counter() - start) / queries * 1000, 2)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--queries", type=int, default=200_000)
     parser.add_argument("--sim-runs", type=int, default=15, help="runs per behavior and operator")
-    parser.add_argument("--only", choices=["explain", "sim"], help="one group of figures")
+    parser.add_argument("--only", choices=["explain", "sim", "retrieval"],
+                        help="one group of figures")
     parser.add_argument("--out", default=str(ROOT / "bench.json"))
     args = parser.parse_args()
 
@@ -184,6 +208,8 @@ def main() -> None:
         bench_explain(figures, args.queries)
     if args.only in (None, "sim"):
         bench_sim(figures, args.sim_runs)
+    if args.only in (None, "retrieval"):
+        bench_retrieval(figures)
 
     from rich.console import Console
     from rich.table import Table

@@ -228,7 +228,9 @@ def test_learn_feedback_counts_a_hand_made_log(tmp_path):
 EVALUATED = """kind: evaluated-pairs
 schema_version: 1
 pairs:
-  - {behavior: {speed: 9.0, padding: 0.1, scan_time: 0.5, scan_distance: 1.0}, time_s: 41.2, commands: 5}
+  - behavior: {speed: 9.0, padding: 0.1, scan_time: 0.5, scan_distance: 1.0}
+    time_s: 41.2
+    commands: 5
 """
 
 
@@ -279,8 +281,8 @@ def test_adapt_with_an_empty_case_base_falls_back_and_says_so(tmp_path):
         ),
         (
             {
-                "c.yaml": "kind: adaptation-case-base\nschema_version: 1\ncomponents: [speed, padding]\n"
-                "cases: []\n"
+                "c.yaml": "kind: adaptation-case-base\nschema_version: 1\n"
+                "components: [speed, padding]\ncases: []\n"
             },
             "written over components speed, padding",
             "components",

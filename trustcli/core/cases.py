@@ -221,26 +221,21 @@ class CaseBase:
     def similarities(
         self, current: Sequence[EvaluatedPair], time_weight: float = 1.0
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """For every case: its set similarity, and for each current pair the index (into the
-        flat pair arrays) and similarity of its best match. Shapes (C,), (k, C), (k, C)."""
+        """Every case's set similarity (C,), every (current pair, stored pair) similarity
+        (k, P), and each current pair's best match in each case (k, C)."""
         scale = np.array([max(len(c.values) - 1, 1) for c in self.space.components], float)
         mine = np.array([e.behavior.indices for e in current], dtype=float) / scale  # (k, n)
         my_times = np.array([e.time_s for e in current], dtype=float)  # (k,)
-        behavior_term = 1.0 - np.abs(mine[:, None, :] - self._positions[None, :, :]).mean(axis=2)
+        # Σ_c |Δpos_c|, one component at a time: no (k, P, n) temporary.
+        gap = np.zeros((len(current), len(self._times)))
+        for c in range(mine.shape[1]):
+            gap += np.abs(mine[:, c, None] - self._positions[None, :, c])
+        behavior_term = 1.0 - gap / mine.shape[1]
         pair_sim = behavior_term * _time_factor(
             my_times[:, None], self._times[None, :], time_weight
         )  # (k, P)
         best = np.maximum.reduceat(pair_sim, self._starts, axis=1)  # (k, C)
-        # Which pair gave each best match: the first pair of the case reaching the maximum.
-        hit = pair_sim >= best[:, self._owner] - 1e-15
-        first = np.full(best.shape, -1, dtype=np.int64)
-        flat = np.arange(pair_sim.shape[1])
-        for row in range(len(current)):
-            hits = flat[hit[row]]
-            owners = self._owner[hits]
-            keep = np.concatenate([[True], owners[1:] != owners[:-1]])
-            first[row, owners[keep]] = hits[keep]
-        return best.mean(axis=0), first, best
+        return best.mean(axis=0), pair_sim, best
 
     def retrieve(
         self,
@@ -268,7 +263,7 @@ class CaseBase:
         if len(self) == 0:
             proposed = search(self.space, seen, rng)
             return Retrieval((), None, proposed, fallback, 0, 0)
-        scores, best_pair, best_sim = self.similarities(current, time_weight)
+        scores, pair_sim, best_sim = self.similarities(current, time_weight)
         seen_codes = np.array(sorted(seen), dtype=np.int64).reshape(-1, len(self._strides))
         usable = ~np.isin(self._final_codes, seen_codes @ self._strides)
         # The top cases by similarity, ties in base order: a partial sort, then a full one.
@@ -282,7 +277,7 @@ class CaseBase:
         candidates = np.flatnonzero(scores >= cutoff)
         order = candidates[np.lexsort((candidates, -scores[candidates]))][:top]
         ranked = tuple(
-            self._ranked(int(k), scores, best_pair, best_sim, usable, current) for k in order
+            self._ranked(int(k), scores, pair_sim, best_sim, usable, current) for k in order
         )
         if not usable.any():
             proposed = search(self.space, seen, rng)
@@ -290,17 +285,19 @@ class CaseBase:
         best = scores[usable].max()
         tied = np.flatnonzero(usable & (scores == best))
         k = int(tied[0] if len(tied) == 1 else tied[int(rng.integers(len(tied)))])
-        used = self._ranked(k, scores, best_pair, best_sim, usable, current)
+        used = self._ranked(k, scores, pair_sim, best_sim, usable, current)
         return Retrieval(ranked, used, self.cases[k].final, None, len(tied), len(self))
 
-    def _ranked(self, k, scores, best_pair, best_sim, usable, current) -> RankedCase:
+    def _ranked(self, k, scores, pair_sim, best_sim, usable, current) -> RankedCase:
         names = self.space.names
+        scale = np.array([max(len(c.values) - 1, 1) for c in self.space.components], float)
+        start = int(self._starts[k])
+        stop = start + len(self.cases[k].past)
         per_component = []
         for row in range(len(current)):
-            pair = best_pair[row, k]
-            mine = np.array(current[row].behavior.indices, dtype=float)
-            scale = np.array([max(len(c.values) - 1, 1) for c in self.space.components], float)
-            terms = 1.0 - np.abs(mine / scale - self._positions[pair])
+            pair = start + int(np.argmax(pair_sim[row, start:stop]))  # its best match
+            mine = np.array(current[row].behavior.indices, dtype=float) / scale
+            terms = 1.0 - np.abs(mine - self._positions[pair])
             per_component.append({n: round(float(v), 6) for n, v in zip(names, terms)})
         return RankedCase(
             index=k,
