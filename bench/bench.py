@@ -183,8 +183,10 @@ def bench_retrieval(figures: dict, queries: int = 50) -> None:
     def pair():
         return EvaluatedPair(space.random_behavior(rng), float(rng.uniform(20, 600)), 5)
 
-    cases = [Case(tuple(pair() for _ in range(int(rng.integers(1, 4)))),
-                  space.random_behavior(rng)) for _ in range(100_000)]
+    cases = [
+        Case(tuple(pair() for _ in range(int(rng.integers(1, 4)))), space.random_behavior(rng))
+        for _ in range(100_000)
+    ]
     base = CaseBase(space, cases)
     currents = [[pair() for _ in range(int(rng.integers(1, 3)))] for _ in range(queries)]
     base.retrieve(currents[0], [], rng)
@@ -198,8 +200,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--queries", type=int, default=200_000)
     parser.add_argument("--sim-runs", type=int, default=15, help="runs per behavior and operator")
-    parser.add_argument("--only", choices=["explain", "sim", "retrieval"],
-                        help="one group of figures")
+    parser.add_argument(
+        "--only", choices=["explain", "sim", "retrieval"], help="one group of figures"
+    )
     parser.add_argument("--out", default=str(ROOT / "bench.json"))
     args = parser.parse_args()
 

@@ -194,7 +194,11 @@ def print_adaptation(retrieval, past, base, explanation) -> None:
         )
     if retrieval.ranked:
         names = base.space.names
-        table = Table(title=f"Most similar cases (of {retrieval.considered})", title_justify="left")
+        table = Table(
+            title=f"Most similar cases (of {retrieval.considered}), with the per-component"
+            " similarity of each one's best-matching evaluated pair",
+            title_justify="left",
+        )
         table.add_column("case", justify="right")
         table.add_column("similarity", justify="right")
         for name in names:
@@ -212,7 +216,7 @@ def print_adaptation(retrieval, past, base, explanation) -> None:
                 str(r.index),
                 f"{r.similarity:.3f}",
                 *(f"{first[n]:.2f}" for n in names),
-                _values(base.cases[r.index].final),
+                ", ".join(str(v) for v in base.cases[r.index].final.values),
                 mark,
             )
         console.print(table)
