@@ -68,6 +68,19 @@ JsonOption = Annotated[
         "--json", help="Print the result as JSON instead of tables.", rich_help_panel=OUTPUT
     ),
 ]
+TauTOption = Annotated[
+    float, typer.Option("--tau-t", help="τ_T, the trustworthy threshold.", rich_help_panel=RUN)
+]
+TauUOption = Annotated[
+    float,
+    typer.Option("--tau-u", help="τ_U, the untrustworthy threshold.", rich_help_panel=RUN),
+]
+WeightsOption = Annotated[
+    str,
+    typer.Option(
+        "--weights", help="Trust weighting: uniform, recency, per-reason.", rich_help_panel=RUN
+    ),
+]
 OutOption = Annotated[
     Path | None,
     typer.Option("--out", "-o", help="Write the result to this file.", rich_help_panel=OUTPUT),
@@ -256,14 +269,9 @@ def simulate(
             rich_help_panel=OUTPUT,
         ),
     ] = None,
-    tau_t: Annotated[float, typer.Option("--tau-t", help="τ_T.", rich_help_panel=RUN)] = 5.0,
-    tau_u: Annotated[float, typer.Option("--tau-u", help="τ_U.", rich_help_panel=RUN)] = -5.0,
-    weights: Annotated[
-        str,
-        typer.Option(
-            "--weights", help="Trust weighting: uniform, recency, per-reason.", rich_help_panel=RUN
-        ),
-    ] = "uniform",
+    tau_t: TauTOption = 5.0,
+    tau_u: TauUOption = -5.0,
+    weights: WeightsOption = "uniform",
 ) -> None:
     """Run the patrol command N times with one behavior, watched by one simulated operator."""
     from trustcli.files.io import check_writable
@@ -442,14 +450,9 @@ def adapt(
             rich_help_panel=RUN,
         ),
     ] = 30,
-    tau_t: Annotated[float, typer.Option("--tau-t", help="τ_T.", rich_help_panel=RUN)] = 5.0,
-    tau_u: Annotated[float, typer.Option("--tau-u", help="τ_U.", rich_help_panel=RUN)] = -5.0,
-    weights: Annotated[
-        str,
-        typer.Option(
-            "--weights", help="Trust weighting: uniform, recency, per-reason.", rich_help_panel=RUN
-        ),
-    ] = "uniform",
+    tau_t: TauTOption = 5.0,
+    tau_u: TauUOption = -5.0,
+    weights: WeightsOption = "uniform",
     scenario: ScenarioOption = DEFAULT_SCENARIO,
     seed: SeedOption = 0,
     as_json: JsonOption = False,

@@ -126,7 +126,8 @@ def print_simulation(summary, behavior, operator, seed: int) -> None:
     console = _console()
     console.print(
         Text(
-            f"{summary.runs} runs of {behavior} with the {operator.name} operator (seed {seed})",
+            f"{summary.runs} run{'s' * (summary.runs != 1)} of {behavior} with the"
+            f" {operator.name} operator (seed {seed})",
             style="bold",
         )
     )

@@ -256,7 +256,7 @@ class _Path:
 
 @dataclass
 class _Noise:
-    """Standard normals and uniforms drawn from the run's generator in blocks."""
+    """Standard normals from the run's generator, drawn 256 at a time: a draw costs a list pop."""
 
     rng: np.random.Generator
     _normal: list = field(default_factory=list)
