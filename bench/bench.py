@@ -11,6 +11,7 @@ Figures:
                            a fixed set of patrol behaviors and both operators
     sim_pymunk_floor       simulated seconds per wall second of a bare pymunk loop in the same
                            world at the same time step: one body steered straight at a point
+                           (the best of three, so the ratio below errs low)
     sim_vs_pymunk_floor    the first divided by the second (above 1: faster than stepping)
     retrieval_ms_100k      milliseconds per case-based retrieval on a base of 100,000 cases
                            (1 to 3 evaluated pairs each) of the patrol scenario
@@ -162,13 +163,19 @@ def bench_sim(figures: dict, runs: int) -> None:
     space, body = world.space, world.body
     dt = patrol.timing.time_step_s
     target = pymunk.Vec2d(40.0, 6.0)
-    steps = 50_000
-    start = time.perf_counter()
-    for _ in range(steps):
-        heading = target - body.position
-        body.velocity = heading.normalized() * 2.0 if heading.length > 0.1 else (0.0, 0.0)
-        space.step(dt)
-    floor = steps * dt / (time.perf_counter() - start)
+    steps = 20_000
+    floors = []
+    # Best of three: the floor is a short loop and the machine's other load moves it; taking
+    # its fastest makes the ratio below a conservative one.
+    for _ in range(3):
+        body.position, body.velocity = patrol.world.start, (0.0, 0.0)
+        start = time.perf_counter()
+        for _ in range(steps):
+            heading = target - body.position
+            body.velocity = heading.normalized() * 2.0 if heading.length > 0.1 else (0.0, 0.0)
+            space.step(dt)
+        floors.append(steps * dt / (time.perf_counter() - start))
+    floor = max(floors)
     figures["sim_pymunk_floor"] = round(floor)
     figures["sim_vs_pymunk_floor"] = round(figures["sim_realtime_factor"] / floor, 2)
 

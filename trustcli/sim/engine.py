@@ -241,6 +241,8 @@ class _Path:
             ahead = self.cumulative[k + 1] - s
             if ahead >= -1e-9:
                 best = min(best, math.sqrt(self.end_speeds[k] ** 2 + 2 * brake * max(ahead, 0.0)))
+                if best * best < 2 * brake * ahead:
+                    break  # every later point is further than `best` needs to stop from
         return best
 
     def cruise_room(self, s: float, cap: float, brake: float) -> float:
