@@ -695,7 +695,7 @@ def schema(
     """Print the JSON Schema of a file kind."""
     if kind is None:
         for name, model in KINDS.items():
-            print(f"{name:16} {(model.__doc__ or '').strip().splitlines()[0]}")
+            print(f"{name:21} {(model.__doc__ or '').strip().splitlines()[0]}")
         return
     if kind not in KINDS:
         raise InputError(f"unknown file kind '{kind}' (known: {', '.join(KINDS)})", source="KIND")

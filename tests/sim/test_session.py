@@ -328,3 +328,20 @@ def test_adapt_and_learn_feedback_bad_input(tmp_path, files, problem, place):
     assert len(lines) == 1 and "Traceback" not in done.stderr
     assert problem in lines[0] and place in lines[0] and name in lines[0], lines[0]
     assert not (tmp_path / "out.yaml").exists()
+
+
+def test_every_session_event_matches_its_schema(world):  # noqa: F811
+    from trustcli.files.schemas import SessionEvent
+
+    start = world.scenario.space.parse_inline(BAD)
+    result = run_session(
+        world,
+        "detection-focused",
+        CaseBase(world.scenario.space, ()),
+        SessionSettings(),
+        seed=1,
+        session=2,
+        initial=start,
+    )
+    for event in result.events:
+        SessionEvent.model_validate_json(json.dumps(event))

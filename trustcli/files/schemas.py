@@ -353,6 +353,18 @@ class EvaluatedPairsFile(_File):
     pairs: list[EvaluatedPairSpec] = Field(min_length=1)
 
 
+class SessionEvent(_File):
+    """kind: session-event: one step of a trust-guided session (a line of a session log)."""
+
+    model_config = ConfigDict(extra="allow", frozen=True)
+
+    kind: Literal["session-event"]
+    session: Annotated[int, Field(ge=0)]
+    event: Literal[
+        "session-start", "run", "adapted", "explicit-adaptation", "trustworthy", "session-end"
+    ]
+
+
 #: Every file kind and its schema.
 KINDS: dict[str, type[_File]] = {
     "scenario": ScenarioFile,
@@ -363,4 +375,5 @@ KINDS: dict[str, type[_File]] = {
     "run": RunRecord,
     "adaptation-case-base": CaseBaseFile,
     "evaluated-pairs": EvaluatedPairsFile,
+    "session-event": SessionEvent,
 }
