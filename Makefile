@@ -1,4 +1,4 @@
-# make demo   — create .venv, install, run the main job on the shipped defaults
+# make demo   — create .venv, install, run the main job (the quick evaluation) on the shipped defaults
 # make test   — create .venv if needed, install with test extras, run the whole suite
 # make bench  — print the speed figures and write bench.json
 # make lint   — ruff
@@ -26,13 +26,7 @@ $(INSTALLED_TEST): pyproject.toml | $(BIN)/python
 	touch $@ $(INSTALLED)
 
 demo: $(INSTALLED)
-	$(BIN)/trust explain --feedback-base casebases/expert-feedback.yaml \
-		--from speed=1.0,padding=0.5,scan_time=2.0,scan_distance=0.5 \
-		--to speed=5.0,padding=0.5,scan_time=2.0,scan_distance=0.5
-	$(BIN)/trust explain --feedback-base examples/noisy-feedback.yaml \
-		--method highest-group-count \
-		--from speed=8.0,padding=0.3,scan_time=1.0,scan_distance=1.0 \
-		--to speed=4.0,padding=0.3,scan_time=3.0,scan_distance=0.5
+	$(BIN)/trust evaluate scenarios/quick.yaml --out evaluation-quick
 
 test: $(INSTALLED_TEST)
 	$(BIN)/python -m pytest

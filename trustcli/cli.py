@@ -685,6 +685,91 @@ def learn_feedback_command(
 
 
 @app.command()
+def evaluate(
+    experiment: Annotated[
+        str, typer.Argument(help="Experiment file (kind: experiment).")
+    ] = "scenarios/quick.yaml",
+    trials: Annotated[
+        int | None, typer.Option("--trials", help="Trials per repetition.", rich_help_panel=RUN)
+    ] = None,
+    repetitions: Annotated[
+        int | None, typer.Option("--repetitions", help="Repetitions.", rich_help_panel=RUN)
+    ] = None,
+    workers: Annotated[
+        int | None,
+        typer.Option(
+            "--workers", "-w", help="Worker processes (default: every core).", rich_help_panel=RUN
+        ),
+    ] = None,
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            "--scheduler",
+            help="Run on the Dask cluster at tcp://HOST:PORT (extra trustcli[distributed]).",
+            rich_help_panel=RUN,
+        ),
+    ] = None,
+    seed: Annotated[
+        int | None,
+        typer.Option("--seed", help="Override the experiment's seed.", rich_help_panel=RUN),
+    ] = None,
+    out: Annotated[
+        Path,
+        typer.Option(
+            "--out",
+            "-o",
+            help="Folder for results.json, report.md, fig1.png, fig2.png.",
+            rich_help_panel=OUTPUT,
+        ),
+    ] = Path("evaluation"),
+    resume: Annotated[
+        bool,
+        typer.Option(
+            "--resume", help="Keep the repetitions already in --out.", rich_help_panel=RUN
+        ),
+    ] = False,
+    as_json: JsonOption = False,
+) -> None:
+    """Reproduce the paper's evaluation (§5): do the explanations match the operator?"""
+    import os
+
+    from trustcli.evaluation.experiment import load_experiment
+    from trustcli.evaluation.run import run_experiment
+
+    if out.exists() and not out.is_dir():
+        raise InputError("is a file, not a folder", source=str(out))
+    if not out.parent.is_dir():
+        raise InputError(f"cannot be written: no folder '{out.parent}'", source=str(out))
+    count = workers if workers is not None else (os.cpu_count() or 1)
+    if count < 1:
+        raise InputError(f"must be at least 1, not {count}", source="--workers")
+    loaded = load_experiment(resolve(experiment), trials=trials, repetitions=repetitions, seed=seed)
+    from trustcli.report import print_evaluation, progress_bar
+
+    total = loaded.trials * loaded.repetitions
+    out.mkdir(exist_ok=True)
+    with progress_bar("trials", total, quiet=as_json) as advance:
+        results = run_experiment(
+            loaded,
+            out,
+            (trials, repetitions, seed),
+            workers=count,
+            scheduler=scheduler,
+            resume=resume,
+            progress=advance,
+        )
+    from trustcli.render import render_evaluation
+    from trustcli.report import evaluation_markdown
+
+    render_evaluation(results, out)
+    write_atomic(out / "report.md", evaluation_markdown(results))
+    if as_json:
+        print(json.dumps(results["variants"], indent=1))
+        return
+    print_evaluation(results, out)
+
+
+@app.command()
 def schema(
     kind: Annotated[
         str | None,

@@ -210,3 +210,39 @@ def render_trust_estimate(
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=8, loc="best")
     save_figure(figure, out)
+
+
+def _bars(ax, rows, metric, offset, width, label, colour):
+    import numpy as np
+
+    means = [r[metric]["mean"] or 0.0 for r in rows]
+    low = [max(0.0, (r[metric]["mean"] or 0.0) - (r[metric]["ci_low"] or 0.0)) for r in rows]
+    high = [max(0.0, (r[metric]["ci_high"] or 0.0) - (r[metric]["mean"] or 0.0)) for r in rows]
+    x = np.arange(len(rows)) + offset
+    ax.bar(x, means, width, yerr=[low, high], capsize=3, label=label, color=colour)
+
+
+def render_evaluation(results: dict, out_dir) -> None:
+    """fig1.png (Most Common and Matched One, as the paper's Figure 1) and fig2.png (Mean
+    Rank, as Figure 2), bars with 95% intervals across repetitions."""
+    from pathlib import Path
+
+    import numpy as np
+
+    rows = results["variants"]
+    names = [r["name"] for r in rows]
+    figure, ax = plt.subplots(figsize=(max(8, 1.1 * len(rows)), 4.5))
+    _bars(ax, rows, "most_common", -0.2, 0.4, "Most Common", "#4c72b0")
+    _bars(ax, rows, "matched_one", 0.2, 0.4, "Matched One", "#dd8452")
+    ax.set_xticks(np.arange(len(rows)), names, rotation=30, ha="right", fontsize=8)
+    ax.set_ylabel("% of trials")
+    ax.set_ylim(0, 100)
+    ax.legend()
+    ax.set_title("Explanations matching the operator's feedback (95% intervals)", fontsize=10)
+    save_figure(figure, Path(out_dir) / "fig1.png")
+    figure, ax = plt.subplots(figsize=(max(8, 1.1 * len(rows)), 4.5))
+    _bars(ax, rows, "mean_rank", 0.0, 0.6, "Mean Rank", "#55a868")
+    ax.set_xticks(np.arange(len(rows)), names, rotation=30, ha="right", fontsize=8)
+    ax.set_ylabel("mean rank (lower is better)")
+    ax.set_title("Rank of the explanation among the trial's feedback (95% intervals)", fontsize=10)
+    save_figure(figure, Path(out_dir) / "fig2.png")

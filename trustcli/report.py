@@ -357,3 +357,96 @@ def print_trust(estimates, trust) -> None:
                 style="dim",
             )
         )
+
+
+def _fmt(entry, percent=True) -> str:
+    if entry["mean"] is None:
+        return "—"
+    unit = "%" if percent else ""
+    return f"{entry['mean']:.1f}{unit} [{entry['ci_low']:.1f}–{entry['ci_high']:.1f}]"
+
+
+def _p(entry) -> str:
+    p = entry.get("p_vs_baseline")
+    return "—" if p is None else ("<0.001" if p < 0.001 else f"{p:.3f}")
+
+
+def evaluation_rows(results: dict) -> list[list[str]]:
+    """Rows of the evaluation table: variant, the three metrics, p vs Baseline, the paper's."""
+    from trustcli.evaluation.run import PAPER
+
+    rows = []
+    for r in results["variants"]:
+        paper = PAPER.get(r["feedback_base"] or "", {})
+        paper_text = "—"
+        if paper and (r["feedback_base"] == "expert" or r["selector"] != "random"):
+            paper_text = f"{paper['most_common']:.0f}% / {paper['matched_one']:.0f}%"
+        rows.append(
+            [
+                r["name"],
+                _fmt(r["most_common"]),
+                _fmt(r["matched_one"]),
+                _fmt(r["mean_rank"], percent=False),
+                _p(r["most_common"]),
+                f"{r['no_candidates']['mean']:.1f}%"
+                if r["no_candidates"]["mean"] is not None
+                else "—",
+                paper_text,
+            ]
+        )
+    return rows
+
+
+EVALUATION_HEADERS = [
+    "variant",
+    "Most Common",
+    "Matched One",
+    "Mean Rank",
+    "p vs Baseline (MC)",
+    "no candidate",
+    "paper MC / M1",
+]
+
+
+def print_evaluation(results: dict, out) -> None:
+    console = _console()
+    reps = results["repetitions"]
+    scored = sum(r["scored"] for r in reps)
+    trials = sum(r["trials"] for r in reps)
+    console.print(
+        Text(
+            f"{len(reps)} repetitions × {results['trials_per_repetition']} trials:"
+            f" {scored} of {trials} trials untrustworthy and scored → {out}",
+            style="bold",
+        )
+    )
+    table = Table(title="Means across repetitions [95% interval]", title_justify="left")
+    for header in EVALUATION_HEADERS:
+        table.add_column(header, justify="left" if header == "variant" else "right")
+    for row in evaluation_rows(results):
+        table.add_row(*row)
+    console.print(table)
+
+
+def evaluation_markdown(results: dict) -> str:
+    """report.md: the table, and what was run."""
+    reps = results["repetitions"]
+    lines = [
+        f"# Evaluation: {results['experiment']['name']}",
+        "",
+        f"{len(reps)} repetitions × {results['trials_per_repetition']} trials started"
+        f" (seed {results['seed']}); {sum(r['scored'] for r in reps)} untrustworthy"
+        f" trials scored, {sum(r['trustworthy'] for r in reps)} trustworthy and"
+        f" {sum(r['undecided'] for r in reps)} undecided set aside.",
+        "",
+        "| " + " | ".join(EVALUATION_HEADERS) + " |",
+        "|" + "---|" * len(EVALUATION_HEADERS),
+    ]
+    lines += ["| " + " | ".join(row) + " |" for row in evaluation_rows(results)]
+    lines += [
+        "",
+        "Most Common and Matched One in % of scored trials; p from a paired t-test"
+        " over repetitions. ![fig1](fig1.png) ![fig2](fig2.png)",
+        "",
+    ]
+    return "\n".join(lines)

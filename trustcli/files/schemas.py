@@ -365,6 +365,35 @@ class SessionEvent(_File):
     ]
 
 
+class ExperimentFile(_File):
+    """kind: experiment: the paper's evaluation protocol (§5.2), or a variation of it."""
+
+    kind: Literal["experiment"]
+    name: Name
+    description: str = ""
+    scenario: str = Field(description="Scenario file, relative to this file.")
+    operators: list[Name] = Field(
+        min_length=1, description="Trial k is watched by operators[k mod their number]."
+    )
+    trustworthy: float = Field(5.0, description="τ_T.")
+    untrustworthy: float = Field(-5.0, description="τ_U.")
+    weights: Name = "uniform"
+    case_base: str = Field(description="Adaptation case base, relative to this file.")
+    feedback_bases: dict[Name, str] = Field(
+        min_length=1, description="Feedback bases by name, relative to this file."
+    )
+    selectors: list[Name] = Field(min_length=1)
+    baseline: bool = True
+    trials: Annotated[int, Field(ge=1)] = Field(
+        description="Trials started per repetition, trustworthy ones included."
+    )
+    repetitions: Annotated[int, Field(ge=1)]
+    seed: Annotated[int, Field(ge=0)] = 0
+    max_runs: Annotated[int, Field(ge=1)] = Field(
+        200, description="A trial undecided after this many runs is set aside."
+    )
+
+
 #: Every file kind and its schema.
 KINDS: dict[str, type[_File]] = {
     "scenario": ScenarioFile,
@@ -376,4 +405,5 @@ KINDS: dict[str, type[_File]] = {
     "adaptation-case-base": CaseBaseFile,
     "evaluated-pairs": EvaluatedPairsFile,
     "session-event": SessionEvent,
+    "experiment": ExperimentFile,
 }

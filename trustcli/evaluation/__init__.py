@@ -1,0 +1,1 @@
+"""The paper's evaluation (§5): trials, metrics across repetitions, figures."""

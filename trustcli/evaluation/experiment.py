@@ -1,0 +1,117 @@
+"""An experiment file, loaded: the scenario, the case base, the feedback bases, the variants."""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from pathlib import Path
+
+from trustcli.core.cases import CaseBase
+from trustcli.core.explanation import SELECTORS
+from trustcli.core.feedback import FeedbackBase
+from trustcli.core.trust import InverseTrust
+from trustcli.errors import InputError
+from trustcli.files.io import read_document
+from trustcli.files.load import load_case_base, load_feedback_base
+from trustcli.files.schemas import ExperimentFile
+from trustcli.sim.world import Patrol, load_patrol
+
+BASELINE = "baseline"
+
+
+@dataclass(frozen=True, slots=True)
+class Variant:
+    """One way of explaining: a feedback base with a selector, or the Baseline."""
+
+    name: str
+    feedback_base: str | None
+    selector: str
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """Everything a trial needs, loaded and checked once."""
+
+    path: Path
+    spec: ExperimentFile
+    patrol: Patrol
+    case_base: CaseBase
+    feedback_bases: dict[str, FeedbackBase]
+    trust: InverseTrust
+    variants: tuple[Variant, ...]
+    digest: str
+
+    @property
+    def trials(self) -> int:
+        return self.spec.trials
+
+    @property
+    def repetitions(self) -> int:
+        return self.spec.repetitions
+
+    @property
+    def seed(self) -> int:
+        return self.spec.seed
+
+
+def load_experiment(
+    path: str | Path,
+    *,
+    trials: int | None = None,
+    repetitions: int | None = None,
+    seed: int | None = None,
+) -> Experiment:
+    """The experiment in `path` (kind: experiment), with the command line's overrides."""
+    path = Path(path)
+    document = read_document(path, "experiment")
+    spec = document.validate(ExperimentFile)
+    overrides = {
+        k: v
+        for k, v in (("trials", trials), ("repetitions", repetitions), ("seed", seed))
+        if v is not None
+    }
+    for name, value in overrides.items():
+        if value < (0 if name == "seed" else 1):
+            raise InputError(
+                f"must be at least {0 if name == 'seed' else 1}, not {value}", source=f"--{name}"
+            )
+    spec = spec.model_copy(update=overrides)
+    here = path.parent
+
+    def file(field: str, relative: str, *loc) -> Path:
+        target = (here / relative).resolve()
+        if not target.is_file():
+            raise document.error(f"no such file: {relative} (relative to {here})", (field, *loc))
+        return target
+
+    patrol = load_patrol(file("scenario", spec.scenario))
+    for i, name in enumerate(spec.operators):
+        if name not in patrol.operators:
+            raise document.error(
+                f"unknown operator '{name}' (the scenario's operators are"
+                f" {', '.join(patrol.operators)})",
+                ("operators", i),
+            )
+    for i, name in enumerate(spec.selectors):
+        if name not in SELECTORS or name == BASELINE:
+            known = ", ".join(n for n in SELECTORS.names() if n != BASELINE)
+            raise document.error(f"unknown selector '{name}' (known: {known})", ("selectors", i))
+    try:
+        trust = InverseTrust(spec.trustworthy, spec.untrustworthy, spec.weights)
+    except InputError as error:
+        raise document.error(error.problem, ("weights",)) from None
+    scenario = patrol.scenario
+    case_base = load_case_base(file("case_base", spec.case_base), scenario)
+    bases = {
+        name: load_feedback_base(file("feedback_bases", relative, name), scenario)
+        for name, relative in spec.feedback_bases.items()
+    }
+    variants = [
+        Variant(f"{base}/{selector}", base, selector)
+        for base in bases
+        for selector in spec.selectors
+    ]
+    if spec.baseline:
+        variants.append(Variant(BASELINE, None, BASELINE))
+    digest = hashlib.sha256(spec.model_dump_json().encode()).hexdigest()[:16]
+    return Experiment(path, spec, patrol, case_base, bases, trust, tuple(variants), digest)
