@@ -747,7 +747,6 @@ def evaluate(
     from trustcli.report import print_evaluation, progress_bar
 
     total = loaded.trials * loaded.repetitions
-    out.mkdir(exist_ok=True)
     with progress_bar("trials", total, quiet=as_json) as advance:
         results = run_experiment(
             loaded,
@@ -761,6 +760,7 @@ def evaluate(
     from trustcli.render import render_evaluation
     from trustcli.report import evaluation_markdown
 
+    out.mkdir(exist_ok=True)
     render_evaluation(results, out)
     write_atomic(out / "report.md", evaluation_markdown(results))
     if as_json:

@@ -175,11 +175,13 @@ def run_experiment(
     resume: bool = False,
     progress: Callable[[int], None] | None = None,
 ) -> dict[str, Any]:
-    """Run every repetition not already in `out/repetitions`, then write the results."""
+    """Run every repetition not already in `out/repetitions`, then write the results.
+
+    The executor (and so a Dask scheduler) is reached before anything is written to `out`.
+    """
     folder = out / "repetitions"
-    folder.mkdir(parents=True, exist_ok=True)
     done: dict[int, list] = {}
-    if resume:
+    if resume and folder.is_dir():
         for r in range(experiment.repetitions):
             path = folder / f"repetition-{r:03d}.json"
             if path.exists():
@@ -200,6 +202,7 @@ def run_experiment(
     remaining = {r: len(range(0, experiment.trials, CHUNK)) for r in todo}
     if tasks:
         with executor_for(workers, scheduler) as pool:
+            folder.mkdir(parents=True, exist_ok=True)
             _collect(pool, tasks, pending, remaining, done, folder, experiment, progress)
     elapsed = time.perf_counter() - started
     repetitions = [

@@ -1,0 +1,152 @@
+"""`trust evaluate`: metrics with known answers, determinism across workers and Dask, bad input."""
+
+from __future__ import annotations
+
+import json
+import time
+
+import pytest
+
+from tests.conftest import ROOT
+from trustcli.evaluation.experiment import Variant
+from trustcli.evaluation.run import repetition_metrics
+
+SMALL = f"""kind: experiment
+schema_version: 1
+name: small
+scenario: {ROOT}/scenarios/patrol.yaml
+operators: [speed-focused, detection-focused]
+case_base: {ROOT}/casebases/patrol-random.yaml
+feedback_bases:
+  expert: {ROOT}/casebases/expert-feedback.yaml
+  learned: {ROOT}/casebases/learned-feedback.yaml
+selectors: [highest-count, random]
+trials: 6
+repetitions: 2
+seed: 4
+"""
+
+
+def trial(operator, feedback, scores, outcome="untrustworthy"):
+    return {"operator": operator, "outcome": outcome, "feedback": feedback, "scores": scores}
+
+
+def test_repetition_metrics_on_hand_made_trials():
+    variants = [Variant("a", "expert", "highest-count")]
+    s = lambda mc, m1, rank, explained="x": {
+        "a": {
+            "most_common": mc,
+            "matched_one": m1,
+            "rank": rank,
+            "explained": explained,
+        }
+    }
+    trials = [
+        trial("op1", ["speed"], s(True, True, 1)),
+        trial("op1", ["speed", "safety"], s(False, True, 2)),
+        trial("op2", ["missed-object"], s(False, False, 2, None)),
+        trial("op2", [], {}, outcome="trustworthy"),
+    ]
+    figures = repetition_metrics(trials, variants)
+    assert figures["trials"] == 4 and figures["scored"] == 3 and figures["trustworthy"] == 1
+    overall = figures["overall"]["a"]
+    assert overall["most_common"] == pytest.approx(100 / 3)
+    assert overall["matched_one"] == pytest.approx(200 / 3)
+    assert overall["mean_rank"] == pytest.approx(5 / 3)
+    assert overall["no_candidates"] == pytest.approx(100 / 3)
+    assert figures["by_operator"]["op1"]["a"]["most_common"] == pytest.approx(50.0)
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("experiment")
+    path = folder / "small.yaml"
+    path.write_text(SMALL)
+    return path
+
+
+def evaluate(trust, small, out, *extra):
+    done = trust("evaluate", small, "--out", out, *extra)
+    assert done.code == 0, done.stderr
+    return (out / "results.json").read_bytes()
+
+
+def test_the_same_seed_gives_the_same_results_with_one_worker_or_two(trust, small, tmp_path):
+    one = evaluate(trust, small, tmp_path / "one", "--workers", "1")
+    two = evaluate(trust, small, tmp_path / "two", "--workers", "2")
+    assert one == two
+    results = json.loads(one)
+    names = [v["name"] for v in results["variants"]]
+    assert names == [
+        "expert/highest-count",
+        "expert/random",
+        "learned/highest-count",
+        "learned/random",
+        "baseline",
+    ]
+    for v in results["variants"]:
+        for metric in ("most_common", "matched_one", "mean_rank"):
+            entry = v[metric]
+            assert set(entry) >= {"mean", "ci_low", "ci_high", "per_repetition", "p_vs_baseline"}
+            assert len(entry["per_repetition"]) == 2
+    for name in ("report.md", "fig1.png", "fig2.png", "timing.json"):
+        assert (tmp_path / "one" / name).exists()
+    assert "wall" not in one.decode()
+
+
+def test_the_same_results_on_a_dask_cluster(trust, small, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    )
+    try:
+        dask = evaluate(trust, small, tmp_path / "dask", "--scheduler", cluster.scheduler_address)
+    finally:
+        cluster.close()
+    local = evaluate(trust, small, tmp_path / "local", "--workers", "2")
+    assert dask == local
+
+
+def test_resume_keeps_finished_repetitions(trust, small, tmp_path):
+    out = tmp_path / "run"
+    first = evaluate(trust, small, out, "--workers", "2")
+    (out / "results.json").unlink()
+    again = evaluate(trust, small, out, "--workers", "2", "--resume")
+    assert again == first
+    assert json.loads((out / "timing.json").read_text())["resumed_repetitions"] == [0, 1]
+
+
+@pytest.mark.parametrize(
+    ("change", "args", "problem"),
+    [
+        (("casebases/patrol-random.yaml", "casebases/missing.yaml"), [], "no such file"),
+        (("[highest-count, random]", "[highest-count, loudest]"), [], "unknown selector 'loudest'"),
+        (
+            ("[speed-focused, detection-focused]", "[speed-focused, lazy]"),
+            [],
+            "unknown operator 'lazy'",
+        ),
+        (None, ["--trials", "0"], "--trials: must be at least 1"),
+        (None, ["--scheduler", "tcp://127.0.0.1:9"], "cannot reach the scheduler"),
+    ],
+)
+def test_bad_experiments_are_one_line(trust, tmp_path, change, args, problem):
+    text = SMALL if change is None else SMALL.replace(*change)
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    started = time.monotonic()
+    done = trust("evaluate", path, "--out", out, *args)
+    assert time.monotonic() - started < 60
+    assert done.code == 2, (done.stdout, done.stderr)
+    assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr
+    assert problem in done.stderr, done.stderr
+    assert not out.exists()  # nothing half-written: not even the folder
+
+
+def test_an_out_that_is_a_file_is_refused(trust, small, tmp_path):
+    out = tmp_path / "results"
+    out.write_text("not a folder")
+    done = trust("evaluate", small, "--out", out)
+    assert done.code == 2 and "is a file, not a folder" in done.stderr
+    assert out.read_text() == "not a folder"
