@@ -15,6 +15,9 @@ Figures:
     sim_vs_pymunk_floor    the first divided by the second (above 1: faster than stepping)
     retrieval_ms_100k      milliseconds per case-based retrieval on a base of 100,000 cases
                            (1 to 3 evaluated pairs each) of the patrol scenario
+    evaluate_trials_per_s_1    trials of scenarios/paper.yaml per second on one worker
+    evaluate_trials_per_s_all  the same on every core (a process pool)
+    parallel_efficiency        the second / (the first × cores)
 """
 
 from __future__ import annotations
@@ -203,6 +206,24 @@ def bench_retrieval(figures: dict, queries: int = 50) -> None:
     figures["retrieval_ms_100k"] = round((time.perf_counter() - start) / queries * 1000, 2)
 
 
+def bench_evaluate(figures: dict, trials: int = 120) -> None:
+    import os
+
+    from trustcli.evaluation.experiment import load_experiment
+    from trustcli.evaluation.run import run_experiment
+
+    cores = os.cpu_count() or 1
+    experiment = load_experiment(ROOT / "scenarios" / "paper.yaml", trials=trials,
+                                 repetitions=1)
+    for workers, name in ((1, "evaluate_trials_per_s_1"), (cores, "evaluate_trials_per_s_all")):
+        with tempfile.TemporaryDirectory() as tmp:
+            start = time.perf_counter()
+            run_experiment(experiment, Path(tmp), (trials, 1, None), workers=workers)
+            figures[name] = round(trials / (time.perf_counter() - start), 2)
+    figures["parallel_efficiency"] = round(
+        figures["evaluate_trials_per_s_all"] / (figures["evaluate_trials_per_s_1"] * cores), 2)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--queries", type=int, default=200_000)
@@ -220,6 +241,8 @@ def main() -> None:
         bench_sim(figures, args.sim_runs)
     if args.only in (None, "retrieval"):
         bench_retrieval(figures)
+    if args.only in (None, "evaluate"):
+        bench_evaluate(figures)
 
     from rich.console import Console
     from rich.table import Table
