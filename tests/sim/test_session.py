@@ -126,79 +126,37 @@ def test_the_patrol_random_base_has_cases_of_both_operators(patrol):
     assert {c.operator for c in base} == {"speed-focused", "detection-focused"}
 
 
+def event(session, kind, **data):
+    return {"kind": "session-event", "schema_version": 1, "session": session, "event": kind, **data}
+
+
+def feedback_run(session, speed, category, phrase, given=True):
+    """A run event: an interruption with `phrase` while driving at `speed`."""
+    behavior = {"speed": speed, "padding": 0.5, "scan_time": 2.0, "scan_distance": 0.5}
+    return event(
+        session,
+        "run",
+        feedback_given=given,
+        record={
+            "behavior": behavior,
+            "interruption": {"feedback": {"category": category, "phrase": phrase}},
+        },
+    )
+
+
 SESSION_LOG = [
-    {"kind": "session-event", "schema_version": 1, "session": 0, "event": "session-start"},
-    {
-        "kind": "session-event",
-        "schema_version": 1,
-        "session": 0,
-        "event": "run",
-        "feedback_given": True,
-        "record": {
-            "behavior": {"speed": 1.0, "padding": 0.5, "scan_time": 2.0, "scan_distance": 0.5},
-            "interruption": {"feedback": {"category": "speed", "phrase": "speed up"}},
-        },
-    },
-    {
-        "kind": "session-event",
-        "schema_version": 1,
-        "session": 0,
-        "event": "run",
-        "feedback_given": True,
-        "record": {
-            "behavior": {"speed": 1.0, "padding": 0.5, "scan_time": 2.0, "scan_distance": 0.5},
-            "interruption": {"feedback": {"category": "speed", "phrase": "speed up"}},
-        },
-    },
-    {
-        "kind": "session-event",
-        "schema_version": 1,
-        "session": 0,
-        "event": "run",
-        "feedback_given": False,
-        "record": {
-            "behavior": {"speed": 1.0, "padding": 0.5, "scan_time": 2.0, "scan_distance": 0.5},
-            "interruption": {"feedback": {"category": "safety", "phrase": "be careful"}},
-        },
-    },
-    {
-        "kind": "session-event",
-        "schema_version": 1,
-        "session": 0,
-        "event": "run",
-        "feedback_given": True,
-        "record": {
-            "behavior": {"speed": 3.0, "padding": 0.5, "scan_time": 2.0, "scan_distance": 0.5},
-            "interruption": {
-                "feedback": {"category": "false-negative", "phrase": "that was a threat!"}
-            },
-        },
-    },
-    {
-        "kind": "session-event",
-        "schema_version": 1,
-        "session": 0,
-        "event": "session-end",
-        "final": {"speed": 3.0, "padding": 0.5, "scan_time": 4.0, "scan_distance": 0.5},
-    },
-    {
-        "kind": "session-event",
-        "schema_version": 1,
-        "session": 1,
-        "event": "run",
-        "feedback_given": True,
-        "record": {
-            "behavior": {"speed": 1.0, "padding": 0.5, "scan_time": 2.0, "scan_distance": 0.5},
-            "interruption": {"feedback": {"category": "speed", "phrase": "go faster"}},
-        },
-    },
-    {
-        "kind": "session-event",
-        "schema_version": 1,
-        "session": 1,
-        "event": "session-end",
-        "final": None,
-    },
+    event(0, "session-start"),
+    feedback_run(0, 1.0, "speed", "speed up"),
+    feedback_run(0, 1.0, "speed", "speed up"),
+    feedback_run(0, 1.0, "safety", "be careful", given=False),
+    feedback_run(0, 3.0, "false-negative", "that was a threat!"),
+    event(
+        0,
+        "session-end",
+        final={"speed": 3.0, "padding": 0.5, "scan_time": 4.0, "scan_distance": 0.5},
+    ),
+    feedback_run(1, 1.0, "speed", "go faster"),
+    event(1, "session-end", final=None),
 ]
 
 
