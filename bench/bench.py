@@ -213,15 +213,15 @@ def bench_evaluate(figures: dict, trials: int = 120) -> None:
     from trustcli.evaluation.run import run_experiment
 
     cores = os.cpu_count() or 1
-    experiment = load_experiment(ROOT / "scenarios" / "paper.yaml", trials=trials,
-                                 repetitions=1)
+    experiment = load_experiment(ROOT / "scenarios" / "paper.yaml", trials=trials, repetitions=1)
     for workers, name in ((1, "evaluate_trials_per_s_1"), (cores, "evaluate_trials_per_s_all")):
         with tempfile.TemporaryDirectory() as tmp:
             start = time.perf_counter()
             run_experiment(experiment, Path(tmp), (trials, 1, None), workers=workers)
             figures[name] = round(trials / (time.perf_counter() - start), 2)
     figures["parallel_efficiency"] = round(
-        figures["evaluate_trials_per_s_all"] / (figures["evaluate_trials_per_s_1"] * cores), 2)
+        figures["evaluate_trials_per_s_all"] / (figures["evaluate_trials_per_s_1"] * cores), 2
+    )
 
 
 def main() -> None:
@@ -229,7 +229,7 @@ def main() -> None:
     parser.add_argument("--queries", type=int, default=200_000)
     parser.add_argument("--sim-runs", type=int, default=15, help="runs per behavior and operator")
     parser.add_argument(
-        "--only", choices=["explain", "sim", "retrieval"], help="one group of figures"
+        "--only", choices=["explain", "sim", "retrieval", "evaluate"], help="one group of figures"
     )
     parser.add_argument("--out", default=str(ROOT / "bench.json"))
     args = parser.parse_args()

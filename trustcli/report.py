@@ -422,7 +422,10 @@ def print_evaluation(results: dict, out) -> None:
     )
     table = Table(title="Means across repetitions [95% interval]", title_justify="left")
     for header in EVALUATION_HEADERS:
-        table.add_column(header, justify="left" if header == "variant" else "right")
+        if header == "variant":
+            table.add_column(header, no_wrap=True)
+        else:
+            table.add_column(header, justify="right")
     for row in evaluation_rows(results):
         table.add_row(*row)
     console.print(table)
