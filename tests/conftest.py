@@ -30,6 +30,14 @@ def patrol() -> Scenario:
 
 
 @pytest.fixture(scope="session")
+def world():
+    """The patrol scenario with its simulated world."""
+    from trustcli.sim.world import load_patrol
+
+    return load_patrol(PATROL)
+
+
+@pytest.fixture(scope="session")
 def expert(patrol):
     return load_feedback_base(EXPERT, patrol)
 

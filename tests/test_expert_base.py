@@ -42,5 +42,5 @@ def test_the_rule_of_thumb_by_example():
     assert case(">=<=") == "missed-object"
     assert case("=><<") == "false-negative"
     assert case("==>>") == "false-positive"
-    assert case("<===".replace("<", "=", 1).replace("==", "=<", 1)) == "safety"  # '=<=='
+    assert case("=<==") == "safety"
     assert case("=>><") == "speed"

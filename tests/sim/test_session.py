@@ -10,7 +10,6 @@ from pathlib import Path
 import pytest
 
 from tests.conftest import ROOT
-from tests.sim.test_simulator import world  # noqa: F401  (the session-scoped fixture)
 from trustcli.core.cases import CaseBase
 from trustcli.files import load_feedback_base
 from trustcli.sim.session import SessionSettings, run_session
@@ -19,7 +18,7 @@ BAD = "speed=9.0,padding=0.1,scan_time=0.5,scan_distance=1.0"
 
 
 @pytest.mark.parametrize("operator", ["speed-focused", "detection-focused"])
-def test_a_session_finds_a_trustworthy_behavior_for_each_operator(world, operator):  # noqa: F811
+def test_a_session_finds_a_trustworthy_behavior_for_each_operator(world, operator):
     start = world.scenario.space.parse_inline(BAD)
     result = run_session(
         world,
@@ -43,7 +42,7 @@ def test_a_session_finds_a_trustworthy_behavior_for_each_operator(world, operato
     assert result.events[-2]["event"] == "trustworthy"
 
 
-def test_a_session_explains_its_adaptations(world, patrol):  # noqa: F811
+def test_a_session_explains_its_adaptations(world, patrol):
     expert = load_feedback_base(ROOT / "casebases" / "expert-feedback.yaml", patrol)
     start = world.scenario.space.parse_inline(BAD)
     result = run_session(
@@ -59,7 +58,7 @@ def test_a_session_explains_its_adaptations(world, patrol):  # noqa: F811
     assert adapted and all(e["explanation"]["sentence"].startswith("I adapted") for e in adapted)
 
 
-def test_explicit_feedback_changes_the_behavior_at_once(world, patrol):  # noqa: F811
+def test_explicit_feedback_changes_the_behavior_at_once(world, patrol):
     learned = load_feedback_base(ROOT / "casebases" / "learned-feedback.yaml", patrol)
     start = world.scenario.space.parse_inline(BAD)
     result = run_session(
@@ -288,7 +287,7 @@ def test_adapt_and_learn_feedback_bad_input(tmp_path, files, problem, place):
     assert not (tmp_path / "out.yaml").exists()
 
 
-def test_every_session_event_matches_its_schema(world):  # noqa: F811
+def test_every_session_event_matches_its_schema(world):
     from trustcli.files.schemas import SessionEvent
 
     start = world.scenario.space.parse_inline(BAD)

@@ -12,19 +12,11 @@ from collections import Counter
 from dataclasses import replace
 
 import numpy as np
-import pytest
 
-from tests.conftest import PATROL
 from trustcli.sim.campaign import simulate
 from trustcli.sim.engine import run_generator, simulate_run
-from trustcli.sim.world import load_patrol
 
 BASE = {"speed": 2.0, "padding": 0.5, "scan_time": 3.0, "scan_distance": 0.5}
-
-
-@pytest.fixture(scope="session")
-def world():
-    return load_patrol(PATROL)
 
 
 def behavior(world, **changes):
