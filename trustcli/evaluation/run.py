@@ -224,6 +224,8 @@ def run_experiment(
         out / "timing.json",
         json.dumps(
             {
+                "kind": "evaluation-timing",
+                "schema_version": 1,
                 "wall_s": round(elapsed, 3),
                 "trials_run": trials,
                 "trials_per_s": round(trials / elapsed, 3) if elapsed > 0 and trials else None,
@@ -250,6 +252,14 @@ def _collect(pool: Executor, tasks, pending, remaining, done, folder, experiment
             done[r] = trials
             write_atomic(
                 folder / f"repetition-{r:03d}.json",
-                json.dumps({"experiment": experiment.digest, "repetition": r, "trials": trials})
+                json.dumps(
+                    {
+                        "kind": "evaluation-repetition",
+                        "schema_version": 1,
+                        "experiment": experiment.digest,
+                        "repetition": r,
+                        "trials": trials,
+                    }
+                )
                 + "\n",
             )
