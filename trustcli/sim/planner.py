@@ -28,6 +28,8 @@ from trustcli.core.registry import Registry
 PLANNERS: Registry[Callable[..., VisibilityGraph]] = Registry("planner")
 
 _EPS = 1e-7
+#: Bounding boxes further apart than this cannot hold overlapping shapes (≫ _EPS).
+_BOX = 1e-6
 
 
 def rect_polygon(rect: Sequence[float], inflate: float = 0.0) -> np.ndarray:
@@ -80,6 +82,8 @@ class Polygons:
     axes: np.ndarray = field(init=False)  # (P, K, 2), padded by repeating an axis
     low: np.ndarray = field(init=False)  # (P, K) projection minima of each polygon
     high: np.ndarray = field(init=False)
+    box_low: np.ndarray = field(init=False)  # (P, 2) bounding boxes
+    box_high: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
         k = max((len(p) for p in self.polygons), default=1)
@@ -94,6 +98,8 @@ class Polygons:
             projections = polygon @ axes[i].T
             low[i], high[i] = projections.min(axis=0), projections.max(axis=0)
         self.vertices, self.axes, self.low, self.high = vertices, axes, low, high
+        self.box_low = vertices.min(axis=1) if count else np.zeros((0, 2))
+        self.box_high = vertices.max(axis=1) if count else np.zeros((0, 2))
 
     def blocks(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """(S, P) bool: segment a[s]→b[s] passes through the interior of polygon p.
@@ -101,24 +107,39 @@ class Polygons:
         A segment and a convex polygon overlap exactly when no separating axis exists among
         the polygon's edge normals and the segment's normal; touching an edge or a corner is
         not overlapping, so paths may run along inflated edges and bend at their corners.
+        Only the pairs whose bounding boxes meet are tested: the others cannot overlap, and
+        they are most pairs.
         """
-        if not self.polygons:
-            return np.zeros((len(a), 0), dtype=bool)
-        pa = np.einsum("sd,pkd->spk", a, self.axes)
-        pb = np.einsum("sd,pkd->spk", b, self.axes)
-        separated = (np.maximum(pa, pb) <= self.low + _EPS) | (
-            np.minimum(pa, pb) >= self.high - _EPS
+        result = np.zeros((len(a), len(self.polygons)), dtype=bool)
+        if not self.polygons or not len(a):
+            return result
+        lo, hi = np.minimum(a, b), np.maximum(a, b)
+        near = (
+            (lo[:, None, 0] <= self.box_high[None, :, 0] + _BOX)
+            & (hi[:, None, 0] >= self.box_low[None, :, 0] - _BOX)
+            & (lo[:, None, 1] <= self.box_high[None, :, 1] + _BOX)
+            & (hi[:, None, 1] >= self.box_low[None, :, 1] - _BOX)
         )
-        overlap = ~separated.any(axis=2)
+        s, p = np.nonzero(near)
+        if not len(s):
+            return result
+        sa, sb, axes = a[s], b[s], self.axes[p]
+        pa = np.einsum("md,mkd->mk", sa, axes)
+        pb = np.einsum("md,mkd->mk", sb, axes)
+        separated = (np.maximum(pa, pb) <= self.low[p] + _EPS) | (
+            np.minimum(pa, pb) >= self.high[p] - _EPS
+        )
+        overlap = ~separated.any(axis=1)
         # The segment's own normal as the last axis.
-        d = b - a
+        d = sb - sa
         n = np.column_stack((-d[:, 1], d[:, 0]))
         length = np.linalg.norm(n, axis=1, keepdims=True)
         n = np.divide(n, length, out=np.zeros_like(n), where=length > 0)
-        offset = np.einsum("sd,sd->s", a, n)[:, None]
-        proj = np.einsum("pkd,sd->spk", self.vertices, n)
-        beside = (proj.max(axis=2) <= offset + _EPS) | (proj.min(axis=2) >= offset - _EPS)
-        return overlap & ~beside
+        offset = np.einsum("md,md->m", sa, n)
+        proj = np.einsum("mkd,md->mk", self.vertices[p], n)
+        beside = (proj.max(axis=1) <= offset + _EPS) | (proj.min(axis=1) >= offset - _EPS)
+        result[s, p] = overlap & ~beside
+        return result
 
     def contains(self, point: np.ndarray) -> np.ndarray:
         """(P,) bool: the point lies strictly inside polygon p."""
