@@ -81,6 +81,15 @@ WeightsOption = Annotated[
         "--weights", help="Trust weighting: uniform, recency, per-reason.", rich_help_panel=RUN
     ),
 ]
+ReasonWeightsOption = Annotated[
+    str | None,
+    typer.Option(
+        "--reason-weights",
+        help="With --weights per-reason: w by how a command ended,"
+        " e.g. 'contact=3,missed=2' (1 elsewhere).",
+        rich_help_panel=RUN,
+    ),
+]
 OutOption = Annotated[
     Path | None,
     typer.Option("--out", "-o", help="Write the result to this file.", rich_help_panel=OUTPUT),
@@ -272,6 +281,7 @@ def simulate(
     tau_t: TauTOption = 5.0,
     tau_u: TauUOption = -5.0,
     weights: WeightsOption = "uniform",
+    reason_weights: ReasonWeightsOption = None,
 ) -> None:
     """Run the patrol command N times with one behavior, watched by one simulated operator."""
     from trustcli.files.io import check_writable
@@ -282,7 +292,7 @@ def simulate(
     if runs < 1:
         raise InputError(f"must be at least 1, not {runs}", source="--runs")
     rng_from(seed)
-    trust = _trust_options(tau_t, tau_u, weights)
+    trust = _trust_options(tau_t, tau_u, weights, reason_weights)
     for path, suffixes in (
         (out, (".jsonl", ".json")),
         (render, (".png",)),
@@ -342,11 +352,29 @@ def simulate(
         print_trust(estimates, trust)
 
 
-def _trust_options(threshold_t: float, threshold_u: float, weights: str) -> Any:
+def _trust_options(
+    threshold_t: float, threshold_u: float, weights: str, reason_weights: str | None
+) -> Any:
+    """The InverseTrust of the command line's --tau-t, --tau-u, --weights, --reason-weights."""
     from trustcli.core.trust import InverseTrust
 
+    table: dict[str, float] = {}
+    for item in filter(None, (part.strip() for part in (reason_weights or "").split(","))):
+        reason, sep, value = item.partition("=")
+        try:
+            table[reason.strip()] = float(value)
+        except ValueError:
+            raise InputError(
+                f"'{item}' is not of the form reason=weight", source="--reason-weights"
+            ) from None
+        if not sep or not reason.strip():
+            raise InputError(
+                f"'{item}' is not of the form reason=weight", source="--reason-weights"
+            )
+    if table and weights != "per-reason":
+        raise InputError("goes with --weights per-reason", source="--reason-weights")
     try:
-        return InverseTrust(threshold_t, threshold_u, weights)
+        return InverseTrust(threshold_t, threshold_u, weights, reason_weights=table)
     except InputError as error:
         raise error.within(source="--tau-t/--tau-u/--weights") from None
 
@@ -453,6 +481,7 @@ def adapt(
     tau_t: TauTOption = 5.0,
     tau_u: TauUOption = -5.0,
     weights: WeightsOption = "uniform",
+    reason_weights: ReasonWeightsOption = None,
     scenario: ScenarioOption = DEFAULT_SCENARIO,
     seed: SeedOption = 0,
     as_json: JsonOption = False,
@@ -495,7 +524,7 @@ def adapt(
             step,
             adapt_with,
             max_behaviors,
-            _trust_options(tau_t, tau_u, weights),
+            _trust_options(tau_t, tau_u, weights, reason_weights),
             scenario,
             seed,
             as_json,

@@ -202,3 +202,22 @@ def test_every_run_record_matches_its_schema(tmp_path, trust):
     )
     for line in out.read_text().splitlines():
         RunRecord.model_validate_json(line)
+
+
+def test_per_reason_weights_from_the_command_line(trust):
+    args = [
+        "simulate",
+        "-b",
+        "speed=6.0,padding=0.5,scan_time=3.0,scan_distance=0.5",
+        "--operator",
+        "speed-focused",
+        "-n",
+        "6",
+        "--trust",
+    ]
+    plain = trust(*args)
+    heavy = trust(*args, "--weights", "per-reason", "--reason-weights", "missed=2,contact=3")
+    assert plain.code == 0 and heavy.code == 0, heavy.stderr
+    assert plain.stdout != heavy.stdout  # missed objects weigh double: a different estimate
+    bad = trust(*args, "--reason-weights", "missed=2")
+    assert bad.code == 2 and "goes with --weights per-reason" in bad.stderr

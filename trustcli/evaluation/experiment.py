@@ -97,7 +97,12 @@ def load_experiment(
             known = ", ".join(n for n in SELECTORS.names() if n != BASELINE)
             raise document.error(f"unknown selector '{name}' (known: {known})", ("selectors", i))
     try:
-        trust = InverseTrust(spec.trustworthy, spec.untrustworthy, spec.weights)
+        trust = InverseTrust(
+            spec.trustworthy,
+            spec.untrustworthy,
+            spec.weights,
+            reason_weights=dict(spec.reason_weights),
+        )
     except InputError as error:
         raise document.error(error.problem, ("weights",)) from None
     scenario = patrol.scenario

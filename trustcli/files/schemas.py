@@ -378,6 +378,9 @@ class ExperimentFile(_File):
     trustworthy: float = Field(5.0, description="τ_T.")
     untrustworthy: float = Field(-5.0, description="τ_U.")
     weights: Name = "uniform"
+    reason_weights: dict[str, float] = Field(
+        default_factory=dict, description="With weights per-reason: w by how a command ended."
+    )
     case_base: str = Field(description="Adaptation case base, relative to this file.")
     feedback_bases: dict[Name, str] = Field(
         min_length=1, description="Feedback bases by name, relative to this file."
