@@ -164,10 +164,6 @@ def print_simulation(summary, behavior, operator, seed: int) -> None:
     console.print(table)
 
 
-def _values(behavior) -> str:
-    return ", ".join(f"{k}={v}" for k, v in behavior.as_dict().items())
-
-
 def print_adaptation(retrieval, past, base, explanation) -> None:
     """The proposed behavior, the cases weighed, and the explanation if one was asked for."""
     console = _console()

@@ -203,10 +203,6 @@ class FeedbackBase:
         """Algorithm 1's literal scan, kept to check the index against."""
         return [fr for fr in self.relationships if fr.relationship == r]
 
-    @property
-    def distinct_relationships(self) -> int:
-        return len(self._index)
-
     def __len__(self) -> int:
         return len(self.relationships)
 

@@ -85,17 +85,3 @@ class Summary:
             mean_false_positives=mean(lambda r: r.false_positives),
             mean_false_negatives=mean(lambda r: r.false_negatives),
         )
-
-    def as_dict(self) -> dict:
-        return {
-            "runs": self.runs,
-            "outcomes": self.outcomes,
-            "feedback": self.feedback,
-            "reasons": self.reasons,
-            "failures": self.failures,
-            "mean_duration_s": round(self.mean_duration_s, 3),
-            "mean_contacts": round(self.mean_contacts, 3),
-            "mean_missed": round(self.mean_missed, 3),
-            "mean_false_positives": round(self.mean_false_positives, 3),
-            "mean_false_negatives": round(self.mean_false_negatives, 3),
-        }
