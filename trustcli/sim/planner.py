@@ -28,8 +28,10 @@ from trustcli.core.registry import Registry
 PLANNERS: Registry[Callable[..., VisibilityGraph]] = Registry("planner")
 
 _EPS = 1e-7
-#: Bounding boxes further apart than this cannot hold overlapping shapes (≫ _EPS).
-_BOX = 1e-6
+
+
+#: Per point and polygon, bit sets of the edges it is below / above (`Polygons.sides`).
+_Sides = tuple[np.ndarray, np.ndarray]
 
 
 def rect_polygon(rect: Sequence[float], inflate: float = 0.0) -> np.ndarray:
@@ -75,15 +77,22 @@ def _axes(polygon: np.ndarray) -> np.ndarray:
 
 @dataclass
 class Polygons:
-    """Convex polygons packed for vectorised separating-axis tests."""
+    """Convex polygons packed for vectorised separating-axis tests.
+
+    A segment and a convex polygon are apart when one of the polygon's edge normals separates
+    them, or the segment's own normal does. Whether an edge normal separates a segment depends
+    on its two ends alone (both project below the polygon, or both above), so each point's
+    side of every edge is computed once, as bits (`sides`), and a segment's test is a bitwise
+    AND of its ends' bits. The robot plans from many points to the same corners: their bits
+    are kept, and only the few (segment, polygon) pairs that no edge normal separates need
+    the segment's normal.
+    """
 
     polygons: list[np.ndarray]
     vertices: np.ndarray = field(init=False)  # (P, K, 2), padded by repeating a vertex
     axes: np.ndarray = field(init=False)  # (P, K, 2), padded by repeating an axis
     low: np.ndarray = field(init=False)  # (P, K) projection minima of each polygon
     high: np.ndarray = field(init=False)
-    box_low: np.ndarray = field(init=False)  # (P, 2) bounding boxes
-    box_high: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
         k = max((len(p) for p in self.polygons), default=1)
@@ -98,48 +107,68 @@ class Polygons:
             projections = polygon @ axes[i].T
             low[i], high[i] = projections.min(axis=0), projections.max(axis=0)
         self.vertices, self.axes, self.low, self.high = vertices, axes, low, high
-        self.box_low = vertices.min(axis=1) if count else np.zeros((0, 2))
-        self.box_high = vertices.max(axis=1) if count else np.zeros((0, 2))
+        # Thresholds of the sides, flattened to (P·K,) for one comparison per point set.
+        self._below_at = (low + _EPS).reshape(-1)
+        self._above_at = (high - _EPS).reshape(-1)
+        self._flat_axes = axes.reshape(-1, 2)
 
-    def blocks(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    def sides(self, points: np.ndarray) -> _Sides:
+        """(M, P, B) uint8 bit sets, for each point and polygon: the edges whose outward
+        normal puts the point at or below the polygon's projection (within _EPS), and those
+        at or above it. B = ceil(K / 8)."""
+        count, k = self.axes.shape[:2]
+        proj = points[:, 0, None] * self._flat_axes[None, :, 0] + (
+            points[:, 1, None] * self._flat_axes[None, :, 1]
+        )
+        below = (proj <= self._below_at).reshape(len(points), count, k)
+        above = (proj >= self._above_at).reshape(len(points), count, k)
+        return (
+            np.packbits(below, axis=2, bitorder="little"),
+            np.packbits(above, axis=2, bitorder="little"),
+        )
+
+    def blocks(
+        self,
+        a: np.ndarray,
+        b: np.ndarray,
+        sides_a: _Sides | None = None,
+        sides_b: _Sides | None = None,
+    ) -> np.ndarray:
         """(S, P) bool: segment a[s]→b[s] passes through the interior of polygon p.
 
         A segment and a convex polygon overlap exactly when no separating axis exists among
         the polygon's edge normals and the segment's normal; touching an edge or a corner is
         not overlapping, so paths may run along inflated edges and bend at their corners.
-        Only the pairs whose bounding boxes meet are tested: the others cannot overlap, and
-        they are most pairs.
+        `sides_a` / `sides_b`, when given, are `sides(a)` / `sides(b)` computed before.
         """
         result = np.zeros((len(a), len(self.polygons)), dtype=bool)
         if not self.polygons or not len(a):
             return result
-        lo, hi = np.minimum(a, b), np.maximum(a, b)
-        near = (
-            (lo[:, None, 0] <= self.box_high[None, :, 0] + _BOX)
-            & (hi[:, None, 0] >= self.box_low[None, :, 0] - _BOX)
-            & (lo[:, None, 1] <= self.box_high[None, :, 1] + _BOX)
-            & (hi[:, None, 1] >= self.box_low[None, :, 1] - _BOX)
-        )
-        s, p = np.nonzero(near)
+        below_a, above_a = self.sides(a) if sides_a is None else sides_a
+        below_b, above_b = self.sides(b) if sides_b is None else sides_b
+        separated = ((below_a & below_b) | (above_a & above_b)).any(axis=2)
+        s, p = np.nonzero(~separated)
         if not len(s):
             return result
-        sa, sb, axes = a[s], b[s], self.axes[p]
-        pa = np.einsum("md,mkd->mk", sa, axes)
-        pb = np.einsum("md,mkd->mk", sb, axes)
-        separated = (np.maximum(pa, pb) <= self.low[p] + _EPS) | (
-            np.minimum(pa, pb) >= self.high[p] - _EPS
-        )
-        overlap = ~separated.any(axis=1)
-        # The segment's own normal as the last axis.
+        # The segment's own normal, for the pairs no edge normal separates.
+        sa, sb = a[s], b[s]
         d = sb - sa
         n = np.column_stack((-d[:, 1], d[:, 0]))
-        length = np.linalg.norm(n, axis=1, keepdims=True)
+        length = np.sqrt(n[:, 0] * n[:, 0] + n[:, 1] * n[:, 1])[:, None]
         n = np.divide(n, length, out=np.zeros_like(n), where=length > 0)
-        offset = np.einsum("md,md->m", sa, n)
-        proj = np.einsum("mkd,md->mk", self.vertices[p], n)
+        offset = sa[:, 0] * n[:, 0] + sa[:, 1] * n[:, 1]
+        vertices = self.vertices[p]
+        proj = vertices[:, :, 0] * n[:, 0, None] + vertices[:, :, 1] * n[:, 1, None]
         beside = (proj.max(axis=1) <= offset + _EPS) | (proj.min(axis=1) >= offset - _EPS)
-        result[s, p] = overlap & ~beside
+        result[s, p] = ~beside
         return result
+
+    @staticmethod
+    def inside(sides: _Sides) -> np.ndarray:
+        """(M, P) bool from `sides` of M points: the point lies strictly inside polygon p (on
+        the inner side of every edge, by more than _EPS)."""
+        below, above = sides
+        return ~(below | above).any(axis=2)
 
     def contains(self, point: np.ndarray) -> np.ndarray:
         """(P,) bool: the point lies strictly inside polygon p."""
@@ -195,6 +224,8 @@ class VisibilityGraph:
             dist = np.where(better, through, dist)
             hop = np.where(better, hop[:, k : k + 1], hop)
         self.dist, self.hop = dist, hop
+        #: The corners' sides of every obstacle edge: every query tests segments to them.
+        self._node_sides = self.obstacles.sides(self.nodes)
         # Which corners see a point, by point: every run plans to the same goal again.
         self._seen_from: dict[tuple[float, float], np.ndarray] = {}
 
@@ -202,39 +233,44 @@ class VisibilityGraph:
         x0, y0, x1, y1 = self.bounds
         return x0 <= point[0] <= x1 and y0 <= point[1] <= y1
 
-    def _blocked(self, a: np.ndarray, b: np.ndarray, ends: list[np.ndarray]) -> np.ndarray:
+    def _blocked(
+        self,
+        a: np.ndarray,
+        b: np.ndarray,
+        ends: list[tuple[np.ndarray, _Sides]],
+        sides_a: _Sides,
+        sides_b: _Sides,
+    ) -> np.ndarray:
         """(S, P): segments a→b blocked by each obstacle. An obstacle whose margin holds one of
         the `ends` (a robot pushed there, an object by a wall) blocks only with its core; one
         whose core holds it (the robot pressed against it) does not block at all, so the
-        robot can always leave where it is."""
-        blocked = self.obstacles.blocks(a, b)
+        robot can always leave where it is. `ends` are (point, its sides) pairs; `sides_a`,
+        `sides_b` as for `Polygons.blocks`."""
+        blocked = self.obstacles.blocks(a, b, sides_a, sides_b)
         in_margin = np.zeros(blocked.shape[1], dtype=bool)
-        in_core = np.zeros(blocked.shape[1], dtype=bool)
-        for end in ends:
-            in_margin |= self.obstacles.contains(end)
-            in_core |= self.cores.contains(end)
+        for _, sides in ends:
+            in_margin |= Polygons.inside(sides)[0]
         if in_margin.any():
+            in_core = np.zeros(blocked.shape[1], dtype=bool)
+            for end, _ in ends:
+                in_core |= self.cores.contains(end)
             blocked[:, in_margin] = self.cores.blocks(a, b)[:, in_margin]
             blocked[:, in_core] = False
         return blocked
 
-    def _visible_from(self, point: np.ndarray, targets: np.ndarray) -> np.ndarray:
-        """Which targets a straight segment from `point` reaches (see `_blocked`)."""
-        if len(targets) == 0:
-            return np.zeros(0, dtype=bool)
-        blocked = self._blocked(np.repeat(point[None], len(targets), 0), targets, [point])
-        return ~blocked.any(axis=1)
-
-    def _cost_from(self, point: np.ndarray, cache: bool) -> np.ndarray:
+    def _cost_from(self, point: np.ndarray, sides: _Sides, cache: bool) -> np.ndarray:
         """Straight-line distance from `point` to each corner it sees (inf where it does not)."""
         key = (float(point[0]), float(point[1]))
         cost = self._seen_from.get(key) if cache else None
         if cost is None:
-            cost = np.where(
-                self._visible_from(point, self.nodes),
-                np.linalg.norm(self.nodes - point, axis=1),
-                np.inf,
+            blocked = self._blocked(
+                np.broadcast_to(point, self.nodes.shape),
+                self.nodes,
+                [(point, sides)],
+                sides,
+                self._node_sides,
             )
+            cost = np.where(blocked.any(axis=1), np.inf, np.linalg.norm(self.nodes - point, axis=1))
             if cache and len(self._seen_from) < 64:
                 self._seen_from[key] = cost
         return cost
@@ -244,13 +280,17 @@ class VisibilityGraph:
     ) -> list[tuple[float, float]] | None:
         """The shortest path start → goal as a list of points, or None when there is none."""
         s, g = np.asarray(start, float), np.asarray(goal, float)
+        below, above = self.obstacles.sides(np.stack([s, g]))
+        s_sides, g_sides = (below[:1], above[:1]), (below[1:], above[1:])
         # Direct line first: the common case of a short hop in open space.
-        if not self._blocked(s[None], g[None], [s, g]).any():
+        if not self._blocked(
+            s[None], g[None], [(s, s_sides), (g, g_sides)], s_sides, g_sides
+        ).any():
             return [tuple(s), tuple(g)]
         if len(self.nodes) == 0:
             return None
-        start_cost = self._cost_from(s, cache=False)
-        goal_cost = self._cost_from(g, cache=True)
+        start_cost = self._cost_from(s, s_sides, cache=False)
+        goal_cost = self._cost_from(g, g_sides, cache=True)
         total = start_cost[:, None] + self.dist + goal_cost[None, :]
         best = int(np.argmin(total))
         i, j = divmod(best, len(self.nodes))

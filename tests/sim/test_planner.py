@@ -1,0 +1,129 @@
+"""The planner's geometry against plain, one-pair-at-a-time references."""
+
+from __future__ import annotations
+
+import heapq
+import math
+
+import numpy as np
+import pytest
+
+from trustcli.sim.planner import (
+    _EPS,
+    Polygons,
+    VisibilityGraph,
+    circle_polygon,
+    path_length,
+    rect_polygon,
+)
+
+
+def reference_blocks(a, b, polygon) -> bool:
+    """Segment a→b passes through the interior of the convex polygon: no separating axis
+    among the polygon's edge normals and the segment's normal (touching is not blocking)."""
+    k = len(polygon)
+    axes = []
+    for i in range(k):
+        ex, ey = polygon[(i + 1) % k] - polygon[i]
+        norm = math.hypot(ex, ey)
+        axes.append((ey / norm, -ex / norm))
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    length = math.hypot(dx, dy)
+    if length > 0:
+        axes.append((-dy / length, dx / length))
+    for ux, uy in axes:
+        proj = [v[0] * ux + v[1] * uy for v in polygon]
+        pa, pb = a[0] * ux + a[1] * uy, b[0] * ux + b[1] * uy
+        if max(pa, pb) <= min(proj) + _EPS or min(pa, pb) >= max(proj) - _EPS:
+            return False
+    return True
+
+
+@pytest.fixture(scope="module")
+def shapes():
+    return [
+        rect_polygon([2, 2, 5, 4], 0.5),
+        rect_polygon([7, 1, 8, 9]),
+        circle_polygon(4, 7, 1.0, 0.3),
+        circle_polygon(9.5, 5, 0.4),
+    ]
+
+
+def test_blocks_agrees_with_the_one_pair_reference(shapes):
+    rng = np.random.default_rng(7)
+    corners = np.vstack(shapes)
+    a = np.vstack([rng.uniform(0, 11, (300, 2)), corners, corners])
+    b = np.vstack([rng.uniform(0, 11, (300, 2)), np.roll(corners, 3, axis=0), corners[::-1]])
+    got = Polygons(shapes).blocks(a, b)
+    want = np.array([[reference_blocks(p, q, s) for s in shapes] for p, q in zip(a, b)])
+    assert got.any() and not got.all()
+    np.testing.assert_array_equal(got, want)
+
+
+def test_given_sides_give_the_same_answer(shapes):
+    polygons = Polygons(shapes)
+    rng = np.random.default_rng(8)
+    a, b = rng.uniform(0, 11, (50, 2)), rng.uniform(0, 11, (50, 2))
+    np.testing.assert_array_equal(
+        polygons.blocks(a, b, polygons.sides(a), polygons.sides(b)), polygons.blocks(a, b)
+    )
+
+
+def test_running_along_an_edge_or_through_a_corner_is_not_blocked(shapes):
+    square = Polygons([rect_polygon([0, 0, 1, 1])])
+    a = np.array([[-1.0, 0.0], [-1.0, 1.0], [0.5, -1.0]])
+    b = np.array([[2.0, 0.0], [1.0, -1.0], [0.5, 2.0]])
+    assert square.blocks(a, b).ravel().tolist() == [False, False, True]
+
+
+def test_inside_is_contains(shapes):
+    polygons = Polygons(shapes)
+    rng = np.random.default_rng(9)
+    points = np.vstack([rng.uniform(0, 11, (400, 2)), np.vstack(shapes)])
+    inside = Polygons.inside(polygons.sides(points))
+    np.testing.assert_array_equal(inside, np.array([polygons.contains(p) for p in points]))
+    assert inside.any()
+
+
+def reference_shortest(graph: VisibilityGraph, start, goal) -> float:
+    """Dijkstra over the full visibility graph of {start, corners, goal}, every edge tested
+    with the one-pair reference."""
+    points = [np.asarray(start, float), *graph.nodes, np.asarray(goal, float)]
+    n = len(points)
+    dist = [math.inf] * n
+    dist[0] = 0.0
+    queue = [(0.0, 0)]
+    while queue:
+        d, u = heapq.heappop(queue)
+        if d > dist[u]:
+            continue
+        for v in range(n):
+            if v == u:
+                continue
+            if any(reference_blocks(points[u], points[v], s) for s in graph.obstacles.polygons):
+                continue
+            through = d + float(np.linalg.norm(points[v] - points[u]))
+            if through < dist[v] - 1e-12:
+                dist[v] = through
+                heapq.heappush(queue, (through, v))
+    return dist[-1]
+
+
+def test_plans_are_clear_and_shortest(shapes):
+    graph = VisibilityGraph(shapes, (0, 0, 11, 11))
+    rng = np.random.default_rng(10)
+    polygons = Polygons(shapes)
+    checked = 0
+    while checked < 12:
+        start, goal = rng.uniform(0, 11, 2), rng.uniform(0, 11, 2)
+        if polygons.contains(start).any() or polygons.contains(goal).any():
+            continue
+        path = graph.plan(start, goal)
+        want = reference_shortest(graph, start, goal)
+        if path is None:
+            assert want == math.inf
+            continue
+        points = np.asarray(path)
+        assert not polygons.blocks(points[:-1], points[1:]).any()
+        assert path_length(path) == pytest.approx(want, abs=1e-9)
+        checked += 1
