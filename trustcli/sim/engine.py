@@ -304,6 +304,7 @@ class _Run:
         #: Where the robot believes each detected object is (its camera's estimate).
         self.sensed: dict[int, tuple[float, float]] = {}
         self.refined: set[int] = set()
+        self._octagons: dict[tuple, Polygons] = {}
 
         self.t = 0.0
         self.stepped_s = 0.0
@@ -666,23 +667,33 @@ class _Run:
         """
         margins = (2 * DETOUR_MARGIN_M, DETOUR_MARGIN_M)
         statics = self.patrol.planner_for(DETOUR_MARGIN_M).obstacles
-        result = [np.asarray(points[0], float)]
-        for b in (np.asarray(q, float) for q in points[1:]):
+        result = [(float(points[0][0]), float(points[0][1]))]
+        for q in points[1:]:
+            b = (float(q[0]), float(q[1]))
             for i in known:
-                centre = np.asarray(self.sensed[i])
+                centre = self.sensed[i]
                 radius = self.objects[i].appearance.radius_m + self.robot.radius_m
                 widest = (radius + margins[0]) / math.cos(math.pi / 8)
                 if _segment_distance(result[-1], b, centre) >= widest:
                     continue  # far from this leg: nothing to go round
                 for margin in margins:
                     clearance = radius + margin
-                    polygon = circle_polygon(*centre, clearance)
-                    detour = _detour(result[-1], b, polygon, statics, centre, clearance)
+                    octagon = self._octagon(centre, clearance)
+                    detour = _detour(result[-1], b, octagon, statics, centre, clearance)
                     if detour is not None:
                         result.extend(detour)
                         break
             result.append(b)
         return result
+
+    def _octagon(self, centre: tuple[float, float], clearance: float) -> Polygons:
+        """The octagon circumscribing `clearance` [m] about `centre`, packed for tests; kept,
+        since every replan goes round the same found objects again."""
+        key = (centre, clearance)
+        octagon = self._octagons.get(key)
+        if octagon is None:
+            octagon = self._octagons[key] = Polygons([circle_polygon(*centre, clearance)])
+        return octagon
 
     def scan(self, i: int) -> None:
         """Stand at object i for the scan time, classify it, and let the operator judge."""
@@ -817,65 +828,81 @@ class _Run:
         )
 
 
-def _segment_distance(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> float:
+def _segment_distance(
+    a: tuple[float, float], b: tuple[float, float], p: tuple[float, float]
+) -> float:
     """Distance from point p to the segment a–b [m]."""
-    d = b - a
-    length2 = float(d @ d)
-    u = 0.0 if length2 == 0 else min(max(float((p - a) @ d) / length2, 0.0), 1.0)
-    return float(np.linalg.norm(p - (a + u * d)))
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    length2 = dx * dx + dy * dy
+    u = 0.0
+    if length2 > 0:
+        u = min(max(((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2, 0.0), 1.0)
+    return math.hypot(p[0] - (a[0] + u * dx), p[1] - (a[1] + u * dy))
 
 
 def _detour(
-    a: np.ndarray, b: np.ndarray, polygon: np.ndarray, statics, centre: np.ndarray, clearance: float
-) -> list | None:
-    """Points to pass through on the way a → b round the octagon `polygon` (circumscribing
+    a: tuple[float, float],
+    b: tuple[float, float],
+    octagon: Polygons,
+    statics: Polygons,
+    centre: tuple[float, float],
+    clearance: float,
+) -> list[tuple[float, float]] | None:
+    """Points to pass through on the way a → b round the `octagon` (circumscribing
     `clearance` about `centre`): [] when the segment a → b is clear of it; else the shortest
     way round it that is clear of the static obstacles, after first backing straight out when
     a is inside it (as after a scan, standing at the object); None when there is none.
 
     The way round is a shortest path over {a, the octagon's corners, b}: ten points, so the
-    visibility test is one vectorised call and the search a few steps.
+    visibility test is one vectorised call and the search a few steps of Dijkstra's.
     """
     out = []
-    away = a - centre
-    reach = float(np.linalg.norm(away))
+    ax, ay = a[0] - centre[0], a[1] - centre[1]
+    # np.linalg.norm, not math.hypot: they differ in the last bit, and a run follows its bits.
+    reach = float(np.linalg.norm((ax, ay)))
     corner = clearance / math.cos(math.pi / 8)  # the octagon's corners are this far out
     if reach < corner:
-        a = centre + (away / reach if reach > 1e-9 else np.array([1.0, 0.0])) * corner * 1.01
+        ux, uy = (ax / reach, ay / reach) if reach > 1e-9 else (1.0, 0.0)
+        a = (centre[0] + ux * corner * 1.01, centre[1] + uy * corner * 1.01)
         out.append(a)
-    octagon = Polygons([polygon])
-    if not octagon.blocks(a[None], b[None])[0, 0]:
+    if not octagon.blocks(np.array([a]), np.array([b]))[0, 0]:
         return out
-    points = np.vstack([a, polygon, b])
+    points = np.vstack([a, octagon.polygons[0], b])
     n = len(points)
     ii, jj = np.triu_indices(n, k=1)
     blocked = octagon.blocks(points[ii], points[jj])[:, 0]
     # Legs may start at a or end at b inside a static margin, as the planner's own legs do.
-    in_statics = statics.blocks(points[ii], points[jj])
-    in_statics[np.ix_(ii == 0, statics.contains(a))] = False
-    in_statics[np.ix_(jj == n - 1, statics.contains(b))] = False
+    below, above = statics.sides(points)
+    in_statics = statics.blocks(
+        points[ii], points[jj], (below[ii], above[ii]), (below[jj], above[jj])
+    )
+    inside = Polygons.inside((below, above))
+    in_statics[np.ix_(ii == 0, inside[0])] = False
+    in_statics[np.ix_(jj == n - 1, inside[-1])] = False
     blocked |= in_statics.any(axis=1)
-    weights = np.full((n, n), np.inf)
     lengths = np.linalg.norm(points[ii] - points[jj], axis=1)
-    weights[ii[~blocked], jj[~blocked]] = lengths[~blocked]
-    weights[jj[~blocked], ii[~blocked]] = lengths[~blocked]
-    dist = np.full(n, np.inf)
+    weights = [[math.inf] * n for _ in range(n)]
+    for i, j, length in zip(ii[~blocked].tolist(), jj[~blocked].tolist(), lengths[~blocked]):
+        weights[i][j] = weights[j][i] = float(length)
+    # Dijkstra's over ten points: nearest unsettled point first, the lowest index on a tie.
+    dist = [math.inf] * n
     dist[0] = 0.0
-    previous = np.full(n, -1)
-    done = np.zeros(n, dtype=bool)
+    previous = [-1] * n
+    done = [False] * n
     for _ in range(n):
-        u = int(np.argmin(np.where(done, np.inf, dist)))
-        if done[u] or not np.isfinite(dist[u]):
+        u = min((v for v in range(n) if not done[v]), key=dist.__getitem__)
+        if not math.isfinite(dist[u]):
             break
         done[u] = True
-        through = dist[u] + weights[u]
-        better = through < dist
-        dist[better], previous[better] = through[better], u
-    if not np.isfinite(dist[-1]):
+        for v in range(n):
+            through = dist[u] + weights[u][v]
+            if through < dist[v]:
+                dist[v], previous[v] = through, u
+    if not math.isfinite(dist[-1]):
         return None
     via, node = [], previous[-1]
     while node > 0:
-        via.append(points[node])
+        via.append((float(points[node][0]), float(points[node][1])))
         node = previous[node]
     return out + via[::-1]
 
