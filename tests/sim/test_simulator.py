@@ -14,6 +14,7 @@ from dataclasses import replace
 import numpy as np
 
 from trustcli.sim.campaign import simulate
+from trustcli.sim import engine
 from trustcli.sim.engine import run_generator, simulate_run
 
 BASE = {"speed": 2.0, "padding": 0.5, "scan_time": 3.0, "scan_distance": 0.5}
@@ -49,6 +50,32 @@ def test_a_run_is_a_function_of_its_seed(world):
     other = simulate_run(world, b, model, run_generator(6, 3), run=3, seed=6).record()
     assert json.dumps(first) == json.dumps(again)
     assert json.dumps(first) != json.dumps(other)
+
+
+def test_free_motion_off_pymunk_is_pymunk_bit_for_bit(world, monkeypatch):
+    """Away from every shape the robot's motion is integrated without pymunk; with pymunk
+    stepping every period instead, every run comes out the same, byte for byte, contacts
+    included (fast, padding-free behaviors touch things)."""
+    space = world.scenario.space
+    rng = np.random.default_rng(4)
+    behaviors = [behavior(world, speed=8.0, padding=0.1)]
+    behaviors += [space.random_behavior(rng) for _ in range(5)]
+    model = passive(world)
+
+    def records():
+        return [
+            json.dumps(
+                simulate_run(world, b, model, run_generator(21, r), record_path=True).record()
+            )
+            for b in behaviors
+            for r in range(4)
+        ]
+
+    free = records()
+    monkeypatch.setattr(engine._Run, "drift", lambda self, *args: None)
+    stepped = records()
+    assert free == stepped
+    assert any('"contact"' in r for r in stepped)
 
 
 def test_a_campaign_run_does_not_depend_on_the_campaign(world):

@@ -57,6 +57,10 @@ DETOUR_MARGIN_M = 0.15
 APPROACH_TURNS = tuple(
     sign * k * math.pi / 8 for k in range(9) for sign in ((1,) if k in (0, 8) else (1, -1))
 )
+#: Free motion is integrated here, not by pymunk, only this far from every shape [m]...
+FREE_MARGIN_M = 0.01
+#: ... within discs found by asking pymunk for the nearest shape up to this far [m].
+FREE_QUERY_M = 4.0
 #: A path bend smaller than this is driven through without slowing [rad].
 STRAIGHT_RAD = math.radians(15)
 
@@ -356,9 +360,21 @@ class _Run:
             other = second if first.collision_type == ROBOT else first
             self.pending_contacts.append((other.kind, getattr(other, "index", None)))
 
-        space.on_collision(ROBOT, OBSTACLE, begin=contact)
-        space.on_collision(ROBOT, OBJECT, begin=contact)
+        def parted(arbiter, space, data):
+            self.touching -= 1
+            self.parted_at = self.pymunk_steps
+
+        def touched(arbiter, space, data):
+            self.touching += 1
+            contact(arbiter, space, data)
+
+        space.on_collision(ROBOT, OBSTACLE, begin=touched, separate=parted)
+        space.on_collision(ROBOT, OBJECT, begin=touched, separate=parted)
         self.space, self.body = space, body
+        self.inverse_mass = 1.0 / self.robot.mass_kg  # as Chipmunk keeps it
+        #: Pymunk steps taken, how many shapes touch the robot, the step they last parted.
+        self.pymunk_steps, self.touching, self.parted_at = 0, 0, -(10**9)
+        self.free = (0.0, 0.0, -1.0)  # no clear disc yet
 
     def position(self) -> tuple[float, float]:
         p = self.body.position
@@ -497,9 +513,9 @@ class _Run:
         last_progress_t, last_progress_s = self.t, -math.inf
         known = len(self.sensed)
         body = self.body
+        position, velocity = body.position, body.velocity
+        x, y, vx, vy = position.x, position.y, velocity.x, velocity.y
         while True:
-            position, velocity = body.position, body.velocity
-            x, y, vx, vy = position.x, position.y, velocity.x, velocity.y
             speed = math.hypot(vx, vy)
             s, cross = path.locate(x, y)
             to_end = math.hypot(ex - x, ey - y)
@@ -539,7 +555,7 @@ class _Run:
             ):
                 room = self.cruise_room(path, x, y, s, cap, lookahead)
             if room > 0.0:
-                self.cruise(path, x, y, cap, room)
+                x, y, vx, vy = self.cruise(path, x, y, cap, room)
             else:
                 accx, accy = errx / tau, erry / tau
                 magnitude = math.hypot(accx, accy)
@@ -552,20 +568,27 @@ class _Run:
                     c, s_ = math.cos(angle), math.sin(angle)
                     accx, accy = scale * (c * accx - s_ * accy), scale * (s_ * accx + c * accy)
                 force = (accx * mass, accy * mass)
-                for _ in range(substeps):
-                    body.force = force
-                    self.space.step(dt)
+                moved = self.drift(x, y, vx, vy, force, dt, substeps)
+                if moved is None:
+                    # Near something: pymunk steps it, contacts and all.
+                    for _ in range(substeps):
+                        body.force = force
+                        self.space.step(dt)
+                        self.pymunk_steps += 1
+                    position, velocity = body.position, body.velocity
+                    x, y, vx, vy = position.x, position.y, velocity.x, velocity.y
+                else:
+                    x, y, vx, vy = moved
+                    body.position, body.velocity = (x, y), (vx, vy)
                 self.t += control
                 self.stepped_s += control
                 if self.pending_contacts:
                     self.register_contacts()
                     if self.end is not None:
                         return "ended"
-                position, velocity = body.position, body.velocity
-                self.sense(position.x, position.y, math.hypot(velocity.x, velocity.y), control)
+                self.sense(x, y, math.hypot(vx, vy), control)
             if self.record_path:
-                position = body.position
-                self.path_log.append((self.t, position.x, position.y))
+                self.path_log.append((self.t, x, y))
             if self.end is None:
                 self.check_clock()
             if self.end is not None:
@@ -623,8 +646,11 @@ class _Run:
         )
         return 0.0 if hit is not None else room
 
-    def cruise(self, path: _Path, x: float, y: float, cap: float, room: float) -> None:
-        """Move `room` metres straight at `cap` along the current segment, in closed form."""
+    def cruise(
+        self, path: _Path, x: float, y: float, cap: float, room: float
+    ) -> tuple[float, float, float, float]:
+        """Move `room` metres straight at `cap` along the current segment, in closed form.
+        Returns the new position and velocity."""
         _, _, ux, uy, _ = path.segments[path.segment]
         qx, qy = x + ux * room, y + uy * room
         self.body.position = (qx, qy)
@@ -632,6 +658,55 @@ class _Run:
         self.space.reindex_shapes_for_body(self.body)
         self.t += room / cap
         self.sense(qx, qy, cap, room / cap)
+        return qx, qy, ux * cap, uy * cap
+
+    def drift(
+        self,
+        x: float,
+        y: float,
+        vx: float,
+        vy: float,
+        force: tuple[float, float],
+        dt: float,
+        substeps: int,
+    ) -> tuple[float, float, float, float] | None:
+        """Position and velocity after `substeps` pymunk steps of `dt` [s] under `force` [N]
+        when nothing can touch the robot meanwhile; None when something might (pymunk steps
+        it then).
+
+        With nothing touching, a pymunk step is Chipmunk's semi-implicit Euler on a free body
+        (no gravity, damping 1): the position moves by the old velocity, then the velocity by
+        force / mass. Computed here in the same order with the same doubles it is the same
+        motion bit for bit (a test holds it to pymunk), without pymunk's per-step cost. It is
+        taken only while the robot has touched nothing for longer than pymunk keeps contacts
+        cached (a cached contact would change the next collision), and while every position
+        it passes stays inside a disc known to be clear of every shape by FREE_MARGIN_M.
+        """
+        if self.touching or self.pymunk_steps - self.parted_at <= self.space.collision_persistence:
+            return None
+        gx, gy = force[0] * self.inverse_mass * dt, force[1] * self.inverse_mass * dt
+        passed = []
+        for _ in range(substeps):
+            x += vx * dt
+            y += vy * dt
+            vx += gx
+            vy += gy
+            passed.append((x, y))
+        for attempt in range(2):
+            cx, cy, r2 = self.free
+            if all((px - cx) ** 2 + (py - cy) ** 2 < r2 for px, py in passed):
+                return x, y, vx, vy
+            if attempt == 0:
+                self.free = self.clear_disc(*self.position())
+        return None
+
+    def clear_disc(self, x: float, y: float) -> tuple[float, float, float]:
+        """(x, y, r²): a disc of centres about (x, y) at which the robot is at least
+        FREE_MARGIN_M from every shape (r = 0 when there is no such room)."""
+        hit = self.space.point_query_nearest((x, y), FREE_QUERY_M, _NOT_ROBOT)
+        reach = FREE_QUERY_M if hit is None else hit.distance
+        r = max(0.0, reach - self.robot.radius_m - FREE_MARGIN_M)
+        return x, y, r * r
 
     # ---- the command ------------------------------------------------------------------------
     def plan(self, goal, kind: str, target: int | None = None) -> _Path | None:
