@@ -371,14 +371,17 @@ class _Run:
         space.on_collision(ROBOT, OBSTACLE, begin=touched, separate=parted)
         space.on_collision(ROBOT, OBJECT, begin=touched, separate=parted)
         self.space, self.body = space, body
+        #: The robot's position and velocity [m, m/s]. The pymunk body is brought up to them
+        #: only before pymunk steps it: nothing else asks pymunk where the robot is.
+        self.x, self.y = body.position
+        self.vx, self.vy = 0.0, 0.0
         self.inverse_mass = 1.0 / self.robot.mass_kg  # as Chipmunk keeps it
         #: Pymunk steps taken, how many shapes touch the robot, the step they last parted.
         self.pymunk_steps, self.touching, self.parted_at = 0, 0, -(10**9)
         self.free = (0.0, 0.0, -1.0)  # no clear disc yet
 
     def position(self) -> tuple[float, float]:
-        p = self.body.position
-        return p.x, p.y
+        return self.x, self.y
 
     def ground_factor(self, x: float, y: float) -> float:
         factor = 1.0
@@ -513,14 +516,13 @@ class _Run:
         last_progress_t, last_progress_s = self.t, -math.inf
         known = len(self.sensed)
         body = self.body
-        position, velocity = body.position, body.velocity
-        x, y, vx, vy = position.x, position.y, velocity.x, velocity.y
+        x, y, vx, vy = self.x, self.y, self.vx, self.vy
         while True:
             speed = math.hypot(vx, vy)
             s, cross = path.locate(x, y)
             to_end = math.hypot(ex - x, ey - y)
             if to_end < path.tolerance and speed < ARRIVE_MPS:
-                body.velocity = (0.0, 0.0)
+                self.vx, self.vy = 0.0, 0.0
                 return "arrived"
             if s > last_progress_s + 0.5:
                 last_progress_t, last_progress_s = self.t, s
@@ -571,6 +573,7 @@ class _Run:
                 moved = self.drift(x, y, vx, vy, force, dt, substeps)
                 if moved is None:
                     # Near something: pymunk steps it, contacts and all.
+                    body.position, body.velocity = (x, y), (vx, vy)
                     for _ in range(substeps):
                         body.force = force
                         self.space.step(dt)
@@ -579,7 +582,7 @@ class _Run:
                     x, y, vx, vy = position.x, position.y, velocity.x, velocity.y
                 else:
                     x, y, vx, vy = moved
-                    body.position, body.velocity = (x, y), (vx, vy)
+                self.x, self.y, self.vx, self.vy = x, y, vx, vy
                 self.t += control
                 self.stepped_s += control
                 if self.pending_contacts:
@@ -653,9 +656,7 @@ class _Run:
         Returns the new position and velocity."""
         _, _, ux, uy, _ = path.segments[path.segment]
         qx, qy = x + ux * room, y + uy * room
-        self.body.position = (qx, qy)
-        self.body.velocity = (ux * cap, uy * cap)
-        self.space.reindex_shapes_for_body(self.body)
+        self.x, self.y, self.vx, self.vy = qx, qy, ux * cap, uy * cap
         self.t += room / cap
         self.sense(qx, qy, cap, room / cap)
         return qx, qy, ux * cap, uy * cap
@@ -685,20 +686,17 @@ class _Run:
         if self.touching or self.pymunk_steps - self.parted_at <= self.space.collision_persistence:
             return None
         gx, gy = force[0] * self.inverse_mass * dt, force[1] * self.inverse_mass * dt
-        passed = []
+        cx, cy, r2 = self.free
+        if (x - cx) ** 2 + (y - cy) ** 2 >= r2:
+            cx, cy, r2 = self.free = self.clear_disc(x, y)
         for _ in range(substeps):
             x += vx * dt
             y += vy * dt
             vx += gx
             vy += gy
-            passed.append((x, y))
-        for attempt in range(2):
-            cx, cy, r2 = self.free
-            if all((px - cx) ** 2 + (py - cy) ** 2 < r2 for px, py in passed):
-                return x, y, vx, vy
-            if attempt == 0:
-                self.free = self.clear_disc(*self.position())
-        return None
+            if (x - cx) ** 2 + (y - cy) ** 2 >= r2:
+                return None
+        return x, y, vx, vy
 
     def clear_disc(self, x: float, y: float) -> tuple[float, float, float]:
         """(x, y, r²): a disc of centres about (x, y) at which the robot is at least
