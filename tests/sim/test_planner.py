@@ -127,3 +127,18 @@ def test_plans_are_clear_and_shortest(shapes):
         assert not polygons.blocks(points[:-1], points[1:]).any()
         assert path_length(path) == pytest.approx(want, abs=1e-9)
         checked += 1
+
+
+def test_one_segment_and_one_point_in_plain_floats_agree_with_numpy(shapes):
+    polygons = Polygons(shapes)
+    rng = np.random.default_rng(11)
+    corners = np.vstack(shapes)
+    a = np.vstack([rng.uniform(0, 11, (300, 2)), corners])
+    b = np.vstack([rng.uniform(0, 11, (300, 2)), np.roll(corners, 5, axis=0)])
+    blocked = polygons.blocks(a, b)
+    for p, q, row in zip(a, b, blocked):
+        assert polygons.blocking(tuple(p), tuple(q)) == np.flatnonzero(row).tolist()
+    inside = Polygons.inside(polygons.sides(a))
+    for p, row in zip(a, inside):
+        assert polygons.holding(tuple(p)) == set(np.flatnonzero(row).tolist())
+    assert blocked.any() and inside.any()

@@ -28,6 +28,8 @@ from trustcli.core.registry import Registry
 PLANNERS: Registry[Callable[..., VisibilityGraph]] = Registry("planner")
 
 _EPS = 1e-7
+#: Bounding boxes further apart than this cannot hold overlapping shapes (≫ _EPS).
+_BOX = 1e-6
 
 
 #: Per point and polygon, bit sets of the edges it is below / above (`Polygons.sides`).
@@ -111,6 +113,18 @@ class Polygons:
         self._below_at = (low + _EPS).reshape(-1)
         self._above_at = (high - _EPS).reshape(-1)
         self._flat_axes = axes.reshape(-1, 2)
+        # The same, as plain floats per polygon, for one segment or point at a time.
+        self._plain = [
+            (
+                i,
+                tuple(float(v) for v in (*polygon.min(axis=0), *polygon.max(axis=0))),
+                tuple(zip(*(a.tolist() for a in axes[i, : len(polygon)].T))),
+                tuple((low[i, : len(polygon)] + _EPS).tolist()),
+                tuple((high[i, : len(polygon)] - _EPS).tolist()),
+                tuple(map(tuple, polygon.tolist())),
+            )
+            for i, polygon in enumerate(self.polygons)
+        ]
 
     def sides(self, points: np.ndarray) -> _Sides:
         """(M, P, B) uint8 bit sets, for each point and polygon: the edges whose outward
@@ -162,6 +176,56 @@ class Polygons:
         beside = (proj.max(axis=1) <= offset + _EPS) | (proj.min(axis=1) >= offset - _EPS)
         result[s, p] = ~beside
         return result
+
+    def blocking(self, a: tuple[float, float], b: tuple[float, float]) -> list[int]:
+        """The polygons segment a→b passes through the interior of: `blocks` for a single
+        segment, in plain floats (the same arithmetic, so the same answers), since for one
+        segment numpy's per-call cost is more than the test. Polygons whose bounding boxes
+        are apart from the segment's are passed over: they cannot overlap it."""
+        ax, ay = a
+        bx, by = b
+        lox, hix = (ax, bx) if ax <= bx else (bx, ax)
+        loy, hiy = (ay, by) if ay <= by else (by, ay)
+        normal = None
+        hits = []
+        for i, (x0, y0, x1, y1), axes, below, above, vertices in self._plain:
+            if lox > x1 + _BOX or hix < x0 - _BOX or loy > y1 + _BOX or hiy < y0 - _BOX:
+                continue
+            for (ux, uy), under, over in zip(axes, below, above):
+                pa, pb = ax * ux + ay * uy, bx * ux + by * uy
+                if (pa <= under and pb <= under) or (pa >= over and pb >= over):
+                    break  # an edge normal separates them
+            else:
+                if normal is None:
+                    nx, ny = -(by - ay), bx - ax
+                    length = math.sqrt(nx * nx + ny * ny)
+                    if length > 0:
+                        nx, ny = nx / length, ny / length
+                    else:
+                        nx, ny = 0.0, 0.0
+                    normal = (nx, ny, ax * nx + ay * ny)
+                nx, ny, offset = normal
+                proj = [vx * nx + vy * ny for vx, vy in vertices]
+                if not (max(proj) <= offset + _EPS or min(proj) >= offset - _EPS):
+                    hits.append(i)
+        return hits
+
+    def holding(self, point: tuple[float, float]) -> set[int]:
+        """The polygons `point` lies strictly inside: `inside` for a single point, in plain
+        floats."""
+        x, y = point
+        held = set()
+        for i, (x0, y0, x1, y1), axes, below, above, _ in self._plain:
+            if (
+                x0 <= x <= x1
+                and y0 <= y <= y1
+                and all(
+                    under < x * ux + y * uy < over
+                    for (ux, uy), under, over in zip(axes, below, above)
+                )
+            ):
+                held.add(i)
+        return held
 
     @staticmethod
     def inside(sides: _Sides) -> np.ndarray:
@@ -258,6 +322,22 @@ class VisibilityGraph:
             blocked[:, in_core] = False
         return blocked
 
+    def _clear(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
+        """Whether the straight segment a→b is free (`_blocked` for one segment, with the
+        same margin-and-core rule, in plain floats): the first thing every plan asks, and
+        the usual answer for a short hop in open space."""
+        blocked = self.obstacles.blocking(a, b)
+        if not blocked:
+            return True
+        margin = self.obstacles.holding(a) | self.obstacles.holding(b)
+        if not margin:
+            return False
+        core_blocked = set(self.cores.blocking(a, b))
+        in_core = self.cores.holding(a) | self.cores.holding(b)
+        return not any(
+            (i in core_blocked if i in margin else True) and i not in in_core for i in blocked
+        )
+
     def _cost_from(self, point: np.ndarray, sides: _Sides, cache: bool) -> np.ndarray:
         """Straight-line distance from `point` to each corner it sees (inf where it does not)."""
         key = (float(point[0]), float(point[1]))
@@ -280,13 +360,10 @@ class VisibilityGraph:
     ) -> list[tuple[float, float]] | None:
         """The shortest path start → goal as a list of points, or None when there is none."""
         s, g = np.asarray(start, float), np.asarray(goal, float)
+        if self._clear(tuple(start), tuple(goal)):
+            return [tuple(s), tuple(g)]
         below, above = self.obstacles.sides(np.stack([s, g]))
         s_sides, g_sides = (below[:1], above[:1]), (below[1:], above[1:])
-        # Direct line first: the common case of a short hop in open space.
-        if not self._blocked(
-            s[None], g[None], [(s, s_sides), (g, g_sides)], s_sides, g_sides
-        ).any():
-            return [tuple(s), tuple(g)]
         if len(self.nodes) == 0:
             return None
         start_cost = self._cost_from(s, s_sides, cache=False)
