@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import heapq
+import itertools
 import math
 
 import numpy as np
@@ -142,3 +143,43 @@ def test_one_segment_and_one_point_in_plain_floats_agree_with_numpy(shapes):
     for p, row in zip(a, inside):
         assert polygons.holding(tuple(p)) == set(np.flatnonzero(row).tolist())
     assert blocked.any() and inside.any()
+
+
+def test_touching_obstacles_still_give_shortest_paths():
+    """Corners of one inflated obstacle lying on another's edge are corners of their union;
+    the tangent-corner shortcut must keep them."""
+    shapes = [rect_polygon([2, 2, 4, 6], 0.5), rect_polygon([5, 2, 7, 6], 0.5)]  # they touch
+    shapes.append(rect_polygon([2, 7.5, 7, 8], 0.5))
+    graph = VisibilityGraph(shapes, (0, 0, 10, 10))
+    polygons = Polygons(shapes)
+    rng = np.random.default_rng(12)
+    checked = 0
+    while checked < 10:
+        start, goal = rng.uniform(0, 10, 2), rng.uniform(0, 10, 2)
+        if polygons.contains(start).any() or polygons.contains(goal).any():
+            continue
+        path = graph.plan(start, goal)
+        want = reference_shortest(graph, start, goal)
+        assert (path is None) == (want == math.inf)
+        if path is not None:
+            assert path_length(path) == pytest.approx(want, abs=1e-9)
+            checked += 1
+
+
+def test_passing_over_non_tangent_corners_changes_no_plan(world):
+    """On the shipped map, from points anywhere (margins and the map's edge included) to the
+    goal and to each other: the same paths as when every corner is tried."""
+    rng = np.random.default_rng(13)
+    w, h = world.world.size
+    points = [p for p in rng.uniform((0, 0), (w, h), (400, 2)) if world.clearance(p) > 0.36]
+    goal = world.world.goal
+    for padding in (0.1, 1.0, 2.0):
+        graph = world.planner_for(padding)
+        queries = [(p, goal) for p in points[:120]] + list(itertools.pairwise(points))
+        fast = [graph.plan(s, g) for s, g in queries]
+        every = VisibilityGraph(graph.obstacles.polygons, graph.bounds, graph.cores.polygons)
+        every._cost_from = lambda point, sides, every, graph=every: VisibilityGraph._cost_from(
+            graph, point, sides, every=True
+        )
+        assert [every.plan(s, g) for s, g in queries] == fast
+        assert sum(len(p or []) > 2 for p in fast) > 100

@@ -13,8 +13,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from trustcli.sim.campaign import simulate
 from trustcli.sim import engine
+from trustcli.sim.campaign import simulate
 from trustcli.sim.engine import run_generator, simulate_run
 
 BASE = {"speed": 2.0, "padding": 0.5, "scan_time": 3.0, "scan_distance": 0.5}

@@ -16,6 +16,7 @@ least δ from every obstacle.
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -68,6 +69,11 @@ def circle_polygon(x: float, y: float, r: float, inflate: float = 0.0) -> np.nda
     big = (r + inflate) / math.cos(math.pi / 8)
     angles = np.arange(8) * (math.pi / 4) + math.pi / 8
     return np.column_stack((x + big * np.cos(angles), y + big * np.sin(angles)))
+
+
+def _unit(vectors: np.ndarray) -> np.ndarray:
+    """Each row scaled to length 1."""
+    return vectors / np.linalg.norm(vectors, axis=1, keepdims=True)
 
 
 def _axes(polygon: np.ndarray) -> np.ndarray:
@@ -263,6 +269,10 @@ class VisibilityGraph:
         self.cores = Polygons(list(cores if cores is not None else polygons))
         self.bounds = tuple(bounds)
         corners = np.vstack(polygons) if polygons else np.zeros((0, 2))
+        # Each corner's polygon and the unit directions to its two neighbours on it.
+        owner = np.repeat(np.arange(len(polygons)), [len(q) for q in polygons])
+        before = np.vstack([np.roll(q, 1, axis=0) for q in polygons]) if polygons else corners
+        after = np.vstack([np.roll(q, -1, axis=0) for q in polygons]) if polygons else corners
         inside_map = (
             (corners[:, 0] >= bounds[0])
             & (corners[:, 0] <= bounds[2])
@@ -272,6 +282,10 @@ class VisibilityGraph:
         corners = corners[inside_map]
         free = np.array([not self.obstacles.contains(c).any() for c in corners], dtype=bool)
         self.nodes = corners[free] if len(corners) else corners
+        keep = np.flatnonzero(inside_map)[free] if len(corners) else np.zeros(0, dtype=int)
+        self._owner = owner[keep]
+        self._to_before = _unit(before[keep] - self.nodes)
+        self._to_after = _unit(after[keep] - self.nodes)
         n = len(self.nodes)
         ii, jj = np.triu_indices(n, k=1)
         blocked = self.obstacles.blocks(self.nodes[ii], self.nodes[jj]).any(axis=1)
@@ -290,8 +304,9 @@ class VisibilityGraph:
         self.dist, self.hop = dist, hop
         #: The corners' sides of every obstacle edge: every query tests segments to them.
         self._node_sides = self.obstacles.sides(self.nodes)
-        # Which corners see a point, by point: every run plans to the same goal again.
-        self._seen_from: dict[tuple[float, float], np.ndarray] = {}
+        # What a point sees, by point, the latest 128: every run plans to the same goal again,
+        # and tries several goals from the same spot.
+        self._seen_from: OrderedDict[tuple, np.ndarray] = OrderedDict()
 
     def in_bounds(self, point: np.ndarray) -> bool:
         x0, y0, x1, y1 = self.bounds
@@ -338,21 +353,104 @@ class VisibilityGraph:
             (i in core_blocked if i in margin else True) and i not in in_core for i in blocked
         )
 
-    def _cost_from(self, point: np.ndarray, sides: _Sides, cache: bool) -> np.ndarray:
-        """Straight-line distance from `point` to each corner it sees (inf where it does not)."""
-        key = (float(point[0]), float(point[1]))
-        cost = self._seen_from.get(key) if cache else None
-        if cost is None:
-            blocked = self._blocked(
-                np.broadcast_to(point, self.nodes.shape),
-                self.nodes,
-                [(point, sides)],
-                sides,
-                self._node_sides,
+    def _cost_from(self, point: np.ndarray, sides: _Sides, every: bool) -> np.ndarray:
+        """The straight-line distance from `point` to each corner it sees and meets
+        tangentially, inf for the others; to each corner it sees when `every` [m].
+
+        A corner whose two neighbours lie on opposite sides of the line of sight has its
+        polygon straight ahead: a shortest path among convex obstacles never bends there
+        (cutting the corner is shorter), so it is neither a path's first bend nor its last.
+        That leaves two corners of each polygon to test instead of all of them. Where
+        inflated obstacles overlap, the corner graph lacks the points where their edges
+        cross and is not exact anyway; docs/simulator.md says what this rule changes there.
+        """
+        key = (float(point[0]), float(point[1]), every)
+        cost = self._seen_from.get(key)
+        if cost is not None:
+            self._seen_from.move_to_end(key)
+            return cost
+        away = self.nodes - point
+        distance = np.linalg.norm(away, axis=1)
+        if every:
+            candidate = np.arange(len(self.nodes))
+        else:
+            sin_before = away[:, 0] * self._to_before[:, 1] - away[:, 1] * self._to_before[:, 0]
+            sin_after = away[:, 0] * self._to_after[:, 1] - away[:, 1] * self._to_after[:, 0]
+            tolerance = _EPS * distance
+            opposite = ((sin_before > tolerance) & (sin_after < -tolerance)) | (
+                (sin_before < -tolerance) & (sin_after > tolerance)
             )
-            cost = np.where(blocked.any(axis=1), np.inf, np.linalg.norm(self.nodes - point, axis=1))
-            if cache and len(self._seen_from) < 64:
-                self._seen_from[key] = cost
+            candidate = np.flatnonzero(~opposite)
+        below, above = self._node_sides
+        blocked = self._blocked(
+            np.broadcast_to(point, (len(candidate), 2)),
+            self.nodes[candidate],
+            [(point, sides)],
+            sides,
+            (below[candidate], above[candidate]),
+        )
+        cost = np.full(len(self.nodes), np.inf)
+        seen = candidate[~blocked.any(axis=1)]
+        cost[seen] = distance[seen]
+        self._seen_from[key] = cost
+        if len(self._seen_from) > 128:
+            self._seen_from.popitem(last=False)
+        return cost
+        away = self.nodes - point
+        distance = np.linalg.norm(away, axis=1)
+        if every:
+            passed = np.zeros(len(self.nodes), dtype=bool)
+        else:
+            sin_before = away[:, 0] * self._to_before[:, 1] - away[:, 1] * self._to_before[:, 0]
+            sin_after = away[:, 0] * self._to_after[:, 1] - away[:, 1] * self._to_after[:, 0]
+            tolerance = _EPS * distance
+            passed = ((sin_before > tolerance) & (sin_after < -tolerance)) | (
+                (sin_before < -tolerance) & (sin_after > tolerance)
+            )
+        candidate = np.flatnonzero(~passed)
+        below, above = self._node_sides
+        blocked = self._blocked(
+            np.broadcast_to(point, (len(candidate), 2)),
+            self.nodes[candidate],
+            [(point, sides)],
+            sides,
+            (below[candidate], above[candidate]),
+        )
+        cost = np.full(len(self.nodes), np.inf)
+        seen = candidate[~blocked.any(axis=1)]
+        cost[seen] = distance[seen]
+        found = self._seen_from[key] = (cost, passed, distance)
+        if len(self._seen_from) > 128:
+            self._seen_from.popitem(last=False)
+        return found
+        away = self.nodes - point
+        distance = np.linalg.norm(away, axis=1)
+        # A shortest path bends only round corners it meets tangentially. Where a corner's
+        # two neighbours lie on opposite sides of the line of sight, its polygon is straight
+        # ahead and cutting the corner is shorter: such corners are passed over (unless they
+        # are at another polygon too). This holds for legs that no polygon lets through; when
+        # an end of the path is in a margin, legs from it may cross that margin, so `every`.
+        sin_before = away[:, 0] * self._to_before[:, 1] - away[:, 1] * self._to_before[:, 0]
+        sin_after = away[:, 0] * self._to_after[:, 1] - away[:, 1] * self._to_after[:, 0]
+        tolerance = _EPS * distance
+        opposite = ((sin_before > tolerance) & (sin_after < -tolerance)) | (
+            (sin_before < -tolerance) & (sin_after > tolerance)
+        )
+        candidate = np.flatnonzero(~opposite | self._at_another | every)
+        below, above = self._node_sides
+        blocked = self._blocked(
+            np.broadcast_to(point, (len(candidate), 2)),
+            self.nodes[candidate],
+            [(point, sides)],
+            sides,
+            (below[candidate], above[candidate]),
+        )
+        cost = np.full(len(self.nodes), np.inf)
+        seen = candidate[~blocked.any(axis=1)]
+        cost[seen] = distance[seen]
+        self._seen_from[key] = cost
+        if len(self._seen_from) > 64:
+            self._seen_from.popitem(last=False)
         return cost
 
     def plan(
@@ -366,11 +464,15 @@ class VisibilityGraph:
         s_sides, g_sides = (below[:1], above[:1]), (below[1:], above[1:])
         if len(self.nodes) == 0:
             return None
-        start_cost = self._cost_from(s, s_sides, cache=False)
-        goal_cost = self._cost_from(g, g_sides, cache=True)
+        # Legs from an end in a margin may cross it, and an end off the map's corner graph
+        # (outside `bounds`) can need a corner the graph lacks: then every corner is tried.
+        every = not (self.in_bounds(s) and self.in_bounds(g)) or bool(
+            Polygons.inside((below, above)).any()
+        )
+        start_cost = self._cost_from(s, s_sides, every)
+        goal_cost = self._cost_from(g, g_sides, every)
         total = start_cost[:, None] + self.dist + goal_cost[None, :]
-        best = int(np.argmin(total))
-        i, j = divmod(best, len(self.nodes))
+        i, j = divmod(int(np.argmin(total)), len(self.nodes))
         if not np.isfinite(total[i, j]):
             return None
         path = [tuple(s), tuple(self.nodes[i])]
