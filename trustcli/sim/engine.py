@@ -23,6 +23,7 @@ Every random draw comes from the run's generator, in a fixed order, so a run is 
 from __future__ import annotations
 
 import bisect
+import functools
 import itertools
 import math
 from collections.abc import Iterator
@@ -913,6 +914,16 @@ def _segment_distance(
     return math.hypot(p[0] - (a[0] + u * dx), p[1] - (a[1] + u * dy))
 
 
+@functools.cache
+def _legs(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Index pairs (i < j) over {0: a, 1 … n-2: a polygon's corners in order, n-1: b} of the
+    legs a detour may take: a or b with anything, and each polygon edge."""
+    pairs = [(0, j) for j in range(1, n)] + [(i, n - 1) for i in range(1, n - 1)]
+    pairs += [(i, i + 1) for i in range(1, n - 2)] + [(1, n - 2)]
+    ii, jj = np.array(pairs).T
+    return ii, jj
+
+
 def _detour(
     a: tuple[float, float],
     b: tuple[float, float],
@@ -938,12 +949,16 @@ def _detour(
         ux, uy = (ax / reach, ay / reach) if reach > 1e-9 else (1.0, 0.0)
         a = (centre[0] + ux * corner * 1.01, centre[1] + uy * corner * 1.01)
         out.append(a)
-    if not octagon.blocks(np.array([a]), np.array([b]))[0, 0]:
+    if not octagon.blocking(a, b):
         return out
     points = np.vstack([a, octagon.polygons[0], b])
     n = len(points)
-    ii, jj = np.triu_indices(n, k=1)
-    blocked = octagon.blocks(points[ii], points[jj])[:, 0]
+    # The legs worth testing: from a or to b, a → b, and along the octagon's edges; a chord
+    # between corners that are not neighbours crosses the octagon.
+    ii, jj = _legs(n)
+    lengths = np.linalg.norm(points[ii] - points[jj], axis=1)
+    open_ = ~octagon.blocks(points[ii], points[jj])[:, 0]
+    ii, jj, lengths = ii[open_], jj[open_], lengths[open_]
     # Legs may start at a or end at b inside a static margin, as the planner's own legs do.
     below, above = statics.sides(points)
     in_statics = statics.blocks(
@@ -952,11 +967,10 @@ def _detour(
     inside = Polygons.inside((below, above))
     in_statics[np.ix_(ii == 0, inside[0])] = False
     in_statics[np.ix_(jj == n - 1, inside[-1])] = False
-    blocked |= in_statics.any(axis=1)
-    lengths = np.linalg.norm(points[ii] - points[jj], axis=1)
+    clear = ~in_statics.any(axis=1)
     weights = [[math.inf] * n for _ in range(n)]
-    for i, j, length in zip(ii[~blocked].tolist(), jj[~blocked].tolist(), lengths[~blocked]):
-        weights[i][j] = weights[j][i] = float(length)
+    for i, j, length in zip(ii[clear].tolist(), jj[clear].tolist(), lengths[clear].tolist()):
+        weights[i][j] = weights[j][i] = length
     # Dijkstra's over ten points: nearest unsettled point first, the lowest index on a tie.
     dist = [math.inf] * n
     dist[0] = 0.0

@@ -119,18 +119,26 @@ class Polygons:
         self._below_at = (low + _EPS).reshape(-1)
         self._above_at = (high - _EPS).reshape(-1)
         self._flat_axes = axes.reshape(-1, 2)
-        # The same, as plain floats per polygon, for one segment or point at a time.
-        self._plain = [
-            (
-                i,
-                tuple(float(v) for v in (*polygon.min(axis=0), *polygon.max(axis=0))),
-                tuple(zip(*(a.tolist() for a in axes[i, : len(polygon)].T))),
-                tuple((low[i, : len(polygon)] + _EPS).tolist()),
-                tuple((high[i, : len(polygon)] - _EPS).tolist()),
-                tuple(map(tuple, polygon.tolist())),
-            )
-            for i, polygon in enumerate(self.polygons)
-        ]
+        self._plain_rows: list[tuple] | None = None
+
+    @property
+    def _plain(self) -> list[tuple]:
+        """The same, as plain floats per polygon, for one segment or point at a time: made
+        when first asked for (an octagon packed for one detour never is)."""
+        if self._plain_rows is None:
+            low, high, axes = self.low, self.high, self.axes
+            self._plain_rows = [
+                (
+                    i,
+                    tuple(float(v) for v in (*polygon.min(axis=0), *polygon.max(axis=0))),
+                    tuple(zip(*(a.tolist() for a in axes[i, : len(polygon)].T))),
+                    tuple((low[i, : len(polygon)] + _EPS).tolist()),
+                    tuple((high[i, : len(polygon)] - _EPS).tolist()),
+                    tuple(map(tuple, polygon.tolist())),
+                )
+                for i, polygon in enumerate(self.polygons)
+            ]
+        return self._plain_rows
 
     def sides(self, points: np.ndarray) -> _Sides:
         """(M, P, B) uint8 bit sets, for each point and polygon: the edges whose outward
