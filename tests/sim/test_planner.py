@@ -183,3 +183,13 @@ def test_passing_over_non_tangent_corners_changes_no_plan(world):
         )
         assert [every.plan(s, g) for s, g in queries] == fast
         assert sum(len(p or []) > 2 for p in fast) > 100
+
+
+def test_nearer_than_is_the_clearance_compared(world):
+    rng = np.random.default_rng(14)
+    w, h = world.world.size
+    for point in rng.uniform((0, 0), (w, h), (300, 2)):
+        clearance = world.clearance(point)
+        for margin in (0.3, 1.0, 2.5, clearance):
+            assert world.nearer_than(point, margin) == (clearance < margin)
+            assert world.nearer_than(point, margin, inclusive=True) == (clearance <= margin)

@@ -162,7 +162,7 @@ def place_objects(patrol: Patrol, rng: np.random.Generator) -> tuple[SuspiciousO
         for _ in range(10_000):
             x0, y0, x1, y1 = rects[int(rng.choice(len(rects), p=areas / areas.sum()))]
             point = np.array([x0 + (x1 - x0) * rng.random(), y0 + (y1 - y0) * rng.random()])
-            if patrol.clearance(point) < world.clearance_m + appearance.radius_m:
+            if patrol.nearer_than(point, world.clearance_m + appearance.radius_m):
                 continue
             if any(math.dist(point, o.position) < world.separation_m for o in objects):
                 continue
@@ -816,7 +816,9 @@ class _Run:
         for turn in APPROACH_TURNS:
             angle = facing + turn
             point = (sx + reach * math.cos(angle), sy + reach * math.sin(angle))
-            if self.patrol.clearance(point) > self.robot.radius_m + DETOUR_MARGIN_M:
+            if not self.patrol.nearer_than(
+                point, self.robot.radius_m + DETOUR_MARGIN_M, inclusive=True
+            ):
                 yield point
 
     def approach(self, i: int) -> str:

@@ -109,9 +109,9 @@ class Polygons:
         low, high = np.zeros((count, k)), np.zeros((count, k))
         for i, polygon in enumerate(self.polygons):
             a = _axes(polygon)
-            pad = k - len(a)
-            axes[i] = np.vstack([a, np.repeat(a[:1], pad, axis=0)])
-            vertices[i] = np.vstack([polygon, np.repeat(polygon[:1], pad, axis=0)])
+            size = len(a)
+            axes[i, :size], axes[i, size:] = a, a[0]
+            vertices[i, :size], vertices[i, size:] = polygon, polygon[0]
             projections = polygon @ axes[i].T
             low[i], high[i] = projections.min(axis=0), projections.max(axis=0)
         self.vertices, self.axes, self.low, self.high = vertices, axes, low, high

@@ -40,6 +40,14 @@ class Obstacle:
             return rect_polygon(self.rect, inflate)
         return circle_polygon(*self.circle, inflate)
 
+    @property
+    def box(self) -> tuple[float, float, float, float]:
+        """Its bounding box (x0, y0, x1, y1) [m]."""
+        if self.rect is not None:
+            return self.rect
+        x, y, r = self.circle
+        return (x - r, y - r, x + r, y + r)
+
     def distance(self, point: np.ndarray) -> float:
         """Distance from `point` to the obstacle's surface (0 inside) [m]."""
         if self.rect is not None:
@@ -202,6 +210,7 @@ class Patrol:
     operators: dict[str, OperatorModel]
     planner: str = "visibility-graph"
     _planners: dict = field(default_factory=dict, repr=False, compare=False)
+    _boxes: list = field(default_factory=list, repr=False, compare=False)
 
     def operator(self, name: str) -> OperatorModel:
         try:
@@ -237,6 +246,22 @@ class Patrol:
     def clearance(self, point: np.ndarray) -> float:
         """Distance from `point` to the nearest obstacle surface [m]."""
         return min((o.distance(point) for o in self.world.obstacles), default=math.inf)
+
+    def nearer_than(self, point, margin: float, *, inclusive: bool = False) -> bool:
+        """Whether some obstacle surface is nearer to `point` than `margin` [m] (or as near,
+        when `inclusive`): `clearance(point) < margin` (`<=`), the same answer, at the cost
+        of only the obstacles whose bounding box comes within the margin."""
+        x, y = float(point[0]), float(point[1])
+        reach = margin + 1e-9  # beyond this, certainly further than margin
+        if not self._boxes:
+            self._boxes.extend((o, o.box) for o in self.world.obstacles)
+        for obstacle, (x0, y0, x1, y1) in self._boxes:
+            if x < x0 - reach or x > x1 + reach or y < y0 - reach or y > y1 + reach:
+                continue
+            d = obstacle.distance((x, y))
+            if d < margin or (inclusive and d == margin):
+                return True
+        return False
 
 
 def _rect(value, where: str, document, loc) -> tuple[float, float, float, float]:
