@@ -377,6 +377,7 @@ class _Run:
         self.x, self.y = body.position
         self.vx, self.vy = 0.0, 0.0
         self.inverse_mass = 1.0 / self.robot.mass_kg  # as Chipmunk keeps it
+        self.persistence = space.collision_persistence
         #: Pymunk steps taken, how many shapes touch the robot, the step they last parted.
         self.pymunk_steps, self.touching, self.parted_at = 0, 0, -(10**9)
         self.free = (0.0, 0.0, -1.0)  # no clear disc yet
@@ -684,20 +685,24 @@ class _Run:
         cached (a cached contact would change the next collision), and while every position
         it passes stays inside a disc known to be clear of every shape by FREE_MARGIN_M.
         """
-        if self.touching or self.pymunk_steps - self.parted_at <= self.space.collision_persistence:
+        if self.touching or self.pymunk_steps - self.parted_at <= self.persistence:
             return None
         gx, gy = force[0] * self.inverse_mass * dt, force[1] * self.inverse_mass * dt
-        cx, cy, r2 = self.free
-        if (x - cx) ** 2 + (y - cy) ** 2 >= r2:
-            cx, cy, r2 = self.free = self.clear_disc(x, y)
+        passed = []
+        px, py = x, y
         for _ in range(substeps):
-            x += vx * dt
-            y += vy * dt
+            px += vx * dt
+            py += vy * dt
             vx += gx
             vy += gy
-            if (x - cx) ** 2 + (y - cy) ** 2 >= r2:
+            passed.append((px, py))
+        cx, cy, r2 = self.free
+        if not all((qx - cx) ** 2 + (qy - cy) ** 2 < r2 for qx, qy in passed):
+            # Out of the last disc: a new one about where the robot starts from.
+            cx, cy, r2 = self.free = self.clear_disc(x, y)
+            if not all((qx - cx) ** 2 + (qy - cy) ** 2 < r2 for qx, qy in passed):
                 return None
-        return x, y, vx, vy
+        return px, py, vx, vy
 
     def clear_disc(self, x: float, y: float) -> tuple[float, float, float]:
         """(x, y, r²): a disc of centres about (x, y) at which the robot is at least
