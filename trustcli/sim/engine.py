@@ -380,7 +380,7 @@ class _Run:
         self.persistence = space.collision_persistence
         #: Pymunk steps taken, how many shapes touch the robot, the step they last parted.
         self.pymunk_steps, self.touching, self.parted_at = 0, 0, -(10**9)
-        self.free = (0.0, 0.0, -1.0)  # no clear disc yet
+        self.free = (0.0, 0.0, 0.0)  # no clear disc yet
 
     def position(self) -> tuple[float, float]:
         return self.x, self.y
@@ -688,29 +688,28 @@ class _Run:
         if self.touching or self.pymunk_steps - self.parted_at <= self.persistence:
             return None
         gx, gy = force[0] * self.inverse_mass * dt, force[1] * self.inverse_mass * dt
-        passed = []
-        px, py = x, y
+        # No step takes the robot further from (x, y) than this: k steps move it by
+        # Σ_{m<k} |v + m·g|·dt ≤ k·dt·(|v| + (k-1)/2·|g|) [m].
+        reach = substeps * dt * (math.hypot(vx, vy) + (substeps - 1) / 2 * math.hypot(gx, gy))
+        cx, cy, r = self.free
+        if math.hypot(x - cx, y - cy) + reach >= r:
+            # It could leave the last clear disc: a new one about where it starts from.
+            cx, cy, r = self.free = self.clear_disc(x, y)
+            if reach >= r:
+                return None
         for _ in range(substeps):
-            px += vx * dt
-            py += vy * dt
+            x += vx * dt
+            y += vy * dt
             vx += gx
             vy += gy
-            passed.append((px, py))
-        cx, cy, r2 = self.free
-        if not all((qx - cx) ** 2 + (qy - cy) ** 2 < r2 for qx, qy in passed):
-            # Out of the last disc: a new one about where the robot starts from.
-            cx, cy, r2 = self.free = self.clear_disc(x, y)
-            if not all((qx - cx) ** 2 + (qy - cy) ** 2 < r2 for qx, qy in passed):
-                return None
-        return px, py, vx, vy
+        return x, y, vx, vy
 
     def clear_disc(self, x: float, y: float) -> tuple[float, float, float]:
-        """(x, y, r²): a disc of centres about (x, y) at which the robot is at least
-        FREE_MARGIN_M from every shape (r = 0 when there is no such room)."""
+        """(x, y, r): a disc of centres about (x, y) at which the robot is at least
+        FREE_MARGIN_M from every shape (r = 0 when there is no such room) [m]."""
         hit = self.space.point_query_nearest((x, y), FREE_QUERY_M, _NOT_ROBOT)
         reach = FREE_QUERY_M if hit is None else hit.distance
-        r = max(0.0, reach - self.robot.radius_m - FREE_MARGIN_M)
-        return x, y, r * r
+        return x, y, max(0.0, reach - self.robot.radius_m - FREE_MARGIN_M)
 
     # ---- the command ------------------------------------------------------------------------
     def plan(self, goal, kind: str, target: int | None = None) -> _Path | None:
