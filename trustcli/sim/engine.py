@@ -309,6 +309,9 @@ class _Run:
         #: Where the robot believes each detected object is (its camera's estimate).
         self.sensed: dict[int, tuple[float, float]] = {}
         self.refined: set[int] = set()
+        #: Where the camera last looked at every object, and how far the robot may move from
+        #: there before any unnoticed object can come into range [m] (see `sense`).
+        self.sense_slack = (0.0, 0.0, -math.inf)
         self._octagons: dict[tuple, Polygons] = {}
 
         self.t = 0.0
@@ -433,13 +436,23 @@ class _Run:
 
     # ---- sensing ----------------------------------------------------------------------------
     def sense(self, x: float, y: float, speed: float, dt: float) -> None:
-        """One camera update over the last `dt` seconds, at (x, y) moving at `speed`."""
+        """One camera update over the last `dt` seconds, at (x, y) moving at `speed`.
+
+        Nothing can happen while no unnoticed object is in range and the robot has not
+        moved, since the last full update at (ax, ay), by the `slack` that every unnoticed
+        object then lay beyond the range: that case returns at once (no draw is skipped:
+        draws are only for objects in range)."""
+        ax, ay, slack = self.sense_slack
+        if math.hypot(x - ax, y - ay) < slack:
+            return
         reach = self.sensor.range_m
+        slack = math.inf
         for i, o in enumerate(self.objects):
             if self.detected[i] or self.missed_flags[i]:
                 continue
             distance = math.hypot(o.position[0] - x, o.position[1] - y)
             if distance <= reach:
+                slack = -math.inf
                 self.in_range[i] = True
                 rate = self.sensor.detection_rate(speed, o.appearance.visibility)
                 if self.rng.random() < 1.0 - math.exp(-rate * dt):
@@ -453,6 +466,9 @@ class _Run:
                 self.event("missed", object=i)
                 if self.watch("missed"):
                     return
+            else:
+                slack = min(slack, distance - reach - 1e-9)
+        self.sense_slack = (x, y, slack)
 
     def locate(self, i: int) -> None:
         """The camera's estimate of object i's position: off by a normal error whose size
