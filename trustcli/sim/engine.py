@@ -221,10 +221,16 @@ class _Path:
     def locate(self, x: float, y: float) -> tuple[float, float]:
         """Arc length of the point of the path nearest (x, y), searching from the current
         segment forward (never back), and the distance to it."""
+        # Clamps are written out, not min(max(…)): this runs every control period.
         best_s, best_d, best_k = 0.0, math.inf, self.segment
-        for k in range(self.segment, min(self.segment + 3, len(self.segments))):
-            ax, ay, ux, uy, length = self.segments[k]
-            u = min(max((x - ax) * ux + (y - ay) * uy, 0.0), length)
+        segments = self.segments
+        for k in range(self.segment, min(self.segment + 3, len(segments))):
+            ax, ay, ux, uy, length = segments[k]
+            u = (x - ax) * ux + (y - ay) * uy
+            if u < 0.0:
+                u = 0.0
+            elif u > length:
+                u = length
             d = math.hypot(x - ax - u * ux, y - ay - u * uy)
             if d < best_d - 1e-9:
                 best_s, best_d, best_k = self.cumulative[k] + u, d, k
@@ -232,7 +238,10 @@ class _Path:
         return best_s, best_d
 
     def point_at(self, s: float) -> tuple[float, float]:
-        s = min(max(s, 0.0), self.total)
+        if s < 0.0:
+            s = 0.0
+        elif s > self.total:
+            s = self.total
         k = min(bisect.bisect_right(self.cumulative, s) - 1, len(self.segments) - 1)
         ax, ay, ux, uy, _ = self.segments[k]
         u = s - self.cumulative[k]
@@ -242,10 +251,13 @@ class _Path:
         """The fastest speed at arc length s from which every later bend and the end can still
         be taken at its speed, braking at `brake` [m/s²]."""
         best = math.inf
+        cumulative, end_speeds = self.cumulative, self.end_speeds
         for k in range(self.segment, len(self.segments)):
-            ahead = self.cumulative[k + 1] - s
+            ahead = cumulative[k + 1] - s
             if ahead >= -1e-9:
-                best = min(best, math.sqrt(self.end_speeds[k] ** 2 + 2 * brake * max(ahead, 0.0)))
+                speed = math.sqrt(end_speeds[k] ** 2 + 2 * brake * (ahead if ahead > 0.0 else 0.0))
+                if speed < best:
+                    best = speed
                 if best * best < 2 * brake * ahead:
                     break  # every later point is further than `best` needs to stop from
         return best
@@ -333,36 +345,43 @@ class _Run:
         space = pymunk.Space()
         space.damping = 1.0
         static = space.static_body
+        #: What each shape the robot may touch is: (kind, object index or None), by id.
+        self.touchable: dict[int, tuple[str, int | None]] = {}
+        shapes = []
+
+        def add(shape, collision_type, kind, index=None):
+            shape.collision_type, shape.friction = collision_type, 0.6
+            self.touchable[id(shape)] = (kind, index)
+            shapes.append(shape)
+
         for obstacle in self.patrol.world.obstacles:
             if obstacle.rect is not None:
                 x0, y0, x1, y1 = obstacle.rect
-                shape = pymunk.Poly(static, [(x0, y0), (x1, y0), (x1, y1), (x0, y1)])
+                add(
+                    pymunk.Poly(static, [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]),
+                    OBSTACLE,
+                    obstacle.kind,
+                )
             else:
                 x, y, r = obstacle.circle
-                shape = pymunk.Circle(static, r, (x, y))
-            shape.collision_type, shape.friction, shape.kind = OBSTACLE, 0.6, obstacle.kind
-            space.add(shape)
+                add(pymunk.Circle(static, r, (x, y)), OBSTACLE, obstacle.kind)
         w, h = self.patrol.world.size
         for a, b in (((0, 0), (w, 0)), ((w, 0), (w, h)), ((w, h), (0, h)), ((0, h), (0, 0))):
-            wall = pymunk.Segment(static, a, b, 0.05)
-            wall.collision_type, wall.friction, wall.kind = OBSTACLE, 0.6, "wall"
-            space.add(wall)
+            add(pymunk.Segment(static, a, b, 0.05), OBSTACLE, "wall")
         for o in self.objects:
-            shape = pymunk.Circle(static, o.appearance.radius_m, o.position)
-            shape.collision_type, shape.friction, shape.kind = OBJECT, 0.6, "object"
-            shape.index = o.index
-            space.add(shape)
+            add(pymunk.Circle(static, o.appearance.radius_m, o.position), OBJECT, "object", o.index)
         body = pymunk.Body(self.robot.mass_kg, math.inf)  # a disc that slides, never spins
         body.position = self.patrol.world.start
         shape = pymunk.Circle(body, self.robot.radius_m)
         shape.collision_type, shape.friction = ROBOT, 0.6
         shape.filter = pymunk.ShapeFilter(categories=_ROBOT_CATEGORY)
-        space.add(body, shape)
+        # One add, shapes in a fixed order: pymunk numbers shapes as they come.
+        space.add(*shapes, body, shape)
 
         def contact(arbiter, space, data):
             first, second = arbiter.shapes
             other = second if first.collision_type == ROBOT else first
-            self.pending_contacts.append((other.kind, getattr(other, "index", None)))
+            self.pending_contacts.append(self.touchable[id(other)])
 
         def parted(arbiter, space, data):
             self.touching -= 1
@@ -466,8 +485,8 @@ class _Run:
                 self.event("missed", object=i)
                 if self.watch("missed"):
                     return
-            else:
-                slack = min(slack, distance - reach - 1e-9)
+            elif distance - reach - 1e-9 < slack:
+                slack = distance - reach - 1e-9
         self.sense_slack = (x, y, slack)
 
     def locate(self, i: int) -> None:
@@ -548,7 +567,9 @@ class _Run:
                 self.fail("stuck")
                 return "ended"
             cap = self.cap * self.ground_factor(x, y)
-            lookahead = max(robot.lookahead_min_m, robot.lookahead_s * speed)
+            lookahead = robot.lookahead_s * speed
+            if lookahead < robot.lookahead_min_m:
+                lookahead = robot.lookahead_min_m
             # Braking is planned for where the robot will be one response time from now: the
             # velocity controller lags by that much, and braking later overshoots.
             lag = speed * tau

@@ -479,10 +479,17 @@ class VisibilityGraph:
         )
         start_cost = self._cost_from(s, s_sides, every)
         goal_cost = self._cost_from(g, g_sides, every)
-        total = start_cost[:, None] + self.dist + goal_cost[None, :]
-        i, j = divmod(int(np.argmin(total)), len(self.nodes))
-        if not np.isfinite(total[i, j]):
+        # Over the corners each end sees (in order, so the first of equal totals is the one
+        # the whole matrix would give).
+        first = np.flatnonzero(start_cost < np.inf)
+        last = np.flatnonzero(goal_cost < np.inf)
+        if not len(first) or not len(last):
             return None
+        total = start_cost[first, None] + self.dist[np.ix_(first, last)] + goal_cost[None, last]
+        best = int(np.argmin(total))
+        if not np.isfinite(total.flat[best]):
+            return None
+        i, j = int(first[best // len(last)]), int(last[best % len(last)])
         path = [tuple(s), tuple(self.nodes[i])]
         while i != j:
             i = int(self.hop[i, j])
