@@ -183,3 +183,18 @@ def test_the_operators_find_different_behaviors_trustworthy(world):
         return mean(results, lambda r: r.completed)
 
     assert completed("detection-focused") > completed("speed-focused") + 0.5
+
+
+def test_choosing_a_region_by_area_is_numpys_choice(world):
+    """place_objects draws a region as Generator.choice(p=…) does, without calling it."""
+    import bisect
+
+    rects = np.array([r for _, r in world.world.regions], dtype=float)
+    areas = (rects[:, 2] - rects[:, 0]) * (rects[:, 3] - rects[:, 1])
+    p = areas / areas.sum()
+    cdf = p.cumsum()
+    cdf = (cdf / cdf[-1]).tolist()
+    ours, numpys = np.random.default_rng(3), np.random.default_rng(3)
+    for _ in range(5000):
+        assert bisect.bisect_right(cdf, ours.random()) == int(numpys.choice(len(rects), p=p))
+    assert ours.random() == numpys.random()

@@ -155,13 +155,19 @@ def place_objects(patrol: Patrol, rng: np.random.Generator) -> tuple[SuspiciousO
     world = patrol.world
     rects = np.array([r for _, r in world.regions], dtype=float)
     areas = (rects[:, 2] - rects[:, 0]) * (rects[:, 3] - rects[:, 1])
+    # A region by area is numpy's `rng.choice(len(rects), p=areas / areas.sum())`, done as
+    # numpy does it (one uniform draw against the normalised cumulative sum; a test holds
+    # the two equal) without its per-call checks.
+    cdf = (areas / areas.sum()).cumsum()
+    cdf = (cdf / cdf[-1]).tolist()
+    corners = rects.tolist()
     objects: list[SuspiciousObject] = []
     for index in range(world.object_count):
         appearance = world.appearances[int(rng.integers(len(world.appearances)))]
         dangerous = bool(rng.random() < world.p_dangerous)
         for _ in range(10_000):
-            x0, y0, x1, y1 = rects[int(rng.choice(len(rects), p=areas / areas.sum()))]
-            point = np.array([x0 + (x1 - x0) * rng.random(), y0 + (y1 - y0) * rng.random()])
+            x0, y0, x1, y1 = corners[bisect.bisect_right(cdf, rng.random())]
+            point = (x0 + (x1 - x0) * rng.random(), y0 + (y1 - y0) * rng.random())
             if patrol.nearer_than(point, world.clearance_m + appearance.radius_m):
                 continue
             if any(math.dist(point, o.position) < world.separation_m for o in objects):
