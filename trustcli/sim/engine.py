@@ -560,33 +560,40 @@ class _Run:
         known = len(self.sensed)
         body = self.body
         x, y, vx, vy = self.x, self.y, self.vx, self.vy
+        # Looked up once: the loop runs every control period.
+        locate, point_at, allowed_speed = path.locate, path.point_at, path.allowed_speed
+        ground_factor, drift, sense = self.ground_factor, self.drift, self.sense
+        normal = self.noise.normal
+        stuck_after, brake, top = self.timing.stuck_after_s, self.brake, self.cap
+        look_s, look_min = robot.lookahead_s, robot.lookahead_min_m
+        tolerance, total = path.tolerance, path.total
         while True:
             speed = math.hypot(vx, vy)
-            s, cross = path.locate(x, y)
+            s, cross = locate(x, y)
             to_end = math.hypot(ex - x, ey - y)
-            if to_end < path.tolerance and speed < ARRIVE_MPS:
+            if to_end < tolerance and speed < ARRIVE_MPS:
                 self.vx, self.vy = 0.0, 0.0
                 return "arrived"
             if s > last_progress_s + 0.5:
                 last_progress_t, last_progress_s = self.t, s
-            elif self.t - last_progress_t > self.timing.stuck_after_s:
+            elif self.t - last_progress_t > stuck_after:
                 self.fail("stuck")
                 return "ended"
-            cap = self.cap * self.ground_factor(x, y)
-            lookahead = robot.lookahead_s * speed
-            if lookahead < robot.lookahead_min_m:
-                lookahead = robot.lookahead_min_m
+            cap = top * ground_factor(x, y)
+            lookahead = look_s * speed
+            if lookahead < look_min:
+                lookahead = look_min
             # Braking is planned for where the robot will be one response time from now: the
             # velocity controller lags by that much, and braking later overshoots.
             lag = speed * tau
-            if s + lookahead >= path.total:
+            if s + lookahead >= total:
                 # Closing on the end: aim at it, at the braking speed for the straight distance,
                 # which also brings the robot back if it overshot.
                 ax, ay = ex, ey
-                wanted = min(cap, math.sqrt(2 * self.brake * max(0.0, to_end - lag)))
+                wanted = min(cap, math.sqrt(2 * brake * max(0.0, to_end - lag)))
             else:
-                ax, ay = path.point_at(s + lookahead)
-                wanted = min(cap, path.allowed_speed(s + lag, self.brake))
+                ax, ay = point_at(s + lookahead)
+                wanted = min(cap, allowed_speed(s + lag, brake))
             hx, hy = ax - x, ay - y
             norm = math.hypot(hx, hy)
             wx, wy = (hx / norm * wanted, hy / norm * wanted) if norm > 1e-9 else (0.0, 0.0)
@@ -610,12 +617,12 @@ class _Run:
                     accx, accy = accx * a_max / magnitude, accy * a_max / magnitude
                 if magnitude > 0:
                     # Slip: the applied force errs in size and direction, in proportion to it.
-                    angle = noise * self.noise.normal()
-                    scale = 1.0 + noise * self.noise.normal()
+                    angle = noise * normal()
+                    scale = 1.0 + noise * normal()
                     c, s_ = math.cos(angle), math.sin(angle)
                     accx, accy = scale * (c * accx - s_ * accy), scale * (s_ * accx + c * accy)
                 force = (accx * mass, accy * mass)
-                moved = self.drift(x, y, vx, vy, force, dt, substeps)
+                moved = drift(x, y, vx, vy, force, dt, substeps)
                 if moved is None:
                     # Near something: pymunk steps it, contacts and all.
                     body.position, body.velocity = (x, y), (vx, vy)
@@ -634,7 +641,7 @@ class _Run:
                     self.register_contacts()
                     if self.end is not None:
                         return "ended"
-                self.sense(x, y, math.hypot(vx, vy), control)
+                sense(x, y, math.hypot(vx, vy), control)
             if self.record_path:
                 self.path_log.append((self.t, x, y))
             if self.end is None:
