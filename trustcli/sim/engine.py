@@ -1013,7 +1013,10 @@ def _detour(
     # between corners that are not neighbours crosses the octagon.
     ii, jj = _legs(n)
     lengths = np.linalg.norm(points[ii] - points[jj], axis=1)
-    open_ = ~octagon.blocks(points[ii], points[jj])[:, 0]
+    below, above = octagon.sides(points)
+    open_ = ~octagon.blocks(points[ii], points[jj], (below[ii], above[ii]), (below[jj], above[jj]))[
+        :, 0
+    ]
     ii, jj, lengths = ii[open_], jj[open_], lengths[open_]
     # Legs may start at a or end at b inside a static margin, as the planner's own legs do.
     below, above = statics.sides(points)
@@ -1021,8 +1024,8 @@ def _detour(
         points[ii], points[jj], (below[ii], above[ii]), (below[jj], above[jj])
     )
     inside = Polygons.inside((below, above))
-    in_statics[np.ix_(ii == 0, inside[0])] = False
-    in_statics[np.ix_(jj == n - 1, inside[-1])] = False
+    in_statics[ii == 0] &= ~inside[0]
+    in_statics[jj == n - 1] &= ~inside[-1]
     clear = ~in_statics.any(axis=1)
     weights = [[math.inf] * n for _ in range(n)]
     for i, j, length in zip(ii[clear].tolist(), jj[clear].tolist(), lengths[clear].tolist()):
@@ -1033,8 +1036,11 @@ def _detour(
     previous = [-1] * n
     done = [False] * n
     for _ in range(n):
-        u = min((v for v in range(n) if not done[v]), key=dist.__getitem__)
-        if not math.isfinite(dist[u]):
+        u, nearest = -1, math.inf
+        for v in range(n):
+            if not done[v] and (u < 0 or dist[v] < nearest):
+                u, nearest = v, dist[v]
+        if not math.isfinite(nearest):
             break
         done[u] = True
         for v in range(n):
