@@ -171,11 +171,11 @@ def test_passing_over_non_tangent_corners_changes_no_plan(world):
     goal and to each other: the same paths as when every corner is tried."""
     rng = np.random.default_rng(13)
     w, h = world.world.size
-    points = [p for p in rng.uniform((0, 0), (w, h), (400, 2)) if world.clearance(p) > 0.36]
+    points = [p for p in rng.uniform((0, 0), (w, h), (800, 2)) if world.clearance(p) > 0.36]
     goal = world.world.goal
     for padding in (0.1, 1.0, 2.0):
         graph = world.planner_for(padding)
-        queries = [(p, goal) for p in points[:120]] + list(itertools.pairwise(points))
+        queries = [(p, goal) for p in points] + list(itertools.pairwise(points))
         fast = [graph.plan(s, g) for s, g in queries]
         every = VisibilityGraph(graph.obstacles.polygons, graph.bounds, graph.cores.polygons)
         every._cost_from = lambda point, sides, every, graph=every: VisibilityGraph._cost_from(
