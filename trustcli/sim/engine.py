@@ -16,6 +16,9 @@ Time is stepped only when something can happen that needs it:
   operator's time limit;
 - while it stands and scans, time jumps by the scan time.
 
+And while it manoeuvres clear of every shape, the free body's motion is integrated here with
+Chipmunk's own arithmetic (`_Run.drift`), bit for bit, so pymunk steps it only near something.
+
 Every random draw comes from the run's generator, in a fixed order, so a run is a function of
 (scenario, behavior, operator, seed).
 """

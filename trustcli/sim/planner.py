@@ -4,7 +4,8 @@ The default planner, ``visibility-graph``, gives the shortest path among convex 
 the path bends only at corners of the inflated obstacles, so a visibility graph over those
 corners plus the start and goal holds it. The corner graph depends only on the inflation, so
 its all-pairs shortest paths are computed once per padding (Floyd–Warshall, vectorised); a
-query then only needs which corners the start and the goal see, and one (n × n) minimum.
+query then only needs which corners the start and the goal see (of those a shortest path
+can bend at first or last: the ones met tangentially), and one minimum over those pairs.
 Robots replan after every scan, so queries are many and the graph is built rarely.
 
 Inflating a rectangle by δ gives the rectangle grown by δ on every side with its corners cut
