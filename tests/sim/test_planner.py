@@ -110,24 +110,29 @@ def reference_shortest(graph: VisibilityGraph, start, goal) -> float:
     return dist[-1]
 
 
-def test_plans_are_clear_and_shortest(shapes):
-    graph = VisibilityGraph(shapes, (0, 0, 11, 11))
-    rng = np.random.default_rng(10)
+def assert_plans_are_clear_and_shortest(shapes, size: float, seed: int, count: int) -> None:
+    """`count` plans between random free points of [0, size]² avoid every obstacle and are as
+    short as the reference finds; where it finds no path, neither does the planner."""
+    graph = VisibilityGraph(shapes, (0, 0, size, size))
+    rng = np.random.default_rng(seed)
     polygons = Polygons(shapes)
     checked = 0
-    while checked < 12:
-        start, goal = rng.uniform(0, 11, 2), rng.uniform(0, 11, 2)
+    while checked < count:
+        start, goal = rng.uniform(0, size, 2), rng.uniform(0, size, 2)
         if polygons.contains(start).any() or polygons.contains(goal).any():
             continue
         path = graph.plan(start, goal)
         want = reference_shortest(graph, start, goal)
-        if path is None:
-            assert want == math.inf
-            continue
-        points = np.asarray(path)
-        assert not polygons.blocks(points[:-1], points[1:]).any()
-        assert path_length(path) == pytest.approx(want, abs=1e-9)
-        checked += 1
+        assert (path is None) == (want == math.inf)
+        if path is not None:
+            points = np.asarray(path)
+            assert not polygons.blocks(points[:-1], points[1:]).any()
+            assert path_length(path) == pytest.approx(want, abs=1e-9)
+            checked += 1
+
+
+def test_plans_are_clear_and_shortest(shapes):
+    assert_plans_are_clear_and_shortest(shapes, 11, seed=10, count=12)
 
 
 def test_one_segment_and_one_point_in_plain_floats_agree_with_numpy(shapes):
@@ -146,24 +151,11 @@ def test_one_segment_and_one_point_in_plain_floats_agree_with_numpy(shapes):
 
 
 def test_touching_obstacles_still_give_shortest_paths():
-    """Corners of one inflated obstacle lying on another's edge are corners of their union;
-    the tangent-corner shortcut must keep them."""
+    """Inflated obstacles that touch (here along an edge) put corners of one on the other;
+    plans among them are still the shortest over the corner graph."""
     shapes = [rect_polygon([2, 2, 4, 6], 0.5), rect_polygon([5, 2, 7, 6], 0.5)]  # they touch
     shapes.append(rect_polygon([2, 7.5, 7, 8], 0.5))
-    graph = VisibilityGraph(shapes, (0, 0, 10, 10))
-    polygons = Polygons(shapes)
-    rng = np.random.default_rng(12)
-    checked = 0
-    while checked < 10:
-        start, goal = rng.uniform(0, 10, 2), rng.uniform(0, 10, 2)
-        if polygons.contains(start).any() or polygons.contains(goal).any():
-            continue
-        path = graph.plan(start, goal)
-        want = reference_shortest(graph, start, goal)
-        assert (path is None) == (want == math.inf)
-        if path is not None:
-            assert path_length(path) == pytest.approx(want, abs=1e-9)
-            checked += 1
+    assert_plans_are_clear_and_shortest(shapes, 10, seed=12, count=10)
 
 
 def test_passing_over_non_tangent_corners_changes_no_plan(world):

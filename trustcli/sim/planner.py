@@ -405,62 +405,6 @@ class VisibilityGraph:
         if len(self._seen_from) > 128:
             self._seen_from.popitem(last=False)
         return cost
-        away = self.nodes - point
-        distance = np.linalg.norm(away, axis=1)
-        if every:
-            passed = np.zeros(len(self.nodes), dtype=bool)
-        else:
-            sin_before = away[:, 0] * self._to_before[:, 1] - away[:, 1] * self._to_before[:, 0]
-            sin_after = away[:, 0] * self._to_after[:, 1] - away[:, 1] * self._to_after[:, 0]
-            tolerance = _EPS * distance
-            passed = ((sin_before > tolerance) & (sin_after < -tolerance)) | (
-                (sin_before < -tolerance) & (sin_after > tolerance)
-            )
-        candidate = np.flatnonzero(~passed)
-        below, above = self._node_sides
-        blocked = self._blocked(
-            np.broadcast_to(point, (len(candidate), 2)),
-            self.nodes[candidate],
-            [(point, sides)],
-            sides,
-            (below[candidate], above[candidate]),
-        )
-        cost = np.full(len(self.nodes), np.inf)
-        seen = candidate[~blocked.any(axis=1)]
-        cost[seen] = distance[seen]
-        found = self._seen_from[key] = (cost, passed, distance)
-        if len(self._seen_from) > 128:
-            self._seen_from.popitem(last=False)
-        return found
-        away = self.nodes - point
-        distance = np.linalg.norm(away, axis=1)
-        # A shortest path bends only round corners it meets tangentially. Where a corner's
-        # two neighbours lie on opposite sides of the line of sight, its polygon is straight
-        # ahead and cutting the corner is shorter: such corners are passed over (unless they
-        # are at another polygon too). This holds for legs that no polygon lets through; when
-        # an end of the path is in a margin, legs from it may cross that margin, so `every`.
-        sin_before = away[:, 0] * self._to_before[:, 1] - away[:, 1] * self._to_before[:, 0]
-        sin_after = away[:, 0] * self._to_after[:, 1] - away[:, 1] * self._to_after[:, 0]
-        tolerance = _EPS * distance
-        opposite = ((sin_before > tolerance) & (sin_after < -tolerance)) | (
-            (sin_before < -tolerance) & (sin_after > tolerance)
-        )
-        candidate = np.flatnonzero(~opposite | self._at_another | every)
-        below, above = self._node_sides
-        blocked = self._blocked(
-            np.broadcast_to(point, (len(candidate), 2)),
-            self.nodes[candidate],
-            [(point, sides)],
-            sides,
-            (below[candidate], above[candidate]),
-        )
-        cost = np.full(len(self.nodes), np.inf)
-        seen = candidate[~blocked.any(axis=1)]
-        cost[seen] = distance[seen]
-        self._seen_from[key] = cost
-        if len(self._seen_from) > 64:
-            self._seen_from.popitem(last=False)
-        return cost
 
     def plan(
         self, start: Sequence[float], goal: Sequence[float]
