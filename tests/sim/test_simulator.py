@@ -62,20 +62,31 @@ def test_free_motion_off_pymunk_is_pymunk_bit_for_bit(world, monkeypatch):
     behaviors += [space.random_behavior(rng) for _ in range(5)]
     model = passive(world)
 
+    steps = [0]
+    step = engine.pymunk.Space.step
+
+    def counted(space, dt):
+        steps[0] += 1
+        step(space, dt)
+
+    monkeypatch.setattr(engine.pymunk.Space, "step", counted)
+
     def records():
+        steps[0] = 0
         return [
             json.dumps(
                 simulate_run(world, b, model, run_generator(21, r), record_path=True).record()
             )
             for b in behaviors
             for r in range(4)
-        ]
+        ], steps[0]
 
-    free = records()
+    free, free_steps = records()
     monkeypatch.setattr(engine._Run, "drift", lambda self, *args: None)
-    stepped = records()
+    stepped, all_steps = records()
     assert free == stepped
     assert any('"contact"' in r for r in stepped)
+    assert 0 < free_steps < all_steps / 5  # pymunk did step, near things, and only there
 
 
 def test_a_campaign_run_does_not_depend_on_the_campaign(world):

@@ -142,9 +142,9 @@ class Polygons:
         return self._plain_rows
 
     def sides(self, points: np.ndarray) -> _Sides:
-        """(M, P, B) uint8 bit sets, for each point and polygon: the edges whose outward
-        normal puts the point at or below the polygon's projection (within _EPS), and those
-        at or above it. B = ceil(K / 8)."""
+        """For each point and polygon, two (M, P, B) uint8 bit sets over the polygon's edge
+        normals: those along which the point projects at or below the polygon's least
+        projection (within _EPS), and those at or above its greatest. B = ceil(K / 8)."""
         count, k = self.axes.shape[:2]
         proj = points[:, 0, None] * self._flat_axes[None, :, 0] + (
             points[:, 1, None] * self._flat_axes[None, :, 1]
