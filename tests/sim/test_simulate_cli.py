@@ -38,36 +38,15 @@ def test_simulate_writes_runs_prints_a_summary_and_renders(trust, tmp_path):
 
 
 def test_simulate_is_deterministic_per_seed(trust, tmp_path):
+    command = ("simulate", "-b", BEHAVIOR, "--operator", "detection-focused", "-n", "3")
+    command += ("--seed", "12")
     texts = []
     for name in ("a", "b"):
         path = tmp_path / f"{name}.jsonl"
-        trust(
-            "simulate",
-            "-b",
-            BEHAVIOR,
-            "--operator",
-            "detection-focused",
-            "-n",
-            "3",
-            "--seed",
-            "12",
-            "-o",
-            path,
-        )
+        trust(*command, "-o", path)
         texts.append(path.read_bytes())
     assert texts[0] == texts[1]
-    json_lines = trust(
-        "simulate",
-        "-b",
-        BEHAVIOR,
-        "--operator",
-        "detection-focused",
-        "-n",
-        "3",
-        "--seed",
-        "12",
-        "--json",
-    ).stdout
+    json_lines = trust(*command, "--json").stdout
     assert json_lines.encode() == texts[0]
 
 

@@ -333,7 +333,6 @@ class _Run:
         #: Where the camera last looked at every object, and how far the robot may move from
         #: there before any unnoticed object can come into range [m] (see `sense`).
         self.sense_slack = (0.0, 0.0, -math.inf)
-        self._octagons: dict[tuple, Polygons] = {}
 
         self.t = 0.0
         self.stepped_s = 0.0
@@ -809,22 +808,13 @@ class _Run:
                     continue  # far from this leg: nothing to go round
                 for margin in margins:
                     clearance = radius + margin
-                    octagon = self._octagon(centre, clearance)
+                    octagon = Polygons([circle_polygon(*centre, clearance)])
                     detour = _detour(result[-1], b, octagon, statics, centre, clearance)
                     if detour is not None:
                         result.extend(detour)
                         break
             result.append(b)
         return result
-
-    def _octagon(self, centre: tuple[float, float], clearance: float) -> Polygons:
-        """The octagon circumscribing `clearance` [m] about `centre`, packed for tests; kept,
-        since every replan goes round the same found objects again."""
-        key = (centre, clearance)
-        octagon = self._octagons.get(key)
-        if octagon is None:
-            octagon = self._octagons[key] = Polygons([circle_polygon(*centre, clearance)])
-        return octagon
 
     def scan(self, i: int) -> None:
         """Stand at object i for the scan time, classify it, and let the operator judge."""

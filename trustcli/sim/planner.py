@@ -278,8 +278,7 @@ class VisibilityGraph:
         self.cores = Polygons(list(cores if cores is not None else polygons))
         self.bounds = tuple(bounds)
         corners = np.vstack(polygons) if polygons else np.zeros((0, 2))
-        # Each corner's polygon and the unit directions to its two neighbours on it.
-        owner = np.repeat(np.arange(len(polygons)), [len(q) for q in polygons])
+        # Each corner's neighbours on its polygon, for the unit directions to them.
         before = np.vstack([np.roll(q, 1, axis=0) for q in polygons]) if polygons else corners
         after = np.vstack([np.roll(q, -1, axis=0) for q in polygons]) if polygons else corners
         inside_map = (
@@ -292,7 +291,6 @@ class VisibilityGraph:
         free = np.array([not self.obstacles.contains(c).any() for c in corners], dtype=bool)
         self.nodes = corners[free] if len(corners) else corners
         keep = np.flatnonzero(inside_map)[free] if len(corners) else np.zeros(0, dtype=int)
-        self._owner = owner[keep]
         self._to_before = _unit(before[keep] - self.nodes)
         self._to_after = _unit(after[keep] - self.nodes)
         n = len(self.nodes)
@@ -413,10 +411,10 @@ class VisibilityGraph:
         s, g = np.asarray(start, float), np.asarray(goal, float)
         if self._clear(tuple(start), tuple(goal)):
             return [tuple(s), tuple(g)]
-        below, above = self.obstacles.sides(np.stack([s, g]))
-        s_sides, g_sides = (below[:1], above[:1]), (below[1:], above[1:])
         if len(self.nodes) == 0:
             return None
+        below, above = self.obstacles.sides(np.stack([s, g]))
+        s_sides, g_sides = (below[:1], above[:1]), (below[1:], above[1:])
         # Legs from an end in a margin may cross it, and an end off the map's corner graph
         # (outside `bounds`) can need a corner the graph lacks: then every corner is tried.
         every = not (self.in_bounds(s) and self.in_bounds(g)) or bool(
