@@ -32,9 +32,14 @@ from trustcli.files import (
     load_scenario,
     write_atomic,
 )
+from trustcli.files.io import check_writable, refuse_overwriting_inputs
 
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_SCENARIO = "scenarios/patrol.yaml"
+#: Upper bounds of the counts a command takes: far above any study, low enough that a typo
+#: (an extra zero or three) is an error and not a week of computing or exhausted memory.
+MAX_RUNS = 100_000
+MAX_CASES = 10_000
 
 app = typer.Typer(
     name="trust",
@@ -176,6 +181,11 @@ def explain(
             "give either --from and --to, or --pairs, not both", source="trust explain"
         )
     rng = rng_from(seed)
+    if out is not None:
+        check_writable(out)
+    refuse_overwriting_inputs(
+        {"--out": out}, [resolve(p) for p in (feedback_base, pairs, scenario, b_curr, b_adapt) if p]
+    )
     world = scenario_from(scenario)
     base = load_feedback_base(resolve(feedback_base), world)
     if pairs is not None:
@@ -284,13 +294,12 @@ def simulate(
     reason_weights: ReasonWeightsOption = None,
 ) -> None:
     """Run the patrol command N times with one behavior, watched by one simulated operator."""
-    from trustcli.files.io import check_writable
     from trustcli.sim.campaign import Summary
     from trustcli.sim.campaign import simulate as run_campaign
     from trustcli.sim.world import load_patrol
 
-    if runs < 1:
-        raise InputError(f"must be at least 1, not {runs}", source="--runs")
+    if not 1 <= runs <= MAX_RUNS:
+        raise InputError(f"must be in 1 … {MAX_RUNS:,}, not {runs}", source="--runs")
     rng_from(seed)
     trust = _trust_options(tau_t, tau_u, weights, reason_weights)
     for path, suffixes in (
@@ -302,6 +311,10 @@ def simulate(
             check_writable(path)
             if path.suffix.lower() not in suffixes:
                 raise InputError(f"name it {' or '.join(suffixes)}", source=str(path))
+    refuse_overwriting_inputs(
+        {"--out": out, "--render": render, "--render-trust": render_trust},
+        [resolve(scenario), None if "=" in behavior else resolve(behavior)],
+    )
     patrol = load_patrol(resolve(scenario))
     patrol.operator(operator)
     chosen = load_behavior(behavior, patrol.scenario, "--behavior")
@@ -373,10 +386,18 @@ def _trust_options(
             )
     if table and weights != "per-reason":
         raise InputError("goes with --weights per-reason", source="--reason-weights")
+    from trustcli.sim.world import WEIGHT_KEYS
+
     try:
-        return InverseTrust(threshold_t, threshold_u, weights, reason_weights=table)
+        trust = InverseTrust(threshold_t, threshold_u, weights, reason_weights=table)
     except InputError as error:
-        raise error.within(source="--tau-t/--tau-u/--weights") from None
+        where = "--reason-weights" if error.loc else "--tau-t/--tau-u/--weights"
+        raise InputError(error.problem, source=where) from None
+    try:
+        trust.check_reasons(WEIGHT_KEYS)
+    except InputError as error:
+        raise InputError(error.problem, source="--reason-weights") from None
+    return trust
 
 
 @app.command()
@@ -478,6 +499,15 @@ def adapt(
             rich_help_panel=RUN,
         ),
     ] = 30,
+    max_commands: Annotated[
+        int,
+        typer.Option(
+            "--max-commands",
+            help="With --learn: give a session up when one behavior has run this many"
+            " commands without reaching a threshold.",
+            rich_help_panel=RUN,
+        ),
+    ] = 200,
     tau_t: TauTOption = 5.0,
     tau_u: TauUOption = -5.0,
     weights: WeightsOption = "uniform",
@@ -503,7 +533,6 @@ def adapt(
 ) -> None:
     """Adapt a behavior by case-based reasoning; or, with --learn, learn a case base."""
     from trustcli.core.explanation import SELECTORS
-    from trustcli.files.io import check_writable
 
     try:
         SELECTORS.get(method)
@@ -513,10 +542,15 @@ def adapt(
     for path in (out, log):
         if path is not None:
             check_writable(path)
+    refuse_overwriting_inputs(
+        {"--out": out, "--log": log},
+        [resolve(p) for p in (case_base, evaluated, feedback_base, use_feedback, scenario) if p],
+    )
     if learn:
         _learn(
             operator,
             cases,
+            max_commands,
             feedback_rate,
             use_feedback,
             feedback_base,
@@ -576,6 +610,7 @@ def adapt(
 def _learn(
     operator,
     cases,
+    max_commands,
     feedback_rate,
     use_feedback,
     feedback_base,
@@ -599,8 +634,12 @@ def _learn(
         raise InputError("--learn needs --out CASEBASE", source="trust adapt")
     if operator is None:
         raise InputError("--learn needs --operator NAME[,NAME…]", source="trust adapt")
-    if cases < 1:
-        raise InputError(f"must be at least 1, not {cases}", source="--cases")
+    if not 1 <= cases <= MAX_CASES:
+        raise InputError(f"must be in 1 … {MAX_CASES:,}, not {cases}", source="--cases")
+    if not 1 <= max_commands <= MAX_RUNS:
+        raise InputError(
+            f"must be in 1 … {MAX_RUNS:,}, not {max_commands}", source="--max-commands"
+        )
     if not 0.0 <= feedback_rate <= 1.0:
         raise InputError(
             f"must be a probability in [0, 1], not {feedback_rate}", source="--feedback-rate"
@@ -630,6 +669,7 @@ def _learn(
         if use_feedback is None
         else load_feedback_base(resolve(use_feedback), world),
         step=step,
+        max_commands=max_commands,
     )
     from trustcli.report import learning_progress, print_learning
 
@@ -664,6 +704,14 @@ def _learn(
         )
         return
     print_learning(sessions, base, out)
+    capped = sum(s.capped for s in sessions)
+    if len(base) < cases or capped:
+        print(
+            f"note: {capped} of {len(sessions)} sessions gave up after --max-commands"
+            f" {max_commands} commands of one behavior; {len(base)} of {cases} cases learned"
+            + ("" if len(base) == cases else f" (sessions are capped at {50 * cases:,})"),
+            file=sys.stderr,
+        )
 
 
 @app.command("learn-feedback")
@@ -686,10 +734,12 @@ def learn_feedback_command(
 ) -> None:
     """Learn ⟨f, R, cnt⟩ from session logs: what the agent did after each piece of feedback."""
     from trustcli.core.feedback import FeedbackBase, learn_feedback
-    from trustcli.files.io import check_writable
     from trustcli.files.load import read_session_logs, write_feedback_base
 
     check_writable(out)
+    refuse_overwriting_inputs(
+        {"--out": out}, [*(resolve(p) for p in logs), merge and resolve(merge), resolve(scenario)]
+    )
     world = scenario_from(scenario)
     observations = read_session_logs([resolve(p) for p in logs], world)
     learned = FeedbackBase.from_counts(
@@ -760,36 +810,54 @@ def evaluate(
     as_json: JsonOption = False,
 ) -> None:
     """Reproduce the paper's evaluation (§5): do the explanations match the operator?"""
-    import os
+    import signal
 
     from trustcli.evaluation.experiment import load_experiment
-    from trustcli.evaluation.run import run_experiment
+    from trustcli.evaluation.run import (
+        EvaluationStopped,
+        Terminated,
+        check_scheduler,
+        run_experiment,
+    )
+    from trustcli.files.io import check_folder_writable
 
     if out.exists() and not out.is_dir():
         raise InputError("is a file, not a folder", source=str(out))
     if not out.parent.is_dir():
         raise InputError(f"cannot be written: no folder '{out.parent}'", source=str(out))
+    check_folder_writable(out if out.is_dir() else out.parent, str(out))
     count = workers if workers is not None else (os.cpu_count() or 1)
-    if count < 1:
-        raise InputError(f"must be at least 1, not {count}", source="--workers")
+    if not 1 <= count <= 1024:
+        raise InputError(f"must be in 1 … 1024, not {count}", source="--workers")
+    if scheduler is not None:
+        check_scheduler(scheduler)
     loaded = load_experiment(resolve(experiment), trials=trials, repetitions=repetitions, seed=seed)
     from trustcli.report import print_evaluation, progress_bar
 
+    def terminated(signum, frame):
+        raise Terminated()
+
+    previous = signal.signal(signal.SIGTERM, terminated)
     total = loaded.trials * loaded.repetitions
-    with progress_bar("trials", total, quiet=as_json) as advance:
-        results = run_experiment(
-            loaded,
-            out,
-            (trials, repetitions, seed),
-            workers=count,
-            scheduler=scheduler,
-            resume=resume,
-            progress=advance,
-        )
+    try:
+        with progress_bar("trials", total, quiet=as_json) as advance:
+            results = run_experiment(
+                loaded,
+                out,
+                (trials, repetitions, seed),
+                workers=count,
+                scheduler=scheduler,
+                resume=resume,
+                progress=advance,
+                note=lambda text: print(text, file=sys.stderr),
+            )
+    except EvaluationStopped as stop:
+        fail(str(stop), stop.code)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     from trustcli.render import render_evaluation
     from trustcli.report import evaluation_markdown
 
-    out.mkdir(exist_ok=True)
     render_evaluation(results, out)
     write_atomic(out / "report.md", evaluation_markdown(results))
     if as_json:
@@ -815,6 +883,7 @@ def schema(
         raise InputError(f"unknown file kind '{kind}' (known: {', '.join(KINDS)})", source="KIND")
     text = json.dumps(KINDS[kind].model_json_schema(by_alias=True), indent=2) + "\n"
     if out is not None:
+        check_writable(out)
         write_atomic(out, text)
     else:
         sys.stdout.write(text)

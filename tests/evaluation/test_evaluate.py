@@ -126,7 +126,7 @@ def test_resume_keeps_finished_repetitions(trust, small, tmp_path):
             [],
             "unknown operator 'lazy'",
         ),
-        (None, ["--trials", "0"], "--trials: must be at least 1"),
+        (None, ["--trials", "0"], "--trials: must be in 1 … 1,000,000, not 0"),
         (None, ["--scheduler", "tcp://127.0.0.1:9"], "cannot reach the scheduler"),
     ],
 )

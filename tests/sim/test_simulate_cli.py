@@ -142,7 +142,7 @@ def test_a_bad_scenario_is_one_line_and_nothing_written(trust, tmp_path, case):
     ("args", "problem"),
     [
         (["--operator", "lazy"], "unknown operator 'lazy'"),
-        (["--operator", "speed-focused", "--runs", "0"], "--runs: must be at least 1"),
+        (["--operator", "speed-focused", "--runs", "0"], "--runs: must be in 1 … 100,000, not 0"),
         (["--operator", "speed-focused", "--render", "run.jpg"], "name it .png"),
         (["--operator", "speed-focused", "-o", "nowhere/runs.jsonl"], "no folder"),
     ],

@@ -9,6 +9,7 @@ safety). After each command the estimate is compared with τ_T and τ_U.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -57,9 +58,17 @@ def recency(commands, trust):
 
 @WEIGHTS.register("per-reason")
 def per_reason(commands, trust):
-    """w_i from `reason_weights` by how the command ended (1 where the table is silent)."""
+    """w_i from `reason_weights` by how the command ended (1 where the table is silent):
+    an interrupted command by its interruption reason, any other by its outcome."""
     table = trust.reason_weights
-    return [table.get(cmd.reason or cmd.outcome, 1.0) for cmd in commands]
+    return [table.get(weight_key(cmd), 1.0) for cmd in commands]
+
+
+def weight_key(command: Command) -> str:
+    """The key of `command` in a per-reason table: the interruption reason, or the outcome."""
+    if command.outcome == "interrupted" and command.reason:
+        return command.reason
+    return command.outcome
 
 
 @dataclass(frozen=True, slots=True)
@@ -89,6 +98,11 @@ class InverseTrust:
 
     def __post_init__(self) -> None:
         WEIGHTS.get(self.weights)
+        if not (math.isfinite(self.untrustworthy) and math.isfinite(self.trustworthy)):
+            raise InputError(
+                f"the thresholds must be finite numbers, not τ_U = {self.untrustworthy},"
+                f" τ_T = {self.trustworthy}"
+            )
         if not self.untrustworthy < 0 < self.trustworthy:
             raise InputError(
                 f"the thresholds need τ_U < 0 < τ_T, not τ_U = {self.untrustworthy},"
@@ -96,6 +110,17 @@ class InverseTrust:
             )
         if not 0 < self.decay <= 1:
             raise InputError(f"the recency decay must be in (0, 1], not {self.decay}")
+        for key, w in self.reason_weights.items():
+            if not (isinstance(w, int | float) and math.isfinite(w) and w >= 0):
+                raise InputError(
+                    f"the weight of '{key}' must be a finite number ≥ 0, not {w}", loc=(key,)
+                )
+
+    def check_reasons(self, known: Sequence[str]) -> None:
+        """InputError naming a key of `reason_weights` that is not in `known`."""
+        for key in self.reason_weights:
+            if key not in known:
+                raise InputError(f"unknown reason '{key}' (known: {', '.join(known)})", loc=(key,))
 
     def estimate(self, commands: Sequence[Command]) -> float:
         """Trust_B = Σ w_i · inf_i over the commands run with the behavior, oldest first."""

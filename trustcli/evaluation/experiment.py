@@ -13,8 +13,8 @@ from trustcli.core.trust import InverseTrust
 from trustcli.errors import InputError
 from trustcli.files.io import read_document
 from trustcli.files.load import load_case_base, load_feedback_base
-from trustcli.files.schemas import ExperimentFile
-from trustcli.sim.world import Patrol, load_patrol
+from trustcli.files.schemas import MAX_REPETITIONS, MAX_TRIALS, ExperimentFile
+from trustcli.sim.world import WEIGHT_KEYS, Patrol, load_patrol
 
 BASELINE = "baseline"
 
@@ -40,6 +40,9 @@ class Experiment:
     trust: InverseTrust
     variants: tuple[Variant, ...]
     digest: str
+    #: The SHA-256 of every file the experiment reads, by role ("experiment", "scenario",
+    #: "case_base", "feedback_bases.expert", …); `digest` covers them all.
+    inputs: dict[str, str]
 
     @property
     def trials(self) -> int:
@@ -70,11 +73,15 @@ def load_experiment(
         for k, v in (("trials", trials), ("repetitions", repetitions), ("seed", seed))
         if v is not None
     }
+    bounds = {
+        "trials": (1, MAX_TRIALS),
+        "repetitions": (1, MAX_REPETITIONS),
+        "seed": (0, 2**63 - 1),
+    }
     for name, value in overrides.items():
-        if value < (0 if name == "seed" else 1):
-            raise InputError(
-                f"must be at least {0 if name == 'seed' else 1}, not {value}", source=f"--{name}"
-            )
+        low, high = bounds[name]
+        if not low <= value <= high:
+            raise InputError(f"must be in {low} … {high:,}, not {value}", source=f"--{name}")
     spec = spec.model_copy(update=overrides)
     here = path.parent
 
@@ -96,6 +103,8 @@ def load_experiment(
         if name not in SELECTORS or name == BASELINE:
             known = ", ".join(n for n in SELECTORS.names() if n != BASELINE)
             raise document.error(f"unknown selector '{name}' (known: {known})", ("selectors", i))
+    if spec.reason_weights and spec.weights != "per-reason":
+        raise document.error("goes with weights: per-reason", ("reason_weights",))
     try:
         trust = InverseTrust(
             spec.trustworthy,
@@ -103,8 +112,12 @@ def load_experiment(
             spec.weights,
             reason_weights=dict(spec.reason_weights),
         )
+        trust.check_reasons(WEIGHT_KEYS)
     except InputError as error:
-        raise document.error(error.problem, ("weights",)) from None
+        if error.loc:
+            raise document.error(error.problem, ("reason_weights", *error.loc)) from None
+        field = "untrustworthy" if "threshold" in error.problem else "weights"
+        raise document.error(error.problem, (field,)) from None
     scenario = patrol.scenario
     case_base = load_case_base(file("case_base", spec.case_base), scenario)
     bases = {
@@ -118,5 +131,23 @@ def load_experiment(
     ]
     if spec.baseline:
         variants.append(Variant(BASELINE, None, BASELINE))
-    digest = hashlib.sha256(spec.model_dump_json().encode()).hexdigest()[:16]
-    return Experiment(path, spec, patrol, case_base, bases, trust, tuple(variants), digest)
+    inputs = {"experiment": file_hash(path), "scenario": file_hash(file("scenario", spec.scenario))}
+    inputs["case_base"] = file_hash(file("case_base", spec.case_base))
+    for name, relative in spec.feedback_bases.items():
+        inputs[f"feedback_bases.{name}"] = file_hash(file("feedback_bases", relative, name))
+    digest = experiment_digest(spec.model_dump_json(), inputs)
+    return Experiment(path, spec, patrol, case_base, bases, trust, tuple(variants), digest, inputs)
+
+
+def file_hash(path: Path) -> str:
+    """The SHA-256 of a file's bytes, in hex."""
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def experiment_digest(spec_json: str, inputs: dict[str, str]) -> str:
+    """What a trial's result depends on: the experiment as run (overrides applied), the
+    content of every file it reads, and the version of this package."""
+    from trustcli import __version__
+
+    text = "\n".join([spec_json, __version__, *(f"{k}={v}" for k, v in sorted(inputs.items()))])
+    return hashlib.sha256(text.encode()).hexdigest()[:16]

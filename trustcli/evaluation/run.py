@@ -12,7 +12,7 @@ import json
 import time
 from collections.abc import Callable
 from concurrent.futures import Executor, ProcessPoolExecutor
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any
@@ -28,7 +28,6 @@ PAPER = {
     "expert": {"most_common": 75.0, "matched_one": 91.0},
     "learned": {"most_common": 61.0, "matched_one": 81.0},
 }
-CHUNK = 25
 
 
 def repetition_metrics(trials: list[dict[str, Any]], variants) -> dict[str, Any]:
@@ -138,15 +137,98 @@ def package_versions() -> dict[str, str]:
     return out
 
 
+#: How long a Dask cluster may have no worker at all before the run gives up [s].
+NO_WORKERS_TIMEOUT_S = 60.0
+#: Trials in flight per worker: enough to keep every worker busy, few enough that Ctrl-C
+#: or a lost cluster stops the run within about one trial per worker.
+IN_FLIGHT_PER_WORKER = 4
+
+
+class EvaluationStopped(Exception):
+    """The run stopped before its end (a signal, a lost cluster); finished repetitions are
+    saved. `code` is the exit code the command line gives."""
+
+    def __init__(self, message: str, code: int):
+        super().__init__(message)
+        self.code = code
+
+
+class Terminated(Exception):
+    """SIGTERM arrived (raised from its handler in the command line)."""
+
+
+def check_scheduler(address: str) -> None:
+    """InputError unless `address` reads as a Dask scheduler address: [proto://]host:port."""
+    from urllib.parse import urlsplit
+
+    from trustcli.errors import InputError
+
+    text = address if "://" in address else f"tcp://{address}"
+    try:
+        parts = urlsplit(text)
+        port = parts.port
+    except ValueError as error:
+        raise InputError(f"not an address ({error})", source="--scheduler") from None
+    if parts.scheme not in ("tcp", "tls", "ws", "wss", "inproc", "ucx") or not parts.hostname:
+        raise InputError(
+            f"'{address}' is not an address of the form tcp://HOST:PORT", source="--scheduler"
+        )
+    if port is None or parts.path not in ("", "/"):
+        raise InputError(
+            f"'{address}' is not an address of the form tcp://HOST:PORT", source="--scheduler"
+        )
+
+
+def _worker_start(parent: int) -> None:
+    """Set up a pool worker: Ctrl-C is the parent's to handle, and the worker dies with it.
+
+    Without this a worker whose parent was killed (kill -9) would wait for work forever.
+    """
+    import os
+    import signal
+    import threading
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:  # Linux: the kernel sends SIGKILL when the parent goes
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+    def watch() -> None:  # everywhere else, and if the parent died before prctl
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
 @contextmanager
 def executor_for(workers: int, scheduler: str | None):
-    """A process pool of `workers`, or the Executor of a Dask cluster at `scheduler`."""
+    """(an Executor, the Dask client or None): a process pool of `workers`, or the Executor
+    of a Dask cluster at `scheduler`."""
     if scheduler is None:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            yield pool
+        import os
+
+        pool = ProcessPoolExecutor(
+            max_workers=workers, initializer=_worker_start, initargs=(os.getpid(),)
+        )
+        try:
+            yield pool, None
+        except BaseException:
+            # Stop at once: cancel what has not started and end the workers now, rather than
+            # wait for the trials in flight.
+            pool.shutdown(wait=False, cancel_futures=True)
+            for process in list(getattr(pool, "_processes", {}).values()):
+                process.kill()
+            raise
+        else:
+            pool.shutdown(wait=True)
         return
     from trustcli.errors import InputError
 
+    check_scheduler(scheduler)
     try:
         from distributed import Client
     except ImportError:
@@ -160,9 +242,133 @@ def executor_for(workers: int, scheduler: str | None):
             f"cannot reach the scheduler ({type(error).__name__}: {error})", source="--scheduler"
         ) from None
     try:
-        yield client.get_executor()
+        yield client.get_executor(), client
     finally:
-        client.close()
+        with suppress(Exception):  # a scheduler already gone: nothing left to close
+            client.close(timeout=5)
+
+
+def repetition_file(folder: Path, r: int) -> Path:
+    return folder / f"repetition-{r:03d}.json"
+
+
+def _provenance(experiment: Experiment) -> dict[str, Any]:
+    """What a repetition's trials depend on, recorded in its file and checked on --resume."""
+    from trustcli import __version__
+
+    return {
+        "experiment": experiment.digest,
+        "inputs": dict(sorted(experiment.inputs.items())),
+        "trustcli": __version__,
+        "seed": experiment.seed,
+        "trials_per_repetition": experiment.trials,
+    }
+
+
+def _reusable(path: Path, experiment: Experiment, r: int) -> tuple[list | None, str]:
+    """(the trials saved in `path`, "") when they were computed from exactly these inputs,
+    else (None, why not)."""
+    try:
+        saved = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as error:
+        return None, f"unreadable or truncated ({type(error).__name__})"
+    if not isinstance(saved, dict) or saved.get("kind") != "evaluation-repetition":
+        return None, "not a repetition file"
+    expected = _provenance(experiment)
+    for key, label in (
+        ("trustcli", "the package version"),
+        ("seed", "the seed"),
+        ("trials_per_repetition", "the number of trials"),
+    ):
+        if saved.get(key) != expected[key]:
+            return None, f"{label} changed"
+    inputs = saved.get("inputs")
+    if isinstance(inputs, dict):
+        changed = sorted(
+            k
+            for k in set(inputs) | set(expected["inputs"])
+            if inputs.get(k) != expected["inputs"].get(k)
+        )
+        if changed:
+            return None, f"{', '.join(changed)} changed"
+    if saved.get("experiment") != experiment.digest:
+        return None, "the experiment changed"
+    trials = saved.get("trials")
+    if (
+        saved.get("repetition") != r
+        or not isinstance(trials, list)
+        or len(trials) != experiment.trials
+        or [t.get("trial") if isinstance(t, dict) else None for t in trials]
+        != list(range(experiment.trials))
+    ):
+        return None, "its trials are incomplete"
+    return trials, ""
+
+
+def _prepare_folder(
+    folder: Path, experiment: Experiment, resume: bool, note: Callable[[str], None]
+) -> dict[int, list]:
+    """The repetitions to keep from `folder`; every other repetition file is removed, so the
+    folder never holds a file that is not part of this run's result."""
+    done: dict[int, list] = {}
+    why: dict[str, list[int]] = {}
+    for path in sorted(folder.glob("repetition-*.json")):
+        stem = path.stem.removeprefix("repetition-")
+        r = int(stem) if stem.isdigit() else -1
+        if resume and 0 <= r < experiment.repetitions:
+            trials, reason = _reusable(path, experiment, r)
+            if trials is not None:
+                done[r] = trials
+                continue
+            if "unreadable" in reason:
+                note(f"{path}: {reason}: recomputed")
+            why.setdefault(reason, []).append(r)
+        path.unlink()
+    if resume:
+        recompute = experiment.repetitions - len(done)
+        reasons = "; ".join(
+            f"{', '.join(map(str, rs))}: {reason}" for reason, rs in sorted(why.items())
+        )
+        note(
+            f"--resume: {len(done)} of {experiment.repetitions} repetitions reused,"
+            f" {recompute} to compute" + (f" (recomputed {reasons})" if reasons else "")
+        )
+    return done
+
+
+@contextmanager
+def folder_lock(out: Path):
+    """Hold `out/.lock` for the run; a second run into the same folder is refused at once,
+    naming the process that holds it. The lock goes with the process, however it ends."""
+    import fcntl
+    import os
+    import socket
+
+    from trustcli.errors import InputError
+
+    path = out / ".lock"
+    handle = open(path, "a+", encoding="utf-8")  # noqa: SIM115 (held for the whole run)
+    try:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.seek(0)
+            holder = handle.read().strip() or "another process"
+            raise InputError(
+                f"another evaluation is writing into this folder ({holder}); wait for it, or"
+                " choose another --out",
+                source=str(out),
+            ) from None
+        handle.seek(0)
+        handle.truncate()
+        handle.write(
+            f"pid {os.getpid()} on {socket.gethostname()} since"
+            f" {time.strftime('%Y-%m-%d %H:%M:%S')}\n"
+        )
+        handle.flush()
+        yield
+    finally:
+        handle.close()
 
 
 def run_experiment(
@@ -174,36 +380,50 @@ def run_experiment(
     scheduler: str | None = None,
     resume: bool = False,
     progress: Callable[[int], None] | None = None,
+    note: Callable[[str], None] = lambda text: None,
 ) -> dict[str, Any]:
     """Run every repetition not already in `out/repetitions`, then write the results.
 
-    The executor (and so a Dask scheduler) is reached before anything is written to `out`.
+    The executor (and so a Dask scheduler) is reached before anything is written to `out`;
+    then `out` is locked, repetition files not part of this run are removed (all of them
+    without `resume`; with it, those whose recorded inputs differ), and each repetition is
+    saved as soon as its last trial is in. Raises EvaluationStopped when interrupted or when
+    the cluster is lost, with the finished repetitions saved.
     """
     folder = out / "repetitions"
-    done: dict[int, list] = {}
-    if resume and folder.is_dir():
-        for r in range(experiment.repetitions):
-            path = folder / f"repetition-{r:03d}.json"
-            if path.exists():
-                saved = json.loads(path.read_text())
-                if saved.get("experiment") == experiment.digest:
-                    done[r] = saved["trials"]
-                    if progress is not None:
-                        progress(len(saved["trials"]))
-    todo = [r for r in range(experiment.repetitions) if r not in done]
     started = time.perf_counter()
     path = str(experiment.path.resolve())
-    tasks = [
-        (path, overrides, r, first, min(first + CHUNK, experiment.trials))
-        for r in todo
-        for first in range(0, experiment.trials, CHUNK)
-    ]
-    pending: dict[int, list] = {r: [] for r in todo}
-    remaining = {r: len(range(0, experiment.trials, CHUNK)) for r in todo}
-    if tasks:
-        with executor_for(workers, scheduler) as pool:
-            folder.mkdir(parents=True, exist_ok=True)
-            _collect(pool, tasks, pending, remaining, done, folder, experiment, progress)
+    with executor_for(workers, scheduler) as (pool, client):
+        out.mkdir(exist_ok=True)
+        with folder_lock(out):
+            folder.mkdir(exist_ok=True)
+            done = _prepare_folder(folder, experiment, resume, note)
+            if progress is not None:
+                progress(sum(len(t) for t in done.values()))
+            todo = [r for r in range(experiment.repetitions) if r not in done]
+            try:
+                _collect(pool, client, path, overrides, todo, done, folder, experiment, progress)
+            except (KeyboardInterrupt, Terminated) as stop:
+                signal_name = "SIGTERM" if isinstance(stop, Terminated) else "Ctrl-C"
+                raise EvaluationStopped(
+                    f"stopped by {signal_name}: {_kept(done, experiment, folder)};"
+                    " run the same command with --resume to go on",
+                    130 if signal_name == "Ctrl-C" else 143,
+                ) from None
+            except EvaluationStopped as stop:
+                raise EvaluationStopped(
+                    f"{stop}: {_kept(done, experiment, folder)}; rerun with --resume to go on",
+                    stop.code,
+                ) from None
+            results = _write_results(experiment, out, done, todo, started, workers, scheduler)
+    return results
+
+
+def _kept(done: dict[int, list], experiment: Experiment, folder: Path) -> str:
+    return f"{len(done)} of {experiment.repetitions} repetitions are saved in {folder}"
+
+
+def _write_results(experiment, out, done, todo, started, workers, scheduler):
     elapsed = time.perf_counter() - started
     repetitions = [
         repetition_metrics(done[r], experiment.variants) for r in range(experiment.repetitions)
@@ -214,6 +434,7 @@ def run_experiment(
         "experiment": json.loads(experiment.spec.model_dump_json()),
         "seed": experiment.seed,
         "packages": package_versions(),
+        "inputs": dict(sorted(experiment.inputs.items())),
         "trials_per_repetition": experiment.trials,
         "repetitions": repetitions,
         **summarise(experiment, repetitions),
@@ -239,27 +460,107 @@ def run_experiment(
     return results
 
 
-def _collect(pool: Executor, tasks, pending, remaining, done, folder, experiment, progress):
-    """Map the chunks over the pool; save each repetition as soon as all its chunks are in."""
-    for task, chunk in zip(tasks, pool.map(run_chunk, tasks)):
-        r = task[2]
-        pending[r].extend(chunk)
-        remaining[r] -= 1
-        if progress is not None:
-            progress(len(chunk))
-        if remaining[r] == 0:
-            trials = sorted(pending.pop(r), key=lambda t: t["trial"])
-            done[r] = trials
-            write_atomic(
-                folder / f"repetition-{r:03d}.json",
-                json.dumps(
-                    {
-                        "kind": "evaluation-repetition",
-                        "schema_version": 1,
-                        "experiment": experiment.digest,
-                        "repetition": r,
-                        "trials": trials,
-                    }
+def _collect(pool: Executor, client, path, overrides, todo, done, folder, experiment, progress):
+    """Run the trials of `todo` on the pool, a bounded number in flight, saving each
+    repetition as soon as all its trials are in (results are put in trial order first, so
+    the order they finish in never matters)."""
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    tasks = iter(
+        (path, overrides, experiment.digest, r, k, k + 1)
+        for r in todo
+        for k in range(experiment.trials)
+    )
+    pending: dict[int, list] = {r: [] for r in todo}
+    workers = getattr(pool, "_max_workers", None) or _dask_workers(client) or 1
+    limit = max(2, IN_FLIGHT_PER_WORKER * workers)
+    in_flight: dict[Any, tuple] = {}
+    no_workers_since: float | None = None
+
+    def submit_more() -> None:
+        while len(in_flight) < limit:
+            task = next(tasks, None)
+            if task is None:
+                return
+            in_flight[pool.submit(run_chunk, task)] = task
+
+    submit_more()
+    while in_flight:
+        finished, _ = wait(in_flight, timeout=5.0, return_when=FIRST_COMPLETED)
+        if not finished:
+            if client is not None:
+                no_workers_since = _check_cluster(client, no_workers_since)
+            continue
+        no_workers_since = None
+        for future in finished:
+            task = in_flight.pop(future)
+            chunk = _result(future, client)
+            r = task[3]
+            pending[r].extend(chunk)
+            if progress is not None:
+                progress(len(chunk))
+            if len(pending[r]) == experiment.trials:
+                trials = sorted(pending.pop(r), key=lambda t: t["trial"])
+                done[r] = trials
+                write_atomic(
+                    repetition_file(folder, r),
+                    json.dumps(
+                        {
+                            "kind": "evaluation-repetition",
+                            "schema_version": 1,
+                            **_provenance(experiment),
+                            "repetition": r,
+                            "trials": trials,
+                        }
+                    )
+                    + "\n",
                 )
-                + "\n",
-            )
+        submit_more()
+
+
+def _dask_workers(client) -> int:
+    if client is None:
+        return 0
+    try:
+        return len(client.scheduler_info().get("workers", {}))
+    except Exception:
+        return 0
+
+
+def _check_cluster(client, since: float | None) -> float | None:
+    """When the cluster has had no worker for NO_WORKERS_TIMEOUT_S, stop; the time since
+    it has had none otherwise."""
+    if client.status not in ("running", "connecting"):
+        raise EvaluationStopped("lost the Dask scheduler", 1)
+    if _dask_workers(client):
+        return None
+    now = time.monotonic()
+    if since is None:
+        return now
+    if now - since > NO_WORKERS_TIMEOUT_S:
+        raise EvaluationStopped(
+            f"the Dask cluster has had no worker for {NO_WORKERS_TIMEOUT_S:.0f} s", 1
+        )
+    return since
+
+
+def _result(future, client) -> list[dict[str, Any]]:
+    """A finished task's trials; a lost scheduler as EvaluationStopped."""
+    from trustcli.errors import InputError
+
+    try:
+        return future.result()
+    except InputError:
+        raise
+    except Exception as error:
+        if client is None:
+            raise
+        if (
+            client.status not in ("running", "connecting")
+            or isinstance(error, OSError | TimeoutError)
+            or type(error).__name__ in ("CancelledError", "CommClosedError", "FutureCancelledError")
+        ):
+            raise EvaluationStopped(
+                f"lost the Dask scheduler ({type(error).__name__}: {error})", 1
+            ) from None
+        raise

@@ -16,6 +16,7 @@ from trustcli.core.cases import EvaluatedPair
 from trustcli.core.explanation import find_explanation
 from trustcli.core.metrics import score
 from trustcli.core.trust import TRUSTWORTHY, UNDECIDED, Command
+from trustcli.errors import InputError
 from trustcli.evaluation.experiment import Experiment, load_experiment
 from trustcli.sim.engine import simulate_run
 
@@ -93,19 +94,30 @@ def run_trial(experiment: Experiment, repetition: int, k: int) -> dict[str, Any]
 _LOADED: dict[tuple, Experiment] = {}
 
 
-def experiment_for(path: str, overrides: tuple) -> Experiment:
-    """The experiment, loaded once per worker process."""
-    key = (path, overrides)
+def experiment_for(path: str, overrides: tuple, digest: str) -> Experiment:
+    """The experiment, loaded once per worker process for each content of its files.
+
+    The cache is keyed by `digest`, the hash of every input file the parent loaded, so a
+    long-lived worker (a Dask cluster's) never answers from an experiment whose files have
+    since been edited; a worker that finds other contents than the parent refuses to run.
+    """
+    key = (path, overrides, digest)
     if key not in _LOADED:
         trials, repetitions, seed = overrides
-        _LOADED[key] = load_experiment(
-            Path(path), trials=trials, repetitions=repetitions, seed=seed
-        )
+        loaded = load_experiment(Path(path), trials=trials, repetitions=repetitions, seed=seed)
+        if loaded.digest != digest:
+            raise InputError(
+                "its files differ from those this evaluation started with (edited during the"
+                " run, or a worker that sees other files); nothing from it was used",
+                source=path,
+            )
+        _LOADED.clear()  # one experiment at a time: an edited one replaces its old self
+        _LOADED[key] = loaded
     return _LOADED[key]
 
 
-def run_chunk(task: tuple[str, tuple, int, int, int]) -> list[dict[str, Any]]:
+def run_chunk(task: tuple[str, tuple, str, int, int, int]) -> list[dict[str, Any]]:
     """Trials first … last − 1 of one repetition, on whichever worker gets them."""
-    path, overrides, repetition, first, last = task
-    experiment = experiment_for(path, overrides)
+    path, overrides, digest, repetition, first, last = task
+    experiment = experiment_for(path, overrides, digest)
     return [run_trial(experiment, repetition, k) for k in range(first, last)]

@@ -9,9 +9,12 @@ and then its schema (pydantic). Any failure is an `InputError` naming the file, 
 from __future__ import annotations
 
 import gc
+import glob
 import json
 import os
+import stat
 import tempfile
+import time
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -25,6 +28,19 @@ from trustcli.errors import InputError, format_loc
 
 YAML_SUFFIXES = (".yaml", ".yml")
 JSON_SUFFIXES = (".json",)
+
+#: The largest file read [bytes]. The bench's million-relationship feedback base is 132 MB.
+MAX_FILE_BYTES = 512 * 1024 * 1024
+#: The most nodes a YAML document may hold once its aliases are expanded. A shipped base is
+#: a few thousand; an alias bomb ("billion laughs") is refused here, before it is built.
+MAX_YAML_NODES = 20_000_000
+#: The deepest nesting of collections in a YAML file; the project's kinds nest at most 6 deep.
+#: (JSON's nesting is bounded by Python's parser, at about 1,000 levels.)
+MAX_DEPTH = 64
+
+#: When this process started [s since the epoch]: temporary files of ours older than this
+#: are left over from a killed write and are cleaned up when the same file is next written.
+_STARTED = time.time()
 
 M = TypeVar("M", bound=pydantic.BaseModel)
 
@@ -71,6 +87,72 @@ class _Loader(_YamlBase):  # type: ignore[misc, valid-type]
             seen.add(key)
         return super().construct_mapping(node, deep)
 
+    def construct_object(self, node, deep=False):
+        # A tag the value does not fit (`!!int 1.5`, a 5000-digit integer) fails inside
+        # PyYAML with a bare ValueError; say where instead.
+        try:
+            return super().construct_object(node, deep)
+        except (ValueError, TypeError, OverflowError) as error:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"cannot read this value ({error})", node.start_mark
+            ) from None
+
+
+def _check_yaml_size(root: yaml.Node | None) -> None:
+    """Refuse a node tree too deep, recursive, or too large once aliases are expanded.
+
+    PyYAML composes an alias as a second reference to its anchor's node, so the tree is
+    small however much it expands; its expanded size is computed here without expanding it
+    (each node's size once, memoised), so an alias bomb costs milliseconds to refuse.
+    """
+    if root is None:
+        return
+    size: dict[int, int] = {}
+    depth: dict[int, int] = {}
+    on_path: set[int] = set()
+    stack: list[tuple[yaml.Node, bool]] = [(root, False)]
+    while stack:
+        node, children_done = stack.pop()
+        key = id(node)
+        if children_done:
+            on_path.discard(key)
+            kids = _children(node)
+            size[key] = 1 + sum(size[id(k)] for k in kids)
+            depth[key] = 1 + max((depth[id(k)] for k in kids), default=0)
+            if size[key] > MAX_YAML_NODES:
+                raise yaml.constructor.ConstructorError(
+                    None,
+                    None,
+                    f"expands to more than {MAX_YAML_NODES:,} items (an alias bomb?)",
+                    node.start_mark,
+                )
+            if depth[key] > MAX_DEPTH:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"nested more than {MAX_DEPTH} deep", node.start_mark
+                )
+            continue
+        if key in size:
+            continue
+        if key in on_path:
+            raise yaml.constructor.ConstructorError(
+                None, None, "an alias refers to the collection it is in", node.start_mark
+            )
+        on_path.add(key)
+        stack.append((node, True))
+        stack.extend((k, False) for k in _children(node) if id(k) not in size)
+
+
+def _children(node: yaml.Node) -> list[yaml.Node]:
+    if isinstance(node, yaml.SequenceNode):
+        return list(node.value)
+    if isinstance(node, yaml.MappingNode):
+        return [n for pair in node.value for n in pair]
+    return []
+
+
+def _json_constant(name: str) -> float:
+    raise ValueError(f"{name} is not a number a file may hold")
+
 
 def _unique_pairs(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
     result = dict(pairs)
@@ -112,16 +194,32 @@ def file_format(path: Path) -> str:
 
 
 def read_text(path: Path) -> str:
-    """The file's text; InputError when it is missing, a folder, unreadable, binary or empty."""
+    """The file's text; InputError when it is missing, not a regular file (a folder, a FIFO,
+    a device, through a symlink or not), larger than MAX_FILE_BYTES, unreadable, binary or
+    empty. Nothing but a regular file is ever opened, so a FIFO cannot block the read."""
     source = str(path)
     try:
-        raw = path.read_bytes()
+        info = os.stat(path)
     except FileNotFoundError:
         raise InputError("no such file", source=source) from None
-    except IsADirectoryError:
-        raise InputError("is a folder, not a file", source=source) from None
     except OSError as error:
         raise InputError(f"cannot be read ({error.strerror})", source=source) from None
+    if stat.S_ISDIR(info.st_mode):
+        raise InputError("is a folder, not a file", source=source)
+    if not stat.S_ISREG(info.st_mode):
+        raise InputError(f"not a regular file ({_file_type(info.st_mode)})", source=source)
+    if info.st_size > MAX_FILE_BYTES:
+        raise InputError(
+            f"too large ({info.st_size:,} bytes; at most {MAX_FILE_BYTES:,} are read)",
+            source=source,
+        )
+    try:
+        with open(path, "rb") as handle:
+            raw = handle.read(MAX_FILE_BYTES + 1)
+    except OSError as error:
+        raise InputError(f"cannot be read ({error.strerror})", source=source) from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise InputError(f"too large (more than {MAX_FILE_BYTES:,} bytes)", source=source)
     nul = raw.find(b"\0")
     if nul >= 0:
         raise InputError(f"not a text file (a NUL byte at byte {nul})", source=source)
@@ -134,6 +232,18 @@ def read_text(path: Path) -> str:
     if not text.strip():
         raise InputError("the file is empty", source=source)
     return text
+
+
+def _file_type(mode: int) -> str:
+    for test, name in (
+        (stat.S_ISFIFO, "a FIFO"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISSOCK, "a socket"),
+    ):
+        if test(mode):
+            return name
+    return "not a file"
 
 
 @dataclass(frozen=True, slots=True)
@@ -192,10 +302,10 @@ class Document:
             errors = error.errors(include_url=False)
             # A misspelt field is both unknown and missing; its name is the better clue.
             first = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
-            raise self.error(_describe(first), first["loc"]) from None
+            raise self.error(describe_error(first), first["loc"]) from None
 
 
-def _describe(error: dict[str, Any]) -> str:
+def describe_error(error: dict[str, Any]) -> str:
     """A pydantic error as one readable fragment."""
     kind, loc = error["type"], error["loc"]
     field = loc[-1] if loc else ""
@@ -215,19 +325,11 @@ def parse(path: Path, text: str) -> Document:
     """The parsed document of `text`, read from `path` (format by suffix)."""
     source = str(path)
     if file_format(path) == "json":
-        try:
-            return Document(path, json.loads(text, object_pairs_hook=_unique_pairs))
-        except json.JSONDecodeError as error:
-            raise InputError(
-                f"not valid JSON: {error.msg}",
-                source=source,
-                place=f"line {error.lineno}, column {error.colno}",
-            ) from None
-        except ValueError as error:
-            raise InputError(f"not valid JSON: {error}", source=source) from None
+        return Document(path, parse_json(text, source))
     loader = _Loader(text)
     try:
         root = loader.get_single_node()
+        _check_yaml_size(root)
         data = None if root is None else loader.construct_document(root)
     except yaml.MarkedYAMLError as error:
         mark = error.problem_mark or error.context_mark
@@ -240,6 +342,28 @@ def parse(path: Path, text: str) -> Document:
     finally:
         loader.dispose()
     return Document(path, data, root)
+
+
+def parse_json(text: str, source: str, place: str | None = None) -> Any:
+    """JSON text as data: duplicate keys, NaN and ±Infinity refused, nesting bounded.
+
+    Args:
+        text: the JSON text (a whole file, or one line of a JSON Lines file).
+        source: the file, for errors.
+        place: where `text` sits in the file ("line 12"), for errors; None for a whole file.
+    """
+    try:
+        return json.loads(text, object_pairs_hook=_unique_pairs, parse_constant=_json_constant)
+    except json.JSONDecodeError as error:
+        where = f"line {error.lineno}, column {error.colno}"
+        raise InputError(
+            f"not valid JSON: {error.msg}", source, where if place is None else place
+        ) from None
+    except RecursionError:
+        # Python's parser bounds JSON nesting (about 1,000 levels); the kinds nest 6 deep.
+        raise InputError("not accepted: nested too deep", source, place) from None
+    except ValueError as error:
+        raise InputError(f"not valid JSON: {error}", source, place) from None
 
 
 def read_document(path: str | Path, kind: str) -> Document:
@@ -292,22 +416,81 @@ def dump_text(data: Any, fmt: str, header: str | None = None) -> str:
 
 
 def check_writable(path: str | Path) -> Path:
-    """`path` as an output file: not a folder, in a folder that exists. Checked before any
-    work is done, so a bad --out fails at once and leaves nothing behind."""
+    """`path` as an output file: not a folder, in a folder that exists and takes new files.
+
+    Checked before any work is done, so a bad --out fails at once and leaves nothing behind.
+    Whether the folder takes a file is asked of the file system itself (a temporary file is
+    made and removed), since permission bits do not tell about read-only mounts, immutable
+    folders, or what root may do.
+    """
     path = Path(path)
     if path.is_dir():
         raise InputError("is a folder, not a file", source=str(path))
     if not path.parent.is_dir():
         raise InputError(f"cannot be written: no folder '{path.parent}'", source=str(path))
+    if path.exists() and not path.is_file():
+        raise InputError("cannot be written: not a regular file", source=str(path))
+    check_folder_writable(path.parent, str(path))
     return path
 
 
+def check_folder_writable(folder: Path, source: str) -> None:
+    """InputError unless a new file can be made in `folder`."""
+    try:
+        fd, probe = tempfile.mkstemp(dir=folder, prefix=".trust-probe.", suffix=".tmp")
+    except OSError as error:
+        raise InputError(
+            f"cannot be written: the folder '{folder}' does not take new files ({error.strerror})",
+            source=source,
+        ) from None
+    os.close(fd)
+    os.unlink(probe)
+
+
+def refuse_overwriting_inputs(outputs: dict[str, Path | None], inputs: Iterable[Any]) -> None:
+    """InputError when an output would replace one of the command's inputs.
+
+    Args:
+        outputs: output option name → path (None when not given).
+        inputs: paths read by the command (None and inline texts are skipped).
+    """
+    read = {}
+    for given in inputs:
+        if given is None:
+            continue
+        candidate = Path(given)
+        if candidate.exists():
+            read[candidate.resolve()] = str(given)
+    seen: dict[Path, str] = {}
+    for option, path in outputs.items():
+        if path is None:
+            continue
+        target = Path(path).resolve()
+        if target in read:
+            raise InputError(
+                f"would replace the input {read[target]}: name another output", source=option
+            )
+        if target in seen:
+            raise InputError(f"is the same file as {seen[target]}", source=option)
+        seen[target] = option
+
+
 def write_bytes_atomic(path: str | Path, data: bytes) -> None:
-    """Write `data` to `path` through a temporary file renamed over it: never half-written."""
+    """Write `data` to `path` through a temporary file renamed over it: never half-written.
+
+    A file replaced keeps its permission bits (a 0600 file stays 0600); a new one gets what
+    open() would give. Temporary files of an earlier write of the same file that was killed
+    are removed (only ours, and only those older than this process).
+    """
     path = check_writable(path)
+    _clean_leftovers(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give what open() would
+        try:
+            mode = stat.S_IMODE(os.stat(path).st_mode)
+        except FileNotFoundError:
+            mode = 0o666 & ~_umask()  # mkstemp makes 0600; give what open() would
+        os.chmod(tmp, mode)
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
             handle.flush()
@@ -316,6 +499,21 @@ def write_bytes_atomic(path: str | Path, data: bytes) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def _clean_leftovers(path: Path) -> None:
+    uid = os.getuid() if hasattr(os, "getuid") else None
+    for leftover in path.parent.glob(f".{glob.escape(path.name)}.*.tmp"):
+        try:
+            info = leftover.lstat()
+            if (
+                stat.S_ISREG(info.st_mode)
+                and (uid is None or info.st_uid == uid)
+                and info.st_mtime < _STARTED
+            ):
+                leftover.unlink()
+        except OSError:
+            continue  # another process's, gone already, or not ours to remove
 
 
 def write_atomic(path: str | Path, text: str) -> None:

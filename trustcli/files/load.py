@@ -11,6 +11,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+import pydantic
+
 from trustcli.core.behavior import Behavior, BehaviorSpace, ModifiableComponent, relationship_dict
 from trustcli.core.cases import Case, CaseBase, EvaluatedPair
 from trustcli.core.explanation import Explanation
@@ -21,12 +23,14 @@ from trustcli.core.feedback import (
     FeedbackVocabulary,
 )
 from trustcli.core.scenario import Scenario
-from trustcli.errors import InputError
+from trustcli.errors import InputError, format_loc
 from trustcli.files.io import (
     Document,
     Flow,
     Quoted,
+    describe_error,
     gc_paused,
+    parse_json,
     read_document,
     read_text,
     write_document,
@@ -39,6 +43,7 @@ from trustcli.files.schemas import (
     EvaluatedPairsFile,
     FeedbackBaseFile,
     ScenarioFile,
+    SessionEvent,
 )
 
 
@@ -293,8 +298,6 @@ def read_session_logs(paths, scenario: Scenario):
     Feedback the operator gave but that was not given to the agent (`feedback_given` false)
     is not learned from; sessions that gave up (no B_final) teach nothing.
     """
-    import json as _json
-
     observations = []
     space = scenario.space
     for path in paths:
@@ -306,10 +309,10 @@ def read_session_logs(paths, scenario: Scenario):
                 continue
             place = f"line {number}"
             try:
-                event = _json.loads(line)
-            except _json.JSONDecodeError as error:
+                event = parse_json(line, str(path), place)
+            except InputError as error:
                 raise InputError(
-                    f"not valid JSON ({error.msg}): a truncated line?",
+                    error.problem + (" (a truncated line?)" if "JSON" in error.problem else ""),
                     source=str(path),
                     place=place,
                 ) from None
@@ -321,6 +324,15 @@ def read_session_logs(paths, scenario: Scenario):
                     source=str(path),
                     place=place,
                 )
+            try:
+                SessionEvent.model_validate(event)
+            except pydantic.ValidationError as error:
+                first = error.errors(include_url=False)[0]
+                raise InputError(
+                    describe_error(first),
+                    source=str(path),
+                    place=f"{place}, {format_loc(first['loc'])}",
+                ) from None
             seen_event = True
             try:
                 session = int(event["session"])
@@ -339,9 +351,11 @@ def read_session_logs(paths, scenario: Scenario):
                         observations.extend((f, c, at, final) for f, c, at in given)
             except InputError as error:
                 raise InputError(error.problem, source=str(path), place=place) from None
-            except (KeyError, TypeError, ValueError) as error:
+            except (KeyError, TypeError, AttributeError) as error:
                 raise InputError(
-                    f"a session event without its fields ({error})", source=str(path), place=place
+                    f"a session event without its fields ({type(error).__name__}: {error})",
+                    source=str(path),
+                    place=place,
                 ) from None
         if not seen_event:
             raise InputError("no session events: not a session log", source=str(path))

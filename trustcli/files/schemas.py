@@ -19,6 +19,10 @@ from pydantic import (
 )
 
 SCHEMA_VERSION = 1
+#: Upper bounds of an experiment's size: far above the paper's 1000 × 25, low enough that a
+#: typo is an error and not weeks of computing.
+MAX_TRIALS = 1_000_000
+MAX_REPETITIONS = 10_000
 
 Name = Annotated[str, StringConstraints(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$")]
 Phrase = Annotated[str, StringConstraints(strip_whitespace=True, min_length=1)]
@@ -32,7 +36,9 @@ BehaviorRef = dict[str, Value] | str
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # NaN and ±inf are refused in every number of every file (`time_s: .inf` would
+    # otherwise pass `ge=0` and poison every similarity it enters).
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class _File(_Model):
@@ -387,12 +393,12 @@ class ExperimentFile(_File):
     )
     selectors: list[Name] = Field(min_length=1)
     baseline: bool = True
-    trials: Annotated[int, Field(ge=1)] = Field(
+    trials: Annotated[int, Field(ge=1, le=MAX_TRIALS)] = Field(
         description="Trials started per repetition, trustworthy ones included."
     )
-    repetitions: Annotated[int, Field(ge=1)]
-    seed: Annotated[int, Field(ge=0)] = 0
-    max_runs: Annotated[int, Field(ge=1)] = Field(
+    repetitions: Annotated[int, Field(ge=1, le=MAX_REPETITIONS)]
+    seed: Annotated[int, Field(ge=0, lt=2**63)] = 0
+    max_runs: Annotated[int, Field(ge=1, le=100_000)] = Field(
         200, description="A trial undecided after this many runs is set aside."
     )
 

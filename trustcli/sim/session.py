@@ -64,6 +64,8 @@ class SessionResult:
     past: tuple[EvaluatedPair, ...]
     runs: int
     events: list[dict[str, Any]] = field(default_factory=list)
+    #: Whether it gave up because one behavior reached `max_commands` undecided.
+    capped: bool = False
 
     @property
     def case(self) -> Case | None:
@@ -87,6 +89,9 @@ class SessionSettings:
         selector: the selectFeedback variant for those explanations.
         use_feedback: a feedback base to adapt to explicit feedback with, or None.
         step: how many values each component moves on explicit feedback.
+        max_commands: give the session up when one behavior has run this many commands
+            without reaching either threshold (thresholds it cannot reach would otherwise
+            run it forever).
     """
 
     trust: InverseTrust = field(default_factory=InverseTrust)
@@ -98,6 +103,7 @@ class SessionSettings:
     selector: str = "highest-count"
     use_feedback: FeedbackBase | None = None
     step: int = 2
+    max_commands: int = 200
 
 
 def _event(session: int, event: str, **data: Any) -> dict[str, Any]:
@@ -267,6 +273,9 @@ def run_session(
                     )
                 )
                 adapted_to = target
+        if adapted_to is None and len(commands) >= settings.max_commands:
+            result.capped = True
+            break
         if adapted_to is not None:
             if len(evaluated) >= settings.max_behaviors:
                 break
@@ -293,6 +302,7 @@ def run_session(
                 for e in result.past
             ],
             case=case is not None,
+            **({"capped_at_commands": settings.max_commands} if result.capped else {}),
         )
     )
     return result
@@ -335,7 +345,8 @@ def learn_case_base(
     on_session: Callable[[SessionResult, CaseBase], None] | None = None,
 ) -> Iterator[tuple[SessionResult, CaseBase]]:
     """Sessions from random initial behaviors, alternating `operators`, until the base holds
-    `cases` cases. Yields each session with the base after it.
+    `cases` cases or `max_sessions` (default 50 × cases) have run. Yields each session with
+    the base after it.
 
     With `adapt_with="search"` each session adapts by `settings.fallback` alone, as an agent
     without cases would; with "case-base" it retrieves from the cases learned so far (which
@@ -347,9 +358,9 @@ def learn_case_base(
     base = start if start is not None else empty
     limit = max_sessions if max_sessions is not None else 50 * cases
     session = 0
-    while len(base) < cases:
-        if session >= limit:
-            raise RuntimeError(f"{limit} sessions found only {len(base)} of {cases} cases")
+    # At most `limit` sessions: a campaign whose sessions cannot find cases (thresholds out
+    # of reach, say) stops there with what it learned, and the caller says so.
+    while len(base) < cases and session < limit:
         operator = operators[session % len(operators)]
         result = run_session(
             patrol,

@@ -25,6 +25,8 @@ from trustcli.sim.planner import PLANNERS, circle_polygon, rect_polygon
 #: The components the simulator reads from a behavior, and what it uses them for.
 SPEED, PADDING, SCAN_TIME, SCAN_DISTANCE = "speed", "padding", "scan_time", "scan_distance"
 REASONS = ("late", "contact", "false_positive", "false_negative", "missed")
+#: What a per-reason trust weighting may be keyed by: an interruption's reason, or the outcome.
+WEIGHT_KEYS = (*REASONS, "completed", "failed")
 
 
 @dataclass(frozen=True, slots=True)
@@ -287,6 +289,15 @@ def load_patrol(path: str | Path) -> Patrol:
         raise document.error(
             f"the simulator needs the components {', '.join(missing)}", ("components",)
         )
+    interpreted = (SPEED, PADDING, SCAN_TIME, SCAN_DISTANCE)
+    for i, name in enumerate(scenario.space.names):
+        if name not in interpreted:
+            # Accepting it would give runs identical whatever its value: a silent no-op.
+            raise document.error(
+                f"the simulator does not interpret the component '{name}' (it reads"
+                f" {', '.join(interpreted)}); `explain`, `adapt` and `learn-feedback` take any",
+                ("components", i, "name"),
+            )
     w = spec.world
     obstacles = []
     for i, o in enumerate(w.obstacles):
