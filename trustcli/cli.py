@@ -692,6 +692,14 @@ def _learn(
     write_document(out, case_base_data(base, world), header)
     if log is not None:
         write_atomic(log, "".join(lines))
+    capped = sum(s.capped for s in sessions)
+    if len(base) < cases or capped:
+        print(
+            f"note: {capped} of {len(sessions)} sessions gave up after --max-commands"
+            f" {max_commands} commands of one behavior; {len(base)} of {cases} cases learned"
+            + ("" if len(base) == cases else f" (sessions are capped at {50 * cases:,})"),
+            file=sys.stderr,
+        )
     if as_json:
         print(
             json.dumps(
@@ -704,14 +712,6 @@ def _learn(
         )
         return
     print_learning(sessions, base, out)
-    capped = sum(s.capped for s in sessions)
-    if len(base) < cases or capped:
-        print(
-            f"note: {capped} of {len(sessions)} sessions gave up after --max-commands"
-            f" {max_commands} commands of one behavior; {len(base)} of {cases} cases learned"
-            + ("" if len(base) == cases else f" (sessions are capped at {50 * cases:,})"),
-            file=sys.stderr,
-        )
 
 
 @app.command("learn-feedback")

@@ -220,7 +220,7 @@ def executor_for(workers: int, scheduler: str | None):
             # Stop at once: cancel what has not started and end the workers now, rather than
             # wait for the trials in flight.
             pool.shutdown(wait=False, cancel_futures=True)
-            for process in list(getattr(pool, "_processes", {}).values()):
+            for process in list((getattr(pool, "_processes", None) or {}).values()):
                 process.kill()
             raise
         else:
@@ -235,6 +235,14 @@ def executor_for(workers: int, scheduler: str | None):
         raise InputError(
             "needs Dask: pip install 'trustcli[distributed]'", source="--scheduler"
         ) from None
+    import logging
+    import os
+
+    if not os.environ.get("TRUST_DEBUG"):
+        # A lost scheduler is one line from us; distributed would add pages of reconnects.
+        for name in ["distributed", *logging.root.manager.loggerDict]:
+            if name.startswith("distributed"):
+                logging.getLogger(name).setLevel(logging.CRITICAL + 1)
     try:
         client = Client(scheduler, timeout=5)
     except (OSError, TimeoutError) as error:

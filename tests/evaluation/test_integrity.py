@@ -1,0 +1,281 @@
+"""`trust evaluate` never gives stale or mixed results: resume checks every input, a folder
+holds one run at a time, interrupted runs leave no workers and say how to go on, and a Dask
+cluster neither serves an edited experiment from its cache nor hangs when it loses workers."""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import ROOT, trust_executable
+
+TEMPLATE = """kind: experiment
+schema_version: 1
+name: small
+scenario: {root}/scenarios/patrol.yaml
+operators: [speed-focused, detection-focused]
+case_base: {case_base}
+feedback_bases:
+  expert: {root}/casebases/expert-feedback.yaml
+selectors: [highest-count]
+trials: {trials}
+repetitions: {repetitions}
+seed: 4
+"""
+
+
+def experiment(folder: Path, trials=6, repetitions=2, name="small.yaml") -> Path:
+    case_base = folder / "cases.yaml"
+    if not case_base.exists():
+        case_base.write_bytes((ROOT / "casebases" / "patrol-random.yaml").read_bytes())
+    path = folder / name
+    path.write_text(
+        TEMPLATE.format(root=ROOT, case_base=case_base, trials=trials, repetitions=repetitions)
+    )
+    return path
+
+
+def edit_case_base(folder: Path) -> None:
+    """A real change: the cases that ended at 2 m/s end at 9 m/s, so adaptations differ."""
+    path = folder / "cases.yaml"
+    text = path.read_text()
+    assert "final: {speed: 2.0," in text
+    path.write_text(text.replace("final: {speed: 2.0,", "final: {speed: 9.0,"))
+
+
+def evaluate(trust, path, out, *extra, code=0):
+    done = trust("evaluate", path, "--out", out, *extra)
+    assert done.code == code, done.stderr
+    return done
+
+
+def results(out: Path) -> bytes:
+    return (out / "results.json").read_bytes()
+
+
+def test_resume_recomputes_what_an_edited_input_changed(trust, tmp_path):
+    path = experiment(tmp_path)
+    out = tmp_path / "run"
+    evaluate(trust, path, out, "--workers", "1")
+    first = results(out)
+    edit_case_base(tmp_path)
+    again = evaluate(trust, path, out, "--workers", "1", "--resume")
+    assert "0 of 2 repetitions reused" in again.stderr and "case_base changed" in again.stderr
+    fresh = tmp_path / "fresh"
+    evaluate(trust, path, fresh, "--workers", "1")
+    assert results(out) == results(fresh) != first
+    saved = json.loads((out / "repetitions" / "repetition-000.json").read_text())
+    assert set(saved) >= {"experiment", "inputs", "trustcli", "seed", "trials_per_repetition"}
+    assert set(saved["inputs"]) == {"experiment", "scenario", "case_base", "feedback_bases.expert"}
+
+
+def test_a_corrupt_repetition_file_is_named_and_recomputed(trust, tmp_path):
+    path = experiment(tmp_path)
+    out = tmp_path / "run"
+    evaluate(trust, path, out, "--workers", "1")
+    first = results(out)
+    broken = out / "repetitions" / "repetition-001.json"
+    broken.write_text(broken.read_text()[:100])
+    again = evaluate(trust, path, out, "--workers", "1", "--resume")
+    assert f"{broken}: unreadable or truncated" in again.stderr
+    assert "1 of 2 repetitions reused" in again.stderr
+    assert results(out) == first
+
+
+def test_a_smaller_run_into_an_old_folder_leaves_no_stale_repetitions(trust, tmp_path):
+    out = tmp_path / "run"
+    evaluate(trust, experiment(tmp_path, repetitions=3), out, "--workers", "1")
+    assert len(list((out / "repetitions").iterdir())) == 3
+    evaluate(trust, experiment(tmp_path, repetitions=1), out, "--workers", "1")
+    assert [p.name for p in (out / "repetitions").iterdir()] == ["repetition-000.json"]
+    assert len(json.loads(results(out))["repetitions"]) == 1
+
+
+def test_a_second_run_into_a_locked_folder_is_refused(trust, tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    with open(out / ".lock", "a+") as held:
+        fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        held.write("pid 4242 on somewhere since 2026-12-16 10:00:00\n")
+        held.flush()
+        done = evaluate(trust, experiment(tmp_path), out, "--workers", "1", code=2)
+    line = done.stderr.strip()
+    assert len(line.splitlines()) == 1
+    assert "another evaluation is writing into this folder (pid 4242 on somewhere" in line
+    assert not (out / "repetitions").exists()
+
+
+def children(pid: int) -> list[int]:
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                stat = (entry / "stat").read_text()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                found.append(int(entry.name))
+    return found
+
+
+def alive(pid: int) -> bool:
+    try:
+        state = (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+def start(path: Path, out: Path) -> subprocess.Popen:
+    process = subprocess.Popen(
+        [*trust_executable(), "evaluate", str(path), "--out", str(out), "--workers", "2"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    deadline = time.monotonic() + 60
+    while len(children(process.pid)) < 2:
+        assert time.monotonic() < deadline, "the pool never started"
+        time.sleep(0.1)
+    time.sleep(1.0)  # some trials under way
+    return process
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc to find the workers")
+def test_workers_die_with_a_parent_killed_with_sigkill(tmp_path):
+    process = start(experiment(tmp_path, trials=400, repetitions=3), tmp_path / "run")
+    workers = children(process.pid)
+    process.kill()
+    process.wait()
+    deadline = time.monotonic() + 10
+    while any(alive(w) for w in workers):
+        assert time.monotonic() < deadline, "pool workers outlived their parent"
+        time.sleep(0.1)
+
+
+@pytest.mark.parametrize(
+    ("sent", "code", "said"), [(signal.SIGTERM, 143, "SIGTERM"), (signal.SIGINT, 130, "Ctrl-C")]
+)
+def test_sigterm_and_ctrl_c_say_what_was_kept_and_how_to_resume(tmp_path, sent, code, said):
+    out = tmp_path / "run"
+    process = start(experiment(tmp_path, trials=400, repetitions=3), out)
+    workers = children(process.pid)
+    os.killpg(process.pid, sent) if sent == signal.SIGINT else process.send_signal(sent)
+    _, err = process.communicate(timeout=30)
+    assert process.returncode == code, err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1 and "Traceback" not in err, err
+    assert f"stopped by {said}" in lines[0] and "--resume" in lines[0]
+    assert f"repetitions are saved in {out / 'repetitions'}" in lines[0]
+    deadline = time.monotonic() + 10
+    while any(alive(w) for w in workers):
+        assert time.monotonic() < deadline
+        time.sleep(0.1)
+
+
+@pytest.fixture
+def cluster():
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    )
+    yield cluster
+    cluster.close()
+
+
+def test_a_dask_cluster_never_answers_from_an_edited_experiment(trust, tmp_path, cluster):
+    path = experiment(tmp_path)
+    evaluate(trust, path, tmp_path / "before", "--scheduler", cluster.scheduler_address)
+    edit_case_base(tmp_path)
+    evaluate(trust, path, tmp_path / "after", "--scheduler", cluster.scheduler_address)
+    evaluate(trust, path, tmp_path / "local", "--workers", "1")
+    assert results(tmp_path / "after") == results(tmp_path / "local")
+    assert results(tmp_path / "after") != results(tmp_path / "before")
+
+
+def test_losing_one_dask_worker_gives_the_same_results(tmp_path, cluster):
+    path = experiment(tmp_path, trials=60, repetitions=2)
+    process = subprocess.Popen(
+        [
+            *trust_executable(),
+            "evaluate",
+            str(path),
+            "--out",
+            str(tmp_path / "dask"),
+            "--scheduler",
+            cluster.scheduler_address,
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(3.0)
+    victim = next(iter(cluster.workers.values()))
+    victim.process.process.kill()  # the worker's process dies mid-run
+    _, err = process.communicate(timeout=300)
+    assert process.returncode == 0, err
+    local = subprocess.run(
+        [*trust_executable(), "evaluate", str(path), "--out", str(tmp_path / "local"), "-w", "2"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert local.returncode == 0, local.stderr
+    assert results(tmp_path / "dask") == results(tmp_path / "local")
+
+
+def test_losing_the_scheduler_is_one_line_and_keeps_finished_repetitions(tmp_path):
+    pytest.importorskip("distributed")
+    port_file = tmp_path / "address"
+    script = (
+        "import sys, time\n"
+        "from distributed import LocalCluster\n"
+        "c = LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None)\n"
+        f"open({str(port_file)!r}, 'w').write(c.scheduler_address)\n"
+        "time.sleep(600)\n"
+    )
+    host = subprocess.Popen([sys.executable, "-c", script], start_new_session=True)
+    try:
+        deadline = time.monotonic() + 60
+        while not port_file.exists() or not port_file.read_text():
+            assert time.monotonic() < deadline
+            time.sleep(0.1)
+        out = tmp_path / "run"
+        path = experiment(tmp_path, trials=30, repetitions=40)
+        process = subprocess.Popen(
+            [
+                *trust_executable(),
+                "evaluate",
+                str(path),
+                "--out",
+                str(out),
+                "--scheduler",
+                port_file.read_text(),
+            ],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        deadline = time.monotonic() + 120
+        while not list((out / "repetitions").glob("*.json")) if out.exists() else True:
+            assert time.monotonic() < deadline and process.poll() is None
+            time.sleep(0.2)
+        os.killpg(host.pid, signal.SIGKILL)
+        _, err = process.communicate(timeout=120)
+    finally:
+        if host.poll() is None:
+            os.killpg(host.pid, signal.SIGKILL)
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert process.returncode == 1, err
+    assert len(lines) == 1 and "Traceback" not in err, err
+    assert "lost the Dask scheduler" in lines[0] and "--resume" in lines[0]
+    assert list((out / "repetitions").glob("repetition-*.json"))
