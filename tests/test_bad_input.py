@@ -110,7 +110,7 @@ FILES = [
         "kind: feedback-base\n" + "a:\n" + "".join(" " * i + "- \n" for i in range(1, 200)),
         explain,
         "nested more than",
-    ),  # noqa: E501
+    ),
     ("fb.yaml", "kind: feedback-base\nkind: behavior\n", explain, "the key 'kind' is given twice"),
     ("fb.json", '{"kind": "feedback-base", "kind": "x"}', explain, "given twice"),
     ("fb.yaml", "kind: feedback-base\nschema_version: 1\nx: &a [*a]\n", explain, "alias"),

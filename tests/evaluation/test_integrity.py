@@ -239,7 +239,8 @@ def test_losing_the_scheduler_is_one_line_and_keeps_finished_repetitions(tmp_pat
     script = (
         "import sys, time\n"
         "from distributed import LocalCluster\n"
-        "c = LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None)\n"
+        "c = LocalCluster(n_workers=1, threads_per_worker=1, processes=True,"
+        " dashboard_address=None)\n"
         f"open({str(port_file)!r}, 'w').write(c.scheduler_address)\n"
         "time.sleep(600)\n"
     )

@@ -4,6 +4,7 @@ JSON-like value, a list emptied or nested), written as YAML or as JSON."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 from pathlib import Path
 
@@ -141,10 +142,8 @@ def test_every_loader_accepts_or_raises_input_error(tmp_path, kind, suffix, data
         mutated = mutate(mutated, data.draw)
     path = tmp_path / f"file{suffix}"
     path.write_text(dump(mutated, suffix))
-    try:
+    with contextlib.suppress(InputError):
         load(kind, path)
-    except InputError:
-        pass
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck))
@@ -175,7 +174,5 @@ def test_session_logs_accept_or_raise_input_error(tmp_path, data):
     events[k] = mutate(events[k], data.draw)
     path = tmp_path / "log.jsonl"
     path.write_text("".join(json.dumps(e, allow_nan=True) + "\n" for e in events))
-    try:
+    with contextlib.suppress(InputError):
         read_session_logs([path], SCENARIO)
-    except InputError:
-        pass
