@@ -280,3 +280,31 @@ def test_losing_the_scheduler_is_one_line_and_keeps_finished_repetitions(tmp_pat
     assert len(lines) == 1 and "Traceback" not in err, err
     assert "lost the Dask scheduler" in lines[0] and "--resume" in lines[0]
     assert list((out / "repetitions").glob("repetition-*.json"))
+
+
+def test_a_cluster_without_workers_stops_after_the_timeout(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(n_workers=0, processes=True, dashboard_address=None)
+    try:
+        started = time.monotonic()
+        done = subprocess.run(
+            [
+                *trust_executable(),
+                "evaluate",
+                str(experiment(tmp_path)),
+                "--out",
+                str(tmp_path / "run"),
+                "--scheduler",
+                cluster.scheduler_address,
+            ],
+            capture_output=True,
+            text=True,
+            timeout=120,
+            env={**os.environ, "TRUST_NO_WORKERS_TIMEOUT_S": "3"},
+        )
+    finally:
+        cluster.close()
+    assert time.monotonic() - started < 60
+    assert done.returncode == 1, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "has had no worker for 3 s" in lines[0], done.stderr

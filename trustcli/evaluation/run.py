@@ -137,7 +137,8 @@ def package_versions() -> dict[str, str]:
     return out
 
 
-#: How long a Dask cluster may have no worker at all before the run gives up [s].
+#: How long a Dask cluster may have no worker at all before the run gives up [s]
+#: (the environment variable TRUST_NO_WORKERS_TIMEOUT_S sets another).
 NO_WORKERS_TIMEOUT_S = 60.0
 #: Trials in flight per worker: enough to keep every worker busy, few enough that Ctrl-C
 #: or a lost cluster stops the run within about one trial per worker.
@@ -494,7 +495,7 @@ def _collect(pool: Executor, client, path, overrides, todo, done, folder, experi
 
     submit_more()
     while in_flight:
-        finished, _ = wait(in_flight, timeout=5.0, return_when=FIRST_COMPLETED)
+        finished, _ = wait(in_flight, timeout=1.0, return_when=FIRST_COMPLETED)
         if not finished:
             if client is not None:
                 no_workers_since = _check_cluster(client, no_workers_since)
@@ -542,13 +543,14 @@ def _check_cluster(client, since: float | None) -> float | None:
         raise EvaluationStopped("lost the Dask scheduler", 1)
     if _dask_workers(client):
         return None
+    import os
+
+    limit = float(os.environ.get("TRUST_NO_WORKERS_TIMEOUT_S", NO_WORKERS_TIMEOUT_S))
     now = time.monotonic()
     if since is None:
         return now
-    if now - since > NO_WORKERS_TIMEOUT_S:
-        raise EvaluationStopped(
-            f"the Dask cluster has had no worker for {NO_WORKERS_TIMEOUT_S:.0f} s", 1
-        )
+    if now - since > limit:
+        raise EvaluationStopped(f"the Dask cluster has had no worker for {limit:g} s", 1)
     return since
 
 
