@@ -35,7 +35,7 @@ from trustcli.files import (
 from trustcli.files.io import check_writable, refuse_overwriting_inputs
 
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
-DEFAULT_SCENARIO = "scenarios/patrol.yaml"
+DEFAULT_SCENARIO = Path("scenarios/patrol.yaml")
 #: Upper bounds of the counts a command takes: far above any study, low enough that a typo
 #: (an extra zero or three) is an error and not a week of computing or exhausted memory.
 MAX_RUNS = 100_000
@@ -46,7 +46,7 @@ app = typer.Typer(
     help="Inverse trust, trust-guided behavior adaptation and its explanation (Floyd & Aha).",
     no_args_is_help=True,
     pretty_exceptions_enable=False,
-    add_completion=False,
+    add_completion=True,
     context_settings={"help_option_names": ["-h", "--help"]},
 )
 
@@ -54,14 +54,54 @@ FILES = "Files"
 RUN = "Run"
 OUTPUT = "Output"
 
+
+def _complete_selectors(incomplete: str) -> list[str]:
+    return [n for n in SELECTORS.names() if n.startswith(incomplete)]
+
+
+def _complete_weights(incomplete: str) -> list[str]:
+    from trustcli.core.trust import WEIGHTS
+
+    return [n for n in WEIGHTS.names() if n.startswith(incomplete)]
+
+
+def _complete_operators(incomplete: str) -> list[str]:
+    return [n for n in ("speed-focused", "detection-focused") if n.startswith(incomplete)]
+
+
 ScenarioOption = Annotated[
-    str,
+    Path,
     typer.Option(
         "--scenario",
         "-s",
+        metavar="FILE",
         help="Scenario file (kind: scenario). A relative path is looked up in the current"
-        " folder, then in the project's.",
+        " folder, then among the shipped files (`trust init` copies them out).",
         rich_help_panel=FILES,
+    ),
+]
+MethodOption = Annotated[
+    str,
+    typer.Option(
+        "--method",
+        "-m",
+        metavar="SELECTOR",
+        help="selectFeedback variant: "
+        + ", ".join(n for n in SELECTORS.names())
+        + ", or module:callable for one of your own.",
+        autocompletion=_complete_selectors,
+        rich_help_panel=RUN,
+    ),
+]
+OperatorOption = Annotated[
+    str | None,
+    typer.Option(
+        "--operator",
+        metavar="OPERATOR[,OPERATOR…]",
+        help="Simulated operators of the scenario (speed-focused, detection-focused), or"
+        " module:callable; comma-separated where a command takes several.",
+        autocompletion=_complete_operators,
+        rich_help_panel=RUN,
     ),
 ]
 SeedOption = Annotated[
@@ -83,7 +123,11 @@ TauUOption = Annotated[
 WeightsOption = Annotated[
     str,
     typer.Option(
-        "--weights", help="Trust weighting: uniform, recency, per-reason.", rich_help_panel=RUN
+        "--weights",
+        metavar="WEIGHTING",
+        help="Trust weighting: uniform, recency, per-reason, or module:callable.",
+        autocompletion=_complete_weights,
+        rich_help_panel=RUN,
     ),
 ]
 ReasonWeightsOption = Annotated[
@@ -101,20 +145,46 @@ OutOption = Annotated[
 ]
 
 
-def resolve(path: str) -> Path:
-    """A relative input path: the current folder's if it exists there, else the project's.
+def shipped_root() -> Path:
+    """Where the shipped scenarios/, casebases/ and examples/ are: the clone this package
+    runs from (an editable install), else the copies installed inside the package."""
+    if (PROJECT_ROOT / "pyproject.toml").is_file() and (PROJECT_ROOT / "scenarios").is_dir():
+        return PROJECT_ROOT
+    from importlib.resources import files
 
-    So the shipped scenarios and case bases work by their documented names from anywhere.
+    return Path(str(files("trustcli") / "shipped"))
+
+
+def resolve(path: str | Path) -> Path:
+    """A relative input path: the current folder's if it exists there, else the shipped one.
+
+    So the shipped scenarios and case bases work by their documented names from anywhere,
+    installed or in the clone.
     """
     given = Path(path)
     if given.is_absolute() or given.exists():
         return given
-    shipped = PROJECT_ROOT / given
+    shipped = shipped_root() / given
     return shipped if shipped.exists() else given
 
 
-def scenario_from(path: str) -> Scenario:
+def scenario_from(path: str | Path) -> Scenario:
     return load_scenario(resolve(path))
+
+
+def _check_selector(method: str) -> None:
+    try:
+        SELECTORS.get(method)
+    except InputError as error:
+        raise error.within(source="--method") from None
+
+
+def _operators(operator: str | None) -> list[str]:
+    """The names of --operator (comma-separated); InputError when none is given."""
+    names = [name.strip() for name in (operator or "").split(",") if name.strip()]
+    if not names:
+        raise InputError("name a simulated operator: --operator NAME[,NAME…]", source="--operator")
+    return names
 
 
 def rng_from(seed: int) -> np.random.Generator:
@@ -126,10 +196,11 @@ def rng_from(seed: int) -> np.random.Generator:
 @app.command()
 def explain(
     feedback_base: Annotated[
-        str,
+        Path,
         typer.Option(
             "--feedback-base",
             "-f",
+            metavar="FILE",
             help="Feedback base (kind: feedback-base).",
             rich_help_panel=FILES,
         ),
@@ -147,33 +218,23 @@ def explain(
         typer.Option("--to", help="B_adapt, as --from.", rich_help_panel=FILES),
     ] = None,
     pairs: Annotated[
-        str | None,
+        Path | None,
         typer.Option(
             "--pairs",
+            metavar="FILE",
             help="Explain every pair of this file (kind: behavior-pairs) and write"
-            " JSON lines (to --out, else to stdout).",
+            " JSON Lines, one explanation a line (to --out, else to stdout).",
             rich_help_panel=FILES,
         ),
     ] = None,
-    method: Annotated[
-        str,
-        typer.Option(
-            "--method",
-            "-m",
-            help=f"selectFeedback variant: {', '.join(SELECTORS.names())}.",
-            rich_help_panel=RUN,
-        ),
-    ] = "highest-count",
+    method: MethodOption = "highest-count",
     scenario: ScenarioOption = DEFAULT_SCENARIO,
     seed: SeedOption = 0,
     as_json: JsonOption = False,
     out: OutOption = None,
 ) -> None:
     """Explain an adaptation B_curr → B_adapt (Algorithm 1): what would the operator have said?"""
-    try:
-        SELECTORS.get(method)
-    except InputError as error:
-        raise error.within(source="--method") from None
+    _check_selector(method)
     if pairs is None and (b_curr is None or b_adapt is None):
         raise InputError("give --from and --to, or --pairs", source="trust explain")
     if pairs is not None and (b_curr is not None or b_adapt is not None):
@@ -184,7 +245,12 @@ def explain(
     if out is not None:
         check_writable(out)
     refuse_overwriting_inputs(
-        {"--out": out}, [resolve(p) for p in (feedback_base, pairs, scenario, b_curr, b_adapt) if p]
+        {"--out": out},
+        [
+            resolve(p)
+            for p in (feedback_base, pairs, scenario, b_curr, b_adapt)
+            if p and "=" not in str(p)
+        ],
     )
     world = scenario_from(scenario)
     base = load_feedback_base(resolve(feedback_base), world)
@@ -197,7 +263,7 @@ def explain(
             where = f"pair {i}" if pairs is not None else "--from, --to"
             raise InputError(
                 f"the two behaviors are the same ({b_from}): nothing was adapted",
-                source=pairs or "trust explain",
+                source=str(pairs) if pairs else "trust explain",
                 place=where,
             )
 
@@ -222,7 +288,7 @@ def explain(
         return
     from trustcli.report import print_explanation
 
-    print_explanation(explanations[0], base_name=feedback_base)
+    print_explanation(explanations[0], base_name=str(feedback_base))
 
 
 @app.command()
@@ -236,14 +302,7 @@ def simulate(
             rich_help_panel=FILES,
         ),
     ],
-    operator: Annotated[
-        str,
-        typer.Option(
-            "--operator",
-            help="A simulated operator of the scenario (speed-focused, detection-focused).",
-            rich_help_panel=RUN,
-        ),
-    ],
+    operator: OperatorOption = None,
     scenario: ScenarioOption = DEFAULT_SCENARIO,
     runs: Annotated[
         int, typer.Option("--runs", "-n", help="How many commands to run.", rich_help_panel=RUN)
@@ -254,7 +313,7 @@ def simulate(
         typer.Option(
             "--out",
             "-o",
-            help="Write one JSON line per run (kind: run) here.",
+            help="Write the runs here as JSON Lines (.jsonl), one kind: run record a line.",
             rich_help_panel=OUTPUT,
         ),
     ] = None,
@@ -268,7 +327,7 @@ def simulate(
         bool,
         typer.Option(
             "--json",
-            help="Print the runs as JSON lines instead of the summary.",
+            help="Print the runs as JSON Lines instead of the summary.",
             rich_help_panel=OUTPUT,
         ),
     ] = False,
@@ -276,7 +335,8 @@ def simulate(
         bool,
         typer.Option(
             "--trust",
-            help="Add the running inverse trust estimate to the summary.",
+            help="Add the running inverse trust estimate: to the summary, and as `trust` and"
+            " `verdict` in each run record.",
             rich_help_panel=OUTPUT,
         ),
     ] = False,
@@ -300,6 +360,10 @@ def simulate(
 
     if not 1 <= runs <= MAX_RUNS:
         raise InputError(f"must be in 1 … {MAX_RUNS:,}, not {runs}", source="--runs")
+    operators = _operators(operator)
+    if len(operators) != 1:
+        raise InputError("simulate watches with one operator: name one", source="--operator")
+    (operator,) = operators
     rng_from(seed)
     trust = _trust_options(tau_t, tau_u, weights, reason_weights)
     for path, suffixes in (
@@ -333,19 +397,24 @@ def simulate(
                 progress=advance,
             )
         )
-    lines = "".join(json.dumps(r.record(), ensure_ascii=False) + "\n" for r in results)
-    if out is not None:
-        write_atomic(out, lines)
-    if render is not None:
-        from trustcli.render import render_run
-
-        render_run(patrol, results[0], render)
     from trustcli.core.trust import Command
 
     commands = [
         Command(r.outcome, r.interruption.reason if r.interruption else r.failure) for r in results
     ]
     estimates = [trust.estimate(commands[: k + 1]) for k in range(len(commands))]
+    records = [r.record() for r in results]
+    if show_trust:
+        for record, estimate in zip(records, estimates):
+            record["trust"] = estimate
+            record["verdict"] = trust.verdict(estimate)
+    lines = "".join(json.dumps(r, ensure_ascii=False) + "\n" for r in records)
+    if out is not None:
+        write_atomic(out, lines)
+    if render is not None:
+        from trustcli.render import render_run
+
+        render_run(patrol, results[0], render)
     if render_trust is not None:
         from trustcli.render import render_trust_estimate
 
@@ -402,54 +471,56 @@ def _trust_options(
 
 @app.command()
 def adapt(
+    context: typer.Context,
     case_base: Annotated[
-        str | None,
+        Path | None,
         typer.Option(
             "--case-base",
             "-c",
+            metavar="FILE",
             help="Adaptation case base (kind: adaptation-case-base) to retrieve from.",
             rich_help_panel=FILES,
         ),
     ] = None,
     evaluated: Annotated[
-        str | None,
+        Path | None,
         typer.Option(
             "--evaluated",
             "-e",
+            metavar="FILE",
             help="E_past (kind: evaluated-pairs); the last"
             " pair's behavior is the one adapted from.",
             rich_help_panel=FILES,
         ),
     ] = None,
     feedback_base: Annotated[
-        str | None,
+        Path | None,
         typer.Option(
             "--feedback-base",
             "-f",
-            help="Explain each adaptation with this base.",
+            metavar="FILE",
+            help="Feedback base (kind: feedback-base) to explain each adaptation with.",
             rich_help_panel=FILES,
         ),
     ] = None,
-    method: Annotated[
-        str,
+    use_feedback: Annotated[
+        Path | None,
         typer.Option(
-            "--method", "-m", help="selectFeedback variant for explanations.", rich_help_panel=RUN
+            "--use-feedback",
+            metavar="FILE",
+            help="With --learn: adapt at once to explicit feedback,"
+            " looked up in this feedback base.",
+            rich_help_panel=FILES,
         ),
-    ] = "highest-count",
+    ] = None,
+    method: MethodOption = "highest-count",
     learn: Annotated[
         bool,
         typer.Option(
             "--learn", help="Learn a case base from trust-guided sessions.", rich_help_panel=RUN
         ),
     ] = False,
-    operator: Annotated[
-        str | None,
-        typer.Option(
-            "--operator",
-            help="With --learn: operators, comma-separated; sessions alternate between them.",
-            rich_help_panel=RUN,
-        ),
-    ] = None,
+    operator: OperatorOption = None,
     cases: Annotated[
         int,
         typer.Option(
@@ -467,19 +538,12 @@ def adapt(
             rich_help_panel=RUN,
         ),
     ] = 1.0,
-    use_feedback: Annotated[
-        str | None,
-        typer.Option(
-            "--use-feedback",
-            help="With --learn: adapt at once to explicit feedback,"
-            " looked up in this feedback base.",
-            rich_help_panel=FILES,
-        ),
-    ] = None,
     step: Annotated[
         int,
         typer.Option(
-            "--step", help="Values each component moves on explicit feedback.", rich_help_panel=RUN
+            "--step",
+            help="With --learn: values each component moves on explicit feedback.",
+            rich_help_panel=RUN,
         ),
     ] = 2,
     adapt_with: Annotated[
@@ -495,7 +559,7 @@ def adapt(
         int,
         typer.Option(
             "--max-behaviors",
-            help="Give a session up after this many behaviors.",
+            help="With --learn: give a session up after this many behaviors.",
             rich_help_panel=RUN,
         ),
     ] = 30,
@@ -527,17 +591,34 @@ def adapt(
     log: Annotated[
         Path | None,
         typer.Option(
-            "--log", help="With --learn: the session log (JSON lines).", rich_help_panel=OUTPUT
+            "--log",
+            help="With --learn: the session log, JSON Lines (.jsonl), one event a line.",
+            rich_help_panel=OUTPUT,
         ),
     ] = None,
 ) -> None:
     """Adapt a behavior by case-based reasoning; or, with --learn, learn a case base."""
-    from trustcli.core.explanation import SELECTORS
-
-    try:
-        SELECTORS.get(method)
-    except InputError as error:
-        raise error.within(source="--method") from None
+    _check_selector(method)
+    _check_mode(
+        context,
+        "--learn" if learn else None,
+        only_learn=(
+            "operator",
+            "cases",
+            "feedback_rate",
+            "use_feedback",
+            "step",
+            "adapt_with",
+            "max_behaviors",
+            "max_commands",
+            "tau_t",
+            "tau_u",
+            "weights",
+            "reason_weights",
+            "log",
+        ),
+        only_retrieve=("case_base", "evaluated"),
+    )
     rng_from(seed)
     for path in (out, log):
         if path is not None:
@@ -607,6 +688,24 @@ def adapt(
     print_adaptation(retrieval, past, base, explanation)
 
 
+def _check_mode(context, mode: str | None, *, only_learn, only_retrieve) -> None:
+    """InputError for an option given on the command line that the chosen mode ignores."""
+    # typer's own option parser (typer._click), which says where each value came from
+    from typer._click.core import ParameterSource
+
+    given = {
+        p.name: max(p.opts, key=len)
+        for p in context.command.params
+        if context.get_parameter_source(p.name) == ParameterSource.COMMANDLINE
+    }
+    unused = [given[n] for n in (only_retrieve if mode else only_learn) if n in given]
+    if unused:
+        raise InputError(
+            f"{', '.join(unused)} only applies " + ("without --learn" if mode else "with --learn"),
+            source="trust adapt",
+        )
+
+
 def _learn(
     operator,
     cases,
@@ -632,8 +731,7 @@ def _learn(
 
     if out is None:
         raise InputError("--learn needs --out CASEBASE", source="trust adapt")
-    if operator is None:
-        raise InputError("--learn needs --operator NAME[,NAME…]", source="trust adapt")
+    operators = _operators(operator)
     if not 1 <= cases <= MAX_CASES:
         raise InputError(f"must be in 1 … {MAX_CASES:,}, not {cases}", source="--cases")
     if not 1 <= max_commands <= MAX_RUNS:
@@ -653,7 +751,6 @@ def _learn(
             f"unknown strategy '{adapt_with}' (known: {', '.join(LEARNING)})", source="--adapt-with"
         )
     patrol = load_patrol(resolve(scenario))
-    operators = [name.strip() for name in operator.split(",") if name.strip()]
     for name in operators:
         patrol.operator(name)
     world = patrol.scenario
@@ -716,15 +813,21 @@ def _learn(
 
 @app.command("learn-feedback")
 def learn_feedback_command(
-    logs: Annotated[list[str], typer.Argument(help="Session logs (JSON lines) to learn from.")],
+    logs: Annotated[
+        list[Path],
+        typer.Argument(
+            metavar="LOG…", help="Session logs (JSON Lines, kind: session-event) to learn from."
+        ),
+    ],
     out: Annotated[
         Path,
         typer.Option("--out", "-o", help="The learned feedback base.", rich_help_panel=OUTPUT),
     ],
     merge: Annotated[
-        str | None,
+        Path | None,
         typer.Option(
             "--merge",
+            metavar="FILE",
             help="Add these counts to those of an existing feedback base.",
             rich_help_panel=FILES,
         ),
@@ -748,7 +851,7 @@ def learn_feedback_command(
     if merge is not None:
         learned = load_feedback_base(resolve(merge), world).merge(learned)
     header = (
-        f"Learned by `trust learn-feedback {' '.join(logs)}`"
+        f"Learned by `trust learn-feedback {' '.join(map(str, logs))}`"
         + (f" merged into {merge}" if merge else "")
         + f"\nfrom {len(observations)} pieces of feedback given to the agent."
     )
@@ -766,8 +869,13 @@ def learn_feedback_command(
 @app.command()
 def evaluate(
     experiment: Annotated[
-        str, typer.Argument(help="Experiment file (kind: experiment).")
-    ] = "scenarios/quick.yaml",
+        Path,
+        typer.Argument(
+            metavar="EXPERIMENT",
+            help="Experiment file (kind: experiment); the shipped ones are"
+            " scenarios/quick.yaml and scenarios/paper.yaml.",
+        ),
+    ] = Path("scenarios/quick.yaml"),
     trials: Annotated[
         int | None, typer.Option("--trials", help="Trials per repetition.", rich_help_panel=RUN)
     ] = None,
@@ -784,7 +892,7 @@ def evaluate(
         str | None,
         typer.Option(
             "--scheduler",
-            help="Run on the Dask cluster at tcp://HOST:PORT (extra trustcli[distributed]).",
+            help="Run on the Dask cluster at tcp://HOST:PORT (extra trustcli\\[distributed]).",
             rich_help_panel=RUN,
         ),
     ] = None,
@@ -861,7 +969,7 @@ def evaluate(
     render_evaluation(results, out)
     write_atomic(out / "report.md", evaluation_markdown(results))
     if as_json:
-        print(json.dumps(results["variants"], indent=1))
+        print(json.dumps(results, indent=1))
         return
     print_evaluation(results, out)
 
@@ -876,6 +984,8 @@ def schema(
 ) -> None:
     """Print the JSON Schema of a file kind."""
     if kind is None:
+        if out is not None:
+            raise InputError("name the KIND whose schema to write", source="--out")
         for name, model in KINDS.items():
             print(f"{name:21} {(model.__doc__ or '').strip().splitlines()[0]}")
         return
@@ -908,7 +1018,7 @@ def _root(
 def fail(message: str, code: int) -> None:
     """One line on stderr (red on a terminal), then exit."""
     line = f"error: {message}"
-    if sys.stderr.isatty():
+    if sys.stderr.isatty() and not os.environ.get("NO_COLOR"):  # https://no-color.org
         line = f"\x1b[31m{line}\x1b[0m"
     print(line, file=sys.stderr)
     sys.exit(code)
@@ -917,6 +1027,8 @@ def fail(message: str, code: int) -> None:
 def main(argv: list[str] | None = None) -> Any:
     """The console script: run the app, turning every user mistake into one line and exit 2."""
     command = typer.main.get_command(app)
+    if not (sys.argv[1:] if argv is None else argv):
+        argv = ["--help"]  # help is the answer to a bare `trust`, not an error
     try:
         code = command.main(args=argv, prog_name="trust", standalone_mode=False)
     except InputError as error:
@@ -932,9 +1044,9 @@ def main(argv: list[str] | None = None) -> Any:
     except KeyboardInterrupt:
         fail("interrupted", 130)
     except BrokenPipeError:
-        # The reader went away (`trust … | head`); nothing left to say to it.
+        # The reader went away (`trust … | head`): it has what it wanted; nothing left to say.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        sys.exit(1)
+        sys.exit(0)
     except Exception as error:
         if os.environ.get("TRUST_DEBUG"):
             traceback.print_exc()

@@ -1,9 +1,17 @@
-"""Pluggable parts by name: the name used in YAML and on the command line."""
+"""Pluggable parts by name: the name used in YAML and on the command line.
+
+A name of the form `module:callable` (as cbrkit and uvicorn take them) names a part of the
+user's own: the module is imported (the current folder is searched too), the attribute is
+registered under that name, and from then on it is a part like the shipped ones.
+"""
 
 from __future__ import annotations
 
+import importlib
+import os
+import sys
 from collections.abc import Callable, Iterator
-from typing import Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 from trustcli.errors import InputError
 
@@ -22,7 +30,7 @@ class Registry(Generic[T]):
         >>> greeters.get("fancy")
         Traceback (most recent call last):
         ...
-        trustcli.errors.InputError: unknown greeter 'fancy' (known: plain)
+        trustcli.errors.InputError: unknown greeter 'fancy' (known: plain, or module:callable for one of your own)
     """
 
     def __init__(self, kind: str):
@@ -44,15 +52,61 @@ class Registry(Generic[T]):
         try:
             return self._parts[name]
         except (KeyError, TypeError):
-            raise InputError(
-                f"unknown {self.kind} '{name}' (known: {', '.join(self._parts)})"
-            ) from None
+            pass
+        if isinstance(name, str) and ":" in name:
+            part = import_part(name, self.kind)
+            self._parts[name] = part
+            return part
+        raise InputError(
+            f"unknown {self.kind} '{name}' (known: {', '.join(self._parts)},"
+            " or module:callable for one of your own)"
+        )
 
     def names(self) -> tuple[str, ...]:
         return tuple(self._parts)
 
     def __contains__(self, name: object) -> bool:
-        return name in self._parts
+        """Whether `name` is registered, or names an importable part of the user's own."""
+        if name in self._parts:
+            return True
+        if isinstance(name, str) and ":" in name:
+            try:
+                self.get(name)
+            except InputError:
+                return False
+            return True
+        return False
 
     def __iter__(self) -> Iterator[str]:
         return iter(self._parts)
+
+
+def import_part(reference: str, kind: str) -> Any:
+    """The callable named by `module:attribute` (the attribute may be dotted).
+
+    Raises:
+        InputError: the module cannot be imported or has no such attribute.
+    """
+    module_name, _, attribute = reference.partition(":")
+    if not module_name or not attribute:
+        raise InputError(f"'{reference}' is not of the form module:callable")
+    here = os.getcwd()
+    if here not in sys.path:
+        sys.path.append(here)  # as `python -m` would: a module beside the user's files
+    try:
+        target: Any = importlib.import_module(module_name)
+    except Exception as error:
+        raise InputError(
+            f"cannot import the {kind} '{reference}' ({type(error).__name__}: {error})"
+        ) from None
+    for step in attribute.split("."):
+        try:
+            target = getattr(target, step)
+        except AttributeError:
+            raise InputError(
+                f"cannot import the {kind} '{reference}': module '{module_name}' has no"
+                f" '{attribute}'"
+            ) from None
+    if not callable(target):
+        raise InputError(f"the {kind} '{reference}' is not callable")
+    return target

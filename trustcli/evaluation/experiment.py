@@ -93,16 +93,20 @@ def load_experiment(
 
     patrol = load_patrol(file("scenario", spec.scenario))
     for i, name in enumerate(spec.operators):
-        if name not in patrol.operators:
-            raise document.error(
-                f"unknown operator '{name}' (the scenario's operators are"
-                f" {', '.join(patrol.operators)})",
-                ("operators", i),
-            )
+        try:
+            patrol.operator(name)
+        except InputError as error:
+            raise document.error(error.problem, ("operators", i)) from None
     for i, name in enumerate(spec.selectors):
-        if name not in SELECTORS or name == BASELINE:
-            known = ", ".join(n for n in SELECTORS.names() if n != BASELINE)
-            raise document.error(f"unknown selector '{name}' (known: {known})", ("selectors", i))
+        if name == BASELINE:
+            raise document.error(
+                "'baseline' is not a selector here: it is the `baseline: true` variant",
+                ("selectors", i),
+            )
+        try:
+            SELECTORS.get(name)
+        except InputError as error:
+            raise document.error(error.problem, ("selectors", i)) from None
     if spec.reason_weights and spec.weights != "per-reason":
         raise document.error("goes with weights: per-reason", ("reason_weights",))
     try:

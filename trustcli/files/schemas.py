@@ -25,6 +25,8 @@ MAX_TRIALS = 1_000_000
 MAX_REPETITIONS = 10_000
 
 Name = Annotated[str, StringConstraints(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$")]
+#: A pluggable part: a registered name, or `module:callable` for one of the user's own.
+Part = Annotated[str, StringConstraints(pattern=r"^[A-Za-z_][A-Za-z0-9_\-.]*(:[A-Za-z_][\w.]*)?$")]
 Phrase = Annotated[str, StringConstraints(strip_whitespace=True, min_length=1)]
 #: A component value: a number, or a name for components such as a planning algorithm.
 Value = StrictInt | StrictFloat | StrictStr
@@ -324,6 +326,12 @@ class RunRecord(_File):
     events: list[dict[str, object]] = Field(
         description="Timed events: t_s, type, at (the robot's position) and their details."
     )
+    trust: float | None = Field(
+        None, description="With `simulate --trust`: Trust_B after this run."
+    )
+    verdict: Literal["trustworthy", "untrustworthy", "undecided"] | None = Field(
+        None, description="With `simulate --trust`: Trust_B against τ_T and τ_U."
+    )
 
 
 class EvaluatedPairSpec(_Model):
@@ -378,12 +386,14 @@ class ExperimentFile(_File):
     name: Name
     description: str = ""
     scenario: str = Field(description="Scenario file, relative to this file.")
-    operators: list[Name] = Field(
-        min_length=1, description="Trial k is watched by operators[k mod their number]."
+    operators: list[Part] = Field(
+        min_length=1,
+        description="Trial k is watched by operators[k mod their number]: the scenario's,"
+        " or module:callable.",
     )
     trustworthy: float = Field(5.0, description="τ_T.")
     untrustworthy: float = Field(-5.0, description="τ_U.")
-    weights: Name = "uniform"
+    weights: Part = "uniform"
     reason_weights: dict[str, float] = Field(
         default_factory=dict, description="With weights per-reason: w by how a command ended."
     )
@@ -391,7 +401,7 @@ class ExperimentFile(_File):
     feedback_bases: dict[Name, str] = Field(
         min_length=1, description="Feedback bases by name, relative to this file."
     )
-    selectors: list[Name] = Field(min_length=1)
+    selectors: list[Part] = Field(min_length=1, description="By name, or module:callable.")
     baseline: bool = True
     trials: Annotated[int, Field(ge=1, le=MAX_TRIALS)] = Field(
         description="Trials started per repetition, trustworthy ones included."

@@ -215,14 +215,29 @@ class Patrol:
     _boxes: list = field(default_factory=list, repr=False, compare=False)
 
     def operator(self, name: str) -> OperatorModel:
-        try:
+        """The scenario's operator `name`, or one of the user's own named `module:callable`
+        (called with this Patrol, it returns an OperatorModel)."""
+        if name in self.operators:
             return self.operators[name]
-        except KeyError:
-            raise InputError(
-                f"unknown operator '{name}' (the scenario's operators are"
-                f" {', '.join(self.operators)})",
-                source="--operator",
-            ) from None
+        if ":" in name:
+            from trustcli.core.registry import import_part
+
+            try:
+                made = import_part(name, "operator")(self)
+            except InputError as error:
+                raise error.within(source="--operator") from None
+            if not isinstance(made, OperatorModel):
+                raise InputError(
+                    f"'{name}' returned {type(made).__name__}, not an OperatorModel",
+                    source="--operator",
+                )
+            self.operators[name] = made
+            return made
+        raise InputError(
+            f"unknown operator '{name}' (the scenario's operators are"
+            f" {', '.join(self.operators)}, or module:callable for one of your own)",
+            source="--operator",
+        )
 
     def inflation(self, padding: float) -> float:
         """How far the planned path keeps the robot's centre from obstacles [m]."""
