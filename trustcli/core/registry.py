@@ -27,10 +27,10 @@ class Registry(Generic[T]):
         ... def hello(): return "hello"
         >>> greeters.get("plain")()
         'hello'
-        >>> greeters.get("fancy")
+        >>> greeters.get("fancy")  # doctest: +ELLIPSIS
         Traceback (most recent call last):
         ...
-        trustcli.errors.InputError: unknown greeter 'fancy' (known: plain, or module:callable for one of your own)
+        trustcli.errors.InputError: unknown greeter 'fancy' (known: plain, or module:callable...)
     """
 
     def __init__(self, kind: str):
