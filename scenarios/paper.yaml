@@ -20,3 +20,8 @@ baseline: true
 trials: 1000
 repetitions: 25
 seed: 2017
+# The paper's figures (§5.3, on eBotworks), shown beside ours: its expert base, and its best
+# learned selectors (Highest Count and the two group selectors; not Random).
+reference:
+  expert: {most_common: 75, matched_one: 91, source: "Floyd & Aha, §5.3"}
+  learned: {most_common: 61, matched_one: 81, source: "Floyd & Aha, §5.3 (best selectors)"}

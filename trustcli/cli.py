@@ -36,6 +36,8 @@ from trustcli.files.io import check_writable, refuse_overwriting_inputs
 
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_SCENARIO = Path("scenarios/patrol.yaml")
+#: The shipped folders, copied out by `trust init`.
+SHIPPED = ("scenarios", "casebases", "examples")
 #: Upper bounds of the counts a command takes: far above any study, low enough that a typo
 #: (an extra zero or three) is an error and not a week of computing or exhausted memory.
 MAX_RUNS = 100_000
@@ -997,6 +999,47 @@ def schema(
         write_atomic(out, text)
     else:
         sys.stdout.write(text)
+
+
+@app.command()
+def init(
+    folder: Annotated[
+        Path, typer.Argument(metavar="DIR", help="A new or empty folder to copy them into.")
+    ],
+) -> None:
+    """Copy the shipped scenarios, case bases and examples into DIR, to edit and run."""
+    import shutil
+
+    if folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
+        raise InputError(
+            "is not an empty folder: name a new or empty one"
+            if folder.is_dir()
+            else "is a file, not a folder",
+            source=str(folder),
+        )
+    if not folder.parent.is_dir():
+        raise InputError(f"cannot be written: no folder '{folder.parent}'", source=str(folder))
+    from trustcli.files.io import check_folder_writable
+
+    check_folder_writable(folder if folder.is_dir() else folder.parent, str(folder))
+    root = shipped_root()
+    staging = folder.parent / f".{folder.name}.init.tmp"
+    shutil.rmtree(staging, ignore_errors=True)
+    copied = []
+    try:
+        for part in SHIPPED:
+            (staging / part).mkdir(parents=True)
+            for source in sorted((root / part).glob("*.yaml")):
+                shutil.copyfile(source, staging / part / source.name)
+                copied.append(f"{part}/{source.name}")
+        if folder.exists():
+            folder.rmdir()
+        staging.rename(folder)  # all of it or nothing
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    print(f"{len(copied)} files → {folder}: {', '.join(f'{p}/' for p in SHIPPED)}")
+    print(f"Try: cd {folder} && trust evaluate scenarios/quick.yaml")
 
 
 def _version(value: bool) -> None:

@@ -192,28 +192,30 @@ def print_adaptation(retrieval, past, base, explanation) -> None:
     if retrieval.ranked:
         names = base.space.names
         table = Table(
-            title=f"Most similar cases (of {retrieval.considered}), with the per-component"
-            " similarity of each one's best-matching evaluated pair",
+            title=f"Most similar cases (of {retrieval.considered}): similarity, per component"
+            " that of each one's best-matching evaluated pair; B_final in the order"
+            f" {', '.join(names)}; tried = evaluated already",
             title_justify="left",
         )
-        table.add_column("case", justify="right")
-        table.add_column("similarity", justify="right")
+        table.add_column("case", justify="right", no_wrap=True)
+        table.add_column("sim.", justify="right", no_wrap=True)
         for name in names:
-            table.add_column(name, justify="right")
-        table.add_column("B_final")
-        table.add_column("")
+            # a long component name wraps at its underscores; the numbers under it never do
+            table.add_column(name.replace("_", "_\n"), justify="right", no_wrap=True)
+        table.add_column("B_final")  # wraps between values, never inside one
+        table.add_column("", no_wrap=True)
         for r in retrieval.ranked:
             first = r.per_component[-1]  # the pair adapted from
             mark = (
-                "◀ used"
+                "used"
                 if retrieval.used is not None and r.index == retrieval.used.index
-                else ("evaluated" if not r.usable else "")
+                else ("tried" if not r.usable else "")
             )
             table.add_row(
                 str(r.index),
                 f"{r.similarity:.3f}",
                 *(f"{first[n]:.2f}" for n in names),
-                ", ".join(str(v) for v in base.cases[r.index].final.values),
+                " ".join(str(v) for v in base.cases[r.index].final.values),
                 mark,
             )
         console.print(table)
@@ -355,11 +357,24 @@ def print_trust(estimates, trust) -> None:
         )
 
 
-def _fmt(entry, percent=True) -> str:
+#: Below this many repetitions a t interval says nothing (two give t = 12.7 × the SEM).
+MIN_REPETITIONS_FOR_INTERVALS = 3
+#: Console width from which the evaluation is one table with [low–high] intervals.
+WIDE = 130
+
+
+def _fmt(entry, percent=True, style="range", intervals=True) -> str:
+    """A metric: mean, and its interval as [low–high] or ± half-width (when meaningful)."""
     if entry["mean"] is None:
         return "—"
     unit = "%" if percent else ""
-    return f"{entry['mean']:.1f}{unit} [{entry['ci_low']:.1f}–{entry['ci_high']:.1f}]"
+    mean = f"{entry['mean']:.1f}{unit}"
+    if not intervals:
+        return mean
+    if style == "pm":
+        half = max(entry["mean"] - entry["ci_low"], entry["ci_high"] - entry["mean"])
+        return f"{mean} ±{half:.1f}"
+    return f"{mean} [{entry['ci_low']:.1f}–{entry['ci_high']:.1f}]"
 
 
 def _p(entry) -> str:
@@ -367,44 +382,70 @@ def _p(entry) -> str:
     return "—" if p is None else ("<0.001" if p < 0.001 else f"{p:.3f}")
 
 
-def evaluation_rows(results: dict) -> list[list[str]]:
-    """Rows of the evaluation table: variant, the three metrics, p vs Baseline, the paper's."""
-    from trustcli.evaluation.run import PAPER
+def _reference(results: dict, row: dict) -> str:
+    """The reference figures the experiment file declares for this variant's base, or —.
 
+    The paper reports its best selectors, so Random (which it ranks below them) gets none.
+    """
+    figures = (results["experiment"].get("reference") or {}).get(row["feedback_base"] or "")
+    if not figures or row["selector"] == "random":
+        return "—"
+    return f"{figures['most_common']:.0f} / {figures['matched_one']:.0f}"
+
+
+def evaluation_rows(results: dict, style: str = "range") -> list[list[str]]:
+    """Rows of the evaluation table: variant, the three metrics, p vs Baseline, no candidate,
+    and the reference figures when the experiment declares them."""
+    intervals = len(results["repetitions"]) >= MIN_REPETITIONS_FOR_INTERVALS
     rows = []
     for r in results["variants"]:
-        paper = PAPER.get(r["feedback_base"] or "", {})
-        paper_text = "—"
-        if paper and (r["feedback_base"] == "expert" or r["selector"] != "random"):
-            paper_text = f"{paper['most_common']:.0f}% / {paper['matched_one']:.0f}%"
-        rows.append(
-            [
-                r["name"],
-                _fmt(r["most_common"]),
-                _fmt(r["matched_one"]),
-                _fmt(r["mean_rank"], percent=False),
-                _p(r["most_common"]),
-                f"{r['no_candidates']['mean']:.1f}%"
-                if r["no_candidates"]["mean"] is not None
-                else "—",
-                paper_text,
-            ]
-        )
+        row = [
+            r["name"],
+            _fmt(r["most_common"], style=style, intervals=intervals),
+            _fmt(r["matched_one"], style=style, intervals=intervals),
+            _fmt(r["mean_rank"], percent=False, style=style, intervals=intervals),
+            _p(r["most_common"]),
+            f"{r['no_candidates']['mean']:.1f}%" if r["no_candidates"]["mean"] is not None else "—",
+        ]
+        if _has_reference(results):
+            row.append(_reference(results, r))
+        rows.append(row)
     return rows
 
 
-EVALUATION_HEADERS = [
-    "variant",
-    "Most Common",
-    "Matched One",
-    "Mean Rank",
-    "p vs Baseline (MC)",
-    "no candidate",
-    "paper MC / M1",
-]
+def _has_reference(results: dict) -> bool:
+    return bool(results["experiment"].get("reference"))
+
+
+def evaluation_headers(results: dict) -> list[str]:
+    headers = [
+        "variant",
+        "Most Common",
+        "Matched One",
+        "Mean Rank",
+        "p vs Baseline\n(Most Common)",
+        "no\ncandidate",
+    ]
+    if _has_reference(results):
+        headers.append("reference %\nMC / M1")
+    return headers
+
+
+def _interval_note(results: dict, style: str) -> str:
+    n = len(results["repetitions"])
+    if n < MIN_REPETITIONS_FOR_INTERVALS:
+        return (
+            f"Means of {n} repetition{'s' if n != 1 else ''}: intervals are not meaningful"
+            f" with fewer than {MIN_REPETITIONS_FOR_INTERVALS}"
+        )
+    return "Means across repetitions " + (
+        "[95% interval]" if style == "range" else "± half the 95% interval"
+    )
 
 
 def print_evaluation(results: dict, out) -> None:
+    """The evaluation: one table on a wide terminal; on a narrow one (or piped, where rich
+    assumes 80 columns) two, intervals as ±, labels wrapped and numbers never cut."""
     console = _console()
     reps = results["repetitions"]
     scored = sum(r["scored"] for r in reps)
@@ -416,15 +457,43 @@ def print_evaluation(results: dict, out) -> None:
             style="bold",
         )
     )
-    table = Table(title="Means across repetitions [95% interval]", title_justify="left")
-    for header in EVALUATION_HEADERS:
-        if header == "variant":
-            table.add_column(header, no_wrap=True)
-        else:
-            table.add_column(header, justify="right")
-    for row in evaluation_rows(results):
-        table.add_row(*row)
-    console.print(table)
+    wide = console.width >= WIDE
+    style = "range" if wide else "pm"
+    headers = evaluation_headers(results)
+    rows = evaluation_rows(results, style)
+    groups = [list(range(len(headers)))] if wide else [[0, 1, 2, 3], [0, *range(4, len(headers))]]
+    for k, columns in enumerate(groups):
+        title = _interval_note(results, style) if k == 0 else "Against Baseline, and coverage"
+        table = Table(title=title, title_justify="left")
+        for c in columns:
+            if c == 0:
+                table.add_column(headers[c], overflow="fold")
+            else:
+                table.add_column(headers[c], justify="right", no_wrap=True)
+        numbers = sum(
+            max(len(line) for row in [headers, *rows] for line in row[c].split("\n")) + 3
+            for c in columns[1:]
+        )
+        room = console.width - numbers - 4
+        for row in rows:
+            table.add_row(_label(row[0], room), *(row[c] for c in columns[1:]))
+        console.print(table)
+    if _has_reference(results):
+        declared = results["experiment"]["reference"]
+        sources = "; ".join(
+            f"{base}: {f.get('source') or 'as declared'}" for base, f in declared.items()
+        )
+        console.print(
+            Text(f"reference: the figures the experiment file declares ({sources})", style="dim")
+        )
+
+
+def _label(name: str, room: int) -> str:
+    """A variant's name, broken after its '/' when the column has no room for it whole."""
+    if len(name) <= room or "/" not in name:
+        return name
+    base, _, rest = name.partition("/")
+    return f"{base}/\n{rest}"
 
 
 def evaluation_markdown(results: dict) -> str:
@@ -438,8 +507,10 @@ def evaluation_markdown(results: dict) -> str:
         f" trials scored, {sum(r['trustworthy'] for r in reps)} trustworthy and"
         f" {sum(r['undecided'] for r in reps)} undecided set aside.",
         "",
-        "| " + " | ".join(EVALUATION_HEADERS) + " |",
-        "|" + "---|" * len(EVALUATION_HEADERS),
+        _interval_note(results, "range") + ".",
+        "",
+        "| " + " | ".join(evaluation_headers(results)) + " |",
+        "|" + "---|" * len(evaluation_headers(results)),
     ]
     lines += ["| " + " | ".join(row) + " |" for row in evaluation_rows(results)]
     lines += [

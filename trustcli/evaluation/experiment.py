@@ -122,6 +122,13 @@ def load_experiment(
             raise document.error(error.problem, ("reason_weights", *error.loc)) from None
         field = "untrustworthy" if "threshold" in error.problem else "weights"
         raise document.error(error.problem, (field,)) from None
+    for name in spec.reference:
+        if name not in spec.feedback_bases:
+            raise document.error(
+                f"reference figures for '{name}', which is not one of the feedback bases"
+                f" ({', '.join(spec.feedback_bases)})",
+                ("reference", name),
+            )
     scenario = patrol.scenario
     case_base = load_case_base(file("case_base", spec.case_base), scenario)
     bases = {

@@ -23,11 +23,9 @@ from trustcli.evaluation.trials import UNTRUSTWORTHY_TRIAL, run_chunk
 from trustcli.files.io import write_atomic
 
 METRICS = ("most_common", "matched_one", "mean_rank")
-#: The paper's reported figures (§5.3): Expert, and the best learned selectors.
-PAPER = {
-    "expert": {"most_common": 75.0, "matched_one": 91.0},
-    "learned": {"most_common": 61.0, "matched_one": 81.0},
-}
+#: The range of each metric, to which its intervals are clipped: Most Common and Matched One
+#: in % of trials; Mean Rank from 1 to (number of feedback types + 1), set per experiment.
+RANGES = {"most_common": (0.0, 100.0), "matched_one": (0.0, 100.0), "no_candidates": (0.0, 100.0)}
 
 
 def repetition_metrics(trials: list[dict[str, Any]], variants) -> dict[str, Any]:
@@ -80,13 +78,17 @@ def summarise(experiment: Experiment, repetitions: list[dict[str, Any]]) -> dict
             "feedback_base": v.feedback_base,
             "selector": v.selector,
         }
+        categories = len(experiment.patrol.scenario.vocabulary.categories)
+        ranges = {**RANGES, "mean_rank": (1.0, categories + 1.0)}
         for metric in (*METRICS, "no_candidates"):
             values = series(v.name, metric)
             i = interval(values) if values else None
+            low, high = ranges[metric]
             entry = {
                 "mean": None if i is None else round(i.mean, 6),
-                "ci_low": None if i is None else round(i.low, 6),
-                "ci_high": None if i is None else round(i.high, 6),
+                # the t interval of a few repetitions can pass the metric's bounds
+                "ci_low": None if i is None else round(max(i.low, low), 6),
+                "ci_high": None if i is None else round(min(i.high, high), 6),
                 "per_repetition": [round(x, 6) for x in values],
             }
             if metric in METRICS:

@@ -379,6 +379,14 @@ class SessionEvent(_File):
     ]
 
 
+class ReferenceFigures(_Model):
+    """Figures reported elsewhere for one feedback base (e.g. the paper's), in %."""
+
+    most_common: Annotated[float, Field(ge=0, le=100)]
+    matched_one: Annotated[float, Field(ge=0, le=100)]
+    source: str = ""
+
+
 class ExperimentFile(_File):
     """kind: experiment: the paper's evaluation protocol (§5.2), or a variation of it."""
 
@@ -408,6 +416,11 @@ class ExperimentFile(_File):
     )
     repetitions: Annotated[int, Field(ge=1, le=MAX_REPETITIONS)]
     seed: Annotated[int, Field(ge=0, lt=2**63)] = 0
+    reference: dict[Name, ReferenceFigures] = Field(
+        default_factory=dict,
+        description="Figures to show beside this experiment's, by feedback base (the paper's"
+        " for scenarios/paper.yaml); none by default.",
+    )
     max_runs: Annotated[int, Field(ge=1, le=100_000)] = Field(
         200, description="A trial undecided after this many runs is set aside."
     )
