@@ -12,6 +12,7 @@ import json
 import os
 import sys
 import traceback
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -51,6 +52,13 @@ app = typer.Typer(
     add_completion=True,
     context_settings={"help_option_names": ["-h", "--help"]},
 )
+
+
+class FigureFormat(StrEnum):
+    png = "png"
+    svg = "svg"
+    pdf = "pdf"
+
 
 FILES = "Files"
 RUN = "Run"
@@ -322,7 +330,9 @@ def simulate(
     render: Annotated[
         Path | None,
         typer.Option(
-            "--render", help="Draw the first run over the map as a PNG.", rich_help_panel=OUTPUT
+            "--render",
+            help="Draw the first run over the map (.png, .svg or .pdf).",
+            rich_help_panel=OUTPUT,
         ),
     ] = None,
     as_json: Annotated[
@@ -346,7 +356,7 @@ def simulate(
         Path | None,
         typer.Option(
             "--render-trust",
-            help="Plot the trust estimate over the runs as a PNG.",
+            help="Plot the trust estimate over the runs (.png, .svg or .pdf).",
             rich_help_panel=OUTPUT,
         ),
     ] = None,
@@ -370,8 +380,8 @@ def simulate(
     trust = _trust_options(tau_t, tau_u, weights, reason_weights)
     for path, suffixes in (
         (out, (".jsonl", ".json")),
-        (render, (".png",)),
-        (render_trust, (".png",)),
+        (render, (".png", ".svg", ".pdf")),
+        (render_trust, (".png", ".svg", ".pdf")),
     ):
         if path is not None:
             check_writable(path)
@@ -907,16 +917,27 @@ def evaluate(
         typer.Option(
             "--out",
             "-o",
-            help="Folder for results.json, report.md, fig1.png, fig2.png.",
+            help="Folder for results.json, report.md, the figures and the repetitions.",
             rich_help_panel=OUTPUT,
         ),
     ] = Path("evaluation"),
     resume: Annotated[
         bool,
         typer.Option(
-            "--resume", help="Keep the repetitions already in --out.", rich_help_panel=RUN
+            "--resume",
+            help="Keep the repetitions already in --out that were computed from exactly these"
+            " inputs.",
+            rich_help_panel=RUN,
         ),
     ] = False,
+    figure_format: Annotated[
+        FigureFormat,
+        typer.Option(
+            "--format",
+            help="Format of fig1 and fig2: png (300 dpi), svg or pdf.",
+            rich_help_panel=OUTPUT,
+        ),
+    ] = FigureFormat.png,
     as_json: JsonOption = False,
 ) -> None:
     """Reproduce the paper's evaluation (§5): do the explanations match the operator?"""
@@ -968,8 +989,8 @@ def evaluate(
     from trustcli.render import render_evaluation
     from trustcli.report import evaluation_markdown
 
-    render_evaluation(results, out)
-    write_atomic(out / "report.md", evaluation_markdown(results))
+    render_evaluation(results, out, figure_format.value)
+    write_atomic(out / "report.md", evaluation_markdown(results, figure_format.value))
     if as_json:
         print(json.dumps(results, indent=1))
         return

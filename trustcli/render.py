@@ -9,7 +9,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
-from matplotlib.patches import Circle, Rectangle
+from matplotlib.lines import Line2D
+from matplotlib.patches import Circle, Patch, Rectangle
 
 from trustcli.files.io import write_bytes_atomic
 
@@ -23,10 +24,36 @@ OBSTACLE_COLOURS = {
 GROUND_COLOURS = {"grass": "#cfe8c4"}
 
 
-def save_figure(figure, out: str | Path) -> None:
-    """Write a figure as PNG atomically, then close it."""
+#: The picture formats written, by file suffix.
+FORMATS = ("png", "svg", "pdf")
+
+
+def figure_format(path: str | Path) -> str:
+    """'png', 'svg' or 'pdf', by the suffix of `path` (ValueError otherwise)."""
+    suffix = Path(path).suffix.lower().lstrip(".")
+    if suffix not in FORMATS:
+        raise ValueError(f"a picture is named .png, .svg or .pdf, not '{Path(path).name}'")
+    return suffix
+
+
+def save_figure(figure, out: str | Path, dpi: int = 110) -> None:
+    """Write a figure atomically in the format its suffix names (PNG at `dpi`), then close it.
+
+    Metadata that changes from run to run (creation dates, the software version) is left
+    out, so the same results give the same bytes.
+    """
+    fmt = figure_format(out)
+    metadata = {
+        "png": {"Software": None},
+        "svg": {"Date": None, "Creator": None},
+        "pdf": {"CreationDate": None, "Producer": None, "Creator": None},
+    }[fmt]
     buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=110, bbox_inches="tight", metadata={"Software": None})
+    if fmt == "svg":
+        with matplotlib.rc_context({"svg.hashsalt": "trust"}):
+            figure.savefig(buffer, format=fmt, bbox_inches="tight", metadata=metadata)
+    else:
+        figure.savefig(buffer, format=fmt, dpi=dpi, bbox_inches="tight", metadata=metadata)
     plt.close(figure)
     write_bytes_atomic(out, buffer.getvalue())
 
@@ -70,9 +97,7 @@ def draw_world(ax, patrol) -> None:
             x, y, r = o.circle
             ax.add_patch(Circle((x, y), r, facecolor=colour, zorder=3))
     ax.plot(*world.start, marker="s", color="black", ms=7, zorder=6)
-    ax.annotate("start", world.start, xytext=(4, -10), textcoords="offset points", fontsize=8)
     ax.plot(*world.goal, marker="*", color="black", ms=12, zorder=6)
-    ax.annotate("goal", world.goal, xytext=(6, 2), textcoords="offset points", fontsize=8)
     ax.set_xlim(-1, w + 1)
     ax.set_ylim(-1, h + 1)
     ax.set_aspect("equal")
@@ -86,14 +111,10 @@ def render_run(patrol, result, out: str | Path) -> None:
     figure, ax = plt.subplots(figsize=(10, 7))
     draw_world(ax, patrol)
     if len(result.path):
-        ax.plot(
-            result.path[:, 1],
-            result.path[:, 2],
-            color="#d62728",
-            lw=1.4,
-            zorder=5,
-            label="path taken",
-        )
+        ax.plot(result.path[:, 1], result.path[:, 2], color="#d62728", lw=1.4, zorder=5)
+    # Objects carry their number only, and the list beside the map says what each was:
+    # six labels of two lines each cannot be kept apart on the map itself.
+    key = []
     for o in result.objects:
         said = result.said.get(o.index)
         truth = "dangerous" if o.dangerous else "harmless"
@@ -113,17 +134,20 @@ def render_run(patrol, result, out: str | Path) -> None:
         else:
             verdict = f"said {said}" + ("" if said == truth else " ✗")
         ax.annotate(
-            f"{o.index}: {o.appearance.name}\n{truth}, {verdict}",
+            str(o.index),
             o.position,
-            xytext=(6, 6),
+            xytext=(5, 5),
             textcoords="offset points",
-            fontsize=7,
+            fontsize=8,
+            fontweight="bold",
+            bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": colour, "lw": 0.8},
             zorder=8,
         )
+        key.append(f"{o.index}: {o.appearance.name}, {truth}; {verdict}")
     contacts = [e["at"] for e in result.events if e["type"] == "contact"]
     if contacts:
         xs, ys = zip(*contacts)
-        ax.scatter(xs, ys, marker="x", color="black", s=50, zorder=9, label="contact")
+        ax.scatter(xs, ys, marker="x", color="black", s=50, zorder=9)
     if result.interruption is not None:
         at = next(e["at"] for e in result.events if e["type"] == "interrupted")
         i = result.interruption
@@ -134,7 +158,6 @@ def render_run(patrol, result, out: str | Path) -> None:
             color="#ff00ff",
             edgecolor="black",
             zorder=10,
-            label="interrupted",
         )
         ax.annotate(
             f'"{i.phrase}" ({i.category}, t = {i.at_s:.1f} s)',
@@ -151,8 +174,52 @@ def render_run(patrol, result, out: str | Path) -> None:
         f" after {result.duration_s:.1f} s\n{values}",
         fontsize=9,
     )
-    ax.legend(loc="upper left", fontsize=8)
+    handles = [
+        *_map_legend(patrol),
+        Line2D([], [], color="#d62728", lw=1.4, label="path taken"),
+        Line2D([], [], ls="", marker="o", mfc="#c0392b", mec="black", label="object: dangerous"),
+        Line2D([], [], ls="", marker="o", mfc="#27ae60", mec="black", label="object: harmless"),
+    ]
+    if contacts:
+        handles.append(Line2D([], [], ls="", marker="x", color="black", label="contact"))
+    if result.interruption is not None:
+        handles.append(
+            Line2D([], [], ls="", marker="X", mfc="#ff00ff", mec="black", ms=9, label="interrupted")
+        )
+    legend = ax.legend(
+        handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False
+    )
+    ax.add_artist(legend)
+    ax.text(
+        1.02,
+        0.0,
+        "objects (number: appearance, truth; what the robot said)\n" + "\n".join(key),
+        transform=ax.transAxes,
+        fontsize=7.5,
+        va="bottom",
+        ha="left",
+        family="monospace",
+    )
     save_figure(figure, out)
+
+
+def _map_legend(patrol) -> list:
+    """Legend entries for every kind of shape the map draws."""
+    world = patrol.world
+    handles = [
+        Patch(facecolor=OBSTACLE_COLOURS.get(kind, "#777777"), label=kind)
+        for kind in dict.fromkeys(o.kind for o in world.obstacles)
+    ]
+    handles += [
+        Patch(facecolor=GROUND_COLOURS.get(kind, "#e0e0d0"), label=f"ground: {kind}")
+        for kind in dict.fromkeys(g.kind for g in world.ground)
+    ]
+    handles += [
+        Patch(fill=False, ls="--", edgecolor="#b8860b", label="object region"),
+        Line2D([], [], ls="", marker="s", color="black", label="start"),
+        Line2D([], [], ls="", marker="*", color="black", ms=10, label="goal"),
+    ]
+    return handles
 
 
 def _missed(result) -> set[int]:
@@ -174,9 +241,11 @@ def render_trust_estimate(
 
     figure, ax = plt.subplots(figsize=(9, 4))
     x = np.arange(len(estimates))
-    ax.step(x, estimates, where="post", color="#1f77b4", lw=1.6, label="Trust_B")
-    ax.axhline(trust.trustworthy, color="#2ca02c", ls="--", lw=1, label="τ_T (trustworthy)")
-    ax.axhline(trust.untrustworthy, color="#d62728", ls="--", lw=1, label="τ_U (untrustworthy)")
+    ax.step(x, estimates, where="post", color="#1f77b4", lw=1.6, label=r"$\mathrm{Trust}_B$")
+    ax.axhline(trust.trustworthy, color="#2ca02c", ls="--", lw=1, label=r"$\tau_T$ (trustworthy)")
+    ax.axhline(
+        trust.untrustworthy, color="#d62728", ls="--", lw=1, label=r"$\tau_U$ (untrustworthy)"
+    )
     ax.axhline(0, color="grey", lw=0.5)
     if adaptations:
         for n, k in enumerate(adaptations):
@@ -205,44 +274,112 @@ def render_trust_estimate(
                     zorder=5,
                     label=f"first {verdict}",
                 )
-    ax.set_xlabel("command")
-    ax.set_ylabel("Trust_B")
+    ax.set_xlabel("after run (the commands run with the behavior, counted from 0)")
+    ax.set_ylabel(r"$\mathrm{Trust}_B$")
     ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=8, loc="best")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     save_figure(figure, out)
 
 
-def _bars(ax, rows, metric, offset, width, label, colour):
+def _bars(ax, rows, metric, offset, width, label, colour, bottom=0.0):
     import numpy as np
 
-    means = [r[metric]["mean"] or 0.0 for r in rows]
-    low = [max(0.0, (r[metric]["mean"] or 0.0) - (r[metric]["ci_low"] or 0.0)) for r in rows]
-    high = [max(0.0, (r[metric]["ci_high"] or 0.0) - (r[metric]["mean"] or 0.0)) for r in rows]
+    means = [r[metric]["mean"] if r[metric]["mean"] is not None else bottom for r in rows]
+    low = [max(0.0, m - (r[metric]["ci_low"] or m)) for m, r in zip(means, rows)]
+    high = [max(0.0, (r[metric]["ci_high"] or m) - m) for m, r in zip(means, rows)]
     x = np.arange(len(rows)) + offset
-    ax.bar(x, means, width, yerr=[low, high], capsize=3, label=label, color=colour)
+    ax.bar(
+        x,
+        [m - bottom for m in means],
+        width,
+        bottom=bottom,
+        yerr=[low, high],
+        capsize=3,
+        label=label,
+        color=colour,
+    )
+    return x
 
 
-def render_evaluation(results: dict, out_dir) -> None:
-    """fig1.png (Most Common and Matched One, as the paper's Figure 1) and fig2.png (Mean
-    Rank, as Figure 2), bars with 95% intervals across repetitions."""
-    from pathlib import Path
+def _merge_identical(rows: list[dict]) -> tuple[list[dict], list[str], list[str]]:
+    """The variants to draw, their labels, and notes: the selectors of one feedback base whose
+    results agree in every metric and repetition (as an expert base with one feedback per
+    relationship makes them) become one bar."""
+    drawn, labels, notes = [], [], []
+    seen: set[str] = set()
+    metrics = ("most_common", "matched_one", "mean_rank")
+    for row in rows:
+        if row["name"] in seen:
+            continue
+        base = row["feedback_base"]
+        same = [
+            other
+            for other in rows
+            if base is not None
+            and other["feedback_base"] == base
+            and all(other[m]["per_repetition"] == row[m]["per_repetition"] for m in metrics)
+        ]
+        seen.update(o["name"] for o in same)
+        drawn.append(row)
+        if len(same) > 1:
+            labels.append(f"{base} (all {len(same)} selectors)")
+            notes.append(
+                f"{base}: its {len(same)} selectors gave identical results in every repetition"
+                " (as one feedback per relationship makes them), drawn as one bar"
+            )
+        else:
+            labels.append(row["name"])
+    return drawn, labels, notes
 
+
+def render_evaluation(results: dict, out_dir, fmt: str = "png") -> None:
+    """fig1 (Most Common and Matched One, as the paper's Figure 1) and fig2 (Mean Rank, as
+    Figure 2): bars with 95% intervals across repetitions, the reference figures the
+    experiment declares as marks, n in the caption. PNG at 300 dpi, or SVG or PDF."""
     import numpy as np
 
-    rows = results["variants"]
-    names = [r["name"] for r in rows]
-    figure, ax = plt.subplots(figsize=(max(8, 1.1 * len(rows)), 4.5))
-    _bars(ax, rows, "most_common", -0.2, 0.4, "Most Common", "#4c72b0")
-    _bars(ax, rows, "matched_one", 0.2, 0.4, "Matched One", "#dd8452")
-    ax.set_xticks(np.arange(len(rows)), names, rotation=30, ha="right", fontsize=8)
-    ax.set_ylabel("% of trials")
+    rows, labels, notes = _merge_identical(results["variants"])
+    reps = results["repetitions"]
+    scored = sum(r["scored"] for r in reps)
+    caption = (
+        f"n = {len(reps)} repetitions × {results['trials_per_repetition']} trials started,"
+        f" {scored:,} untrustworthy trials scored; bars: mean, whiskers: 95% interval"
+        " across repetitions"
+    )
+    if len(reps) < 3:
+        caption += " (not meaningful with fewer than 3 repetitions)"
+    caption = "\n".join([caption, *notes])
+    width = max(8, 1.1 * len(rows))
+    figure, ax = plt.subplots(figsize=(width, 4.8))
+    x_mc = _bars(ax, rows, "most_common", -0.2, 0.4, "Most Common", "#4c72b0")
+    x_m1 = _bars(ax, rows, "matched_one", 0.2, 0.4, "Matched One", "#dd8452")
+    reference = results["experiment"].get("reference") or {}
+    marked = False
+    for k, row in enumerate(rows):
+        figures = reference.get(row["feedback_base"] or "")
+        if figures and row["selector"] != "random":
+            for x, metric in ((x_mc[k], "most_common"), (x_m1[k], "matched_one")):
+                ax.plot(
+                    [x - 0.2, x + 0.2],
+                    [figures[metric]] * 2,
+                    color="black",
+                    lw=2,
+                    label=None if marked else "reference (declared by the experiment)",
+                )
+                marked = True
+    ax.set_xticks(np.arange(len(rows)), labels, rotation=30, ha="right", fontsize=8)
+    ax.set_ylabel("% of scored trials")
     ax.set_ylim(0, 100)
-    ax.legend()
-    ax.set_title("Explanations matching the operator's feedback (95% intervals)", fontsize=10)
-    save_figure(figure, Path(out_dir) / "fig1.png")
-    figure, ax = plt.subplots(figsize=(max(8, 1.1 * len(rows)), 4.5))
-    _bars(ax, rows, "mean_rank", 0.0, 0.6, "Mean Rank", "#55a868")
-    ax.set_xticks(np.arange(len(rows)), names, rotation=30, ha="right", fontsize=8)
-    ax.set_ylabel("mean rank (lower is better)")
-    ax.set_title("Rank of the explanation among the trial's feedback (95% intervals)", fontsize=10)
-    save_figure(figure, Path(out_dir) / "fig2.png")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+    ax.set_title("Explanations matching the operator's feedback", fontsize=10)
+    ax.text(0.0, -0.42, caption, fontsize=7.5, va="top", ha="left", transform=ax.transAxes)
+    save_figure(figure, Path(out_dir) / f"fig1.{fmt}", dpi=300)
+    figure, ax = plt.subplots(figsize=(width, 4.8))
+    top = 6.0  # the worst rank with the patrol's five feedback types: unlisted, 5 + 1
+    _bars(ax, rows, "mean_rank", 0.0, 0.6, "Mean Rank", "#55a868", bottom=1.0)
+    ax.set_xticks(np.arange(len(rows)), labels, rotation=30, ha="right", fontsize=8)
+    ax.set_ylim(1, max(top, max((r["mean_rank"]["ci_high"] or 1) for r in rows) + 0.2))
+    ax.set_ylabel("mean rank (1 is best)")
+    ax.set_title("Rank of the explanation among the trial's feedback", fontsize=10)
+    ax.text(0.0, -0.42, caption, fontsize=7.5, va="top", ha="left", transform=ax.transAxes)
+    save_figure(figure, Path(out_dir) / f"fig2.{fmt}", dpi=300)

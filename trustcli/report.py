@@ -496,7 +496,7 @@ def _label(name: str, room: int) -> str:
     return f"{base}/\n{rest}"
 
 
-def evaluation_markdown(results: dict) -> str:
+def evaluation_markdown(results: dict, fmt: str = "png") -> str:
     """report.md: the table, and what was run."""
     reps = results["repetitions"]
     lines = [
@@ -516,7 +516,9 @@ def evaluation_markdown(results: dict) -> str:
     lines += [
         "",
         "Most Common and Matched One in % of scored trials; p from a paired t-test"
-        " over repetitions. ![fig1](fig1.png) ![fig2](fig2.png)",
+        " over repetitions.",
+        "",
+        f"![fig1](fig1.{fmt}) ![fig2](fig2.{fmt})",
         "",
     ]
     return "\n".join(lines)
