@@ -1,0 +1,323 @@
+"""The command line in a researcher's terminal: tables whole at 80 columns, NO_COLOR, a closed
+pipe, `--version`, help, and parts of the user's own named `module:callable`."""
+
+from __future__ import annotations
+
+import json
+import os
+import pty
+import re
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import EXPERT, ROOT, run_trust, trust_executable
+
+FROM = "speed=8.0,padding=0.3,scan_time=1.0,scan_distance=1.0"
+TO = "speed=4.0,padding=0.3,scan_time=3.0,scan_distance=0.5"
+
+EXPERIMENT = f"""kind: experiment
+schema_version: 1
+name: narrow
+scenario: {ROOT}/scenarios/patrol.yaml
+operators: [speed-focused, detection-focused]
+case_base: {ROOT}/casebases/patrol-random.yaml
+feedback_bases:
+  expert: {ROOT}/casebases/expert-feedback.yaml
+  learned: {ROOT}/casebases/learned-feedback.yaml
+selectors: [highest-count, highest-group-count, mean-group-count, random]
+trials: 8
+repetitions: 3
+seed: 9
+"""
+
+
+def narrow(*args, cwd=None, columns=80):
+    env = {**os.environ, "COLUMNS": str(columns)}
+    done = subprocess.run(
+        [*trust_executable(), *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=cwd or ROOT,
+        env=env,
+        timeout=300,
+    )
+    return done
+
+
+@pytest.fixture(scope="module")
+def evaluated(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("narrow")
+    (folder / "narrow.yaml").write_text(EXPERIMENT)
+    done = narrow("evaluate", folder / "narrow.yaml", "--out", folder / "out", "-w", "1")
+    assert done.returncode == 0, done.stderr
+    return done.stdout, json.loads((folder / "out" / "results.json").read_text())
+
+
+def test_the_evaluation_table_is_whole_at_80_columns(evaluated):
+    out, results = evaluated
+    tables = [line for line in out.splitlines() if line[:1] in "┏┃┡│└"]
+    assert tables and max(len(line) for line in tables) <= 80
+    assert "…" not in out
+    for v in results["variants"]:
+        for metric, unit in (("most_common", "%"), ("matched_one", "%"), ("mean_rank", "")):
+            entry = v[metric]
+            half = max(entry["mean"] - entry["ci_low"], entry["ci_high"] - entry["mean"])
+            assert f"{entry['mean']:.1f}{unit} ±{half:.1f}" in out, (v["name"], metric)
+    # no reference column: this experiment declares no reference figures
+    assert "reference" not in out
+
+
+def test_intervals_stay_in_each_metrics_range(evaluated):
+    _, results = evaluated
+    for v in results["variants"]:
+        for metric, (low, high) in (
+            ("most_common", (0, 100)),
+            ("matched_one", (0, 100)),
+            ("mean_rank", (1, 6)),
+        ):
+            entry = v[metric]
+            assert low <= entry["ci_low"] <= entry["mean"] <= entry["ci_high"] <= high
+
+
+def test_fewer_than_three_repetitions_say_intervals_mean_nothing(tmp_path):
+    path = tmp_path / "two.yaml"
+    path.write_text(EXPERIMENT.replace("repetitions: 3", "repetitions: 2"))
+    done = narrow("evaluate", path, "--out", tmp_path / "out", "-w", "1")
+    assert done.returncode == 0, done.stderr
+    assert "intervals are not meaningful with fewer than 3" in done.stdout
+    assert "±" not in done.stdout
+
+
+def test_the_paper_reference_shows_where_the_experiment_declares_it(tmp_path):
+    path = tmp_path / "ref.yaml"
+    path.write_text(
+        EXPERIMENT + "reference:\n  expert: {most_common: 75, matched_one: 91, source: the paper}\n"
+    )
+    done = narrow("evaluate", path, "--out", tmp_path / "out", "-w", "1")
+    assert done.returncode == 0, done.stderr
+    assert "75 / 91" in done.stdout and "expert: the paper" in done.stdout
+
+
+def test_the_adapt_table_is_whole_at_80_columns():
+    args = ["adapt", "-c", "casebases/patrol-random.yaml", "-e", "examples/evaluated.yaml"]
+    table = narrow(*args)
+    record = json.loads(narrow(*args, "--json").stdout)
+    assert table.returncode == 0, table.stderr
+    assert "…" not in table.stdout
+    rows = [line for line in table.stdout.splitlines() if line.startswith("│")]
+    for ranked in record["retrieval"]["ranked"]:
+        assert any(f"│ {ranked['similarity']:.3f} │" in row for row in rows), ranked
+    assert all(len(row) <= 80 for row in rows)
+
+
+def test_errors_are_red_on_a_terminal_unless_no_color(tmp_path):
+    def stderr_on_a_terminal(env) -> str:
+        leader, follower = pty.openpty()
+        subprocess.run(
+            [*trust_executable(), "explain", "-f", "missing.yaml", "--from", FROM, "--to", TO],
+            stderr=follower,
+            stdout=subprocess.DEVNULL,
+            env=env,
+            timeout=60,
+            cwd=tmp_path,
+        )
+        os.close(follower)
+        text = os.read(leader, 4096).decode()
+        os.close(leader)
+        return text
+
+    coloured = stderr_on_a_terminal({k: v for k, v in os.environ.items() if k != "NO_COLOR"})
+    plain = stderr_on_a_terminal({**os.environ, "NO_COLOR": "1"})
+    assert "\x1b[31m" in coloured
+    assert "\x1b[" not in plain and "error: missing.yaml: no such file" in plain
+
+
+def test_a_closed_pipe_exits_0_quietly():
+    command = (
+        f"{' '.join(map(str, trust_executable()))} simulate -b {FROM} --operator speed-focused"
+        " -n 300 --json | head -n 1 > /dev/null; echo ${PIPESTATUS[0]}"
+    )
+    done = subprocess.run(
+        ["bash", "-c", command], capture_output=True, text=True, cwd=ROOT, timeout=120
+    )
+    assert done.stdout.strip() == "0", done.stderr
+    assert done.stderr == ""
+
+
+def test_version_help_and_python_dash_m():
+    from trustcli import __version__
+
+    assert run_trust("--version").stdout.strip() == f"trust {__version__}"
+    module = subprocess.run(
+        [sys.executable, "-m", "trustcli", "--version"], capture_output=True, text=True
+    )
+    assert module.stdout.strip() == f"trust {__version__}"
+    bare = run_trust()
+    assert bare.code == 0 and "Usage: trust" in bare.stdout and "error" not in bare.stderr
+    helped = narrow("evaluate", "--help", columns=120)
+    assert "trustcli[distributed]" in helped.stdout  # brackets survive rich's markup
+
+
+def test_options_that_do_not_apply_are_errors():
+    done = run_trust(
+        "adapt",
+        "-c",
+        "casebases/patrol-random.yaml",
+        "-e",
+        "examples/evaluated.yaml",
+        "--cases",
+        "3",
+    )
+    assert done.code == 2 and "--cases only applies with --learn" in done.stderr
+    done = run_trust("schema", "--out", "x.json")
+    assert done.code == 2 and "name the KIND" in done.stderr
+
+
+def test_simulate_json_with_trust_carries_trust_b():
+    done = run_trust(
+        "simulate", "-b", FROM, "--operator", "speed-focused", "-n", "4", "--json", "--trust"
+    )
+    records = [json.loads(line) for line in done.stdout.splitlines()]
+    assert [r["trust"] for r in records] == [-1.0, -2.0, -3.0, -4.0] or all(
+        "trust" in r and r["verdict"] in ("trustworthy", "untrustworthy", "undecided")
+        for r in records
+    )
+    from trustcli.files.schemas import RunRecord
+
+    for line in done.stdout.splitlines():
+        RunRecord.model_validate_json(line)
+
+
+PLUGIN = textwrap.dedent(
+    '''
+    from trustcli.core.explanation import Selection
+
+
+    def least_counted(candidates, vocabulary, rng):
+        """The candidate with the lowest count: a selector of the user's own."""
+        if not candidates:
+            return None
+        fr = min(candidates, key=lambda fr: fr.count)
+        return Selection(fr.category, fr.feedback, fr)
+    '''
+)
+
+
+def test_a_selector_of_ones_own_by_module_and_name(tmp_path):
+    (tmp_path / "myselectors.py").write_text(PLUGIN)
+    noisy = ROOT / "examples" / "noisy-feedback.yaml"
+    done = narrow(
+        "explain",
+        "-f",
+        noisy,
+        "--from",
+        FROM,
+        "--to",
+        TO,
+        "-m",
+        "myselectors:least_counted",
+        "--json",
+        cwd=tmp_path,
+    )
+    assert done.returncode == 0, done.stderr
+    record = json.loads(done.stdout)
+    assert record["selector"] == "myselectors:least_counted"
+    assert record["chosen"]["count"] == min(c["count"] for c in record["candidates"])
+    missing = narrow(
+        "explain", "-f", EXPERT, "--from", FROM, "--to", TO, "-m", "nosuchmodule:pick", cwd=tmp_path
+    )
+    assert missing.returncode == 2
+    assert re.search(r"--method: cannot import the selector 'nosuchmodule:pick'", missing.stderr)
+    wrong = narrow(
+        "explain",
+        "-f",
+        EXPERT,
+        "--from",
+        FROM,
+        "--to",
+        TO,
+        "-m",
+        "myselectors:nothing",
+        cwd=tmp_path,
+    )
+    assert wrong.returncode == 2 and "has no 'nothing'" in wrong.stderr
+
+
+def test_a_regular_install_works_from_any_folder(tmp_path):
+    """A wheel of this tree, installed without the clone, runs from elsewhere.
+
+    The wheel goes into a fresh venv with no packages; its dependencies come from this
+    environment's site-packages through a path file (which carries none of its .pth hooks,
+    so the editable install of the clone is not visible).
+    """
+    wheels = tmp_path / "wheels"
+    built = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(ROOT)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert built.returncode == 0, built.stderr
+    (wheel,) = wheels.glob("trustcli-*.whl")
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True)
+    site = next(venv.glob("lib/python*/site-packages"))
+    ours = next(p for p in map(Path, sys.path) if p.name == "site-packages" and p.is_dir())
+    (site / "dependencies.pth").write_text(f"{ours}\n")
+    python = venv / "bin" / "python"
+    installed = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "--python",
+            str(python),
+            "install",
+            "--no-deps",
+            "-q",
+            str(wheel),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert installed.returncode == 0, installed.stderr
+    script = [str(venv / "bin" / "trust")]
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+
+    def trust(*args):
+        done = subprocess.run(
+            [*script, *map(str, args)],
+            capture_output=True,
+            text=True,
+            cwd=elsewhere,
+            timeout=300,
+            env={**os.environ, "COLUMNS": "100"},
+        )
+        assert done.returncode == 0, (args, done.stderr)
+        return done
+
+    where = subprocess.run(
+        [str(python), "-c", "import trustcli; print(trustcli.__file__)"],
+        capture_output=True,
+        text=True,
+        cwd=elsewhere,
+    )
+    assert str(site) in where.stdout and str(ROOT) not in where.stdout
+    assert (
+        "I adapted my behavior"
+        in trust(
+            "explain", "-f", "casebases/expert-feedback.yaml", "--from", FROM, "--to", TO
+        ).stdout
+    )
+    trust("simulate", "-b", FROM, "--operator", "speed-focused", "-n", "2")
+    trust("evaluate", "--trials", "4", "--repetitions", "1", "-w", "1", "--out", "ev")
+    assert (elsewhere / "ev" / "results.json").exists()
+    trust("init", "copy")
+    assert (elsewhere / "copy" / "scenarios" / "paper.yaml").exists()
+    assert len(list((elsewhere / "copy").rglob("*.yaml"))) == 9
