@@ -213,7 +213,7 @@ def test_adapt_proposes_the_next_behavior_and_explains_it(tmp_path):
     assert record["explanation"]["sentence"].startswith("I adapted my behavior")
     assert "kind: behavior" in out.read_text()
     table = trust("adapt", "-c", "casebases/patrol-random.yaml", "-e", evaluated)
-    assert "Most similar cases" in table.stdout and "◀ used" in table.stdout
+    assert "Most similar cases" in table.stdout and "│ used │" in table.stdout
 
 
 def test_adapt_with_an_empty_case_base_falls_back_and_says_so(tmp_path):
