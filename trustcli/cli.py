@@ -831,10 +831,6 @@ def learn_feedback_command(
             metavar="LOG…", help="Session logs (JSON Lines, kind: session-event) to learn from."
         ),
     ],
-    out: Annotated[
-        Path,
-        typer.Option("--out", "-o", help="The learned feedback base.", rich_help_panel=OUTPUT),
-    ],
     merge: Annotated[
         Path | None,
         typer.Option(
@@ -845,9 +841,22 @@ def learn_feedback_command(
         ),
     ] = None,
     scenario: ScenarioOption = DEFAULT_SCENARIO,
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            "--out",
+            "-o",
+            help="The learned feedback base (.yaml or .json).",
+            rich_help_panel=OUTPUT,
+        ),
+    ] = None,
     as_json: JsonOption = False,
 ) -> None:
     """Learn ⟨f, R, cnt⟩ from session logs: what the agent did after each piece of feedback."""
+    if out is None:
+        raise InputError(
+            "name the feedback base to write: --out FILE", source="trust learn-feedback"
+        )
     from trustcli.core.feedback import FeedbackBase, learn_feedback
     from trustcli.files.load import read_session_logs, write_feedback_base
 
