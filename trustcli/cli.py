@@ -54,6 +54,13 @@ app = typer.Typer(
 )
 
 
+class Learning(StrEnum):
+    """How a learning session adapts (trustcli.sim.session.LEARNING)."""
+
+    search = "search"
+    case_base = "case-base"
+
+
 class FigureFormat(StrEnum):
     png = "png"
     svg = "svg"
@@ -559,7 +566,7 @@ def adapt(
         ),
     ] = 2,
     adapt_with: Annotated[
-        str,
+        Learning,
         typer.Option(
             "--adapt-with",
             help="With --learn: 'search' (no cases: the paper's"
@@ -758,6 +765,7 @@ def _learn(
         raise InputError(f"must be at least 1, not {step}", source="--step")
     if max_behaviors < 2:
         raise InputError(f"must be at least 2, not {max_behaviors}", source="--max-behaviors")
+    adapt_with = str(adapt_with)
     if adapt_with not in LEARNING:
         raise InputError(
             f"unknown strategy '{adapt_with}' (known: {', '.join(LEARNING)})", source="--adapt-with"
