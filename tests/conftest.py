@@ -8,6 +8,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# No per-example deadline: on a loaded 2-core machine a 200 ms deadline fails examples that
+# are merely slow, which says nothing about the law being tested.
+settings.register_profile("trust", deadline=None)
+settings.load_profile("trust")
 
 from trustcli.core import (
     BehaviorSpace,
