@@ -10,11 +10,6 @@ from pathlib import Path
 import pytest
 from hypothesis import settings
 
-# No per-example deadline: on a loaded 2-core machine a 200 ms deadline fails examples that
-# are merely slow, which says nothing about the law being tested.
-settings.register_profile("trust", deadline=None)
-settings.load_profile("trust")
-
 from trustcli.core import (
     BehaviorSpace,
     FeedbackCategory,
@@ -23,6 +18,11 @@ from trustcli.core import (
     Scenario,
 )
 from trustcli.files import load_feedback_base, load_scenario
+
+# No per-example deadline: on a loaded 2-core machine a 200 ms deadline fails examples that
+# are merely slow, which says nothing about the law being tested.
+settings.register_profile("trust", deadline=None)
+settings.load_profile("trust")
 
 ROOT = Path(__file__).resolve().parent.parent
 PATROL = ROOT / "scenarios" / "patrol.yaml"
