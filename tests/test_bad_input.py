@@ -104,7 +104,12 @@ FILES = [
         explain,
         "not valid JSON",
     ),
-    ("fb.json", "[" * 100_000 + "]" * 100_000, explain, "nested too deep"),
+    (
+        "fb.json",
+        "[" * 100_000 + "]" * 100_000,
+        explain,
+        "line 1, column 500: not accepted: nested too deep",
+    ),
     (
         "fb.yaml",
         "kind: feedback-base\n" + "a:\n" + "".join(" " * i + "- \n" for i in range(1, 200)),

@@ -361,9 +361,36 @@ def parse_json(text: str, source: str, place: str | None = None) -> Any:
         ) from None
     except RecursionError:
         # Python's parser bounds JSON nesting (about 1,000 levels); the kinds nest 6 deep.
-        raise InputError("not accepted: nested too deep", source, place) from None
+        raise InputError(
+            "not accepted: nested too deep", source, place or _too_deep_at(text)
+        ) from None
     except ValueError as error:
         raise InputError(f"not valid JSON: {error}", source, place) from None
+
+
+def _too_deep_at(text: str, limit: int = 500) -> str | None:
+    """ "line L, column C" of the bracket that nests `limit` deep, scanning only that far."""
+    depth, in_string, escaped, line, column = 0, False, False, 1, 0
+    for char in text:
+        column += 1
+        if char == "\n":
+            line, column = line + 1, 0
+        elif in_string:
+            if escaped:
+                escaped = False
+            elif char == "\\":
+                escaped = True
+            elif char == '"':
+                in_string = False
+        elif char == '"':
+            in_string, escaped = True, False
+        elif char in "[{":
+            depth += 1
+            if depth >= limit:
+                return f"line {line}, column {column}"
+        elif char in "]}":
+            depth -= 1
+    return None
 
 
 def read_document(path: str | Path, kind: str) -> Document:
