@@ -283,7 +283,8 @@ class RunFeedback(_Model):
 
 
 class RunInterruption(_Model):
-    reason: Literal["late", "contact", "false_positive", "false_negative", "missed"]
+    #: "human": a participant of `trust study` interrupted.
+    reason: Literal["late", "contact", "false_positive", "false_negative", "missed", "human"]
     at_s: float
     feedback: RunFeedback
 
@@ -305,6 +306,9 @@ class RunRecord(_File):
     seed: int
     behavior: dict[str, Value]
     operator: str
+    by: Literal["human", "bot"] | None = Field(
+        None, description="Who watched, in `trust study` runs: a person, or a simulated one."
+    )
     outcome: Literal["completed", "interrupted", "failed"]
     duration_s: float
     contacts: int
@@ -410,3 +414,7 @@ KINDS: dict[str, type[_File]] = {
     "session-event": SessionEvent,
     "experiment": ExperimentFile,
 }
+
+from trustcli.study.schema import StudyFile  # noqa: E402  (it builds on the types above)
+
+KINDS["study"] = StudyFile

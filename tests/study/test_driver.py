@@ -1,0 +1,188 @@
+"""The session driver: steps in order, state in SQLite, and the agent of `run_session`."""
+
+from __future__ import annotations
+
+import pytest
+
+from trustcli.sim.engine import simulate_run
+from trustcli.sim.session import SessionSettings, run_session
+from trustcli.study.bots import Bot, DriverFace
+from trustcli.study.driver import Driver, StepError
+from trustcli.study.live import MAIN, cut_record, precompute, run_rng
+from trustcli.study.spec import silent
+from trustcli.study.store import Store
+
+OPERATORS = ["speed-focused", "detection-focused"]
+
+
+@pytest.mark.parametrize("operator", OPERATORS)
+@pytest.mark.parametrize("run", range(6))
+def test_a_silent_run_cut_at_the_interruption_is_the_interrupted_run(world, operator, run):
+    """The prefix property: event for event, up to the interruption."""
+    behavior = world.scenario.space.parse_inline(
+        "speed=7.0,padding=0.2,scan_time=1.0,scan_distance=1.0"
+    )
+    model = world.operator(operator)
+    live = precompute(world, behavior, silent(model), 11, 0, MAIN, run)
+    real = simulate_run(world, behavior, model, run_rng(11, 0, MAIN, run), run=run, seed=11)
+    assert live.result.interruption is None
+    if real.interruption is None:
+        assert live.result.record() == {**real.record(), "operator": model.name}
+        return
+    i = real.interruption
+    k = next(n for n, e in enumerate(real.events) if e["type"] == "interrupted")
+    record = cut_record(live, i.at_s, k, i.category, i.phrase, operator=operator)
+    assert record["events"][:-1] == real.events[:k]
+    assert record["events"][-1]["type"] == "interrupted"
+    expected = real.record()
+    for key in ("behavior", "objects", "missed", "false_positives", "false_negatives",
+                "classified", "duration_s"):
+        assert record[key] == expected[key], key
+    if i.reason != "contact":  # a contact batch may log further contacts after the click
+        assert record["contacts"] == expected["contacts"]
+    assert record["interruption"]["feedback"] == {"category": i.category, "phrase": i.phrase}
+
+
+def test_some_of_those_runs_were_interrupted(world):
+    behavior = world.scenario.space.parse_inline(
+        "speed=7.0,padding=0.2,scan_time=1.0,scan_distance=1.0"
+    )
+    model = world.operator("detection-focused")
+    interrupted = [
+        simulate_run(world, behavior, model, run_rng(11, 0, MAIN, r), run=r, seed=11).interruption
+        for r in range(6)
+    ]
+    assert any(i is not None for i in interrupted)
+
+
+def test_a_click_must_be_at_a_frame_of_the_run(world):
+    behavior = world.scenario.space.parse_inline(
+        "speed=3.0,padding=0.5,scan_time=2.0,scan_distance=0.5"
+    )
+    live = precompute(world, behavior, silent(world.operator("speed-focused")), 1, 0, MAIN, 0)
+    for t in (-1.0, live.duration_s + 1, float("nan")):
+        with pytest.raises(ValueError, match="outside the run"):
+            cut_record(live, t, None, "speed", "speed up", operator="human")
+    t = live.events[1]["t_s"]
+    with pytest.raises(ValueError, match="shows"):
+        cut_record(live, t, 0, "speed", "speed up", operator="human")
+    record = cut_record(live, t, None, "speed", "speed up", operator="human")
+    assert record["duration_s"] == t and record["events"][-1]["reason"] == "human"
+
+
+@pytest.mark.parametrize("number", range(4))
+def test_a_bot_through_the_driver_is_a_trust_guided_session(long_study, tmp_path, number):
+    """The driver's agent is run_session's: the same runs, trust, adaptations, explanations."""
+    operator = OPERATORS[number % 2]
+    driver = Driver(long_study, Store(tmp_path))
+    tokens = [driver.join(f"p{k}", by="bot", operator=operator) for k in range(number + 1)]
+    token = tokens[-1]
+    Bot(long_study, operator, DriverFace(driver, token), number).take_part()
+    condition = long_study.condition(driver.state(token)["condition"])
+    settings = SessionSettings(trust=long_study.trust, max_behaviors=30,
+                               explain_with=condition.feedback_base, selector=condition.selector)
+    expected = run_session(long_study.patrol, operator, condition.case_base, settings,
+                           long_study.spec.seed, number).events
+    mine = driver.store.logged(token, "session-event")
+    assert [e["event"] for e in mine] == [e["event"] for e in expected]
+    for got, want in zip(mine, expected):
+        if got["event"] == "run":
+            assert got["trust"] == want["trust"] and got["verdict"] == want["verdict"]
+            g, w = got["record"], want["record"]
+            assert g["behavior"] == w["behavior"] and g["outcome"] == w["outcome"]
+            assert g["by"] == "bot" and g["duration_s"] == w["duration_s"]
+            cut = len(g["events"]) - (g["outcome"] == "interrupted")
+            assert g["events"][:cut] == w["events"][:cut]
+        elif got["event"] == "adapted":
+            for key in ("from", "to", "evaluated_pair", "retrieval", "explanation"):
+                assert got[key] == want[key], key
+        elif got["event"] in ("trustworthy", "session-end"):
+            for key, value in want.items():
+                assert got[key] == value, key
+
+
+def test_a_session_resumes_after_a_restart(study, tmp_path):
+    first = Driver(study, Store(tmp_path))
+    token = first.join("alice")
+    first.consent(token, True)
+    first.begin(token)
+    page = first.view(token)
+    first.watched(token, page["run"])  # the practice
+    page = first.view(token)
+    assert page["phase"] == "run" and page["run"] == "m0"
+    first.watching(token, "m0", 12.5)
+    saved = first.state(token)
+    first.store.close()
+    again = Driver(study, Store(tmp_path))
+    page = again.view(token)
+    assert page["phase"] == "run" and page["run"] == "m0" and page["resume_s"] == 12.5
+    assert again.state(token) == saved and saved["watched_s"] == 12.5
+
+
+def test_steps_out_of_order_change_nothing(driver):
+    token = driver.join("bob")
+    before = driver.state(token)
+    for step in (lambda: driver.begin(token), lambda: driver.watched(token, "m0"),
+                 lambda: driver.interrupt(token, "m0", 1.0, "speed"),
+                 lambda: driver.answer(token, "final", {})):
+        with pytest.raises(StepError):
+            step()
+    assert driver.state(token) == before
+    driver.consent(token, True)
+    driver.begin(token)
+    with pytest.raises(StepError, match="over"):
+        driver.watched(token, "m0")  # the practice comes first
+    with pytest.raises(StepError, match="feedback"):
+        driver.interrupt(token, "p0", 1.0, "speeed")
+    with pytest.raises(StepError, match="not a phrase"):
+        driver.interrupt(token, "p0", 1.0, "speed", "be careful")
+
+
+def test_one_session_per_participant_and_balanced_conditions(driver, study):
+    tokens = [driver.join(f"p{k}") for k in range(6)]
+    assert driver.join("p0") is None
+    assert len(set(tokens)) == 6 and all(len(t) >= 32 for t in tokens)
+    conditions = [driver.state(t)["condition"] for t in tokens]
+    names = [c.name for c in study.conditions]
+    assert conditions == names * 2
+    driver.consent(tokens[0], False)  # a refusal frees its place
+    assert driver.state(driver.join("p6"))["condition"] == names[0]
+
+
+def test_declining_keeps_only_the_refusal(driver):
+    token = driver.join("carol")
+    driver.consent(token, False)
+    assert driver.view(token)["phase"] == "declined"
+    assert driver.store.logged(token) == []
+    assert set(driver.state(token)) == {"phase", "number", "participant", "condition", "by",
+                                        "operator"}
+
+
+def test_a_whole_session_by_hand(driver, study):
+    """Interrupt every run: trust falls to τ_U, the agent adapts and explains."""
+    token = driver.join("dave")
+    driver.consent(token, True)
+    driver.begin(token)
+    driver.interrupt(token, "p0", 0.0, "speed")
+    for _ in range(5):
+        page = driver.view(token)
+        assert page["phase"] == "run"
+        driver.interrupt(token, page["run"], 2.0, "safety", "be careful")
+        page = driver.view(token)
+        assert page["phase"] == "questionnaire" and page["items"][0]["id"] == "trust_percent"
+        with pytest.raises(StepError, match="whole number"):
+            driver.answer(token, "per_run", {"trust_percent": 101})
+        driver.answer(token, "per_run", {"trust_percent": 40})
+    page = driver.view(token)
+    assert page["phase"] == "adaptation" and page["sentence"].startswith("I adapted my behavior")
+    with pytest.raises(StepError, match="would have told"):
+        driver.answer(token, "adaptation", {"change_good": 4})
+    driver.answer(token, "adaptation", {"change_good": 4}, agree=False, would_say="safety")
+    events = driver.store.logged(token, "session-event")
+    assert [e["event"] for e in events] == ["session-start"] + ["run"] * 5 + ["adapted"]
+    assert events[-1]["from"] == events[1]["record"]["behavior"]
+    assert events[5]["trust"] == -5.0 and events[5]["verdict"] == "untrustworthy"
+    assert all(e["record"]["by"] == "human" for e in events[1:6])
+    assert driver.view(token)["phase"] == "run"
+    answers = driver.store.logged(token, "answer")
+    assert answers[-1]["agree"] is False and answers[-1]["would_say"] == "safety"

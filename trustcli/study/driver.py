@@ -1,0 +1,479 @@
+"""One participant's session, step by step: propose run → outcome → trust → adapt → explain.
+
+The driver is the study: routes and bots only call its steps and show what `view` returns.
+Each step loads the session's state from the store, checks the step is the one the session
+is waiting for, does it, and saves the new state with what it logged in one transaction;
+nothing lives only in memory but a cache of precomputed runs, which are functions of the
+study seed. The agent's decisions draw from one generator whose state is saved with the
+session, in the order `trust adapt --learn` draws them (trustcli.sim.session), so a bot
+participant's session is that of `run_session` with the same operator and seed.
+
+Phases: consent → instructions → practice (runs that do not count) → run ⇄ questionnaire /
+adaptation → final → done; or declined.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import secrets
+import time
+from collections import OrderedDict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from trustcli import __version__
+from trustcli.core.behavior import Behavior
+from trustcli.core.cases import EvaluatedPair
+from trustcli.core.explanation import find_explanation
+from trustcli.core.trust import TRUSTWORTHY, UNTRUSTWORTHY, Command
+from trustcli.errors import InputError
+from trustcli.files.load import explanation_data
+from trustcli.sim.session import SCHEMA_VERSION, retrieval_data, session_generators
+from trustcli.study.live import MAIN, PRACTICE, LiveRun, cut_record, precompute, watched_record
+from trustcli.study.spec import Item, Study, silent
+from trustcli.study.store import ANSWER, EVENT, STUDY, Store
+
+CONSENT, INSTRUCTIONS, PRACTICE_RUN, RUN = "consent", "instructions", "practice", "run"
+QUESTIONNAIRE, ADAPTATION, FINAL, DONE, DECLINED = (
+    "questionnaire", "adaptation", "final", "done", "declined"
+)
+PHASES = (CONSENT, INSTRUCTIONS, PRACTICE_RUN, RUN, QUESTIONNAIRE, ADAPTATION, FINAL, DONE,
+          DECLINED)
+#: How a session's main part ended (the session-end event's outcome).
+TRUSTWORTHY_END, GAVE_UP, LENGTH = "trustworthy", "gave-up", "length"
+
+
+class StepError(Exception):
+    """A step the session is not waiting for, or one with bad content (HTTP 409 / 422)."""
+
+    def __init__(self, message: str, status: int = 409):
+        super().__init__(message)
+        self.status = status
+
+
+def code_version() -> str:
+    """trustcli's version and a digest of its Python sources, for the session log."""
+    root = Path(__file__).resolve().parent.parent
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes())
+    return f"{__version__}+{digest.hexdigest()[:12]}"
+
+
+def _pair(pair: EvaluatedPair) -> dict[str, Any]:
+    return {"behavior": pair.behavior.as_dict(), "time_s": round(pair.time_s, 3),
+            "commands": pair.commands}
+
+
+def _ordered(record: dict[str, Any], by: str) -> dict[str, Any]:
+    """A run record with `by` after `operator` and the keys in the simulator's order."""
+    keys = ("kind", "schema_version", "run", "seed", "behavior", "operator", "by", "outcome",
+            "duration_s", "contacts", "missed", "false_positives", "false_negatives",
+            "classified", "interruption", "failure", "objects", "events")
+    record = {**record, "by": by}
+    return {k: record[k] for k in keys if k in record}
+
+
+class Driver:
+    """The sessions of one study, kept in `store`."""
+
+    def __init__(self, study: Study, store: Store, *, cache: int = 256):
+        self.study, self.store = study, store
+        self.version = code_version()
+        self._runs: OrderedDict[tuple, LiveRun] = OrderedDict()
+        self._cache = cache
+        found = store.bind(study.name, study.hashes[str(study.path)])
+        if found is not None:
+            raise InputError(
+                f"the data folder {store.folder} holds sessions of another version of study"
+                f" '{study.name}' (sha256 {found[:12]}…): use a new --data folder",
+                source=str(study.path),
+            )
+
+    # ---- arriving --------------------------------------------------------------------------
+    def join(self, participant: str, *, by: str = "human", operator: str = "human") -> str | None:
+        """A new session for `participant` (condition balanced on the server); its token, or
+        None when that participant already has a session."""
+        if operator != "human":
+            self.study.patrol.operator(operator)
+        token = secrets.token_urlsafe(24)
+        order = [c.name for c in self.study.conditions]
+
+        def choose(counts: dict[str, int]) -> str:
+            return min(order, key=lambda name: (counts.get(name, 0), order.index(name)))
+
+        def state_of(number: int, condition: str) -> dict[str, Any]:
+            return {"phase": CONSENT, "number": number, "participant": participant,
+                    "condition": condition, "by": by, "operator": operator}
+
+        created = self.store.create(token, participant, choose, state_of)
+        return None if created is None else token
+
+    def state(self, token: str) -> dict[str, Any]:
+        state = self.store.load(token)
+        if state is None:
+            raise StepError("no such session", 404)
+        return state
+
+    def _expect(self, state: dict, *phases: str) -> None:
+        if state["phase"] not in phases:
+            raise StepError(f"the session is at '{state['phase']}', not {' or '.join(phases)}")
+
+    # ---- consent and instructions ----------------------------------------------------------
+    def consent(self, token: str, agree: bool) -> None:
+        state = self.state(token)
+        self._expect(state, CONSENT)
+        if not agree:
+            # Nothing is kept but the refusal: the row says declined, no answers, no log.
+            kept = {k: state[k] for k in ("number", "participant", "condition", "by", "operator")}
+            self.store.forget(token)
+            self.store.save(token, {**kept, "phase": DECLINED})
+            return
+        state["phase"] = INSTRUCTIONS
+        self.store.save(token, state, [(STUDY, {"event": "consent", "agree": True,
+                                                "wall": time.time()})])
+
+    def begin(self, token: str) -> None:
+        """The participant has read the instructions: the practice, or the session, starts."""
+        state = self.state(token)
+        self._expect(state, INSTRUCTIONS)
+        logged: list = []
+        if self.study.spec.practice.runs > 0:
+            state.update(phase=PRACTICE_RUN, practice=0, watched_s=0.0)
+        else:
+            self._start_main(state, logged)
+        self.store.save(token, state, logged)
+
+    def _start_main(self, state: dict, logged: list) -> None:
+        _, agent = session_generators(self.study.spec.seed, state["number"])
+        space = self.study.patrol.scenario.space
+        initial = space.random_behavior(agent)
+        state.update(
+            phase=RUN, behavior=initial.as_dict(), evaluated=[initial.as_dict()], past=[],
+            commands=[], time_under=0.0, runs=0, watched_s=0.0, main_started=time.time(),
+            agent=agent.bit_generator.state, queue=[], pending=None, trust=0.0, end=None, final=None,
+        )
+        logged.append((EVENT, self._event(state, "session-start", operator=state["operator"],
+                                          seed=self.study.spec.seed, initial=initial.as_dict(),
+                                          by=state["by"], participant=state["participant"],
+                                          condition=state["condition"], study=self.study.name,
+                                          code=self.version, inputs=self.study.hashes)))
+
+    def _event(self, state: dict, event: str, **data: Any) -> dict[str, Any]:
+        return {"kind": "session-event", "schema_version": SCHEMA_VERSION,
+                "session": state["number"], "event": event, **data}
+
+    # ---- runs ------------------------------------------------------------------------------
+    def run_id(self, state: dict) -> str | None:
+        if state["phase"] == PRACTICE_RUN:
+            return f"p{state['practice']}"
+        if state["phase"] == RUN:
+            return f"m{state['runs']}"
+        return None
+
+    def _behavior(self, values: dict) -> Behavior:
+        return self.study.patrol.scenario.space.behavior(values)
+
+    def live(self, token: str, state: dict | None = None) -> LiveRun:
+        """The current run, precomputed with the session's silent operator (cached)."""
+        state = state or self.state(token)
+        self._expect(state, PRACTICE_RUN, RUN)
+        behavior = self.run_behavior(state)
+        stream, index = ((PRACTICE, state["practice"]) if state["phase"] == PRACTICE_RUN
+                         else (MAIN, state["runs"]))
+        key = (state["number"], stream, index, behavior.indices, state["operator"])
+        if key in self._runs:
+            self._runs.move_to_end(key)
+            return self._runs[key]
+        patrol = self.study.patrol
+        operator = (self.study.human() if state["operator"] == "human"
+                    else silent(patrol.operator(state["operator"])))
+        live = precompute(patrol, behavior, operator, self.study.spec.seed, state["number"],
+                          stream, index)
+        self._runs[key] = live
+        while len(self._runs) > self._cache:
+            self._runs.popitem(last=False)
+        return live
+
+    def run_behavior(self, state: dict) -> Behavior:
+        """The behavior of the current run; a practice run's is the study's or, by default,
+        the session's initial behavior."""
+        if state["phase"] == RUN:
+            return self._behavior(state["behavior"])
+        if self.study.practice_behavior is not None:
+            return self.study.practice_behavior
+        _, agent = session_generators(self.study.spec.seed, state["number"])
+        return self.study.patrol.scenario.space.random_behavior(agent)
+
+    def watching(self, token: str, run: str, t_s: float) -> None:
+        """Where the stream of run `run` has got to, so a reload resumes there."""
+        state = self.state(token)
+        if self.run_id(state) != run:
+            return
+        state["watched_s"] = float(t_s)
+        self.store.save(token, state)
+
+    def interrupt(self, token: str, run: str, t_s: float, category: str, phrase: str | None = None,
+                  *, events_seen: int | None = None, text: str | None = None) -> dict[str, Any]:
+        """The participant interrupted run `run` at the frame of simulated time t_s with
+        feedback of `category` (one of the buttons' phrases, default the first)."""
+        state = self.state(token)
+        self._expect(state, PRACTICE_RUN, RUN)
+        self._same_run(state, run)
+        vocabulary = self.study.patrol.scenario.vocabulary
+        try:
+            kind = vocabulary.category(category)
+        except InputError as error:
+            raise StepError(error.problem, 422) from None
+        phrase = phrase or button_phrase(kind)
+        if phrase not in kind.phrases:
+            raise StepError(f"'{phrase}' is not a phrase of feedback type '{category}'", 422)
+        live = self.live(token, state)
+        try:
+            record = cut_record(live, t_s, events_seen, category, phrase,
+                                operator=state["operator"], text=text)
+        except InputError as error:
+            raise StepError(error.problem, 422) from None
+        return self._outcome(token, state, _ordered(record, state["by"]), t_s)
+
+    def watched(self, token: str, run: str) -> dict[str, Any]:
+        """Run `run` played to its end and the review window passed without an interruption."""
+        state = self.state(token)
+        self._expect(state, PRACTICE_RUN, RUN)
+        self._same_run(state, run)
+        live = self.live(token, state)
+        record = _ordered(watched_record(live, operator=state["operator"]), state["by"])
+        return self._outcome(token, state, record, live.duration_s)
+
+    def _same_run(self, state: dict, run: str) -> None:
+        if self.run_id(state) != run:
+            raise StepError(f"run '{run}' is over; the session is at '{self.run_id(state)}'")
+
+    def _outcome(self, token: str, state: dict, record: dict, duration_s: float) -> dict:
+        logged: list = []
+        if state["phase"] == PRACTICE_RUN:
+            logged.append((STUDY, {"event": "practice", "record": record}))
+            state["practice"] += 1
+            state["watched_s"] = 0.0
+            if state["practice"] >= self.study.spec.practice.runs:
+                self._start_main(state, logged)
+            self.store.save(token, state, logged)
+            return record
+        self._step(state, record, duration_s, logged)
+        self.store.save(token, state, logged)
+        return record
+
+    def _step(self, state: dict, record: dict, duration_s: float, logged: list) -> None:
+        """After a main run: trust, and at τ_U adapt and explain; as run_session does."""
+        study, space = self.study, self.study.patrol.scenario.space
+        agent = np.random.default_rng()
+        agent.bit_generator.state = state["agent"]
+        current = self._behavior(state["behavior"])
+        state["runs"] += 1
+        state["watched_s"] = 0.0
+        state["time_under"] += duration_s
+        interruption = record.get("interruption")
+        state["commands"].append(
+            [record["outcome"], interruption["reason"] if interruption else record.get("failure")]
+        )
+        commands = [Command(o, r) for o, r in state["commands"]]
+        estimate = study.trust.estimate(commands)
+        verdict = study.trust.verdict(estimate)
+        state["trust"] = estimate
+        given = None
+        if interruption is not None:
+            # The draw `trust adapt --learn` makes for its feedback rate, here 1: a human's
+            # feedback always reaches the log; drawn so the agent's stream stays the same.
+            given = bool(agent.random() < 1.0)
+        body = {k: v for k, v in record.items() if k not in ("kind", "schema_version")}
+        logged.append((EVENT, self._event(state, "run", behavior_number=len(state["evaluated"]),
+                                          record=body, trust=estimate, verdict=verdict,
+                                          feedback_given=given)))
+        queue: list[str] = []
+        if study.questionnaires["per_run"]:
+            queue.append("per_run")
+        if verdict == TRUSTWORTHY:
+            logged.append((EVENT, self._event(state, "trustworthy", behavior=current.as_dict(),
+                                              trust=estimate, commands=len(commands))))
+            if study.spec.length.end_when_trustworthy:
+                state["end"] = TRUSTWORTHY_END
+                state["final"] = current.as_dict()
+            else:
+                state.update(commands=[], time_under=0.0)
+        elif verdict == UNTRUSTWORTHY:
+            condition = study.condition(state["condition"])
+            pair = EvaluatedPair(current, state["time_under"], len(commands))
+            state["past"].append([current.as_dict(), state["time_under"], len(commands)])
+            past = [EvaluatedPair(self._behavior(b), t, c) for b, t, c in state["past"]]
+            evaluated = [self._behavior(b) for b in state["evaluated"]]
+            retrieval = condition.case_base.retrieve(past, evaluated, agent)
+            proposed = retrieval.proposed
+            explanation = find_explanation(current, proposed, condition.feedback_base,
+                                           condition.selector, agent)
+            entry = {"from": current.as_dict(), "to": proposed.as_dict(),
+                     "evaluated_pair": _pair(pair), "retrieval": retrieval_data(retrieval),
+                     "explanation": explanation_data(explanation, study.patrol.scenario),
+                     "shown": condition.explanations}
+            logged.append((EVENT, self._event(state, "adapted", **entry)))
+            if len(state["evaluated"]) >= study.spec.length.max_behaviors:
+                state["end"] = GAVE_UP
+            else:
+                state.update(behavior=proposed.as_dict(), commands=[], time_under=0.0)
+                state["evaluated"].append(proposed.as_dict())
+            state["pending"] = {
+                "from": current.as_dict(), "to": proposed.as_dict(),
+                "sentence": explanation.sentence if condition.explanations else None,
+                "expected": explanation.expected_category,
+                "run": state["runs"] - 1,
+            }
+            queue.append(ADAPTATION)
+        state["agent"] = agent.bit_generator.state
+        if state["end"] is None:
+            length = study.spec.length
+            minutes = (time.time() - state["main_started"]) / 60
+            if state["runs"] >= length.commands or minutes >= length.minutes:
+                state["end"] = LENGTH
+        if state["end"] is not None:
+            logged.append((EVENT, self._end_event(state)))
+        state["queue"] = queue
+        self._advance(state)
+
+    def _end_event(self, state: dict) -> dict[str, Any]:
+        final = state.get("final")
+        past = [{"behavior": b, "time_s": round(t, 3), "commands": c}
+                for b, t, c in state["past"]]
+        return self._event(state, "session-end", outcome=state["end"], runs=state["runs"],
+                           behaviors=len(state["evaluated"]), final=final, past=past,
+                           case=final is not None and bool(past))
+
+    def _advance(self, state: dict) -> None:
+        """To the next page: the queued forms, then the next run or the final questionnaire."""
+        if state["queue"]:
+            head = state["queue"][0]
+            state["phase"] = ADAPTATION if head == ADAPTATION else QUESTIONNAIRE
+            state["form"] = head
+            return
+        state["form"] = None
+        if state["end"] is None:
+            state["phase"] = RUN
+        elif self.study.questionnaires["final"]:
+            state["phase"], state["form"] = FINAL, "final"
+        else:
+            state["phase"] = DONE
+
+    # ---- answers ---------------------------------------------------------------------------
+    def items(self, state: dict) -> tuple[Item, ...]:
+        form = state.get("form")
+        if state["phase"] == ADAPTATION:
+            return self.study.questionnaires["per_adaptation"]
+        return self.study.questionnaires[form] if form else ()
+
+    def answer(self, token: str, form: str, answers: dict[str, Any],
+               agree: bool | None = None, would_say: str | None = None) -> None:
+        """The answers to the page the session is at (`form`: per_run, adaptation, final)."""
+        state = self.state(token)
+        self._expect(state, QUESTIONNAIRE, ADAPTATION, FINAL)
+        if state.get("form") != form:
+            raise StepError(f"the session is at form '{state.get('form')}', not '{form}'")
+        checked = check_answers(self.items(state), answers)
+        record: dict[str, Any] = {"form": form, "answers": checked, "wall": time.time()}
+        if state["phase"] == QUESTIONNAIRE:
+            record["run"] = state["runs"] - 1
+        if state["phase"] == ADAPTATION:
+            pending = state["pending"]
+            record.update(run=pending["run"], expected=pending["expected"],
+                          shown=pending["sentence"] is not None)
+            if pending["sentence"] is not None:
+                categories = self.study.patrol.scenario.vocabulary.names
+                if agree is None:
+                    raise StepError("say whether this is what you would have told it", 422)
+                if would_say is not None and would_say not in categories:
+                    raise StepError(f"unknown feedback type '{would_say}'", 422)
+                record.update(agree=agree, would_say=would_say)
+            state["pending"] = None
+        state["queue"] = state["queue"][1:] if state["phase"] != FINAL else []
+        if state["phase"] == FINAL:
+            state["phase"], state["form"] = DONE, None
+        else:
+            self._advance(state)
+        self.store.save(token, state, [(ANSWER, record)])
+
+    # ---- what the page shows ---------------------------------------------------------------
+    def view(self, token: str) -> dict[str, Any]:
+        """What the participant's page shows now: never the condition or the agent's state."""
+        state = self.state(token)
+        spec, phase = self.study.spec, state["phase"]
+        page: dict[str, Any] = {"phase": phase, "title": spec.title or spec.name}
+        if phase == CONSENT:
+            page["text"] = spec.texts.consent
+        elif phase == INSTRUCTIONS:
+            page["text"] = spec.texts.instructions
+            page["buttons"] = feedback_buttons(self.study)
+        elif phase in (PRACTICE_RUN, RUN):
+            practice = phase == PRACTICE_RUN
+            page.update(
+                run=self.run_id(state), practice=practice,
+                number=(state["practice"] if practice else state["runs"]) + 1,
+                of=spec.practice.runs if practice else spec.length.commands,
+                resume_s=state.get("watched_s", 0.0),
+                playback=spec.playback.model_dump(), buttons=feedback_buttons(self.study),
+            )
+            if state["by"] == "bot":
+                page["bot"] = {"behavior": self.run_behavior(state).as_dict()}
+        elif phase in (QUESTIONNAIRE, FINAL):
+            page.update(form=state["form"], items=[i.as_dict() for i in self.items(state)])
+        elif phase == ADAPTATION:
+            pending = state["pending"]
+            page.update(form=ADAPTATION, sentence=pending["sentence"],
+                        items=[i.as_dict() for i in self.items(state)],
+                        categories=[{"name": c.name, "label": button_phrase(c)}
+                                    for c in self.study.patrol.scenario.vocabulary.categories])
+        elif phase == DONE:
+            page.update(text=spec.texts.thanks, code=spec.completion_code)
+        return page
+
+
+def button_phrase(category) -> str:
+    """What a feedback button says: the first thing the scenario's operators say for it."""
+    return category.synonyms[0] if category.synonyms else category.phrase
+
+
+def feedback_buttons(study: Study) -> list[dict[str, str]]:
+    return [{"category": c.name, "phrase": button_phrase(c)}
+            for c in study.patrol.scenario.vocabulary.categories]
+
+
+def check_answers(items: tuple[Item, ...], answers: dict[str, Any]) -> dict[str, Any]:
+    """The answers to `items`, each checked against its item; StepError (422) otherwise."""
+    known = {i.id: i for i in items}
+    unknown = sorted(set(answers) - set(known))
+    if unknown:
+        raise StepError(f"unknown item '{unknown[0]}'", 422)
+    checked: dict[str, Any] = {}
+    for item in items:
+        value = answers.get(item.id)
+        if value is None or value == "":
+            if item.required:
+                raise StepError(f"item '{item.id}' needs an answer", 422)
+            checked[item.id] = None
+            continue
+        if item.type in ("scale", "percent"):
+            low, high = (item.min, item.max) if item.type == "scale" else (0, 100)
+            if isinstance(value, bool) or not isinstance(value, int | float) or not (
+                math.isfinite(value) and value == int(value) and low <= value <= high
+            ):
+                raise StepError(f"item '{item.id}' takes a whole number {low} … {high}", 422)
+            checked[item.id] = int(value)
+        elif item.type == "choice":
+            if value not in item.options:
+                raise StepError(f"item '{item.id}' takes one of its options", 422)
+            checked[item.id] = value
+        else:
+            if not isinstance(value, str) or len(value) > item.max_length:
+                raise StepError(f"item '{item.id}' takes text up to {item.max_length} characters",
+                                422)
+            checked[item.id] = value
+    return checked

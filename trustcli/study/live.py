@@ -1,0 +1,163 @@
+"""Live runs: precomputed with a silent operator, played out frame by frame, cut at a click.
+
+A run is a function of (scenario, behavior, seed, run index), and the operator's draws
+happen whether or not it interrupts; so the run a silent operator watches equals, event for
+event, the run an interrupting operator ends, up to the interruption. A participant's run is
+therefore the silent run cut at the time of the frame they saw when they clicked
+(`cut_record`); tests hold this prefix property against the simulated operators.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from trustcli.core.behavior import Behavior
+from trustcli.errors import InputError
+from trustcli.sim.engine import RunResult, simulate_run
+from trustcli.sim.world import OperatorModel, Patrol
+
+#: Which generator a run draws from: main-session run r uses SeedSequence(seed,
+#: spawn_key=(session, 0, r)) as `trust adapt --learn` does; practice run k (session, 2, k).
+MAIN, PRACTICE = 0, 2
+
+
+def run_rng(seed: int, session: int, stream: int, index: int) -> np.random.Generator:
+    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(session, stream, index)))
+
+
+@dataclass(frozen=True)
+class LiveRun:
+    """A silent run and what is needed to play it: `times`/`xy` sample the robot's path."""
+
+    result: RunResult
+    times: tuple[float, ...]
+    xy: tuple[tuple[float, float], ...]
+
+    @property
+    def duration_s(self) -> float:
+        return self.result.duration_s
+
+    @property
+    def events(self) -> list[dict[str, Any]]:
+        return self.result.events
+
+    def position(self, t: float) -> tuple[float, float]:
+        """The robot at simulated time t [s], linear between the path's samples [m]."""
+        k = bisect.bisect_right(self.times, t)
+        if k <= 0:
+            return self.xy[0]
+        if k >= len(self.times):
+            return self.xy[-1]
+        t0, t1 = self.times[k - 1], self.times[k]
+        (x0, y0), (x1, y1) = self.xy[k - 1], self.xy[k]
+        u = 0.0 if t1 <= t0 else (t - t0) / (t1 - t0)
+        return x0 + u * (x1 - x0), y0 + u * (y1 - y0)
+
+    def seen_by(self, t: float) -> int:
+        """How many events a page has shown by its frame at simulated time t: all with t_s ≤ t
+        (events carry their time rounded to the millisecond, so t is compared so rounded)."""
+        return bisect.bisect_right([e["t_s"] for e in self.events], round(t, 3))
+
+    def frames(self, start_s: float, step_s: float) -> Iterator[dict[str, Any]]:
+        """The frames from `start_s` every `step_s` simulated seconds to the end: the robot's
+        position and the events that came since the previous frame (from start_s, every
+        event up to it, so a resumed page redraws what it had shown)."""
+        t = min(max(start_s, 0.0), self.duration_s)
+        sent = 0
+        while True:
+            upto = self.seen_by(t)
+            x, y = self.position(t)
+            yield {"t": round(t, 3), "x": round(x, 3), "y": round(y, 3), "events": self.events[sent:upto],
+                   "seen": upto, "end": t >= self.duration_s}
+            sent = upto
+            if t >= self.duration_s:
+                return
+            t = min(t + step_s, self.duration_s)
+
+
+def precompute(
+    patrol: Patrol, behavior: Behavior, operator: OperatorModel, seed: int, session: int,
+    stream: int, index: int,
+) -> LiveRun:
+    """The run `index` of `stream` of session `session`, watched by the silent `operator`."""
+    result = simulate_run(
+        patrol, behavior, operator, run_rng(seed, session, stream, index), run=index, seed=seed,
+        record_path=True,
+    )
+    path = result.path
+    times = tuple(float(v) for v in path[:, 0])
+    xy = tuple((float(a), float(b)) for a, b in path[:, 1:3])
+    end = result.events[-1]["at"] if result.events else list(patrol.world.start)
+    if not times or times[-1] < result.duration_s:
+        times += (result.duration_s,)
+        xy += ((float(end[0]), float(end[1])),)
+    return LiveRun(result, times, xy)
+
+
+def cut_record(
+    live: LiveRun,
+    t_s: float,
+    events_seen: int | None,
+    category: str,
+    phrase: str,
+    *,
+    operator: str,
+    text: str | None = None,
+) -> dict[str, Any]:
+    """The run record of `live` interrupted at the frame of simulated time `t_s`, after the
+    page had shown `events_seen` events (default: all with t_s ≤ t_s), with the feedback
+    (category, phrase) and the participant's optional free text.
+
+    Raises:
+        InputError: t_s outside the run, or events_seen not what a frame at t_s shows.
+    """
+    result = live.result
+    if not (math.isfinite(t_s) and 0.0 <= t_s <= result.duration_s):
+        raise InputError(f"t_s {t_s} is outside the run (0 … {result.duration_s:.3f} s)")
+    times = [e["t_s"] for e in result.events]
+    shown = round(t_s, 3)
+    least, most = bisect.bisect_left(times, shown), bisect.bisect_right(times, shown)
+    seen = most if events_seen is None else events_seen
+    if not least <= seen <= most:
+        raise InputError(f"a frame at {t_s} s shows {least} … {most} events, not {seen}")
+    events = [dict(e) for e in result.events[:seen]]
+    x, y = live.position(t_s)
+    interrupted = {"t_s": round(t_s, 3), "type": "interrupted", "at": [round(x, 2), round(y, 2)],
+                   "reason": "human", "category": category, "phrase": phrase}
+    if text:
+        interrupted["text"] = text
+    events.append(interrupted)
+    said = {e["object"]: e["said"] for e in events if e["type"] == "classified"}
+    wrong = [e for e in events if e["type"] == "classified" and not e["correct"]]
+    dangerous = {o.index: o.dangerous for o in result.objects}
+    record = result.record()
+    record.update(
+        operator=operator,
+        outcome="interrupted",
+        duration_s=round(t_s, 3),
+        contacts=sum(e["type"] == "contact" for e in events),
+        missed=sum(e["type"] == "missed" for e in events),
+        false_positives=sum(not dangerous[e["object"]] for e in wrong),
+        false_negatives=sum(dangerous[e["object"]] for e in wrong),
+        classified=len(said),
+        interruption={"reason": "human", "at_s": round(t_s, 3),
+                      "feedback": {"category": category, "phrase": phrase}},
+    )
+    record.pop("failure", None)
+    for o, data in zip(result.objects, record["objects"]):
+        data["said"] = said.get(o.index)
+    record["events"] = events
+    return record
+
+
+def watched_record(live: LiveRun, *, operator: str) -> dict[str, Any]:
+    """The record of a run nobody interrupted: the silent run as it ended."""
+    record = live.result.record()
+    record["operator"] = operator
+    return record
