@@ -48,8 +48,10 @@ texts:
     The robot drives from its start (S) to the goal (G). Each patrol it finds the suspicious
     objects near its way, drives up to each, scans it, and calls it dangerous (red) or
     harmless (green). The ring round each object shows what it really is.
+
     Interrupt the robot whenever it does something you would not accept: too slow, too close
     to obstacles, a wrong call, or an object it drove past. Pick the button that says why.
+
     After some patrols the robot may change how it behaves. First comes one practice patrol
     that does not count.
   thanks: Thank you for taking part. Your completion code is below.

@@ -826,6 +826,11 @@ def _version(value: bool) -> None:
         raise typer.Exit()
 
 
+from trustcli.study.cli import study_app  # noqa: E402  (`trust study …`, docs/study.md)
+
+app.add_typer(study_app, name="study")
+
+
 @app.callback()
 def _root(
     version: Annotated[

@@ -44,8 +44,9 @@ def long_study(tmp_path_factory):
     from trustcli.study.spec import load_study
 
     folder = tmp_path_factory.mktemp("long")
-    return load_study(write_study(folder, length={"commands": 1000, "minutes": 600,
-                                                  "max_behaviors": 30}))
+    return load_study(
+        write_study(folder, length={"commands": 1000, "minutes": 600, "max_behaviors": 30})
+    )
 
 
 @pytest.fixture

@@ -35,8 +35,15 @@ def test_a_silent_run_cut_at_the_interruption_is_the_interrupted_run(world, oper
     assert record["events"][:-1] == real.events[:k]
     assert record["events"][-1]["type"] == "interrupted"
     expected = real.record()
-    for key in ("behavior", "objects", "missed", "false_positives", "false_negatives",
-                "classified", "duration_s"):
+    for key in (
+        "behavior",
+        "objects",
+        "missed",
+        "false_positives",
+        "false_negatives",
+        "classified",
+        "duration_s",
+    ):
         assert record[key] == expected[key], key
     if i.reason != "contact":  # a contact batch may log further contacts after the click
         assert record["contacts"] == expected["contacts"]
@@ -79,10 +86,15 @@ def test_a_bot_through_the_driver_is_a_trust_guided_session(long_study, tmp_path
     token = tokens[-1]
     Bot(long_study, operator, DriverFace(driver, token), number).take_part()
     condition = long_study.condition(driver.state(token)["condition"])
-    settings = SessionSettings(trust=long_study.trust, max_behaviors=30,
-                               explain_with=condition.feedback_base, selector=condition.selector)
-    expected = run_session(long_study.patrol, operator, condition.case_base, settings,
-                           long_study.spec.seed, number).events
+    settings = SessionSettings(
+        trust=long_study.trust,
+        max_behaviors=30,
+        explain_with=condition.feedback_base,
+        selector=condition.selector,
+    )
+    expected = run_session(
+        long_study.patrol, operator, condition.case_base, settings, long_study.spec.seed, number
+    ).events
     mine = driver.store.logged(token, "session-event")
     assert [e["event"] for e in mine] == [e["event"] for e in expected]
     for got, want in zip(mine, expected):
@@ -122,9 +134,12 @@ def test_a_session_resumes_after_a_restart(study, tmp_path):
 def test_steps_out_of_order_change_nothing(driver):
     token = driver.join("bob")
     before = driver.state(token)
-    for step in (lambda: driver.begin(token), lambda: driver.watched(token, "m0"),
-                 lambda: driver.interrupt(token, "m0", 1.0, "speed"),
-                 lambda: driver.answer(token, "final", {})):
+    for step in (
+        lambda: driver.begin(token),
+        lambda: driver.watched(token, "m0"),
+        lambda: driver.interrupt(token, "m0", 1.0, "speed"),
+        lambda: driver.answer(token, "final", {}),
+    ):
         with pytest.raises(StepError):
             step()
     assert driver.state(token) == before
@@ -154,8 +169,14 @@ def test_declining_keeps_only_the_refusal(driver):
     driver.consent(token, False)
     assert driver.view(token)["phase"] == "declined"
     assert driver.store.logged(token) == []
-    assert set(driver.state(token)) == {"phase", "number", "participant", "condition", "by",
-                                        "operator"}
+    assert set(driver.state(token)) == {
+        "phase",
+        "number",
+        "participant",
+        "condition",
+        "by",
+        "operator",
+    }
 
 
 def test_a_whole_session_by_hand(driver, study):

@@ -24,11 +24,13 @@ class Participant(Protocol):
     def view(self) -> dict[str, Any]: ...
     def consent(self, agree: bool) -> None: ...
     def begin(self) -> None: ...
-    def interrupt(self, run: str, t_s: float, events_seen: int, category: str,
-                  phrase: str) -> None: ...
+    def interrupt(
+        self, run: str, t_s: float, events_seen: int, category: str, phrase: str
+    ) -> None: ...
     def watched(self, run: str) -> None: ...
-    def answer(self, form: str, answers: dict, agree: bool | None,
-               would_say: str | None) -> None: ...
+    def answer(
+        self, form: str, answers: dict, agree: bool | None, would_say: str | None
+    ) -> None: ...
 
 
 class DriverFace:
@@ -77,22 +79,30 @@ class HttpFace:
         self._post("begin", {})
 
     def interrupt(self, run, t_s, events_seen, category, phrase):
-        self._post("interrupt", {"run": run, "t_s": t_s, "events_seen": events_seen,
-                                 "category": category, "phrase": phrase})
+        self._post(
+            "interrupt",
+            {
+                "run": run,
+                "t_s": t_s,
+                "events_seen": events_seen,
+                "category": category,
+                "phrase": phrase,
+            },
+        )
 
     def watched(self, run):
         self._post("watched", {"run": run})
 
     def answer(self, form, answers, agree, would_say):
-        self._post("answer", {"form": form, "answers": answers, "agree": agree,
-                              "would_say": would_say})
+        self._post(
+            "answer", {"form": form, "answers": answers, "agree": agree, "would_say": would_say}
+        )
 
 
 class Bot:
     """A simulated operator taking part through `face`; `number` is its session's number."""
 
-    def __init__(self, study: Study, operator: str, face: Participant, number: int,
-                 seed: int = 0):
+    def __init__(self, study: Study, operator: str, face: Participant, number: int, seed: int = 0):
         self.study, self.face, self.number = study, face, number
         self.operator = study.patrol.operator(operator)
         self.rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(number, 7)))
@@ -127,9 +137,14 @@ class Bot:
         stream, index = (PRACTICE, int(run[1:])) if run[0] == "p" else (MAIN, int(run[1:]))
         # A bot session's page says what the robot runs with; a person's never does.
         behavior = self.study.patrol.scenario.space.behavior(page["bot"]["behavior"])
-        result = simulate_run(self.study.patrol, behavior, self.operator,
-                              run_rng(self.study.spec.seed, self.number, stream, index),
-                              run=index, seed=self.study.spec.seed)
+        result = simulate_run(
+            self.study.patrol,
+            behavior,
+            self.operator,
+            run_rng(self.study.spec.seed, self.number, stream, index),
+            run=index,
+            seed=self.study.spec.seed,
+        )
         if result.interruption is None:
             self.face.watched(run)
             return
@@ -157,8 +172,8 @@ class Bot:
             if self.given:
                 would_say = max(reversed(self.given), key=self.given.count)
             vocabulary = self.study.patrol.scenario.vocabulary
-            expected = next(c.name for c in vocabulary.categories
-                            if page["sentence"].endswith(c.phrase))
+            expected = next(
+                c.name for c in vocabulary.categories if page["sentence"].endswith(c.phrase)
+            )
             agree = would_say == expected
         self.face.answer(page["form"], answers, agree, would_say)
-

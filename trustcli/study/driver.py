@@ -38,10 +38,23 @@ from trustcli.study.store import ANSWER, EVENT, STUDY, Store
 
 CONSENT, INSTRUCTIONS, PRACTICE_RUN, RUN = "consent", "instructions", "practice", "run"
 QUESTIONNAIRE, ADAPTATION, FINAL, DONE, DECLINED = (
-    "questionnaire", "adaptation", "final", "done", "declined"
+    "questionnaire",
+    "adaptation",
+    "final",
+    "done",
+    "declined",
 )
-PHASES = (CONSENT, INSTRUCTIONS, PRACTICE_RUN, RUN, QUESTIONNAIRE, ADAPTATION, FINAL, DONE,
-          DECLINED)
+PHASES = (
+    CONSENT,
+    INSTRUCTIONS,
+    PRACTICE_RUN,
+    RUN,
+    QUESTIONNAIRE,
+    ADAPTATION,
+    FINAL,
+    DONE,
+    DECLINED,
+)
 #: How a session's main part ended (the session-end event's outcome).
 TRUSTWORTHY_END, GAVE_UP, LENGTH = "trustworthy", "gave-up", "length"
 
@@ -64,15 +77,35 @@ def code_version() -> str:
 
 
 def _pair(pair: EvaluatedPair) -> dict[str, Any]:
-    return {"behavior": pair.behavior.as_dict(), "time_s": round(pair.time_s, 3),
-            "commands": pair.commands}
+    return {
+        "behavior": pair.behavior.as_dict(),
+        "time_s": round(pair.time_s, 3),
+        "commands": pair.commands,
+    }
 
 
 def _ordered(record: dict[str, Any], by: str) -> dict[str, Any]:
     """A run record with `by` after `operator` and the keys in the simulator's order."""
-    keys = ("kind", "schema_version", "run", "seed", "behavior", "operator", "by", "outcome",
-            "duration_s", "contacts", "missed", "false_positives", "false_negatives",
-            "classified", "interruption", "failure", "objects", "events")
+    keys = (
+        "kind",
+        "schema_version",
+        "run",
+        "seed",
+        "behavior",
+        "operator",
+        "by",
+        "outcome",
+        "duration_s",
+        "contacts",
+        "missed",
+        "false_positives",
+        "false_negatives",
+        "classified",
+        "interruption",
+        "failure",
+        "objects",
+        "events",
+    )
     record = {**record, "by": by}
     return {k: record[k] for k in keys if k in record}
 
@@ -106,8 +139,14 @@ class Driver:
             return min(order, key=lambda name: (counts.get(name, 0), order.index(name)))
 
         def state_of(number: int, condition: str) -> dict[str, Any]:
-            return {"phase": CONSENT, "number": number, "participant": participant,
-                    "condition": condition, "by": by, "operator": operator}
+            return {
+                "phase": CONSENT,
+                "number": number,
+                "participant": participant,
+                "condition": condition,
+                "by": by,
+                "operator": operator,
+            }
 
         created = self.store.create(token, participant, choose, state_of)
         return None if created is None else token
@@ -133,8 +172,9 @@ class Driver:
             self.store.save(token, {**kept, "phase": DECLINED})
             return
         state["phase"] = INSTRUCTIONS
-        self.store.save(token, state, [(STUDY, {"event": "consent", "agree": True,
-                                                "wall": time.time()})])
+        self.store.save(
+            token, state, [(STUDY, {"event": "consent", "agree": True, "wall": time.time()})]
+        )
 
     def begin(self, token: str) -> None:
         """The participant has read the instructions: the practice, or the session, starts."""
@@ -152,19 +192,49 @@ class Driver:
         space = self.study.patrol.scenario.space
         initial = space.random_behavior(agent)
         state.update(
-            phase=RUN, behavior=initial.as_dict(), evaluated=[initial.as_dict()], past=[],
-            commands=[], time_under=0.0, runs=0, watched_s=0.0, main_started=time.time(),
-            agent=agent.bit_generator.state, queue=[], pending=None, trust=0.0, end=None, final=None,
+            phase=RUN,
+            behavior=initial.as_dict(),
+            evaluated=[initial.as_dict()],
+            past=[],
+            commands=[],
+            time_under=0.0,
+            runs=0,
+            watched_s=0.0,
+            main_started=time.time(),
+            agent=agent.bit_generator.state,
+            queue=[],
+            pending=None,
+            trust=0.0,
+            end=None,
+            final=None,
         )
-        logged.append((EVENT, self._event(state, "session-start", operator=state["operator"],
-                                          seed=self.study.spec.seed, initial=initial.as_dict(),
-                                          by=state["by"], participant=state["participant"],
-                                          condition=state["condition"], study=self.study.name,
-                                          code=self.version, inputs=self.study.hashes)))
+        logged.append(
+            (
+                EVENT,
+                self._event(
+                    state,
+                    "session-start",
+                    operator=state["operator"],
+                    seed=self.study.spec.seed,
+                    initial=initial.as_dict(),
+                    by=state["by"],
+                    participant=state["participant"],
+                    condition=state["condition"],
+                    study=self.study.name,
+                    code=self.version,
+                    inputs=self.study.hashes,
+                ),
+            )
+        )
 
     def _event(self, state: dict, event: str, **data: Any) -> dict[str, Any]:
-        return {"kind": "session-event", "schema_version": SCHEMA_VERSION,
-                "session": state["number"], "event": event, **data}
+        return {
+            "kind": "session-event",
+            "schema_version": SCHEMA_VERSION,
+            "session": state["number"],
+            "event": event,
+            **data,
+        }
 
     # ---- runs ------------------------------------------------------------------------------
     def run_id(self, state: dict) -> str | None:
@@ -182,17 +252,24 @@ class Driver:
         state = state or self.state(token)
         self._expect(state, PRACTICE_RUN, RUN)
         behavior = self.run_behavior(state)
-        stream, index = ((PRACTICE, state["practice"]) if state["phase"] == PRACTICE_RUN
-                         else (MAIN, state["runs"]))
+        stream, index = (
+            (PRACTICE, state["practice"])
+            if state["phase"] == PRACTICE_RUN
+            else (MAIN, state["runs"])
+        )
         key = (state["number"], stream, index, behavior.indices, state["operator"])
         if key in self._runs:
             self._runs.move_to_end(key)
             return self._runs[key]
         patrol = self.study.patrol
-        operator = (self.study.human() if state["operator"] == "human"
-                    else silent(patrol.operator(state["operator"])))
-        live = precompute(patrol, behavior, operator, self.study.spec.seed, state["number"],
-                          stream, index)
+        operator = (
+            self.study.human()
+            if state["operator"] == "human"
+            else silent(patrol.operator(state["operator"]))
+        )
+        live = precompute(
+            patrol, behavior, operator, self.study.spec.seed, state["number"], stream, index
+        )
         self._runs[key] = live
         while len(self._runs) > self._cache:
             self._runs.popitem(last=False)
@@ -216,8 +293,17 @@ class Driver:
         state["watched_s"] = float(t_s)
         self.store.save(token, state)
 
-    def interrupt(self, token: str, run: str, t_s: float, category: str, phrase: str | None = None,
-                  *, events_seen: int | None = None, text: str | None = None) -> dict[str, Any]:
+    def interrupt(
+        self,
+        token: str,
+        run: str,
+        t_s: float,
+        category: str,
+        phrase: str | None = None,
+        *,
+        events_seen: int | None = None,
+        text: str | None = None,
+    ) -> dict[str, Any]:
         """The participant interrupted run `run` at the frame of simulated time t_s with
         feedback of `category` (one of the buttons' phrases, default the first)."""
         state = self.state(token)
@@ -233,8 +319,9 @@ class Driver:
             raise StepError(f"'{phrase}' is not a phrase of feedback type '{category}'", 422)
         live = self.live(token, state)
         try:
-            record = cut_record(live, t_s, events_seen, category, phrase,
-                                operator=state["operator"], text=text)
+            record = cut_record(
+                live, t_s, events_seen, category, phrase, operator=state["operator"], text=text
+            )
         except InputError as error:
             raise StepError(error.problem, 422) from None
         return self._outcome(token, state, _ordered(record, state["by"]), t_s)
@@ -268,7 +355,7 @@ class Driver:
 
     def _step(self, state: dict, record: dict, duration_s: float, logged: list) -> None:
         """After a main run: trust, and at τ_U adapt and explain; as run_session does."""
-        study, space = self.study, self.study.patrol.scenario.space
+        study = self.study
         agent = np.random.default_rng()
         agent.bit_generator.state = state["agent"]
         current = self._behavior(state["behavior"])
@@ -289,15 +376,36 @@ class Driver:
             # feedback always reaches the log; drawn so the agent's stream stays the same.
             given = bool(agent.random() < 1.0)
         body = {k: v for k, v in record.items() if k not in ("kind", "schema_version")}
-        logged.append((EVENT, self._event(state, "run", behavior_number=len(state["evaluated"]),
-                                          record=body, trust=estimate, verdict=verdict,
-                                          feedback_given=given)))
+        logged.append(
+            (
+                EVENT,
+                self._event(
+                    state,
+                    "run",
+                    behavior_number=len(state["evaluated"]),
+                    record=body,
+                    trust=estimate,
+                    verdict=verdict,
+                    feedback_given=given,
+                ),
+            )
+        )
         queue: list[str] = []
         if study.questionnaires["per_run"]:
             queue.append("per_run")
         if verdict == TRUSTWORTHY:
-            logged.append((EVENT, self._event(state, "trustworthy", behavior=current.as_dict(),
-                                              trust=estimate, commands=len(commands))))
+            logged.append(
+                (
+                    EVENT,
+                    self._event(
+                        state,
+                        "trustworthy",
+                        behavior=current.as_dict(),
+                        trust=estimate,
+                        commands=len(commands),
+                    ),
+                )
+            )
             if study.spec.length.end_when_trustworthy:
                 state["end"] = TRUSTWORTHY_END
                 state["final"] = current.as_dict()
@@ -311,12 +419,17 @@ class Driver:
             evaluated = [self._behavior(b) for b in state["evaluated"]]
             retrieval = condition.case_base.retrieve(past, evaluated, agent)
             proposed = retrieval.proposed
-            explanation = find_explanation(current, proposed, condition.feedback_base,
-                                           condition.selector, agent)
-            entry = {"from": current.as_dict(), "to": proposed.as_dict(),
-                     "evaluated_pair": _pair(pair), "retrieval": retrieval_data(retrieval),
-                     "explanation": explanation_data(explanation, study.patrol.scenario),
-                     "shown": condition.explanations}
+            explanation = find_explanation(
+                current, proposed, condition.feedback_base, condition.selector, agent
+            )
+            entry = {
+                "from": current.as_dict(),
+                "to": proposed.as_dict(),
+                "evaluated_pair": _pair(pair),
+                "retrieval": retrieval_data(retrieval),
+                "explanation": explanation_data(explanation, study.patrol.scenario),
+                "shown": condition.explanations,
+            }
             logged.append((EVENT, self._event(state, "adapted", **entry)))
             if len(state["evaluated"]) >= study.spec.length.max_behaviors:
                 state["end"] = GAVE_UP
@@ -324,7 +437,8 @@ class Driver:
                 state.update(behavior=proposed.as_dict(), commands=[], time_under=0.0)
                 state["evaluated"].append(proposed.as_dict())
             state["pending"] = {
-                "from": current.as_dict(), "to": proposed.as_dict(),
+                "from": current.as_dict(),
+                "to": proposed.as_dict(),
                 "sentence": explanation.sentence if condition.explanations else None,
                 "expected": explanation.expected_category,
                 "run": state["runs"] - 1,
@@ -343,11 +457,17 @@ class Driver:
 
     def _end_event(self, state: dict) -> dict[str, Any]:
         final = state.get("final")
-        past = [{"behavior": b, "time_s": round(t, 3), "commands": c}
-                for b, t, c in state["past"]]
-        return self._event(state, "session-end", outcome=state["end"], runs=state["runs"],
-                           behaviors=len(state["evaluated"]), final=final, past=past,
-                           case=final is not None and bool(past))
+        past = [{"behavior": b, "time_s": round(t, 3), "commands": c} for b, t, c in state["past"]]
+        return self._event(
+            state,
+            "session-end",
+            outcome=state["end"],
+            runs=state["runs"],
+            behaviors=len(state["evaluated"]),
+            final=final,
+            past=past,
+            case=final is not None and bool(past),
+        )
 
     def _advance(self, state: dict) -> None:
         """To the next page: the queued forms, then the next run or the final questionnaire."""
@@ -371,8 +491,14 @@ class Driver:
             return self.study.questionnaires["per_adaptation"]
         return self.study.questionnaires[form] if form else ()
 
-    def answer(self, token: str, form: str, answers: dict[str, Any],
-               agree: bool | None = None, would_say: str | None = None) -> None:
+    def answer(
+        self,
+        token: str,
+        form: str,
+        answers: dict[str, Any],
+        agree: bool | None = None,
+        would_say: str | None = None,
+    ) -> None:
         """The answers to the page the session is at (`form`: per_run, adaptation, final)."""
         state = self.state(token)
         self._expect(state, QUESTIONNAIRE, ADAPTATION, FINAL)
@@ -384,8 +510,11 @@ class Driver:
             record["run"] = state["runs"] - 1
         if state["phase"] == ADAPTATION:
             pending = state["pending"]
-            record.update(run=pending["run"], expected=pending["expected"],
-                          shown=pending["sentence"] is not None)
+            record.update(
+                run=pending["run"],
+                expected=pending["expected"],
+                shown=pending["sentence"] is not None,
+            )
             if pending["sentence"] is not None:
                 categories = self.study.patrol.scenario.vocabulary.names
                 if agree is None:
@@ -415,11 +544,13 @@ class Driver:
         elif phase in (PRACTICE_RUN, RUN):
             practice = phase == PRACTICE_RUN
             page.update(
-                run=self.run_id(state), practice=practice,
+                run=self.run_id(state),
+                practice=practice,
                 number=(state["practice"] if practice else state["runs"]) + 1,
                 of=spec.practice.runs if practice else spec.length.commands,
                 resume_s=state.get("watched_s", 0.0),
-                playback=spec.playback.model_dump(), buttons=feedback_buttons(self.study),
+                playback=spec.playback.model_dump(),
+                buttons=feedback_buttons(self.study),
             )
             if state["by"] == "bot":
                 page["bot"] = {"behavior": self.run_behavior(state).as_dict()}
@@ -427,10 +558,15 @@ class Driver:
             page.update(form=state["form"], items=[i.as_dict() for i in self.items(state)])
         elif phase == ADAPTATION:
             pending = state["pending"]
-            page.update(form=ADAPTATION, sentence=pending["sentence"],
-                        items=[i.as_dict() for i in self.items(state)],
-                        categories=[{"name": c.name, "label": button_phrase(c)}
-                                    for c in self.study.patrol.scenario.vocabulary.categories])
+            page.update(
+                form=ADAPTATION,
+                sentence=pending["sentence"],
+                items=[i.as_dict() for i in self.items(state)],
+                categories=[
+                    {"name": c.name, "label": button_phrase(c)}
+                    for c in self.study.patrol.scenario.vocabulary.categories
+                ],
+            )
         elif phase == DONE:
             page.update(text=spec.texts.thanks, code=spec.completion_code)
         return page
@@ -442,8 +578,10 @@ def button_phrase(category) -> str:
 
 
 def feedback_buttons(study: Study) -> list[dict[str, str]]:
-    return [{"category": c.name, "phrase": button_phrase(c)}
-            for c in study.patrol.scenario.vocabulary.categories]
+    return [
+        {"category": c.name, "phrase": button_phrase(c)}
+        for c in study.patrol.scenario.vocabulary.categories
+    ]
 
 
 def check_answers(items: tuple[Item, ...], answers: dict[str, Any]) -> dict[str, Any]:
@@ -462,8 +600,10 @@ def check_answers(items: tuple[Item, ...], answers: dict[str, Any]) -> dict[str,
             continue
         if item.type in ("scale", "percent"):
             low, high = (item.min, item.max) if item.type == "scale" else (0, 100)
-            if isinstance(value, bool) or not isinstance(value, int | float) or not (
-                math.isfinite(value) and value == int(value) and low <= value <= high
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, int | float)
+                or not (math.isfinite(value) and value == int(value) and low <= value <= high)
             ):
                 raise StepError(f"item '{item.id}' takes a whole number {low} … {high}", 422)
             checked[item.id] = int(value)
@@ -473,7 +613,8 @@ def check_answers(items: tuple[Item, ...], answers: dict[str, Any]) -> dict[str,
             checked[item.id] = value
         else:
             if not isinstance(value, str) or len(value) > item.max_length:
-                raise StepError(f"item '{item.id}' takes text up to {item.max_length} characters",
-                                422)
+                raise StepError(
+                    f"item '{item.id}' takes text up to {item.max_length} characters", 422
+                )
             checked[item.id] = value
     return checked

@@ -73,8 +73,14 @@ class LiveRun:
         while True:
             upto = self.seen_by(t)
             x, y = self.position(t)
-            yield {"t": round(t, 3), "x": round(x, 3), "y": round(y, 3), "events": self.events[sent:upto],
-                   "seen": upto, "end": t >= self.duration_s}
+            yield {
+                "t": round(t, 3),
+                "x": round(x, 3),
+                "y": round(y, 3),
+                "events": self.events[sent:upto],
+                "seen": upto,
+                "end": t >= self.duration_s,
+            }
             sent = upto
             if t >= self.duration_s:
                 return
@@ -82,12 +88,22 @@ class LiveRun:
 
 
 def precompute(
-    patrol: Patrol, behavior: Behavior, operator: OperatorModel, seed: int, session: int,
-    stream: int, index: int,
+    patrol: Patrol,
+    behavior: Behavior,
+    operator: OperatorModel,
+    seed: int,
+    session: int,
+    stream: int,
+    index: int,
 ) -> LiveRun:
     """The run `index` of `stream` of session `session`, watched by the silent `operator`."""
     result = simulate_run(
-        patrol, behavior, operator, run_rng(seed, session, stream, index), run=index, seed=seed,
+        patrol,
+        behavior,
+        operator,
+        run_rng(seed, session, stream, index),
+        run=index,
+        seed=seed,
         record_path=True,
     )
     path = result.path
@@ -128,8 +144,15 @@ def cut_record(
         raise InputError(f"a frame at {t_s} s shows {least} … {most} events, not {seen}")
     events = [dict(e) for e in result.events[:seen]]
     x, y = live.position(t_s)
-    interrupted = {"t_s": round(t_s, 3), "type": "interrupted", "at": [round(x, 2), round(y, 2)],
-                   "reason": "human", "category": category, "phrase": phrase}
+    interrupted = {
+        "t_s": round(t_s, 3),
+        "type": "interrupted",
+        "at": [round(x, 2), round(y, 2)],
+        "reason": "human",
+        "category": category,
+        "phrase": phrase,
+        "click_s": t_s,
+    }  # the click's time exactly, for `trust study replay`
     if text:
         interrupted["text"] = text
     events.append(interrupted)
@@ -146,8 +169,11 @@ def cut_record(
         false_positives=sum(not dangerous[e["object"]] for e in wrong),
         false_negatives=sum(dangerous[e["object"]] for e in wrong),
         classified=len(said),
-        interruption={"reason": "human", "at_s": round(t_s, 3),
-                      "feedback": {"category": category, "phrase": phrase}},
+        interruption={
+            "reason": "human",
+            "at_s": round(t_s, 3),
+            "feedback": {"category": category, "phrase": phrase},
+        },
     )
     record.pop("failure", None)
     for o, data in zip(result.objects, record["objects"]):

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import Field, StringConstraints, model_validator
+from pydantic import Discriminator, Field, StringConstraints, Tag, model_validator
 
 from trustcli.files.schemas import BehaviorRef, Name, _File, _Model
 
@@ -93,7 +93,18 @@ class TextsSpec(_Model):
     thanks: Text = "Thank you for taking part."
 
 
-Items = list[ItemSpec | TemplateRef]
+def _item_kind(data) -> str:
+    return "template" if isinstance(data, dict) and "template" in data else "item"
+
+
+#: An item, or a template's items: told apart by a `template` key, so an error names the
+#: item's own field rather than the template's.
+Items = list[
+    Annotated[
+        Annotated[ItemSpec, Tag("item")] | Annotated[TemplateRef, Tag("template")],
+        Discriminator(_item_kind),
+    ]
+]
 
 
 class QuestionnairesSpec(_Model):

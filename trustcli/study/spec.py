@@ -25,6 +25,7 @@ from trustcli.sim.world import OperatorModel, Patrol, load_patrol
 from trustcli.study.schema import Items, ItemSpec, StudyFile, TemplateRef
 from trustcli.study.templates import TEMPLATES
 
+
 @dataclass(frozen=True)
 class Condition:
     name: str
@@ -88,8 +89,9 @@ def silent(operator: OperatorModel) -> OperatorModel:
     """`operator` with every interruption probability 0. Its draws still happen (a draw is
     made whether or not it interrupts), so its runs equal `operator`'s up to the
     interruption: the prefix property live mode rests on."""
-    return dataclasses.replace(operator, p_late=0.0, p_missed=0.0, p_misclassified=0.0,
-                               p_contact=0.0)
+    return dataclasses.replace(
+        operator, p_late=0.0, p_missed=0.0, p_misclassified=0.0, p_contact=0.0
+    )
 
 
 def _sha256(path: Path) -> str:
@@ -111,8 +113,17 @@ def _items(document, specs: Items, where: str) -> tuple[Item, ...]:
             found = [spec]
         for item in found:
             items.append(
-                Item(item.id, item.type, item.text, item.min, item.max, tuple(item.labels),
-                     tuple(item.options), item.max_length, item.required)
+                Item(
+                    item.id,
+                    item.type,
+                    item.text,
+                    item.min,
+                    item.max,
+                    tuple(item.labels),
+                    tuple(item.options),
+                    item.max_length,
+                    item.required,
+                )
             )
     ids = [i.id for i in items]
     repeated = sorted({i for i in ids if ids.count(i) > 1})
@@ -164,8 +175,9 @@ def load_study(path: str | Path) -> Study:
         raise document.error(error.problem, ("trustworthy",)) from None
     practice = None
     if spec.practice.behavior is not None:
-        practice = behavior_from(spec.practice.behavior, scenario.space, document, "practice",
-                                 "behavior")
+        practice = behavior_from(
+            spec.practice.behavior, scenario.space, document, "practice", "behavior"
+        )
     questionnaires = {
         where: _items(document, getattr(spec.questionnaires, where), where)
         for where in ("per_run", "per_adaptation", "final")

@@ -85,7 +85,9 @@ class Store:
         by `choose_condition(counts)` from the sessions so far (declined ones not counted);
         None when the participant already has one."""
         with self._tx() as db:
-            if db.execute("SELECT 1 FROM sessions WHERE participant = ?", (participant,)).fetchone():
+            if db.execute(
+                "SELECT 1 FROM sessions WHERE participant = ?", (participant,)
+            ).fetchone():
                 return None
             number = db.execute("SELECT COUNT(*) FROM sessions").fetchone()[0]
             counts: dict[str, int] = {}
@@ -99,14 +101,24 @@ class Store:
             now = time.time()
             db.execute(
                 "INSERT INTO sessions VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
-                (token, number, participant, condition, state["phase"], now, now,
-                 json.dumps(state)),
+                (
+                    token,
+                    number,
+                    participant,
+                    condition,
+                    state["phase"],
+                    now,
+                    now,
+                    json.dumps(state),
+                ),
             )
             return state
 
     def load(self, token: str) -> dict | None:
         with self._lock:
-            row = self._db.execute("SELECT state FROM sessions WHERE token = ?", (token,)).fetchone()
+            row = self._db.execute(
+                "SELECT state FROM sessions WHERE token = ?", (token,)
+            ).fetchone()
         return None if row is None else json.loads(row[0])
 
     def token_of(self, participant: str) -> str | None:
@@ -119,12 +131,15 @@ class Store:
     def save(self, token: str, state: dict, logged: list[tuple[str, dict]] = ()) -> None:
         """The session's new state and what the step logged, in one transaction."""
         with self._tx() as db:
-            seq = db.execute("SELECT COALESCE(MAX(seq), -1) FROM log WHERE token = ?",
-                             (token,)).fetchone()[0]
+            seq = db.execute(
+                "SELECT COALESCE(MAX(seq), -1) FROM log WHERE token = ?", (token,)
+            ).fetchone()[0]
             for stream, data in logged:
                 seq += 1
-                db.execute("INSERT INTO log VALUES (?, ?, ?, ?)",
-                           (token, seq, stream, json.dumps(data, ensure_ascii=False)))
+                db.execute(
+                    "INSERT INTO log VALUES (?, ?, ?, ?)",
+                    (token, seq, stream, json.dumps(data, ensure_ascii=False)),
+                )
             db.execute(
                 "UPDATE sessions SET state = ?, phase = ?, updated = ? WHERE token = ?",
                 (json.dumps(state), state["phase"], time.time(), token),

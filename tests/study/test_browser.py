@@ -1,0 +1,271 @@
+"""A participant's session in a real browser: open, watch, click, reload, finish.
+
+Headless Chromium (the system's, /usr/bin/chromium) driven by Playwright against a real
+uvicorn server on a free local port. Skipped, with the reason, where either is missing.
+Set STUDY_SCREENSHOTS=DIR to keep a screenshot of every page there (docs/study.md's).
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.study.conftest import write_study
+
+CHROMIUM = Path("/usr/bin/chromium")
+ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+
+sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
+pytest.importorskip("uvicorn", reason="the study extra (uvicorn) is not installed")
+if not CHROMIUM.exists():
+    pytest.skip(f"no Chromium at {CHROMIUM} (apt-get install chromium)", allow_module_level=True)
+
+import uvicorn  # noqa: E402
+
+from trustcli.study.app import create_app  # noqa: E402
+from trustcli.study.cli import bind  # noqa: E402
+from trustcli.study.spec import load_study  # noqa: E402
+from trustcli.study.store import Store  # noqa: E402
+
+TIMEOUT_MS = 20_000
+
+
+class Server:
+    """The study served by uvicorn in a thread, on a free port of 127.0.0.1."""
+
+    def __init__(self, study, folder: Path):
+        self.store = Store(folder)
+        self.app = create_app(study, self.store, "researcher-token-for-tests")
+        sock = bind("127.0.0.1", 0)
+        self.url = f"http://127.0.0.1:{sock.getsockname()[1]}"
+        config = uvicorn.Config(self.app, log_level="warning", access_log=False)
+        self.server = uvicorn.Server(config)
+        self.thread = threading.Thread(
+            target=self.server.run, kwargs={"sockets": [sock]}, daemon=True
+        )
+        self.thread.start()
+        deadline = time.monotonic() + 10
+        while not self.server.started:
+            assert time.monotonic() < deadline, "the server did not start"
+            time.sleep(0.02)
+
+    def stop(self):
+        self.server.should_exit = True
+        self.thread.join(10)
+        self.store.close()
+
+    @property
+    def driver(self):
+        return self.app.state.driver
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with sync_api.sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+        yield browser
+        browser.close()
+
+
+def serve(tmp_path, **changes):
+    study = load_study(write_study(tmp_path, **changes))
+    return Server(study, tmp_path / "data")
+
+
+@pytest.fixture
+def server(tmp_path):
+    """The pilot at 10× playback, with a one-second review at the goal."""
+    server = serve(tmp_path, playback={"speed": 10.0, "frame_rate": 15, "review_s": 1})
+    yield server
+    server.stop()
+
+
+@pytest.fixture
+def page(browser):
+    context = browser.new_context(viewport={"width": 1100, "height": 1100})
+    page = context.new_page()
+    page.set_default_timeout(TIMEOUT_MS)
+    yield page
+    context.close()
+
+
+def shot(page, name: str) -> None:
+    folder = os.environ.get("STUDY_SCREENSHOTS")
+    if folder:
+        Path(folder).mkdir(parents=True, exist_ok=True)
+        page.screenshot(path=str(Path(folder) / f"{name}.png"), full_page=True)
+
+
+def frame_time(page) -> float:
+    return float(page.locator("#patrol").get_attribute("data-t") or -1)
+
+
+def wait_for_time(page, at_least: float) -> float:
+    page.wait_for_function(
+        f"() => Number(document.querySelector('#patrol')?.dataset.t ?? -1) >= {at_least}"
+    )
+    return frame_time(page)
+
+
+def phase(page, name: str) -> None:
+    page.wait_for_selector(f"#page[data-phase='{name}']")
+
+
+def token_of(page) -> str:
+    return page.url.rsplit("/", 1)[-1]
+
+
+def open_session(page, server, who="P7") -> None:
+    page.goto(f"{server.url}/?PROLIFIC_PID={who}")
+    phase(page, "consent")
+    shot(page, "1-consent")
+    page.get_by_role("button", name="I agree to take part").click()
+    phase(page, "instructions")
+    shot(page, "2-instructions")
+    page.get_by_role("button", name="Start").click()
+
+
+def test_the_robot_moves_and_a_feedback_button_interrupts_it(page, server):
+    open_session(page, server)
+    phase(page, "practice")
+    wait_for_time(page, 0.5)
+    before = page.locator("#patrol").screenshot()
+    wait_for_time(page, frame_time(page) + 3)
+    after = page.locator("#patrol").screenshot()
+    assert before != after  # the robot moved on the canvas
+    shot(page, "3-practice")
+    page.locator("button[data-category='missed-object']").click()
+    phase(page, "run")
+    token = token_of(page)
+    practice = [e for e in server.driver.store.logged(token, "study") if e.get("event")]
+    record = practice[-1]["record"]
+    assert record["outcome"] == "interrupted" and record["by"] == "human"
+    assert record["interruption"]["feedback"]["category"] == "missed-object"
+    assert record["duration_s"] > 3
+
+
+def test_a_reload_mid_run_resumes_where_it_was(page, server):
+    open_session(page, server)
+    phase(page, "practice")
+    page.locator("button[data-category='speed']").click()  # end the practice at once
+    phase(page, "run")
+    seen = wait_for_time(page, 5)
+    page.reload()
+    phase(page, "run")
+    page.wait_for_function("() => document.querySelector('#patrol')?.dataset.t !== undefined")
+    resumed = frame_time(page)
+    assert resumed >= seen - 1  # from the last frame it was sent, not from the start
+    assert page.locator("#progress").inner_text() == "Patrol 1"
+    shot(page, "4-patrol")
+
+
+def test_an_adaptation_shows_the_explanation_and_records_the_answer(page, server):
+    open_session(page, server)
+    phase(page, "practice")
+    page.locator("button[data-category='speed']").click()
+    for number in range(1, 6):  # five interruptions take trust from 0 to τ_U = −5
+        phase(page, "run")
+        assert page.locator("#progress").inner_text() == f"Patrol {number}"
+        wait_for_time(page, 1)
+        page.locator("button[data-category='safety']").click()
+        phase(page, "questionnaire")
+        if number == 1:
+            shot(page, "5-trust-rating")
+        page.locator("input[name=trust_percent]").fill("30")
+        page.get_by_role("button", name="Continue").click()
+    phase(page, "adaptation")
+    sentence = page.locator("#explanation").inner_text()
+    assert sentence.startswith("“I adapted my behavior because I think you were going to tell me")
+    page.get_by_label("No").check()
+    page.locator("select[name=would_say]").select_option("safety")
+    page.locator("fieldset[data-item=change_good] input[value='5']").check()
+    shot(page, "6-explanation")
+    page.get_by_role("button", name="Continue").click()
+    phase(page, "run")
+    token = token_of(page)
+    answer = server.driver.store.logged(token, "answer")[-1]
+    assert answer["form"] == "adaptation" and answer["agree"] is False
+    assert answer["would_say"] == "safety" and answer["answers"] == {"change_good": 5}
+    ratings = [
+        a["answers"]["trust_percent"]
+        for a in server.driver.store.logged(token, "answer")
+        if a["form"] == "per_run"
+    ]
+    assert ratings == [30] * 5
+    adapted = [
+        e for e in server.driver.store.logged(token, "session-event") if e["event"] == "adapted"
+    ]
+    assert len(adapted) == 1 and adapted[0]["explanation"]["sentence"] in sentence
+
+
+def test_a_run_watched_to_the_end_and_the_questionnaire_completes(page, tmp_path):
+    server = serve(
+        tmp_path,
+        playback={"speed": 100.0, "frame_rate": 15, "review_s": 1},
+        practice={"runs": 0},
+        length={"commands": 1},
+        questionnaires={"final": [{"template": "jian-12"}]},
+    )
+    try:
+        page.goto(f"{server.url}/?PROLIFIC_PID=P9")
+        page.get_by_role("button", name="I agree to take part").click()
+        page.get_by_role("button", name="Start").click()
+        phase(page, "run")
+        # Nobody interrupts: the goal, the review window, then the run counts as it ended.
+        phase(page, "questionnaire")
+        token = token_of(page)
+        run = next(
+            e for e in server.driver.store.logged(token, "session-event") if e["event"] == "run"
+        )
+        assert run["record"]["outcome"] in ("completed", "failed")
+        assert "interruption" not in run["record"]
+        page.get_by_role("button", name="Continue").click()  # the slider not yet moved
+        assert "Please answer" in page.locator(".error").inner_text()
+        page.locator("input[name=trust_percent]").fill("80")
+        page.get_by_role("button", name="Continue").click()
+        phase(page, "final")
+        for k in range(1, 13):
+            page.locator(f"fieldset[data-item=jian_{k:02d}] input[value='{1 + k % 7}']").check()
+        shot(page, "7-questionnaire")
+        page.get_by_role("button", name="Continue").click()
+        phase(page, "done")
+        assert page.locator("#code").inner_text() == "C7Q2PATROL"
+        shot(page, "8-done")
+        final = server.driver.store.logged(token, "answer")[-1]
+        assert final["form"] == "final" and final["answers"]["jian_12"] == 6
+        # The researcher sees the finished session.
+        page.goto(f"{server.url}/researcher?token=researcher-token-for-tests")
+        page.wait_for_selector("#sessions tbody tr")
+        assert "done" in page.locator("#sessions tbody").inner_text()
+        shot(page, "9-researcher")
+    finally:
+        server.stop()
+
+
+def test_a_hidden_page_pauses_the_stream(page, server):
+    open_session(page, server)
+    phase(page, "practice")
+    wait_for_time(page, 1)
+    page.evaluate("""() => { Object.defineProperty(document, 'hidden', {value: true,
+                              configurable: true});
+                             document.dispatchEvent(new Event('visibilitychange')); }""")
+    paused = frame_time(page)
+    page.wait_for_timeout(1500)
+    assert frame_time(page) == paused and page.locator("#note").inner_text() == "Paused"
+    page.evaluate("""() => { Object.defineProperty(document, 'hidden', {value: false,
+                              configurable: true});
+                             document.dispatchEvent(new Event('visibilitychange')); }""")
+    wait_for_time(page, paused + 2)

@@ -1,0 +1,143 @@
+"""`trust study` through the real entry point: pilot → export → learn-feedback, score,
+replay; and every bad input one line with exit code 2."""
+
+from __future__ import annotations
+
+import csv
+import json
+import socket
+
+import pytest
+
+from tests.conftest import run_trust
+from tests.study.conftest import STUDY, write_study
+
+pytest.importorskip("starlette", reason="the study extra (starlette) is not installed")
+
+
+@pytest.fixture(scope="module")
+def piloted(tmp_path_factory):
+    """Four bots through the shipped pilot, exported."""
+    folder = tmp_path_factory.mktemp("pilot")
+    data, out = folder / "data", folder / "export"
+    done = run_trust("study", "pilot", STUDY, "--bots", "4", "--data", data, "--json")
+    assert done.code == 0, done.stderr
+    done_export = run_trust("study", "export", data, "--out", out)
+    assert done_export.code == 0, done_export.stderr
+    return json.loads(done.stdout), data, out
+
+
+def test_the_pilot_runs_every_bot_to_the_end(piloted):
+    rows, _, _ = piloted
+    assert [r["participant"] for r in rows] == ["bot-0", "bot-1", "bot-2", "bot-3"]
+    assert all(r["end"] in ("trustworthy", "gave-up", "length") for r in rows)
+    assert len({r["condition"] for r in rows}) == 3  # balanced over the three
+
+
+def test_the_export_is_in_the_projects_own_kinds(piloted, tmp_path):
+    from trustcli.files.schemas import RunRecord, SessionEvent
+
+    _, _, out = piloted
+    logs = sorted((out / "sessions").glob("*.jsonl"))
+    assert len(logs) == 4
+    for log in logs:
+        for line in log.read_text().splitlines():
+            SessionEvent.model_validate_json(line)
+    for runs in (out / "runs").glob("*.jsonl"):
+        for line in runs.read_text().splitlines():
+            assert RunRecord.model_validate_json(line).by == "bot"
+    learned = tmp_path / "learned.yaml"
+    done = run_trust("learn-feedback", *logs, "--out", learned)
+    assert done.code == 0, done.stderr
+    assert "relationships:" in learned.read_text()
+    with open(out / "answers.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert {"trust_percent", "jian_01", "agree"} <= {r["item"] for r in rows}
+
+
+def test_score_reports_the_papers_metrics_per_condition(piloted):
+    _, data, _ = piloted
+    done = run_trust("study", "score", data, "--json")
+    assert done.code == 0, done.stderr
+    results = json.loads(done.stdout)
+    assert results and all(
+        0 <= r["most_common"] <= r["matched_one"] <= 1 for r in results if r["explanations"]
+    )
+    assert all(r["mean_rank"] >= 1 for r in results if r["explanations"])
+
+
+def test_replay_reproduces_every_session_exactly(piloted):
+    _, _, out = piloted
+    for log in sorted((out / "sessions").glob("*.jsonl")):
+        done = run_trust("study", "replay", log, "--study", STUDY)
+        assert done.code == 0, done.stdout + done.stderr
+        assert "reproduced exactly" in done.stdout
+
+
+def test_replay_notices_a_changed_log(piloted, tmp_path):
+    _, _, out = piloted
+    log = sorted((out / "sessions").glob("*.jsonl"))[0]
+    lines = [json.loads(line) for line in log.read_text().splitlines()]
+    run = next(e for e in lines if e["event"] == "run")
+    run["trust"] += 1
+    changed = tmp_path / "changed.jsonl"
+    changed.write_text("".join(json.dumps(e) + "\n" for e in lines))
+    done = run_trust("study", "replay", changed, "--study", STUDY)
+    assert done.code == 1 and "trust differ" in done.stdout
+
+
+BAD_STUDIES = [
+    (
+        {
+            "conditions": [
+                {
+                    "name": "a",
+                    "explanations": True,
+                    "case_base": "nope.yaml",
+                    "feedback_base": "nope.yaml",
+                }
+            ]
+        },
+        "no such file 'nope.yaml'",
+    ),
+    ({"conditions": [{"name": "a", "explanations": True}]}, "missing field 'case_base'"),
+    ({"questionnaires": {"final": [{"template": "jian-13"}]}}, "unknown questionnaire template"),
+    ({"questionnaires": {"final": [{"id": "q", "type": "slider", "text": "?"}]}}, "type"),
+    ({"trustworthy": -1}, "τ_U < 0 < τ_T"),
+]
+
+
+@pytest.mark.parametrize(("change", "message"), BAD_STUDIES)
+def test_a_bad_study_file_is_one_line_and_exit_2(tmp_path, change, message):
+    path = write_study(tmp_path, **change)
+    done = run_trust("study", "pilot", path, "--bots", "1", "--data", tmp_path / "d")
+    assert done.code == 2 and message in done.stderr, done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr
+    assert not (tmp_path / "d").exists()
+
+
+def test_an_unknown_selector_is_refused(tmp_path):
+    import yaml
+
+    path = write_study(tmp_path)
+    data = yaml.safe_load(path.read_text())
+    data["conditions"][0]["selector"] = "loudest"
+    path.write_text(yaml.safe_dump(data))
+    done = run_trust("study", "pilot", path, "--bots", "1", "--data", tmp_path / "d")
+    assert done.code == 2 and "unknown selector 'loudest'" in done.stderr
+
+
+def test_a_port_in_use_is_one_line_and_exit_2(tmp_path):
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen(1)
+        port = taken.getsockname()[1]
+        done = run_trust("study", "serve", STUDY, "--data", tmp_path / "d", "--port", str(port))
+    assert done.code == 2 and f"cannot listen on 127.0.0.1:{port}" in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1
+
+
+def test_export_and_score_need_a_study_folder(tmp_path):
+    for args in (("export", tmp_path, "--out", tmp_path / "o"), ("score", tmp_path)):
+        done = run_trust("study", *args)
+        assert done.code == 2 and "no study data here" in done.stderr

@@ -1,0 +1,246 @@
+"""`trust study …`: serve a study to people, pilot it with bots, export, score and replay.
+
+Thin commands, as the rest of the CLI: parse, load the study (every check before anything
+starts), call one function, print. The web parts are imported only by the commands that need
+them, so the rest works without the `study` extra.
+"""
+
+from __future__ import annotations
+
+import json
+import socket
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from trustcli.errors import InputError
+
+study_app = typer.Typer(
+    name="study",
+    help="Human operators in the loop: a user study in the browser (docs/study.md).",
+    no_args_is_help=True,
+)
+
+StudyArg = Annotated[str, typer.Argument(help="Study file (kind: study).")]
+DataOption = Annotated[
+    Path, typer.Option("--data", "-d", help="The study's data folder (its SQLite database).")
+]
+
+
+def _study(path: str):
+    from trustcli.cli import resolve
+    from trustcli.study.spec import load_study
+
+    return load_study(resolve(path))
+
+
+def _existing_store(data: Path):
+    from trustcli.study.store import Store
+
+    if not (data / "study.sqlite3").is_file():
+        raise InputError("no study data here (no study.sqlite3)", source=str(data))
+    return Store(data)
+
+
+def _web():
+    try:
+        import starlette  # noqa: F401
+        import uvicorn  # noqa: F401
+    except ImportError as error:
+        raise InputError(
+            f"this command needs the 'study' extra: pip install 'trustcli[study]'"
+            f" ({error.name} is missing)"
+        ) from None
+
+
+def bind(host: str, port: int) -> socket.socket:
+    """A listening socket on host:port (0: a free port); InputError when it is taken."""
+    try:
+        sock = socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET)
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        sock.bind((host, port))
+        sock.listen(128)
+    except OSError as error:
+        raise InputError(
+            f"cannot listen on {host}:{port} ({error.strerror})", source="--port"
+        ) from None
+    return sock
+
+
+@study_app.command()
+def serve(
+    study: StudyArg,
+    data: DataOption,
+    host: Annotated[str, typer.Option("--host", help="Address to listen on.")] = "127.0.0.1",
+    port: Annotated[int, typer.Option("--port", "-p", help="Port (0: a free one).")] = 8000,
+    token: Annotated[
+        str | None, typer.Option("--token", help="The researcher's token (default: random).")
+    ] = None,
+) -> None:
+    """Serve the participants' pages and the researcher's page."""
+    _web()
+    import uvicorn
+
+    from trustcli.study.app import create_app
+    from trustcli.study.store import Store
+
+    loaded = _study(study)
+    sock = bind(host, port)
+    app = create_app(loaded, Store(data), token)
+    bound = sock.getsockname()[1]
+    base = f"http://{host}:{bound}"
+    secret = app.state.researcher_token
+    print(f"study {loaded.name}: participants at {base}/?{loaded.spec.participant_param}=ID")
+    print(f"researcher: {base}/researcher?token={secret}", flush=True)
+    config = uvicorn.Config(app, log_level="warning", access_log=False)
+    uvicorn.Server(config).run(sockets=[sock])
+
+
+@study_app.command()
+def pilot(
+    study: StudyArg,
+    data: DataOption,
+    bots: Annotated[int, typer.Option("--bots", "-n", help="How many bot participants.")] = 4,
+    operators: Annotated[
+        str, typer.Option("--operators", help="Their operator models, comma-separated, in turn.")
+    ] = "speed-focused,detection-focused",
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+) -> None:
+    """The simulated operators as participants, through the study's HTTP interface."""
+    _web()
+    from starlette.testclient import TestClient
+
+    from trustcli.study.app import create_app
+    from trustcli.study.bots import Bot, HttpFace
+    from trustcli.study.store import Store
+
+    if not 1 <= bots <= 10_000:
+        raise InputError(f"must be 1 … 10000, not {bots}", source="--bots")
+    loaded = _study(study)
+    names = [n.strip() for n in operators.split(",") if n.strip()]
+    for name in names:
+        loaded.patrol.operator(name)
+    store = Store(data)
+    app = create_app(loaded, store)
+    secret = {"x-researcher-token": app.state.researcher_token}
+    rows = []
+    with TestClient(app) as client:
+        first = len(store.sessions())
+        for k in range(bots):
+            operator = names[k % len(names)]
+            who = f"bot-{first + k}"
+            response = client.post(
+                "/api/researcher/bots",
+                headers=secret,
+                json={"participant": who, "operator": operator},
+            )
+            if response.status_code != 200:
+                raise InputError(f"{who}: {response.json()['error']}")
+            token = response.json()["token"]
+            number = app.state.driver.state(token)["number"]
+            Bot(loaded, operator, HttpFace(client, token), number, loaded.spec.seed).take_part()
+            state = app.state.driver.state(token)
+            rows.append(
+                {
+                    "participant": who,
+                    "operator": operator,
+                    "condition": state["condition"],
+                    "runs": state["runs"],
+                    "behaviors": len(state["evaluated"]),
+                    "end": state["end"],
+                }
+            )
+    store.close()
+    if as_json:
+        print(json.dumps(rows))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=f"pilot of {loaded.name}: {bots} bots → {data}")
+    for column in ("participant", "operator", "condition", "runs", "behaviors", "end"):
+        table.add_column(column)
+    for row in rows:
+        table.add_row(*(str(value) for value in row.values()))
+    Console().print(table)
+
+
+@study_app.command()
+def export(
+    data: Annotated[Path, typer.Argument(help="The study's data folder.")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="Folder to write the export to.")],
+) -> None:
+    """Session logs (kind: session-event), run records (by: human) and answers (CSV)."""
+    from trustcli.study.export import export as write
+
+    store = _existing_store(data)
+    files = write(store, out)
+    store.close()
+    logs = sum(name.startswith("sessions/") for name in files)
+    print(f"{out}: {logs} session logs, run records, answers.csv, sessions.csv")
+
+
+@study_app.command()
+def score(
+    data: Annotated[Path, typer.Argument(help="The study's data folder.")],
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+) -> None:
+    """The paper's Most Common / Matched One / Mean Rank of the agent's explanations."""
+    from dataclasses import asdict
+
+    from trustcli.study.export import score as compute
+
+    store = _existing_store(data)
+    results = compute(store)
+    store.close()
+    if as_json:
+        print(json.dumps([asdict(r) for r in results]))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=f"explanations scored against the participants' feedback ({data})")
+    for column in (
+        "condition",
+        "participants",
+        "explanations",
+        "none found",
+        "Most Common",
+        "Matched One",
+        "Mean Rank",
+        "agreed",
+    ):
+        table.add_column(column, justify="left" if column == "condition" else "right")
+    for r in results:
+        agreed = "—" if r.agreed is None else f"{r.agreed:.0%}"
+        table.add_row(
+            r.condition,
+            str(r.participants),
+            str(r.explanations),
+            str(r.unexplained),
+            f"{r.most_common:.0%}",
+            f"{r.matched_one:.0%}",
+            f"{r.mean_rank:.2f}",
+            agreed,
+        )
+    Console().print(table)
+
+
+@study_app.command()
+def replay(
+    log: Annotated[str, typer.Argument(help="A participant's session log (exported).")],
+    study: Annotated[str, typer.Option("--study", help="The study file it was run with.")],
+) -> None:
+    """Re-run a session from its log and check that it reproduces exactly."""
+    from trustcli.study.replay import replay as rerun
+
+    result = rerun(_study(study), log)
+    if result.code_then != result.code_now:
+        print(f"note: logged with trustcli {result.code_then}, replayed with {result.code_now}")
+    if result.exact:
+        print(f"{log}: reproduced exactly ({result.events} events, {result.runs} runs)")
+        return
+    for line in result.differences:
+        print(line)
+    raise typer.Exit(1)
