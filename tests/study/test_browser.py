@@ -95,7 +95,7 @@ def server(tmp_path):
 
 @pytest.fixture
 def page(browser):
-    context = browser.new_context(viewport={"width": 1100, "height": 1100})
+    context = browser.new_context(viewport={"width": 1100, "height": 640})
     page = context.new_page()
     page.set_default_timeout(TIMEOUT_MS)
     yield page
@@ -131,9 +131,11 @@ def token_of(page) -> str:
 def open_session(page, server, who="P7") -> None:
     page.goto(f"{server.url}/?PROLIFIC_PID={who}")
     phase(page, "consent")
+    assert "how people judge a robot" in page.locator("#page").inner_text()
     shot(page, "1-consent")
     page.get_by_role("button", name="I agree to take part").click()
     phase(page, "instructions")
+    assert "drives from its start (S)" in page.locator("#page p").first.inner_text()
     shot(page, "2-instructions")
     page.get_by_role("button", name="Start").click()
 
@@ -243,6 +245,7 @@ def test_a_run_watched_to_the_end_and_the_questionnaire_completes(page, tmp_path
         page.get_by_role("button", name="Continue").click()
         phase(page, "done")
         assert page.locator("#code").inner_text() == "C7Q2PATROL"
+        assert "Thank you for taking part" in page.locator("#page").inner_text()
         shot(page, "8-done")
         final = server.driver.store.logged(token, "answer")[-1]
         assert final["form"] == "final" and final["answers"]["jian_12"] == 6

@@ -207,3 +207,26 @@ def test_a_whole_session_by_hand(driver, study):
     assert driver.view(token)["phase"] == "run"
     answers = driver.store.logged(token, "answer")
     assert answers[-1]["agree"] is False and answers[-1]["would_say"] == "safety"
+
+
+def test_concurrent_steps_of_one_session_take_turns(driver):
+    """A double click records one interruption; the other is refused, and nothing is lost."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    token = driver.join("erin")
+    driver.consent(token, True)
+    driver.begin(token)
+    driver.watched(token, "p0")
+
+    def click(_):
+        try:
+            driver.interrupt(token, "m0", 1.0, "speed")
+            return "recorded"
+        except StepError:
+            return "refused"
+
+    with ThreadPoolExecutor(4) as pool:
+        outcomes = list(pool.map(click, range(8)))
+    assert outcomes.count("recorded") == 1
+    runs = [e for e in driver.store.logged(token, "session-event") if e["event"] == "run"]
+    assert len(runs) == 1 and driver.state(token)["runs"] == 1

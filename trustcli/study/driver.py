@@ -14,9 +14,11 @@ adaptation → final → done; or declined.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import math
 import secrets
+import threading
 import time
 from collections import OrderedDict
 from pathlib import Path
@@ -110,6 +112,20 @@ def _ordered(record: dict[str, Any], by: str) -> dict[str, Any]:
     return {k: record[k] for k in keys if k in record}
 
 
+def _one_at_a_time(step):
+    """Run a session's steps one at a time: a double click, or the stream saving where it is
+    while a click is recorded, must not interleave one step's load and save with another's."""
+
+    @functools.wraps(step)
+    def locked(self, token, *args, **kwargs):
+        with self._guard:
+            lock = self._locks.setdefault(token, threading.Lock())
+        with lock:
+            return step(self, token, *args, **kwargs)
+
+    return locked
+
+
 class Driver:
     """The sessions of one study, kept in `store`."""
 
@@ -118,6 +134,8 @@ class Driver:
         self.version = code_version()
         self._runs: OrderedDict[tuple, LiveRun] = OrderedDict()
         self._cache = cache
+        self._guard = threading.Lock()
+        self._locks: dict[str, threading.Lock] = {}
         found = store.bind(study.name, study.hashes[str(study.path)])
         if found is not None:
             raise InputError(
@@ -162,6 +180,7 @@ class Driver:
             raise StepError(f"the session is at '{state['phase']}', not {' or '.join(phases)}")
 
     # ---- consent and instructions ----------------------------------------------------------
+    @_one_at_a_time
     def consent(self, token: str, agree: bool) -> None:
         state = self.state(token)
         self._expect(state, CONSENT)
@@ -176,6 +195,7 @@ class Driver:
             token, state, [(STUDY, {"event": "consent", "agree": True, "wall": time.time()})]
         )
 
+    @_one_at_a_time
     def begin(self, token: str) -> None:
         """The participant has read the instructions: the practice, or the session, starts."""
         state = self.state(token)
@@ -285,6 +305,7 @@ class Driver:
         _, agent = session_generators(self.study.spec.seed, state["number"])
         return self.study.patrol.scenario.space.random_behavior(agent)
 
+    @_one_at_a_time
     def watching(self, token: str, run: str, t_s: float) -> None:
         """Where the stream of run `run` has got to, so a reload resumes there."""
         state = self.state(token)
@@ -293,6 +314,7 @@ class Driver:
         state["watched_s"] = float(t_s)
         self.store.save(token, state)
 
+    @_one_at_a_time
     def interrupt(
         self,
         token: str,
@@ -326,6 +348,7 @@ class Driver:
             raise StepError(error.problem, 422) from None
         return self._outcome(token, state, _ordered(record, state["by"]), t_s)
 
+    @_one_at_a_time
     def watched(self, token: str, run: str) -> dict[str, Any]:
         """Run `run` played to its end and the review window passed without an interruption."""
         state = self.state(token)
@@ -491,6 +514,7 @@ class Driver:
             return self.study.questionnaires["per_adaptation"]
         return self.study.questionnaires[form] if form else ()
 
+    @_one_at_a_time
     def answer(
         self,
         token: str,

@@ -53,7 +53,7 @@ function show(page) {
 }
 
 function consent(page) {
-  root.append(el("h2", {}, "Consent"), paragraphs(page.text),
+  root.append(el("h2", {}, "Consent"), ...paragraphs(page.text),
     el("div", { class: "actions" },
       el("button", { onclick: () => step("consent", { agree: true }) }, "I agree to take part"),
       el("button", { class: "secondary", onclick: () => step("consent", { agree: false }) },
@@ -61,7 +61,7 @@ function consent(page) {
 }
 
 function instructions(page) {
-  root.append(el("h2", {}, "Instructions"), paragraphs(page.text),
+  root.append(el("h2", {}, "Instructions"), ...paragraphs(page.text),
     el("p", {}, "The buttons you will interrupt the robot with:"),
     el("ul", {}, page.buttons.map((b) => el("li", {}, `“${b.phrase}”`))),
     el("div", { class: "actions" }, el("button", { onclick: () => step("begin", {}) }, "Start")));
@@ -249,7 +249,7 @@ function adaptation(page) {
 }
 
 function done(page) {
-  root.append(el("h2", {}, "Finished"), paragraphs(page.text),
+  root.append(el("h2", {}, "Finished"), ...paragraphs(page.text),
               el("p", {}, "Your completion code:"), el("p", { class: "code", id: "code" }, page.code));
 }
 
