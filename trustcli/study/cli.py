@@ -163,7 +163,7 @@ def pilot(
         table.add_column(column)
     for row in rows:
         table.add_row(*(str(value) for value in row.values()))
-    Console().print(table)
+    Console(width=max(Console().width, 100)).print(table)
 
 
 @study_app.command()
@@ -203,7 +203,7 @@ def score(
     table = Table(title=f"explanations scored against the participants' feedback ({data})")
     for column in (
         "condition",
-        "participants",
+        "people",
         "explanations",
         "none found",
         "Most Common",
@@ -224,7 +224,7 @@ def score(
             f"{r.mean_rank:.2f}",
             agreed,
         )
-    Console().print(table)
+    Console(width=max(Console().width, 110)).print(table)
 
 
 @study_app.command()
