@@ -141,3 +141,58 @@ def test_export_and_score_need_a_study_folder(tmp_path):
     for args in (("export", tmp_path, "--out", tmp_path / "o"), ("score", tmp_path)):
         done = run_trust("study", *args)
         assert done.code == 2 and "no study data here" in done.stderr
+
+
+def test_serve_prints_its_links_and_serves(tmp_path):
+    import subprocess
+    import urllib.request
+
+    from tests.conftest import trust_executable
+
+    server = subprocess.Popen(
+        [
+            *trust_executable(),
+            "study",
+            "serve",
+            str(STUDY),
+            "--data",
+            str(tmp_path / "d"),
+            "--port",
+            "0",
+            "--token",
+            "t" * 24,
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        participants = server.stdout.readline()
+        researcher = server.stdout.readline()
+        assert "/?PROLIFIC_PID=ID" in participants and researcher.endswith("t" * 24 + "\n")
+        base = participants.split(" at ")[1].split("/?")[0]
+        with urllib.request.urlopen(f"{base}/?PROLIFIC_PID=P1", timeout=10) as response:
+            assert response.url.startswith(f"{base}/s/") and b"session.js" in response.read()
+    finally:
+        server.terminate()
+        server.wait(10)
+
+
+def test_a_data_folder_belongs_to_one_version_of_a_study(tmp_path):
+    done = run_trust("study", "pilot", STUDY, "--bots", "1", "--data", tmp_path / "d")
+    assert done.code == 0, done.stderr
+    changed = write_study(tmp_path, completion_code="OTHER")
+    done = run_trust("study", "pilot", changed, "--bots", "1", "--data", tmp_path / "d")
+    assert done.code == 2 and "another version of study 'patrol-pilot'" in done.stderr
+
+
+def test_without_the_extra_serve_names_it(tmp_path):
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; sys.modules['starlette'] = None; from trustcli.cli import main;"
+        f" main(['study', 'serve', {str(STUDY)!r}, '--data', {str(tmp_path / 'd')!r}])"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2
+    assert "needs the 'study' extra: pip install 'trustcli[study]'" in done.stderr

@@ -238,8 +238,9 @@ def create_app(study: Study, store: Store, researcher_token: str | None = None) 
                 },
             )
             saved, shown = time.monotonic(), None
+            begun = time.monotonic()
             try:
-                for frame in live.frames(start, playback.speed * interval):
+                for k, frame in enumerate(live.frames(start, playback.speed * interval)):
                     if await request.is_disconnected():
                         break
                     yield _sse("frame", frame)
@@ -249,7 +250,9 @@ def create_app(study: Study, store: Store, researcher_token: str | None = None) 
                         saved = time.monotonic()
                     if frame["end"]:
                         break
-                    await asyncio.sleep(interval)
+                    # Frames go by the clock, not one interval after another: simulated time
+                    # keeps pace with the wall clock however long a frame took to send.
+                    await asyncio.sleep(max(0.0, begun + (k + 1) * interval - time.monotonic()))
             finally:
                 # A page that goes (a reload, a hidden tab) resumes from its last frame.
                 if shown is not None:

@@ -577,7 +577,10 @@ class Driver:
                 buttons=feedback_buttons(self.study),
             )
             if state["by"] == "bot":
-                page["bot"] = {"behavior": self.run_behavior(state).as_dict()}
+                page["bot"] = {
+                    "behavior": self.run_behavior(state).as_dict(),
+                    "number": state["number"],
+                }
         elif phase in (QUESTIONNAIRE, FINAL):
             page.update(form=state["form"], items=[i.as_dict() for i in self.items(state)])
         elif phase == ADAPTATION:

@@ -96,7 +96,7 @@ function run(page) {
 
   const view = new PatrolView(canvas, scene);
   view.draw();
-  let last = null, source = null, ended = false, countdown = null, busy = false;
+  let last = null, source = null, ended = false, countdown = null, busy = false, retries = 0;
   const everything = [...buttons, send];
 
   function open(from) {
@@ -111,11 +111,22 @@ function run(page) {
       view.apply(frame);
       for (const e of frame.events) if (SAYS[e.type]) activity.textContent = SAYS[e.type](e);
       last = frame;
+      retries = 0;
       canvas.dataset.t = frame.t;
       clock.textContent = `t = ${frame.t.toFixed(1)} s`;
       if (frame.end) { source.close(); source = null; review(); }
     });
-    source.onerror = () => { if (source && source.readyState === EventSource.CLOSED) note.textContent = "Connection lost: reload the page."; };
+    // EventSource would reconnect from where it first started; reopen from the last frame.
+    source.onerror = () => {
+      if (source) source.close();
+      source = null;
+      if (ended || busy) return;
+      retries += 1;
+      if (retries > 5) { note.textContent = "Connection lost: reload the page."; return; }
+      note.textContent = "Reconnecting…";
+      setTimeout(() => { if (!source && !ended && !busy && !document.hidden)
+                           open(last ? last.t : page.resume_s); }, 1000);
+    };
   }
   function review() {
     ended = true;
