@@ -148,6 +148,8 @@ def test_the_robot_moves_and_a_feedback_button_interrupts_it(page, server):
     wait_for_time(page, frame_time(page) + 3)
     after = page.locator("#patrol").screenshot()
     assert before != after  # the robot moved on the canvas
+    # ... and the robot's first call about an object appears on it.
+    page.wait_for_function("() => Number(document.querySelector('#patrol').dataset.calls) >= 1")
     shot(page, "3-practice")
     page.locator("button[data-category='missed-object']").click()
     phase(page, "run")
@@ -157,6 +159,8 @@ def test_the_robot_moves_and_a_feedback_button_interrupts_it(page, server):
     assert record["outcome"] == "interrupted" and record["by"] == "human"
     assert record["interruption"]["feedback"]["category"] == "missed-object"
     assert record["duration_s"] > 3
+    classified = [e for e in record["events"] if e["type"] == "classified"]
+    assert classified and classified[0]["t_s"] <= record["duration_s"]
 
 
 def test_a_reload_mid_run_resumes_where_it_was(page, server):

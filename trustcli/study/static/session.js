@@ -113,6 +113,7 @@ function run(page) {
       last = frame;
       retries = 0;
       canvas.dataset.t = frame.t;
+      canvas.dataset.calls = view.said.size;
       clock.textContent = `t = ${frame.t.toFixed(1)} s`;
       if (frame.end) { source.close(); source = null; review(); }
     });
