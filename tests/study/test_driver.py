@@ -230,3 +230,46 @@ def test_concurrent_steps_of_one_session_take_turns(driver):
     assert outcomes.count("recorded") == 1
     runs = [e for e in driver.store.logged(token, "session-event") if e["event"] == "run"]
     assert len(runs) == 1 and driver.state(token)["runs"] == 1
+
+
+def test_a_persons_session_replays_exactly_from_its_log(driver, study, tmp_path):
+    import json
+
+    from trustcli.study.replay import replay
+
+    token = driver.join("fay")
+    driver.consent(token, True)
+    driver.begin(token)
+    driver.watched(token, "p0")
+    clicks = [(3.267, "speed", "hurry up", "too slow!"), (0.0, "safety", None, None)]
+    for k in range(7):
+        page = driver.view(token)
+        if page["phase"] == "questionnaire":
+            driver.answer(token, "per_run", {"trust_percent": 10 * k})
+            continue
+        if page["phase"] == "adaptation":
+            driver.answer(token, "adaptation", {"change_good": 3}, agree=True)
+            continue
+        live = driver.live(token)
+        t, category, phrase, text = clicks[k % 2]
+        driver.interrupt(token, page["run"], min(t, live.duration_s), category, phrase, text=text)
+    log = tmp_path / "fay.jsonl"
+    events = driver.store.logged(token, "session-event")
+    log.write_text("".join(json.dumps(e) + "\n" for e in events))
+    result = replay(study, log)
+    assert result.exact, result.differences
+    assert result.runs == sum(e["event"] == "run" for e in events) >= 3
+
+
+def test_a_session_ends_when_its_minutes_are_up(tmp_path):
+    from tests.study.conftest import write_study
+    from trustcli.study.spec import load_study
+
+    study = load_study(write_study(tmp_path, length={"minutes": 1e-9}, practice={"runs": 0}))
+    driver = Driver(study, Store(tmp_path / "d"))
+    token = driver.join("gus")
+    driver.consent(token, True)
+    driver.begin(token)
+    driver.watched(token, "m0")
+    end = driver.store.logged(token, "session-event")[-1]
+    assert end["event"] == "session-end" and end["outcome"] == "length" and end["final"] is None
