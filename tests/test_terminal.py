@@ -320,4 +320,12 @@ def test_a_regular_install_works_from_any_folder(tmp_path):
     assert (elsewhere / "ev" / "results.json").exists()
     trust("init", "copy")
     assert (elsewhere / "copy" / "scenarios" / "paper.yaml").exists()
-    assert len(list((elsewhere / "copy").rglob("*.yaml"))) == 9
+    shipped = [
+        p.relative_to(ROOT)
+        for part in ("scenarios", "casebases", "examples")
+        for pattern in ("*.yaml", "*.jsonl")
+        for p in (ROOT / part).glob(pattern)
+    ]
+    assert sorted(p.relative_to(elsewhere / "copy") for p in (elsewhere / "copy").rglob("*.*")) == (
+        sorted(shipped)
+    )

@@ -1067,7 +1067,8 @@ def init(
     try:
         for part in SHIPPED:
             (staging / part).mkdir(parents=True)
-            for source in sorted((root / part).glob("*.yaml")):
+            sources = (p for pattern in ("*.yaml", "*.jsonl") for p in (root / part).glob(pattern))
+            for source in sorted(sources):
                 shutil.copyfile(source, staging / part / source.name)
                 copied.append(f"{part}/{source.name}")
         if folder.exists():
@@ -1084,6 +1085,11 @@ def _version(value: bool) -> None:
     if value:
         print(f"trust {__version__}")
         raise typer.Exit()
+
+
+from trustcli.study.cli import study_app  # noqa: E402  (`trust study …`, docs/study.md)
+
+app.add_typer(study_app, name="study")
 
 
 @app.callback()
