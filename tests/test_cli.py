@@ -223,7 +223,7 @@ def bad_files(tmp: Path) -> dict[str, tuple[list[str], str, str]]:
         ),
         "negative seed": (
             ["explain", "-f", EXPERT, "--from", FROM, "--to", TO, "--seed", "-1"],
-            "must be a whole number ≥ 0",
+            "must be a whole number in 0 … 2^63 − 1",
             "--seed",
         ),
         "no adaptation": (

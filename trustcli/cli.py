@@ -33,9 +33,8 @@ from trustcli.files import (
     load_scenario,
     write_atomic,
 )
-from trustcli.files.io import check_writable, refuse_overwriting_inputs
+from trustcli.files.io import check_writable, refuse_overwriting_inputs, shipped, shipped_root
 
-PROJECT_ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_SCENARIO = Path("scenarios/patrol.yaml")
 #: The shipped folders, copied out by `trust init`.
 SHIPPED = ("scenarios", "casebases", "examples")
@@ -162,27 +161,10 @@ OutOption = Annotated[
 ]
 
 
-def shipped_root() -> Path:
-    """Where the shipped scenarios/, casebases/ and examples/ are: the clone this package
-    runs from (an editable install), else the copies installed inside the package."""
-    if (PROJECT_ROOT / "pyproject.toml").is_file() and (PROJECT_ROOT / "scenarios").is_dir():
-        return PROJECT_ROOT
-    from importlib.resources import files
-
-    return Path(str(files("trustcli") / "shipped"))
-
-
 def resolve(path: str | Path) -> Path:
-    """A relative input path: the current folder's if it exists there, else the shipped one.
-
-    So the shipped scenarios and case bases work by their documented names from anywhere,
-    installed or in the clone.
-    """
-    given = Path(path)
-    if given.is_absolute() or given.exists():
-        return given
-    shipped = shipped_root() / given
-    return shipped if shipped.exists() else given
+    """A relative input path: the current folder's if it exists there, else the shipped one
+    (`trustcli.files.shipped`), so the documented names work from anywhere."""
+    return shipped(path)
 
 
 def scenario_from(path: str | Path) -> Scenario:
@@ -205,8 +187,8 @@ def _operators(operator: str | None) -> list[str]:
 
 
 def rng_from(seed: int) -> np.random.Generator:
-    if seed < 0:
-        raise InputError(f"must be a whole number ≥ 0, not {seed}", source="--seed")
+    if not 0 <= seed < 2**63:
+        raise InputError(f"must be a whole number in 0 … 2^63 − 1, not {seed}", source="--seed")
     return np.random.default_rng(seed)
 
 
@@ -451,6 +433,9 @@ def simulate(
     print_simulation(Summary.of(results), chosen, patrol.operator(operator), seed)
     if show_trust:
         print_trust(estimates, trust)
+    written = [str(p) for p in (out, render, render_trust) if p is not None]
+    if written:
+        print(f"→ {', '.join(written)}")
 
 
 def _trust_options(
@@ -479,7 +464,13 @@ def _trust_options(
     try:
         trust = InverseTrust(threshold_t, threshold_u, weights, reason_weights=table)
     except InputError as error:
-        where = "--reason-weights" if error.loc else "--tau-t/--tau-u/--weights"
+        where = (
+            "--reason-weights"
+            if error.loc
+            else "--tau-t/--tau-u"
+            if "threshold" in error.problem
+            else "--weights"
+        )
         raise InputError(error.problem, source=where) from None
     try:
         trust.check_reasons(WEIGHT_KEYS)
@@ -705,6 +696,8 @@ def adapt(
     from trustcli.report import print_adaptation
 
     print_adaptation(retrieval, past, base, explanation)
+    if out is not None:
+        print(f"→ {out}")
 
 
 def _check_mode(context, mode: str | None, *, only_learn, only_retrieve) -> None:
@@ -906,10 +899,20 @@ def evaluate(
         ),
     ] = Path("scenarios/quick.yaml"),
     trials: Annotated[
-        int | None, typer.Option("--trials", help="Trials per repetition.", rich_help_panel=RUN)
+        int | None,
+        typer.Option(
+            "--trials",
+            help="Trials per repetition (default: the experiment file's).",
+            rich_help_panel=RUN,
+        ),
     ] = None,
     repetitions: Annotated[
-        int | None, typer.Option("--repetitions", help="Repetitions.", rich_help_panel=RUN)
+        int | None,
+        typer.Option(
+            "--repetitions",
+            help="Repetitions (default: the experiment file's).",
+            rich_help_panel=RUN,
+        ),
     ] = None,
     workers: Annotated[
         int | None,
@@ -1111,8 +1114,53 @@ def fail(message: str, code: int) -> None:
     sys.exit(code)
 
 
+class _PipeClosed(Exception):
+    """stdout's reader went away (`trust … | head`)."""
+
+
+class _Interrupted(Exception):
+    """Ctrl-C during a command."""
+
+
+def _guarded(callback):
+    """`callback`, with a closed pipe and Ctrl-C raised as our own exceptions: typer's main
+    would turn them into a silent exit 1 and a silent 130 before `main` could say anything."""
+    import functools
+
+    @functools.wraps(callback)
+    def run(*args, **kwargs):
+        try:
+            return callback(*args, **kwargs)
+        except BrokenPipeError:
+            raise _PipeClosed() from None
+        except KeyboardInterrupt:
+            raise _Interrupted() from None
+
+    return run
+
+
+def _guard(typer_app: typer.Typer) -> None:
+    for registered in typer_app.registered_commands:
+        if not getattr(registered.callback, "__wrapped__", None):
+            registered.callback = _guarded(registered.callback)
+    for group in typer_app.registered_groups:
+        _guard(group.typer_instance)
+
+
+def _pipe_closed(console) -> None:
+    """A reader that stopped reading (`trust … | head`) is no failure: exit 0, quietly."""
+    console.quiet = True
+    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    raise SystemExit(0)
+
+
 def main(argv: list[str] | None = None) -> Any:
     """The console script: run the app, turning every user mistake into one line and exit 2."""
+    from rich.console import Console
+
+    # rich (our tables and typer's help alike) exits 1 on a closed pipe; this process says 0.
+    Console.on_broken_pipe = _pipe_closed
+    _guard(app)
     command = typer.main.get_command(app)
     if not (sys.argv[1:] if argv is None else argv):
         argv = ["--help"]  # help is the answer to a bare `trust`, not an error
@@ -1128,9 +1176,9 @@ def main(argv: list[str] | None = None) -> Any:
         context = getattr(error, "ctx", None)
         where = f"{context.command_path}: " if context is not None else ""
         fail(where + error.format_message(), 2)
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, _Interrupted):
         fail("interrupted", 130)
-    except BrokenPipeError:
+    except (BrokenPipeError, _PipeClosed):
         # The reader went away (`trust … | head`): it has what it wanted; nothing left to say.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         sys.exit(0)

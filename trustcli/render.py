@@ -200,7 +200,7 @@ def render_run(patrol, result, out: str | Path) -> None:
         ha="left",
         family="monospace",
     )
-    save_figure(figure, out)
+    save_figure(figure, out, dpi=150)
 
 
 def _map_legend(patrol) -> list:
@@ -240,8 +240,18 @@ def render_trust_estimate(
     import numpy as np
 
     figure, ax = plt.subplots(figsize=(9, 4))
-    x = np.arange(len(estimates))
-    ax.step(x, estimates, where="post", color="#1f77b4", lw=1.6, label=r"$\mathrm{Trust}_B$")
+    # one more point so the last run's value is a step of its own, not a lone tick
+    x = np.arange(len(estimates) + 1)
+    y = [*estimates, estimates[-1]] if estimates else []
+    ax.step(
+        x[: len(y)],
+        y,
+        where="post",
+        color="#1f77b4",
+        lw=2.2,
+        zorder=4,
+        label=r"$\mathrm{Trust}_B$",
+    )
     ax.axhline(trust.trustworthy, color="#2ca02c", ls="--", lw=1, label=r"$\tau_T$ (trustworthy)")
     ax.axhline(
         trust.untrustworthy, color="#d62728", ls="--", lw=1, label=r"$\tau_U$ (untrustworthy)"
@@ -274,7 +284,7 @@ def render_trust_estimate(
                     zorder=5,
                     label=f"first {verdict}",
                 )
-    ax.set_xlabel("after run (the commands run with the behavior, counted from 0)")
+    ax.set_xlabel("after run")
     ax.set_ylabel(r"$\mathrm{Trust}_B$")
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
@@ -362,8 +372,10 @@ def render_evaluation(results: dict, out_dir, fmt: str = "png") -> None:
                 ax.plot(
                     [x - 0.2, x + 0.2],
                     [figures[metric]] * 2,
-                    color="black",
-                    lw=2,
+                    color="#c51b7d",
+                    ls=(0, (2, 1)),
+                    lw=2.2,
+                    zorder=5,
                     label=None if marked else "reference (declared by the experiment)",
                 )
                 marked = True
@@ -372,14 +384,14 @@ def render_evaluation(results: dict, out_dir, fmt: str = "png") -> None:
     ax.set_ylim(0, 100)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax.set_title("Explanations matching the operator's feedback", fontsize=10)
-    ax.text(0.0, -0.42, caption, fontsize=7.5, va="top", ha="left", transform=ax.transAxes)
+    ax.set_xlabel(caption, fontsize=7.5, loc="left")  # right under the labels, however long
     save_figure(figure, Path(out_dir) / f"fig1.{fmt}", dpi=300)
     figure, ax = plt.subplots(figsize=(width, 4.8))
-    top = 6.0  # the worst rank with the patrol's five feedback types: unlisted, 5 + 1
     _bars(ax, rows, "mean_rank", 0.0, 0.6, "Mean Rank", "#55a868", bottom=1.0)
     ax.set_xticks(np.arange(len(rows)), labels, rotation=30, ha="right", fontsize=8)
-    ax.set_ylim(1, max(top, max((r["mean_rank"]["ci_high"] or 1) for r in rows) + 0.2))
+    highest = max((r["mean_rank"]["ci_high"] or 1.0) for r in rows)
+    ax.set_ylim(1, max(2.0, highest + 0.25))  # from the best rank, 1; the top is the data's
     ax.set_ylabel("mean rank (1 is best)")
     ax.set_title("Rank of the explanation among the trial's feedback", fontsize=10)
-    ax.text(0.0, -0.42, caption, fontsize=7.5, va="top", ha="left", transform=ax.transAxes)
+    ax.set_xlabel(caption, fontsize=7.5, loc="left")
     save_figure(figure, Path(out_dir) / f"fig2.{fmt}", dpi=300)

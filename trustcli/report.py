@@ -372,8 +372,10 @@ def _fmt(entry, percent=True, style="range", intervals=True) -> str:
     if not intervals:
         return mean
     if style == "pm":
-        half = max(entry["mean"] - entry["ci_low"], entry["ci_high"] - entry["mean"])
-        return f"{mean} ±{half:.1f}"
+        below, above = entry["mean"] - entry["ci_low"], entry["ci_high"] - entry["mean"]
+        if abs(below - above) < 0.05:
+            return f"{mean} ±{above:.1f}"
+        return f"{mean} +{above:.1f}/−{below:.1f}"  # clipped at the metric's bound
     return f"{mean} [{entry['ci_low']:.1f}–{entry['ci_high']:.1f}]"
 
 
@@ -439,7 +441,7 @@ def _interval_note(results: dict, style: str) -> str:
             f" with fewer than {MIN_REPETITIONS_FOR_INTERVALS}"
         )
     return "Means across repetitions " + (
-        "[95% interval]" if style == "range" else "± half the 95% interval"
+        "[95% interval]" if style == "range" else "± half the 95% interval (+/− where clipped)"
     )
 
 
@@ -509,7 +511,7 @@ def evaluation_markdown(results: dict, fmt: str = "png") -> str:
         "",
         _interval_note(results, "range") + ".",
         "",
-        "| " + " | ".join(evaluation_headers(results)) + " |",
+        "| " + " | ".join(h.replace("\n", " ") for h in evaluation_headers(results)) + " |",
         "|" + "---|" * len(evaluation_headers(results)),
     ]
     lines += ["| " + " | ".join(row) + " |" for row in evaluation_rows(results)]

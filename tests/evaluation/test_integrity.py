@@ -68,13 +68,30 @@ def test_resume_recomputes_what_an_edited_input_changed(trust, tmp_path):
     first = results(out)
     edit_case_base(tmp_path)
     again = evaluate(trust, path, out, "--workers", "1", "--resume")
-    assert "0 of 2 repetitions reused" in again.stderr and "case_base changed" in again.stderr
+    assert "0 of 2 repetitions reused" in again.stderr
+    assert "the file of case_base changed" in again.stderr
     fresh = tmp_path / "fresh"
     evaluate(trust, path, fresh, "--workers", "1")
     assert results(out) == results(fresh) != first
     saved = json.loads((out / "repetitions" / "repetition-000.json").read_text())
     assert set(saved) >= {"experiment", "inputs", "trustcli", "seed", "trials_per_repetition"}
     assert set(saved["inputs"]) == {"experiment", "scenario", "case_base", "feedback_bases.expert"}
+
+
+def test_resume_grows_a_run_and_ignores_what_no_trial_depends_on(trust, tmp_path):
+    out = tmp_path / "run"
+    evaluate(trust, experiment(tmp_path, repetitions=1), out, "--workers", "1")
+    path = experiment(tmp_path, repetitions=2)
+    path.write_text("# a comment\n" + path.read_text().replace("name: small", "name: renamed"))
+    again = evaluate(trust, path, out, "--workers", "1", "--resume")
+    assert "1 of 2 repetitions reused, 1 to compute" in again.stderr
+    fresh = tmp_path / "fresh"
+    evaluate(trust, path, fresh, "--workers", "1")
+    assert json.loads(results(out))["variants"] == json.loads(results(fresh))["variants"]
+    changed = experiment(tmp_path, repetitions=2).read_text().replace("seed: 4", "seed: 5")
+    path.write_text(changed)
+    third = evaluate(trust, path, out, "--workers", "1", "--resume")
+    assert "0 of 2 repetitions reused" in third.stderr and "the seed changed" in third.stderr
 
 
 def test_a_corrupt_repetition_file_is_named_and_recomputed(trust, tmp_path):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -80,6 +81,8 @@ def load_experiment(
     }
     for name, value in overrides.items():
         low, high = bounds[name]
+        if name == "seed" and not low <= value <= high:
+            raise InputError(f"must be a whole number in 0 … 2^63 − 1, not {value}", "--seed")
         if not low <= value <= high:
             raise InputError(f"must be in {low} … {high:,}, not {value}", source=f"--{name}")
     spec = spec.model_copy(update=overrides)
@@ -146,7 +149,7 @@ def load_experiment(
     inputs["case_base"] = file_hash(file("case_base", spec.case_base))
     for name, relative in spec.feedback_bases.items():
         inputs[f"feedback_bases.{name}"] = file_hash(file("feedback_bases", relative, name))
-    digest = experiment_digest(spec.model_dump_json(), inputs)
+    digest = experiment_digest(spec, inputs)
     return Experiment(path, spec, patrol, case_base, bases, trust, tuple(variants), digest, inputs)
 
 
@@ -155,10 +158,22 @@ def file_hash(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def experiment_digest(spec_json: str, inputs: dict[str, str]) -> str:
-    """What a trial's result depends on: the experiment as run (overrides applied), the
-    content of every file it reads, and the version of this package."""
+#: Fields of an experiment file that no trial depends on: a repetition computed before one of
+#: these changed (more repetitions, a corrected reference figure, a new description) is
+#: still a repetition of this experiment.
+NOT_IN_TRIALS = frozenset({"name", "description", "repetitions", "reference"})
+
+
+def experiment_digest(spec: ExperimentFile, inputs: dict[str, str]) -> str:
+    """What a trial's result depends on: the experiment's fields as run (overrides applied)
+    but those in NOT_IN_TRIALS, the content of every file it names, and this package's
+    version. The experiment file's own bytes are not part of it (a comment changes nothing);
+    its fields are."""
     from trustcli import __version__
 
-    text = "\n".join([spec_json, __version__, *(f"{k}={v}" for k, v in sorted(inputs.items()))])
+    fields = spec.model_dump(mode="json", exclude=set(NOT_IN_TRIALS))
+    named = sorted((k, v) for k, v in inputs.items() if k != "experiment")
+    text = "\n".join(
+        [json.dumps(fields, sort_keys=True), __version__, *(f"{k}={v}" for k, v in named)]
+    )
     return hashlib.sha256(text.encode()).hexdigest()[:16]

@@ -236,7 +236,9 @@ def executor_for(workers: int, scheduler: str | None):
         from distributed import Client
     except ImportError:
         raise InputError(
-            "needs Dask: pip install 'trustcli[distributed]'", source="--scheduler"
+            "needs Dask: install trust with its 'distributed' extra"
+            " (pip install '.[distributed]' in the clone)",
+            source="--scheduler",
         ) from None
     import logging
     import os
@@ -295,15 +297,16 @@ def _reusable(path: Path, experiment: Experiment, r: int) -> tuple[list | None, 
             return None, f"{label} changed"
     inputs = saved.get("inputs")
     if isinstance(inputs, dict):
+        # the experiment file's own bytes are recorded, not compared: its fields are, below
         changed = sorted(
             k
             for k in set(inputs) | set(expected["inputs"])
-            if inputs.get(k) != expected["inputs"].get(k)
+            if k != "experiment" and inputs.get(k) != expected["inputs"].get(k)
         )
         if changed:
-            return None, f"{', '.join(changed)} changed"
+            return None, f"the file of {', '.join(changed)} changed"
     if saved.get("experiment") != experiment.digest:
-        return None, "the experiment changed"
+        return None, "the experiment's settings changed"
     trials = saved.get("trials")
     if (
         saved.get("repetition") != r

@@ -1,6 +1,6 @@
 """The file boundary: schemas, parsing with located errors, atomic writes, core conversion."""
 
-from trustcli.files.io import read_document, write_atomic, write_document
+from trustcli.files.io import read_document, shipped, write_atomic, write_document
 from trustcli.files.load import (
     behavior_data,
     explanation_data,
@@ -23,6 +23,7 @@ __all__ = [
     "load_pairs",
     "load_scenario",
     "read_document",
+    "shipped",
     "write_atomic",
     "write_document",
     "write_feedback_base",

@@ -180,6 +180,35 @@ def gc_paused() -> Iterator[None]:
             gc.enable()
 
 
+#: The folder this package runs from; in a clone (an editable install) it holds scenarios/.
+_PROJECT_ROOT = Path(__file__).resolve().parent.parent.parent
+
+
+def shipped_root() -> Path:
+    """Where the shipped scenarios/, casebases/ and examples/ are: the clone this package
+    runs from (an editable install), else the copies installed inside the package."""
+    if (_PROJECT_ROOT / "pyproject.toml").is_file() and (_PROJECT_ROOT / "scenarios").is_dir():
+        return _PROJECT_ROOT
+    from importlib.resources import files
+
+    return Path(str(files("trustcli") / "shipped"))
+
+
+def shipped(path: str | Path) -> Path:
+    """An input path as the command line reads it: as given when it exists (or is absolute),
+    else the shipped file of that name, so "scenarios/patrol.yaml" works from any folder.
+
+    Examples:
+        >>> shipped("scenarios/patrol.yaml").is_file()
+        True
+    """
+    given = Path(path)
+    if given.is_absolute() or given.exists():
+        return given
+    candidate = shipped_root() / given
+    return candidate if candidate.exists() else given
+
+
 def file_format(path: Path) -> str:
     """'yaml' or 'json', by the file's suffix."""
     suffix = path.suffix.lower()
@@ -396,6 +425,8 @@ def _too_deep_at(text: str, limit: int = 500) -> str | None:
 def read_document(path: str | Path, kind: str) -> Document:
     """Read a file that must be of `kind`: exists, is text, parses, and says `kind: <kind>`."""
     path = Path(path)
+    if path.is_dir():  # before its suffix: `-f casebases` is a folder, not an unknown type
+        raise InputError("is a folder, not a file", source=str(path))
     file_format(path)
     document = parse(path, read_text(path))
     data = document.data
@@ -408,8 +439,14 @@ def read_document(path: str | Path, kind: str) -> Document:
     if found is None:
         raise document.error(f"no 'kind' field: not a trust file (expected kind: {kind})")
     if found != kind:
-        raise document.error(f"this is a '{found}' file, expected a '{kind}' file", ("kind",))
+        raise document.error(
+            f"this is {_a(str(found))} '{found}' file, expected {_a(kind)} '{kind}' file", ("kind",)
+        )
     return document
+
+
+def _a(word: str) -> str:
+    return "an" if word[:1].lower() in "aeiou" else "a"
 
 
 def _shape(data: Any) -> str:

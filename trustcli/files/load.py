@@ -99,6 +99,12 @@ def load_behavior(ref: str, scenario: Scenario, option: str = "behavior") -> Beh
             return scenario.space.parse_inline(ref)
         except InputError as error:
             raise error.within(source=option) from None
+    if not Path(ref).exists():
+        raise InputError(
+            f"'{ref}' is neither a behavior file nor an inline behavior"
+            f" ({','.join(f'{n}=…' for n in scenario.space.names)})",
+            source=option,
+        )
     document = read_document(ref, "behavior")
     spec = document.validate(BehaviorFile)
     return behavior_from(spec.values, scenario.space, document, "values")
@@ -311,11 +317,12 @@ def read_session_logs(paths, scenario: Scenario):
             try:
                 event = parse_json(line, str(path), place)
             except InputError as error:
-                raise InputError(
-                    error.problem + (" (a truncated line?)" if "JSON" in error.problem else ""),
-                    source=str(path),
-                    place=place,
-                ) from None
+                hint = (
+                    "not a session log (JSON Lines of kind: session-event)"
+                    if not seen_event
+                    else f"{error.problem} (a truncated line?)"
+                )
+                raise InputError(hint, source=str(path), place=place) from None
             if not isinstance(event, dict) or event.get("kind") != "session-event":
                 found = event.get("kind") if isinstance(event, dict) else None
                 what = f"a '{found}' record" if found else "not a record"
