@@ -65,8 +65,13 @@ def test_the_evaluation_table_is_whole_at_80_columns(evaluated):
     for v in results["variants"]:
         for metric, unit in (("most_common", "%"), ("matched_one", "%"), ("mean_rank", "")):
             entry = v[metric]
-            half = max(entry["mean"] - entry["ci_low"], entry["ci_high"] - entry["mean"])
-            assert f"{entry['mean']:.1f}{unit} ±{half:.1f}" in out, (v["name"], metric)
+            below, above = entry["mean"] - entry["ci_low"], entry["ci_high"] - entry["mean"]
+            shown = (
+                f"{entry['mean']:.1f}{unit} ±{above:.1f}"
+                if abs(below - above) < 0.05
+                else f"{entry['mean']:.1f}{unit} +{above:.1f}/−{below:.1f}"
+            )
+            assert shown in out, (v["name"], metric)
     # no reference column: this experiment declares no reference figures
     assert "reference" not in out
 
