@@ -41,7 +41,8 @@ lint: $(INSTALLED_TEST)
 CASEBASE_SEED := 2015
 
 casebases: $(INSTALLED)
-	$(BIN)/python tools/author_expert.py casebases/expert-feedback.yaml
+	$(BIN)/python tools/author_expert.py casebases/expert-feedback.yaml \
+		casebases/rule-of-thumb-feedback.yaml
 	mkdir -p build
 	$(BIN)/trust adapt --learn --operator speed-focused,detection-focused --cases 25 \
 		--seed $(CASEBASE_SEED) --feedback-rate 1.0 \
