@@ -3,6 +3,7 @@
 # make bench  — print the speed figures and write bench.json
 # make lint   — ruff
 # make casebases — regenerate every shipped case base (byte-identical; see each file's header)
+# make budget  — the learning-budget bases: learned feedback from 100- and 400-case campaigns
 
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
@@ -11,7 +12,7 @@ BIN := $(VENV)/bin
 INSTALLED := $(VENV)/.installed
 INSTALLED_TEST := $(VENV)/.installed-test
 
-.PHONY: demo test bench lint casebases clean
+.PHONY: demo test bench lint casebases budget clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -49,6 +50,24 @@ casebases: $(INSTALLED)
 		--out casebases/patrol-random.yaml --log build/patrol-random-sessions.jsonl
 	$(BIN)/trust learn-feedback build/patrol-random-sessions.jsonl \
 		--out casebases/learned-feedback.yaml
+	$(BIN)/python tools/feedback_cases.py build/patrol-random-sessions.jsonl \
+		casebases/patrol-random-feedback.jsonl
+
+# The learning-budget curve (docs/evaluation.md): feedback learned from trust-guided campaigns
+# of 100 and 400 cases, as the Patrol Random base's 25, with seeds of their own (disjoint from
+# every evaluation seed). Their session logs stay in build/; the bases are small and shipped.
+BUDGET_SEEDS := 100:2100 400:2400
+
+budget: $(INSTALLED)
+	mkdir -p build
+	for pair in $(BUDGET_SEEDS); do \
+		cases=$${pair%%:*}; seed=$${pair##*:}; \
+		$(BIN)/trust adapt --learn --operator speed-focused,detection-focused --cases $$cases \
+			--seed $$seed --feedback-rate 1.0 --out build/campaign-$$cases.yaml \
+			--log build/campaign-$$cases-sessions.jsonl --json > /dev/null || exit 1; \
+		$(BIN)/trust learn-feedback build/campaign-$$cases-sessions.jsonl \
+			--out casebases/learned-feedback-$$cases.yaml --json > /dev/null || exit 1; \
+	done
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache .hypothesis bench.json

@@ -13,9 +13,21 @@ untrustworthy: -5.0
 weights: uniform
 case_base: ../casebases/patrol-random.yaml
 feedback_bases:
+  rule-of-thumb: ../casebases/rule-of-thumb-feedback.yaml
   expert: ../casebases/expert-feedback.yaml
   learned: ../casebases/learned-feedback.yaml
+  # The learning-budget curve (`make budget`): feedback learned from 100- and 400-case
+  # campaigns, seeds 2100 and 2400.
+  learned-100: ../casebases/learned-feedback-100.yaml
+  learned-400: ../casebases/learned-feedback-400.yaml
 selectors: [highest-count, highest-group-count, mean-group-count, random]
+# Beyond the paper (docs/evaluation.md): the learned base's variants again with the
+# nearest-relationship fallback; the context-aware explanation over the Patrol Random
+# sessions' feedback cases (k fixed at 10 before any result was seen); the comparators,
+# fitted on 4000 trials of their own seed.
+fallbacks: {learned: nearest}
+context: {cases: ../casebases/patrol-random-feedback.jsonl, k: 10}
+comparators: {seed: 7001, trials: 4000}
 baseline: true
 trials: 1000
 repetitions: 25

@@ -13,6 +13,8 @@ feedback_bases:
   expert: ../casebases/expert-feedback.yaml
   learned: ../casebases/learned-feedback.yaml
 selectors: [highest-count, highest-group-count, mean-group-count, random]
+# The comparators, fitted on 300 trials of their own seed (scenarios/paper.yaml uses 4000).
+comparators: {seed: 7001, trials: 300}
 baseline: true
 trials: 60
 repetitions: 5

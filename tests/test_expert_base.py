@@ -91,3 +91,17 @@ def test_relationship_weights_is_the_literal_sum():
                 if all({"<": cj > bj, ">": cj < bj, "=": cj == bj}[s] for s, bj, cj in zip(r, b, c))
             )
             assert fast[b] == pytest.approx(literal)
+
+
+def test_the_feedback_cases_teach_the_shipped_learned_base(patrol):
+    """casebases/patrol-random-feedback.jsonl (tools/feedback_cases.py, `make casebases`) keeps
+    every piece of feedback of the Patrol Random sessions: learning from it gives the shipped
+    learned base."""
+    from trustcli.core.feedback import FeedbackBase, learn_feedback
+    from trustcli.files import load_feedback_base
+    from trustcli.files.load import read_session_logs
+
+    cases = read_session_logs([ROOT / "casebases" / "patrol-random-feedback.jsonl"], patrol)
+    learned = FeedbackBase.from_counts(patrol.space.names, patrol.vocabulary, learn_feedback(cases))
+    assert len(cases) == 1025
+    assert learned == load_feedback_base(ROOT / "casebases" / "learned-feedback.yaml", patrol)

@@ -159,6 +159,15 @@ def explain(
             rich_help_panel=RUN,
         ),
     ] = "highest-count",
+    fallback: Annotated[
+        str | None,
+        typer.Option(
+            "--fallback",
+            help="When no FR has R: 'nearest' takes the FRs of the nearest relationships"
+            " (beyond the paper; docs/model.md).",
+            rich_help_panel=RUN,
+        ),
+    ] = None,
     scenario: ScenarioOption = DEFAULT_SCENARIO,
     seed: SeedOption = 0,
     as_json: JsonOption = False,
@@ -169,6 +178,12 @@ def explain(
         SELECTORS.get(method)
     except InputError as error:
         raise error.within(source="--method") from None
+    from trustcli.core.explanation import FALLBACKS
+
+    if fallback is not None and fallback not in FALLBACKS:
+        raise InputError(
+            f"unknown fallback '{fallback}' (known: {', '.join(FALLBACKS)})", source="--fallback"
+        )
     if pairs is None and (b_curr is None or b_adapt is None):
         raise InputError("give --from and --to, or --pairs", source="trust explain")
     if pairs is not None and (b_curr is not None or b_adapt is not None):
@@ -191,7 +206,9 @@ def explain(
                 place=where,
             )
 
-    explanations = [find_explanation(b_from, b_to, base, method, rng) for b_from, b_to in todo]
+    explanations = [
+        find_explanation(b_from, b_to, base, method, rng, fallback) for b_from, b_to in todo
+    ]
     records = [explanation_data(e, world) for e in explanations]
 
     if pairs is not None:

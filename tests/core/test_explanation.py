@@ -192,3 +192,59 @@ def test_the_expert_base_gives_every_selector_the_same_answer(patrol, expert, se
         if selector != "baseline":
             assert len(e.candidates) == 1
             assert e.expected_category == e.candidates[0].category
+
+
+# ---- the nearest-relationship fallback (beyond the paper) ------------------------------------
+
+from trustcli.core.explanation import nearest_relationships, relationship_distance  # noqa: E402
+
+
+def test_relationship_distance_counts_sign_steps():
+    assert relationship_distance("<=<", "<=<") == 0
+    assert relationship_distance("<=<", "==<") == 1
+    assert relationship_distance("<=<", ">=<") == 2
+    assert relationship_distance("<=<", ">>>") == 2 + 1 + 2
+    assert relationship_distance("<>=", "><=") == relationship_distance("><=", "<>=")
+
+
+# R = '<=<'. Nothing has R; '==<' and '<==' are at distance 1, '>=<' at 2.
+NEAR = base_of(
+    ("do k2", "k2", ">=<", 9),
+    ("do k0", "k0", "==<", 2),
+    ("do k1", "k1", "<==", 3),
+    ("k0 please", "k0", "<==", 2),
+)
+
+
+def test_nearest_takes_every_relationship_at_the_smallest_distance():
+    assert nearest_relationships(R, NEAR) == ("==<", "<==")
+    assert nearest_relationships(R, base_of()) == ()
+
+
+@pytest.mark.parametrize(
+    ("selector", "expected"),
+    [("highest-count", "k1"), ("highest-group-count", "k0"), ("mean-group-count", "k1")],
+)
+def test_the_fallback_explains_from_the_nearest_relationships(selector, expected):
+    rng = np.random.default_rng(0)
+    plain = find_explanation(B_CURR, B_ADAPT, NEAR, selector, rng)
+    assert plain.selection is None and plain.candidates == ()
+    e = find_explanation(B_CURR, B_ADAPT, NEAR, selector, rng, fallback="nearest")
+    assert e.nearest == ("==<", "<==")
+    assert [fr.relationship for fr in e.candidates] == ["==<", "<==", "<=="]  # base order
+    assert e.expected_category == expected  # k0 pools 2 + 2 = 4 > k1's 3; means 2 < 3
+
+
+def test_the_fallback_changes_nothing_when_r_has_candidates():
+    base = base_of(("do k2", "k2", R, 1), ("do k0", "k0", "==<", 5))
+    e = find_explanation(
+        B_CURR, B_ADAPT, base, "highest-count", np.random.default_rng(0), "nearest"
+    )
+    assert e.nearest == () and e.expected_category == "k2"
+
+
+def test_an_unknown_fallback_is_refused():
+    with pytest.raises(InputError, match="unknown fallback 'closest'"):
+        find_explanation(
+            B_CURR, B_ADAPT, NEAR, "highest-count", np.random.default_rng(0), "closest"
+        )

@@ -27,6 +27,20 @@ seed: 4
 """
 
 
+FEEDBACK_CASES = ROOT / "casebases" / "patrol-random-feedback.jsonl"
+EVERY_KIND = SMALL.replace(
+    "  learned:",
+    f"  rule-of-thumb: {ROOT}/casebases/rule-of-thumb-feedback.yaml\n  learned:",
+).replace(
+    "seed: 4\n",
+    f"""seed: 4
+fallbacks: {{learned: nearest}}
+context: {{cases: {FEEDBACK_CASES}, k: 10}}
+comparators: {{seed: 5, trials: 8}}
+""",
+)
+
+
 def trial(operator, feedback, scores, outcome="untrustworthy"):
     return {"operator": operator, "outcome": outcome, "feedback": feedback, "scores": scores}
 
@@ -36,6 +50,7 @@ def test_repetition_metrics_on_hand_made_trials():
     s = lambda mc, m1, rank, explained="x": {
         "a": {
             "most_common": mc,
+            "most_common_strict": mc,
             "matched_one": m1,
             "rank": rank,
             "explained": explained,
@@ -128,6 +143,15 @@ def test_resume_keeps_finished_repetitions(trust, small, tmp_path):
         ),
         (None, ["--trials", "0"], "--trials: must be at least 1"),
         (None, ["--scheduler", "tcp://127.0.0.1:9"], "cannot reach the scheduler"),
+        (("seed: 4\n", "seed: 4\ncomparators: {seed: 4, trials: 5}\n"), [], "evaluation's seed"),
+        (("seed: 4\n", "seed: 4\ncomparators: {seed: 9, trials: 5}\n"), ["--seed", "9"], "(9)"),
+        (("seed: 4\n", "seed: 4\nfallbacks: {learned: closest}\n"), [], "unknown fallback"),
+        (("seed: 4\n", "seed: 4\nfallbacks: {mine: nearest}\n"), [], "no feedback base 'mine'"),
+        (
+            ("seed: 4\n", f"seed: 4\ncontext: {{cases: {FEEDBACK_CASES}, k: 0}}\n"),
+            [],
+            "k must be at least 1",
+        ),
     ],
 )
 def test_bad_experiments_are_one_line(trust, tmp_path, change, args, problem):
@@ -150,3 +174,73 @@ def test_an_out_that_is_a_file_is_refused(trust, small, tmp_path):
     done = trust("evaluate", small, "--out", out)
     assert done.code == 2 and "is a file, not a folder" in done.stderr
     assert out.read_text() == "not a folder"
+
+
+def test_every_kind_of_variant_is_in_the_results(trust, tmp_path):
+    path = tmp_path / "every.yaml"
+    path.write_text(EVERY_KIND)
+    results = json.loads(evaluate(trust, path, tmp_path / "every", "--workers", "1"))
+    rows = {v["name"]: v for v in results["variants"]}
+    assert list(rows) == [
+        "expert/highest-count",
+        "expert/random",
+        "rule-of-thumb/highest-count",
+        "rule-of-thumb/random",
+        "learned/highest-count",
+        "learned/random",
+        "learned/highest-count/nearest",
+        "learned/random/nearest",
+        "context/knn-10",
+        "majority",
+        "ceiling",
+        "baseline",
+    ]
+    assert rows["rule-of-thumb/random"]["feedback_base"] == "rule-of-thumb"
+    assert rows["learned/random/nearest"]["fallback"] == "nearest"
+    assert "fallback" not in rows["learned/random"]
+    for row in rows.values():
+        assert {"name", "feedback_base", "selector"} <= set(row)
+        for metric in ("most_common", "most_common_strict", "matched_one", "mean_rank"):
+            assert set(row[metric]) >= {"mean", "ci_low", "ci_high", "per_repetition"}
+            assert "p_vs_baseline" in row[metric]
+        strict, lenient = row["most_common_strict"], row["most_common"]
+        assert all(s <= m for s, m in zip(strict["per_repetition"], lenient["per_repetition"]))
+    assert results["experiment"]["comparators"] == {"seed": 5, "trials": 8}
+    assert rows["learned/highest-count/nearest"]["no_candidates"]["mean"] == 0.0
+
+
+def test_adding_variants_leaves_the_others_numbers_as_they_were(trust, small, tmp_path):
+    plain = json.loads(evaluate(trust, small, tmp_path / "plain", "--workers", "1"))
+    path = tmp_path / "every.yaml"
+    path.write_text(EVERY_KIND)
+    more = json.loads(evaluate(trust, path, tmp_path / "more", "--workers", "1"))
+    rows = {v["name"]: v for v in more["variants"]}
+    for v in plain["variants"]:
+        assert rows[v["name"]]["most_common"] == v["most_common"], v["name"]
+        assert rows[v["name"]]["mean_rank"]["mean"] == v["mean_rank"]["mean"], v["name"]
+
+
+def test_the_comparators_fit_on_hand_made_trials():
+    from trustcli.evaluation.trials import fit_comparators
+
+    names = ("speed", "safety", "missed-object")
+    observations = [
+        ("<==", ["speed", "speed", "safety"]),
+        ("<==", ["safety", "speed"]),  # a tie: both count (lenient), neither strictly
+        ("<==", ["safety", "safety"]),
+        ("<==", ["safety"]),
+        (">==", ["missed-object"]),
+        (">==", ["missed-object", "safety", "missed-object"]),
+    ]
+    fitted = fit_comparators(names, observations, seed=1, trials=9)
+    # "<==": safety tops 3 trials (one a tie), speed 2.
+    assert fitted.per_relationship == {"<==": "safety", ">==": "missed-object"}
+    assert fitted.majority == "safety"  # 3 trials, against 2 each for the others
+    assert fitted.ceiling("=<=") == "safety"  # an R never seen: the majority
+    assert (fitted.scored, fitted.seed, fitted.trials) == (6, 1, 9)
+    # Equal lenient counts go to the strict ones (safety 1 unique top, speed none).
+    trials = [["speed", "safety"], ["safety"], ["speed", "missed-object"]]  # 2 each, leniently
+    tie = fit_comparators(names, [("<==", t) for t in trials], 1, 3)
+    assert tie.per_relationship["<=="] == "safety"
+    order = fit_comparators(names, [("<==", ["safety", "speed"])], 1, 1)
+    assert order.per_relationship["<=="] == "speed"  # then the scenario's order

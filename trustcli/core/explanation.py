@@ -12,6 +12,10 @@
 
 Every tie is broken uniformly at random with the generator passed in, and only a real tie
 draws from it.
+
+Beyond the paper, `find_explanation(..., fallback="nearest")` does not stop at an empty F:
+it takes the FRs of the relationships nearest to R (`nearest_relationships`), for every
+selector (docs/model.md, "when no FR has R").
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ import numpy as np
 from trustcli.core.behavior import Behavior, relationship
 from trustcli.core.feedback import FeedbackBase, FeedbackRelationship, FeedbackVocabulary
 from trustcli.core.registry import Registry
+from trustcli.errors import InputError
 
 SENTENCE = "I adapted my behavior because I think you were going to tell me to {feedback}"
 
@@ -76,6 +81,34 @@ Selector = Callable[
 #: scenario's vocabulary and a generator, and returns None when it has nothing to choose from.
 SELECTORS: Registry[Selector] = Registry("selector")
 
+#: What Algorithm 1 may do when no FR has R, by name: nothing (the paper), or the nearest.
+FALLBACKS = ("nearest",)
+_SIGN = {"<": 1, "=": 0, ">": -1}
+
+
+def relationship_distance(a: str, b: str) -> int:
+    """The distance of two relationships over the per-component signs: Σ |s_a − s_b| with
+    '<' = +1, '=' = 0, '>' = −1, so '<' and '=' differ by 1 and '<' and '>' by 2.
+
+    Examples:
+        >>> relationship_distance("<=>", "<=>"), relationship_distance("<=>", "==>")
+        (0, 1)
+        >>> relationship_distance("<==", ">==")
+        2
+    """
+    return sum(abs(_SIGN[x] - _SIGN[y]) for x, y in zip(a, b, strict=True))
+
+
+def nearest_relationships(r: str, feedback_base: FeedbackBase) -> tuple[str, ...]:
+    """The relationships of the base nearest to r (`relationship_distance`): every one at the
+    smallest distance (ties all kept), in the order they first appear in the base."""
+    present = dict.fromkeys(fr.relationship for fr in feedback_base)
+    if not present:
+        return ()
+    distance = {other: relationship_distance(r, other) for other in present}
+    best = min(distance.values())
+    return tuple(other for other in present if distance[other] == best)
+
 
 @dataclass(frozen=True, slots=True)
 class Explanation:
@@ -90,6 +123,9 @@ class Explanation:
         selection: what it chose, or None when F was empty (and the selector needs F): then
             there is no explanation.
         sentence: the explanation for the operator, or None with no selection.
+        fallback: the fallback asked for (None: the paper's Algorithm 1).
+        nearest: when the fallback was used (no FR had R), the relationships whose FRs were
+            taken as F instead; empty otherwise.
     """
 
     b_curr: Behavior
@@ -99,6 +135,8 @@ class Explanation:
     selector: str
     selection: Selection | None
     sentence: str | None
+    fallback: str | None = None
+    nearest: tuple[str, ...] = ()
 
     @property
     def expected_category(self) -> str | None:
@@ -112,6 +150,7 @@ def find_explanation(
     feedback_base: FeedbackBase,
     selector: str,
     rng: np.random.Generator,
+    fallback: str | None = None,
 ) -> Explanation:
     """Algorithm 1, findExplanation(B_curr, B_adapt): the feedback the operator would have given.
 
@@ -121,6 +160,9 @@ def find_explanation(
         feedback_base: the FRs to explain with.
         selector: the name of a selectFeedback variant in `SELECTORS`.
         rng: draws for ties (and for ``random``/``baseline``).
+        fallback: None for the paper's algorithm; ``"nearest"``: when no FR has R, F is the
+            FRs of the nearest relationships of the base (`nearest_relationships`), in the
+            base's order.
 
     Returns:
         The record: R, the candidate set F, the selection, and the sentence. An empty F gives
@@ -131,13 +173,23 @@ def find_explanation(
     # base's index, which yields what the scan of lines 3–4 would, in the same order.
     r = relationship(b_curr, b_adapt)  # line 2
     candidates = feedback_base.with_relationship(r)
+    nearest: tuple[str, ...] = ()
+    if fallback is not None:
+        if fallback not in FALLBACKS:
+            raise InputError(f"unknown fallback '{fallback}' (known: {', '.join(FALLBACKS)})")
+        if not candidates:
+            nearest = nearest_relationships(r, feedback_base)
+            wanted = set(nearest)
+            candidates = tuple(fr for fr in feedback_base if fr.relationship in wanted)
     selection = select_feedback(candidates, feedback_base.vocabulary, rng)  # line 6
     sentence = (
         None
         if selection is None
         else SENTENCE.format(feedback=feedback_base.vocabulary.category(selection.category).phrase)
     )
-    return Explanation(b_curr, b_adapt, r, candidates, selector, selection, sentence)
+    return Explanation(
+        b_curr, b_adapt, r, candidates, selector, selection, sentence, fallback, nearest
+    )
 
 
 def _pick(options: Sequence, rng: np.random.Generator):

@@ -7,25 +7,33 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from trustcli.core.cases import CaseBase
-from trustcli.core.explanation import SELECTORS
+from trustcli.core.context import FeedbackCase, FeedbackCaseBase
+from trustcli.core.explanation import FALLBACKS, SELECTORS
 from trustcli.core.feedback import FeedbackBase
 from trustcli.core.trust import InverseTrust
 from trustcli.errors import InputError
 from trustcli.files.io import read_document
-from trustcli.files.load import load_case_base, load_feedback_base
+from trustcli.files.load import load_case_base, load_feedback_base, read_session_logs
 from trustcli.files.schemas import ExperimentFile
 from trustcli.sim.world import Patrol, load_patrol
 
 BASELINE = "baseline"
+#: The comparators (docs/evaluation.md): the overall most common type, and the best single
+#: type per R, both fitted on the experiment's `comparators` campaign.
+MAJORITY, CEILING = "majority", "ceiling"
+#: The selector name of the context-aware variant.
+CONTEXT = "context-knn"
 
 
 @dataclass(frozen=True, slots=True)
 class Variant:
-    """One way of explaining: a feedback base with a selector, or the Baseline."""
+    """One way of explaining: a feedback base with a selector (and perhaps a fallback), the
+    Baseline, a comparator, or the context-aware retrieval of feedback cases."""
 
     name: str
     feedback_base: str | None
     selector: str
+    fallback: str | None = None
 
 
 @dataclass(frozen=True)
@@ -40,6 +48,7 @@ class Experiment:
     trust: InverseTrust
     variants: tuple[Variant, ...]
     digest: str
+    feedback_cases: FeedbackCaseBase | None = None
 
     @property
     def trials(self) -> int:
@@ -116,7 +125,41 @@ def load_experiment(
         for base in bases
         for selector in spec.selectors
     ]
+    for base, fallback in spec.fallbacks.items():
+        if base not in bases:
+            raise document.error(
+                f"no feedback base '{base}' (the bases are {', '.join(bases)})", ("fallbacks", base)
+            )
+        if fallback not in FALLBACKS:
+            raise document.error(
+                f"unknown fallback '{fallback}' (known: {', '.join(FALLBACKS)})",
+                ("fallbacks", base),
+            )
+        variants += [
+            Variant(f"{base}/{selector}/{fallback}", base, selector, fallback)
+            for selector in spec.selectors
+        ]
+    feedback_cases = None
+    if spec.context is not None:
+        if spec.context.k < 1:
+            raise document.error(f"k must be at least 1, not {spec.context.k}", ("context", "k"))
+        log = file("context", spec.context.cases, "cases")
+        feedback_cases = FeedbackCaseBase(
+            scenario.vocabulary,
+            (FeedbackCase(*observation) for observation in read_session_logs([log], scenario)),
+        )
+        variants.append(Variant(f"context/knn-{spec.context.k}", log.stem, CONTEXT))
+    if spec.comparators is not None:
+        if spec.comparators.seed == spec.seed:
+            raise document.error(
+                f"the comparators' fitting campaign has the evaluation's seed ({spec.seed}):"
+                " it must be an independent campaign, with a seed of its own",
+                ("comparators", "seed"),
+            )
+        variants += [Variant(MAJORITY, None, MAJORITY), Variant(CEILING, None, CEILING)]
     if spec.baseline:
         variants.append(Variant(BASELINE, None, BASELINE))
     digest = hashlib.sha256(spec.model_dump_json().encode()).hexdigest()[:16]
-    return Experiment(path, spec, patrol, case_base, bases, trust, tuple(variants), digest)
+    return Experiment(
+        path, spec, patrol, case_base, bases, trust, tuple(variants), digest, feedback_cases
+    )

@@ -22,7 +22,7 @@ from trustcli.evaluation.stats import interval, paired_p
 from trustcli.evaluation.trials import UNTRUSTWORTHY_TRIAL, run_chunk
 from trustcli.files.io import write_atomic
 
-METRICS = ("most_common", "matched_one", "mean_rank")
+METRICS = ("most_common", "most_common_strict", "matched_one", "mean_rank")
 #: The paper's reported figures (§5.3): Expert, and the best learned selectors.
 PAPER = {
     "expert": {"most_common": 75.0, "matched_one": 91.0},
@@ -43,6 +43,9 @@ def repetition_metrics(trials: list[dict[str, Any]], variants) -> dict[str, Any]
             n = len(s)
             out[v.name] = {
                 "most_common": 100.0 * sum(x["most_common"] for x in s) / n if n else None,
+                "most_common_strict": 100.0 * sum(x["most_common_strict"] for x in s) / n
+                if n
+                else None,
                 "matched_one": 100.0 * sum(x["matched_one"] for x in s) / n if n else None,
                 "mean_rank": sum(x["rank"] for x in s) / n if n else None,
                 "no_candidates": 100.0 * sum(x["explained"] is None for x in s) / n if n else None,
@@ -81,6 +84,8 @@ def summarise(experiment: Experiment, repetitions: list[dict[str, Any]]) -> dict
             "feedback_base": v.feedback_base,
             "selector": v.selector,
         }
+        if v.fallback is not None:
+            row["fallback"] = v.fallback
         for metric in (*METRICS, "no_candidates"):
             values = series(v.name, metric)
             i = interval(values) if values else None

@@ -1,22 +1,39 @@
 """One trial of §5.2, and chunks of them for a process pool or a Dask cluster.
 
 Trial k of repetition r draws everything from SeedSequence(seed, spawn_key=(r, k)): its runs
-from child 0 (run n: spawn_key (r, k, 0, n)), the agent's choices from child 1. So its result
-depends on (experiment, r, k) alone, never on which worker ran it or in what order.
+from child 0 (run n: spawn_key (r, k, 0, n)), the agent's choices (B_init, retrieval) from
+child 1, and each variant's explanation from child (r, k, 2, crc32 of the variant's name),
+so adding or removing a variant leaves every other variant's numbers as they were. So its
+result depends on (experiment, r, k) alone, never on which worker ran it or in what order.
+
+The comparators `majority` and `ceiling` are fitted on a campaign of the same protocol with
+the experiment's `comparators.seed` (refused when it is the evaluation's seed), trials
+0 … comparators.trials − 1 of repetition 0; each worker fits them once, the same way.
 """
 
 from __future__ import annotations
 
+import zlib
+from collections import Counter
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from trustcli.core.behavior import relationship
 from trustcli.core.cases import EvaluatedPair
+from trustcli.core.context import explain_in_context
 from trustcli.core.explanation import find_explanation
 from trustcli.core.metrics import score
 from trustcli.core.trust import TRUSTWORTHY, UNDECIDED, Command
-from trustcli.evaluation.experiment import Experiment, load_experiment
+from trustcli.evaluation.experiment import (
+    CEILING,
+    CONTEXT,
+    MAJORITY,
+    Experiment,
+    load_experiment,
+)
 from trustcli.sim.engine import simulate_run
 
 TRUSTWORTHY_TRIAL, UNTRUSTWORTHY_TRIAL, UNDECIDED_TRIAL = (
@@ -26,11 +43,14 @@ TRUSTWORTHY_TRIAL, UNTRUSTWORTHY_TRIAL, UNDECIDED_TRIAL = (
 )
 
 
-def run_trial(experiment: Experiment, repetition: int, k: int) -> dict[str, Any]:
-    """Trial k of `repetition`: a random B_init run until a threshold; if untrustworthy,
-    adapted once from {⟨B_init, t⟩} and explained by every variant, each scored against the
-    feedback the operator gave during the trial (logged, never given to the robot)."""
-    seed = experiment.seed
+def simulate_trial(
+    experiment: Experiment, repetition: int, k: int, seed: int | None = None
+) -> tuple[dict[str, Any], Any, Any]:
+    """Trial k of `repetition` up to its adaptation: a random B_init run until a threshold
+    and, if untrustworthy, adapted once from {⟨B_init, t⟩}. Returns the trial's record,
+    B_init, and B_adapt (None unless untrustworthy). `seed`: the campaign's root seed (by
+    default the experiment's)."""
+    seed = experiment.seed if seed is None else seed
     patrol = experiment.patrol
     operators = experiment.spec.operators
     operator = operators[k % len(operators)]
@@ -64,30 +84,135 @@ def run_trial(experiment: Experiment, repetition: int, k: int) -> dict[str, Any]
     }
     if verdict != "untrustworthy":
         result["outcome"] = TRUSTWORTHY_TRIAL if verdict == TRUSTWORTHY else UNDECIDED_TRIAL
-        return result
+        return result, b_init, None
     result["outcome"] = UNTRUSTWORTHY_TRIAL
     past = [EvaluatedPair(b_init, time_s, len(commands))]
     retrieval = experiment.case_base.retrieve(past, [b_init], agent)
     b_adapt = retrieval.proposed
     result["adapted"] = b_adapt.as_dict()
     result["case"] = None if retrieval.used is None else retrieval.used.index
+    return result, b_init, b_adapt
+
+
+def run_trial(experiment: Experiment, repetition: int, k: int) -> dict[str, Any]:
+    """Trial k of `repetition`: a random B_init run until a threshold; if untrustworthy,
+    adapted once from {⟨B_init, t⟩} and explained by every variant, each scored against the
+    feedback the operator gave during the trial (logged, never given to the robot)."""
+    result, b_init, b_adapt = simulate_trial(experiment, repetition, k)
+    if b_adapt is None:
+        return result
+    feedback = result["feedback"]
+    r = relationship(b_init, b_adapt)
     scores = {}
     for variant in experiment.variants:
-        if variant.feedback_base is None:
-            base = next(iter(experiment.feedback_bases.values()))  # Baseline ignores its base
+        rng = np.random.default_rng(
+            np.random.SeedSequence(
+                experiment.seed, spawn_key=(repetition, k, 2, zlib.crc32(variant.name.encode()))
+            )
+        )
+        candidates = None
+        if variant.selector in (MAJORITY, CEILING):
+            fitted = comparators_for(experiment)
+            explained = fitted.majority if variant.selector == MAJORITY else fitted.ceiling(r)
+        elif variant.selector == CONTEXT:
+            context = explain_in_context(
+                b_init, b_adapt, experiment.feedback_cases, experiment.spec.context.k, rng
+            )
+            explained, candidates = context.expected_category, len(context.neighbours)
         else:
-            base = experiment.feedback_bases[variant.feedback_base]
-        explained = find_explanation(b_init, b_adapt, base, variant.selector, agent)
-        s = score(explained.expected_category, feedback)
+            if variant.feedback_base is None:
+                base = next(iter(experiment.feedback_bases.values()))  # Baseline ignores it
+            else:
+                base = experiment.feedback_bases[variant.feedback_base]
+            explanation = find_explanation(
+                b_init, b_adapt, base, variant.selector, rng, variant.fallback
+            )
+            explained, candidates = explanation.expected_category, len(explanation.candidates)
+        s = score(explained, feedback)
         scores[variant.name] = {
-            "explained": explained.expected_category,
+            "explained": explained,
             "most_common": s.most_common,
+            "most_common_strict": s.most_common_strict,
             "matched_one": s.matched_one,
             "rank": s.rank,
-            "candidates": len(explained.candidates),
+            "candidates": candidates,
         }
     result["scores"] = scores
     return result
+
+
+@dataclass(frozen=True)
+class Comparators:
+    """`majority` and `ceiling`, fitted on an independent campaign of the protocol's trials.
+
+    Attributes:
+        seed: the fitting campaign's root seed; trials: how many trials it started.
+        scored: how many of them were untrustworthy (and so fitted on).
+        majority: the type that is most often a trial's most common feedback (lenient: any
+            tied top type counts), over the scored trials.
+        per_relationship: for each R seen, the type most often the most common feedback of
+            the trials adapted with R. An R the campaign never saw takes `majority`.
+    """
+
+    seed: int
+    trials: int
+    scored: int
+    majority: str
+    per_relationship: dict[str, str]
+
+    def ceiling(self, r: str) -> str:
+        return self.per_relationship.get(r, self.majority)
+
+
+def fit_comparators(
+    names: tuple[str, ...], observations: list[tuple[str, list[str]]], seed: int, trials: int
+) -> Comparators:
+    """Fit from (R, the trial's feedback types) of every scored trial of the campaign.
+
+    A type scores a trial when it is among the most common feedback (lenient); ties between
+    types go to the one with more trials where it is the unique most common (strict), then
+    to the first in the scenario's order.
+    """
+
+    def tally(subset):
+        lenient, strict = Counter(), Counter()
+        for _, feedback in subset:
+            counts = Counter(feedback)
+            top = max(counts.values(), default=0)
+            tops = [c for c, n in counts.items() if n == top]
+            lenient.update(tops)
+            if len(tops) == 1:
+                strict.update(tops)
+        return max(names, key=lambda c: (lenient[c], strict[c], -names.index(c)))
+
+    by_r: dict[str, list] = {}
+    for r, feedback in observations:
+        by_r.setdefault(r, []).append((r, feedback))
+    return Comparators(
+        seed,
+        trials,
+        len(observations),
+        tally(observations),
+        {r: tally(subset) for r, subset in sorted(by_r.items())},
+    )
+
+
+_FITTED: dict[str, Comparators] = {}
+
+
+def comparators_for(experiment: Experiment) -> Comparators:
+    """The experiment's comparators, fitted once per process on their own campaign."""
+    spec = experiment.spec.comparators
+    key = experiment.digest
+    if key not in _FITTED:
+        observations = []
+        for k in range(spec.trials):
+            record, b_init, b_adapt = simulate_trial(experiment, 0, k, seed=spec.seed)
+            if b_adapt is not None:
+                observations.append((relationship(b_init, b_adapt), record["feedback"]))
+        names = experiment.patrol.scenario.vocabulary.names
+        _FITTED[key] = fit_comparators(names, observations, spec.seed, spec.trials)
+    return _FITTED[key]
 
 
 _LOADED: dict[tuple, Experiment] = {}

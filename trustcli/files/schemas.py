@@ -365,6 +365,24 @@ class SessionEvent(_File):
     ]
 
 
+class ContextSpec(_Model):
+    """The context-aware explanation: feedback cases retrieved by (B_curr, B_adapt)."""
+
+    cases: str = Field(
+        description="Session log (kind: session-event) whose given feedback are the cases,"
+        " relative to this file."
+    )
+    k: int = Field(10, description="How many nearest cases vote (ties at the k-th all kept).")
+
+
+class ComparatorSpec(_Model):
+    """The campaign `majority` and `ceiling` are fitted on: the protocol's trials, with a
+    seed of their own (never the evaluation's)."""
+
+    seed: Annotated[int, Field(ge=0)]
+    trials: Annotated[int, Field(ge=1)] = 2000
+
+
 class ExperimentFile(_File):
     """kind: experiment: the paper's evaluation protocol (§5.2), or a variation of it."""
 
@@ -386,6 +404,13 @@ class ExperimentFile(_File):
         min_length=1, description="Feedback bases by name, relative to this file."
     )
     selectors: list[Name] = Field(min_length=1)
+    fallbacks: dict[Name, Name] = Field(
+        default_factory=dict,
+        description="Feedback base name → fallback ('nearest'): its variants again, with the"
+        " fallback when no FR has R.",
+    )
+    context: ContextSpec | None = None
+    comparators: ComparatorSpec | None = None
     baseline: bool = True
     trials: Annotated[int, Field(ge=1)] = Field(
         description="Trials started per repetition, trustworthy ones included."
