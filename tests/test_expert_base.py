@@ -105,3 +105,53 @@ def test_the_feedback_cases_teach_the_shipped_learned_base(patrol):
     learned = FeedbackBase.from_counts(patrol.space.names, patrol.vocabulary, learn_feedback(cases))
     assert len(cases) == 1025
     assert learned == load_feedback_base(ROOT / "casebases" / "learned-feedback.yaml", patrol)
+
+
+def test_make_casebases_regenerates_the_learned_bases_byte_for_byte(trust, tmp_path):
+    """The Makefile's `casebases` recipe, run in a scratch folder: the Patrol Random case
+    base, the learned feedback base and the feedback cases come out as shipped."""
+    import shutil
+
+    shutil.copytree(ROOT / "scenarios", tmp_path / "scenarios")
+    (tmp_path / "build").mkdir()
+    out = tmp_path / "casebases"
+    out.mkdir()
+    done = trust(
+        "adapt",
+        "--learn",
+        "--operator",
+        "speed-focused,detection-focused",
+        "--cases",
+        "25",
+        "--seed",
+        "2015",
+        "--feedback-rate",
+        "1.0",
+        "--out",
+        "casebases/patrol-random.yaml",
+        "--log",
+        "build/patrol-random-sessions.jsonl",
+        "--json",
+        cwd=tmp_path,
+    )
+    assert done.code == 0, done.stderr
+    done = trust(
+        "learn-feedback",
+        "build/patrol-random-sessions.jsonl",
+        "--out",
+        "casebases/learned-feedback.yaml",
+        "--json",
+        cwd=tmp_path,
+    )
+    assert done.code == 0, done.stderr
+    spec = importlib.util.spec_from_file_location(
+        "feedback_cases", ROOT / "tools" / "feedback_cases.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    module.main(
+        str(tmp_path / "build" / "patrol-random-sessions.jsonl"),
+        str(out / "patrol-random-feedback.jsonl"),
+    )
+    for name in ("patrol-random.yaml", "learned-feedback.yaml", "patrol-random-feedback.jsonl"):
+        assert (out / name).read_bytes() == (ROOT / "casebases" / name).read_bytes(), name

@@ -246,3 +246,51 @@ def render_evaluation(results: dict, out_dir) -> None:
     ax.set_ylabel("mean rank (lower is better)")
     ax.set_title("Rank of the explanation among the trial's feedback (95% intervals)", fontsize=10)
     save_figure(figure, Path(out_dir) / "fig2.png")
+    render_budget(results, out_dir)
+
+
+def budget_series(results: dict) -> dict[str, list[tuple[int, dict]]]:
+    """The learning-budget curve's points: per selector, (pieces of feedback, variant row)
+    for every learned base (`learned`, `learned-N`) without a fallback, by pieces."""
+    series: dict[str, list[tuple[int, dict]]] = {}
+    for r in results["variants"]:
+        base = r.get("feedback_base") or ""
+        learned = base == "learned" or base.startswith("learned-")
+        if learned and "fallback" not in r and r.get("feedback_pieces") is not None:
+            series.setdefault(r["selector"], []).append((r["feedback_pieces"], r))
+    return {k: sorted(v, key=lambda p: p[0]) for k, v in series.items()}
+
+
+def render_budget(results: dict, out_dir) -> None:
+    """fig3.png: Most Common and Matched One against the pieces of feedback learned, one line
+    per selector, with the expert and the ceiling as horizontal lines. Drawn only when the
+    experiment has learned bases of at least two sizes."""
+    from pathlib import Path
+
+    series = budget_series(results)
+    if not series or max(len({p for p, _ in s}) for s in series.values()) < 2:
+        return
+    rows = {r["name"]: r for r in results["variants"]}
+    figure, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharex=True)
+    for ax, metric, title in zip(
+        axes, ("most_common", "matched_one"), ("Most Common", "Matched One"), strict=True
+    ):
+        for selector, points in series.items():
+            xs = [p for p, _ in points]
+            means = [r[metric]["mean"] for _, r in points]
+            low = [m - r[metric]["ci_low"] for m, (_, r) in zip(means, points, strict=True)]
+            high = [r[metric]["ci_high"] - m for m, (_, r) in zip(means, points, strict=True)]
+            ax.errorbar(xs, means, yerr=[low, high], marker="o", capsize=3, label=selector)
+        for name, colour, style in (
+            ("expert/highest-count", "#2ca02c", "--"),
+            ("ceiling", "#d62728", ":"),
+        ):
+            if name in rows and rows[name][metric]["mean"] is not None:
+                ax.axhline(rows[name][metric]["mean"], color=colour, ls=style, label=name)
+        ax.set_xscale("log")
+        ax.set_xlabel("pieces of feedback learned")
+        ax.set_ylabel("% of trials")
+        ax.set_title(title, fontsize=10)
+    axes[0].legend(fontsize=7, loc="lower right")
+    figure.suptitle("Learned feedback bases by learning budget (95% intervals)", fontsize=10)
+    save_figure(figure, Path(out_dir) / "fig3.png")

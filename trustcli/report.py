@@ -448,4 +448,41 @@ def evaluation_markdown(results: dict) -> str:
         " over repetitions. ![fig1](fig1.png) ![fig2](fig2.png)",
         "",
     ]
+    lines += strict_markdown(results)
     return "\n".join(lines)
+
+
+def strict_markdown(results: dict) -> list[str]:
+    """report.md's second table: Most Common lenient and strict side by side, every variant,
+    with what it is (base, selector, fallback) and, for the comparators, how they were fitted."""
+    headers = ["variant", "base", "selector", "Most Common", "Most Common, strict", "Matched One"]
+    lines = [
+        "## Most Common, lenient and strict",
+        "",
+        "Lenient: the explanation is one of the trial's most common types (a tie for most"
+        " counts); strict: it is the unique most common one.",
+        "",
+        "| " + " | ".join(headers) + " |",
+        "|" + "---|" * len(headers),
+    ]
+    for r in results["variants"]:
+        selector = r["selector"] + (f" + {r['fallback']}" if r.get("fallback") else "")
+        cells = [
+            r["name"],
+            r["feedback_base"] or "—",
+            selector,
+            _fmt(r["most_common"]),
+            _fmt(r["most_common_strict"]) if "most_common_strict" in r else "—",
+            _fmt(r["matched_one"]),
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
+    fit = results["experiment"].get("comparators")
+    if fit:
+        lines += [
+            "",
+            f"`majority` and `ceiling` are fitted on {fit['trials']} trials of their own"
+            f" campaign (seed {fit['seed']}), not on the evaluation's.",
+        ]
+    if any(r.get("feedback_pieces") for r in results["variants"]):
+        lines += ["", "![fig3](fig3.png)"]
+    return [*lines, ""]

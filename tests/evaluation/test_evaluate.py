@@ -244,3 +244,41 @@ def test_the_comparators_fit_on_hand_made_trials():
     assert tie.per_relationship["<=="] == "safety"
     order = fit_comparators(names, [("<==", ["safety", "speed"])], 1, 1)
     assert order.per_relationship["<=="] == "speed"  # then the scenario's order
+
+
+def test_fig3_and_the_strict_table_from_hand_made_results(tmp_path):
+    from trustcli.render import budget_series, render_budget
+    from trustcli.report import strict_markdown
+
+    def entry(mean):
+        return {"mean": mean, "ci_low": mean - 1, "ci_high": mean + 1, "per_repetition": [mean]}
+
+    def row(name, base, selector, pieces=None, **extra):
+        r = {"name": name, "feedback_base": base, "selector": selector, **extra}
+        for metric in ("most_common", "most_common_strict", "matched_one", "mean_rank"):
+            r[metric] = entry(50.0)
+        if pieces is not None:
+            r["feedback_pieces"] = pieces
+        return r
+
+    results = {
+        "experiment": {"comparators": {"seed": 7, "trials": 100}},
+        "variants": [
+            row("expert/highest-count", "expert", "highest-count", 80),
+            row("learned/highest-count", "learned", "highest-count", 1000),
+            row("learned-400/highest-count", "learned-400", "highest-count", 18000),
+            row(
+                "learned/highest-count/nearest",
+                "learned",
+                "highest-count",
+                1000,
+                fallback="nearest",
+            ),
+            row("ceiling", None, "ceiling"),
+        ],
+    }
+    assert [p for p, _ in budget_series(results)["highest-count"]] == [1000, 18000]
+    render_budget(results, tmp_path)
+    assert (tmp_path / "fig3.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    text = "\n".join(strict_markdown(results))
+    assert "highest-count + nearest" in text and "seed 7" in text and "fig3" in text

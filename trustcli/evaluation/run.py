@@ -86,6 +86,8 @@ def summarise(experiment: Experiment, repetitions: list[dict[str, Any]]) -> dict
         }
         if v.fallback is not None:
             row["fallback"] = v.fallback
+        if v.feedback_base in experiment.feedback_bases:
+            row["feedback_pieces"] = feedback_pieces(experiment.feedback_bases[v.feedback_base])
         for metric in (*METRICS, "no_candidates"):
             values = series(v.name, metric)
             i = interval(values) if values else None
@@ -127,6 +129,11 @@ def summarise(experiment: Experiment, repetitions: list[dict[str, Any]]) -> dict
                         }
                     )
     return {"variants": rows, "selector_comparisons": comparisons}
+
+
+def feedback_pieces(base) -> int:
+    """The pieces of feedback a base holds, Σ cnt (for a learned base: what it learned from)."""
+    return sum(fr.count for fr in base)
 
 
 def _mean(values):
