@@ -282,13 +282,13 @@ def render_budget(results: dict, out_dir) -> None:
             high = [r[metric]["ci_high"] - m for m, (_, r) in zip(means, points, strict=True)]
             ax.errorbar(xs, means, yerr=[low, high], marker="o", capsize=3, label=selector)
         for name, colour, style in (
-            ("expert/highest-count", "#2ca02c", "--"),
-            ("ceiling", "#d62728", ":"),
+            ("expert/highest-count", "black", "--"),
+            ("ceiling", "#7f7f7f", ":"),
         ):
             if name in rows and rows[name][metric]["mean"] is not None:
                 ax.axhline(rows[name][metric]["mean"], color=colour, ls=style, label=name)
         ax.set_xscale("log")
-        ax.set_xlabel("pieces of feedback learned")
+        ax.set_xlabel("pieces of feedback learned (Σ cnt of the base)")
         ax.set_ylabel("% of trials")
         ax.set_title(title, fontsize=10)
     axes[0].legend(fontsize=7, loc="lower right")
