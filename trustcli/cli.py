@@ -227,6 +227,15 @@ def explain(
         ),
     ] = None,
     method: MethodOption = "highest-count",
+    fallback: Annotated[
+        str | None,
+        typer.Option(
+            "--fallback",
+            help="When no FR has R: 'nearest' takes the FRs of the nearest relationships"
+            " (beyond the paper; docs/model.md).",
+            rich_help_panel=RUN,
+        ),
+    ] = None,
     scenario: ScenarioOption = DEFAULT_SCENARIO,
     seed: SeedOption = 0,
     as_json: JsonOption = False,
@@ -234,6 +243,12 @@ def explain(
 ) -> None:
     """Explain an adaptation B_curr → B_adapt (Algorithm 1): what would the operator have said?"""
     _check_selector(method)
+    from trustcli.core.explanation import FALLBACKS
+
+    if fallback is not None and fallback not in FALLBACKS:
+        raise InputError(
+            f"unknown fallback '{fallback}' (known: {', '.join(FALLBACKS)})", source="--fallback"
+        )
     if pairs is None and (b_curr is None or b_adapt is None):
         raise InputError("give --from and --to, or --pairs", source="trust explain")
     if pairs is not None and (b_curr is not None or b_adapt is not None):
@@ -266,7 +281,9 @@ def explain(
                 place=where,
             )
 
-    explanations = [find_explanation(b_from, b_to, base, method, rng) for b_from, b_to in todo]
+    explanations = [
+        find_explanation(b_from, b_to, base, method, rng, fallback) for b_from, b_to in todo
+    ]
     records = [explanation_data(e, world) for e in explanations]
 
     if pairs is not None:

@@ -22,10 +22,15 @@ from trustcli.evaluation.stats import interval, paired_p
 from trustcli.evaluation.trials import UNTRUSTWORTHY_TRIAL, run_chunk
 from trustcli.files.io import write_atomic
 
-METRICS = ("most_common", "matched_one", "mean_rank")
+METRICS = ("most_common", "most_common_strict", "matched_one", "mean_rank")
 #: The range of each metric, to which its intervals are clipped: Most Common and Matched One
 #: in % of trials; Mean Rank from 1 to (number of feedback types + 1), set per experiment.
-RANGES = {"most_common": (0.0, 100.0), "matched_one": (0.0, 100.0), "no_candidates": (0.0, 100.0)}
+RANGES = {
+    "most_common": (0.0, 100.0),
+    "most_common_strict": (0.0, 100.0),
+    "matched_one": (0.0, 100.0),
+    "no_candidates": (0.0, 100.0),
+}
 
 
 def repetition_metrics(trials: list[dict[str, Any]], variants) -> dict[str, Any]:
@@ -40,6 +45,9 @@ def repetition_metrics(trials: list[dict[str, Any]], variants) -> dict[str, Any]
             n = len(s)
             out[v.name] = {
                 "most_common": 100.0 * sum(x["most_common"] for x in s) / n if n else None,
+                "most_common_strict": 100.0 * sum(x["most_common_strict"] for x in s) / n
+                if n
+                else None,
                 "matched_one": 100.0 * sum(x["matched_one"] for x in s) / n if n else None,
                 "mean_rank": sum(x["rank"] for x in s) / n if n else None,
                 "no_candidates": 100.0 * sum(x["explained"] is None for x in s) / n if n else None,
@@ -78,6 +86,10 @@ def summarise(experiment: Experiment, repetitions: list[dict[str, Any]]) -> dict
             "feedback_base": v.feedback_base,
             "selector": v.selector,
         }
+        if v.fallback is not None:
+            row["fallback"] = v.fallback
+        if v.feedback_base in experiment.feedback_bases:
+            row["feedback_pieces"] = feedback_pieces(experiment.feedback_bases[v.feedback_base])
         categories = len(experiment.patrol.scenario.vocabulary.categories)
         ranges = {**RANGES, "mean_rank": (1.0, categories + 1.0)}
         for metric in (*METRICS, "no_candidates"):
@@ -123,6 +135,11 @@ def summarise(experiment: Experiment, repetitions: list[dict[str, Any]]) -> dict
                         }
                     )
     return {"variants": rows, "selector_comparisons": comparisons}
+
+
+def feedback_pieces(base) -> int:
+    """The pieces of feedback a base holds, Σ cnt (for a learned base: what it learned from)."""
+    return sum(fr.count for fr in base)
 
 
 def _mean(values):
