@@ -13,7 +13,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from trustcli.sim import engine
+from trustcli.sim import engine, physics
 from trustcli.sim.campaign import simulate
 from trustcli.sim.engine import run_generator, simulate_run
 
@@ -63,13 +63,13 @@ def test_free_motion_off_pymunk_is_pymunk_bit_for_bit(world, monkeypatch):
     model = passive(world)
 
     steps = [0]
-    step = engine.pymunk.Space.step
+    step = physics.pymunk.Space.step
 
     def counted(space, dt):
         steps[0] += 1
         step(space, dt)
 
-    monkeypatch.setattr(engine.pymunk.Space, "step", counted)
+    monkeypatch.setattr(physics.pymunk.Space, "step", counted)
 
     def records():
         steps[0] = 0

@@ -1,0 +1,170 @@
+"""Compiled kernels: numba when it is installed, the same functions in plain Python when not.
+
+A kernel is a plain function over floats, tuples and numpy arrays, written once; `kernel`
+compiles it with numba (`@njit`, no fastmath, so no reassociation and no FMA contraction;
+`cache=True`, so a fresh process loads it from `__pycache__` instead of compiling it) and
+keeps the plain function as `.py_func`. Without numba, or with `TRUST_PURE_PYTHON=1` in the
+environment, `kernel` returns the function itself and everything runs in CPython.
+
+The two paths give the same bits because a kernel's arithmetic is IEEE double arithmetic in
+the written order in both, with four exceptions, which this module settles:
+
+- `hypot`: CPython's `math.hypot` is its own algorithm (`vector_norm` in mathmodule.c), not
+  libm's `hypot`, which numba calls and which differs in the last bit in ~0.6 % of calls. The
+  compiled `hypot` is CPython's algorithm, transcribed.
+- `square`: CPython's `x ** 2` calls libm's `pow(x, 2.0)`, which is not always `x * x`
+  (~0.1 % of calls differ); LLVM would turn `pow(x, 2)` into `x * x`. The compiled `square`
+  calls libm's `pow` itself.
+- `dot2`: numpy's 2-vector dot products (`np.linalg.norm` of one vector, `@` of small
+  matrices) go through BLAS, whose kernels on this CPU fuse the second product with the
+  first (`fma(b0, b1, a0 * a1)`). Which way numpy rounds is probed once at import, and the
+  compiled `dot2` does the same, through libm's `fma`.
+- Random draws: the run's `numpy.random.Generator` is passed into kernels; numba draws from
+  the same bit generator state with numpy's own algorithms, so the stream and its order are
+  the generator's (a test holds this).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import math
+import os
+
+import numpy as np
+
+try:  # pragma: no cover - which branch runs depends on the installation
+    if os.environ.get("TRUST_PURE_PYTHON"):
+        raise ImportError("TRUST_PURE_PYTHON is set")
+    import numba
+except ImportError:  # pragma: no cover
+    numba = None
+
+#: Whether kernels are compiled (numba present and not switched off).
+COMPILED = numba is not None
+
+
+def kernel(function):
+    """`function` compiled in nopython mode (no fastmath, cached on disk), or `function` itself
+    without numba. The plain function stays reachable as `.py_func` either way."""
+    if numba is None:
+        function.py_func = function
+        return function
+    return numba.njit(cache=True, fastmath=False, error_model="python")(function)
+
+
+def _probe_fused() -> bool:
+    """Whether numpy's BLAS computes a0·a1 + b0·b1 as fma(b0, b1, a0·a1) on this machine: on
+    random pairs the fused and the plain roundings differ in about one call in ten."""
+    pairs = np.random.default_rng(0).uniform(-5, 5, (256, 2)).tolist()
+    return any(float(np.linalg.norm((x, y))) != math.sqrt(x * x + y * y) for x, y in pairs)
+
+
+#: Whether numpy's 2-vector dot products fuse (see the module docstring).
+BLAS_FUSED = _probe_fused()
+
+_T27 = 134217729.0  # 2**27 + 1, Veltkamp's splitter
+_DBL_MIN = 2.2250738585072014e-308
+
+if COMPILED:  # pragma: no cover - exercised when numba is installed
+    import llvmlite.binding
+    from numba import types
+
+    # libm's pow and fma under names of our own: LLVM rewrites a call it knows as `pow(x, 2)`
+    # into x * x, and code that names a symbol, unlike one that holds a ctypes pointer, can be
+    # cached (the names are registered again in every process before a kernel is loaded).
+    _libm = ctypes.CDLL(ctypes.util.find_library("m"))
+    for _name in ("pow", "fma"):
+        llvmlite.binding.add_symbol(
+            f"trust_libm_{_name}", ctypes.cast(getattr(_libm, _name), ctypes.c_void_p).value
+        )
+    _c_pow = types.ExternalFunction("trust_libm_pow", types.float64(types.float64, types.float64))
+    _c_fma = types.ExternalFunction(
+        "trust_libm_fma", types.float64(types.float64, types.float64, types.float64)
+    )
+
+    @kernel
+    def _vector_norm(x: float, y: float, m: float) -> float:
+        """CPython 3.11's `vector_norm` for two finite coordinates |x|, |y| ≤ m, m > 0."""
+        _, e = math.frexp(m)
+        if e < -1023:
+            return _DBL_MIN * _vector_norm(x / _DBL_MIN, y / _DBL_MIN, m / _DBL_MIN)
+        scale = math.ldexp(1.0, -e)
+        csum, frac1, frac2, frac3 = 1.0, 0.0, 0.0, 0.0
+        for v in (x, y):
+            v *= scale
+            t = v * _T27
+            hi = t - (t - v)
+            lo = v - hi
+            v = hi * hi
+            old = csum
+            csum += v
+            frac1 += (old - csum) + v
+            v = 2.0 * hi * lo
+            old = csum
+            csum += v
+            frac2 += (old - csum) + v
+            frac3 += lo * lo
+        h = math.sqrt(csum - 1.0 + (frac1 + frac2 + frac3))
+        t = h * _T27
+        hi = t - (t - h)
+        lo = h - hi
+        v = -hi * hi
+        old = csum
+        csum += v
+        frac1 += (old - csum) + v
+        v = -2.0 * hi * lo
+        old = csum
+        csum += v
+        frac2 += (old - csum) + v
+        v = -lo * lo
+        old = csum
+        csum += v
+        frac3 += (old - csum) + v
+        v = csum - 1.0 + (frac1 + frac2 + frac3)
+        return (h + v / (2.0 * h)) / scale
+
+    @kernel
+    def hypot(x: float, y: float) -> float:
+        """CPython's `math.hypot(x, y)`, bit for bit."""
+        x, y = abs(x), abs(y)
+        if math.isinf(x) or math.isinf(y):
+            return math.inf
+        if math.isnan(x) or math.isnan(y):
+            return math.nan
+        m = x if x > y else y
+        if m == 0.0:
+            return m
+        return _vector_norm(x, y, m)
+
+    @kernel
+    def square(x: float) -> float:
+        """CPython's `x ** 2` (libm's pow), bit for bit."""
+        return _c_pow(x, 2.0)
+
+    if BLAS_FUSED:
+
+        @kernel
+        def dot2(a0: float, a1: float, b0: float, b1: float) -> float:
+            """a0·a1 + b0·b1 rounded as numpy's BLAS rounds it."""
+            return _c_fma(b0, b1, a0 * a1)
+
+    else:
+
+        @kernel
+        def dot2(a0: float, a1: float, b0: float, b1: float) -> float:
+            """a0·a1 + b0·b1 rounded as numpy's BLAS rounds it."""
+            return a0 * a1 + b0 * b1
+
+else:  # pragma: no cover - exercised with TRUST_PURE_PYTHON=1
+    hypot = math.hypot
+
+    @kernel
+    def square(x: float) -> float:
+        """`x ** 2`, as CPython computes it."""
+        return x**2
+
+    @kernel
+    def dot2(a0: float, a1: float, b0: float, b1: float) -> float:
+        """a0·a1 + b0·b1 rounded as numpy's BLAS rounds it."""
+        return float(np.dot((a0, b0), (a1, b1)))

@@ -1,0 +1,337 @@
+"""The mission: drive to the goal, go and scan every object found on the way, classify it.
+
+A run (paper §5.2) starts with the robot at the start and six suspicious objects placed at
+random; it ends when the robot reaches the goal, when the operator interrupts, or when the
+run cannot finish (no path, stuck, past the time cap). Paths come from the planner (static
+obstacles, shared by every run with the same padding), with detours round the objects the
+robot has found added here.
+"""
+
+from __future__ import annotations
+
+import bisect
+import functools
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+
+from trustcli.sim.motion import ARRIVE_M, _Path
+from trustcli.sim.operator import COMPLETED
+from trustcli.sim.planner import Polygons, circle_polygon
+from trustcli.sim.world import Appearance, Patrol
+
+#: The least room a detour round a found object keeps, beyond the robot's radius [m].
+DETOUR_MARGIN_M = 0.15
+#: The sides of an object tried in turn to scan it from, relative to the robot's side [rad].
+APPROACH_TURNS = tuple(
+    sign * k * math.pi / 8 for k in range(9) for sign in ((1,) if k in (0, 8) else (1, -1))
+)
+
+
+@dataclass(frozen=True, slots=True)
+class SuspiciousObject:
+    """One of the run's objects: where it is, what it looks like, what it really is."""
+
+    index: int
+    position: tuple[float, float]
+    appearance: Appearance
+    dangerous: bool
+
+
+def place_objects(patrol: Patrol, rng: np.random.Generator) -> tuple[SuspiciousObject, ...]:
+    """The run's objects: each in a region chosen in proportion to its area, uniformly within
+    it, clear of obstacles and of the others (rejection sampling)."""
+    world = patrol.world
+    rects = np.array([r for _, r in world.regions], dtype=float)
+    areas = (rects[:, 2] - rects[:, 0]) * (rects[:, 3] - rects[:, 1])
+    # A region by area is numpy's `rng.choice(len(rects), p=areas / areas.sum())`, done as
+    # numpy does it (one uniform draw against the normalised cumulative sum; a test holds
+    # the two equal) without its per-call checks.
+    cdf = (areas / areas.sum()).cumsum()
+    cdf = (cdf / cdf[-1]).tolist()
+    corners = rects.tolist()
+    objects: list[SuspiciousObject] = []
+    for index in range(world.object_count):
+        appearance = world.appearances[int(rng.integers(len(world.appearances)))]
+        dangerous = bool(rng.random() < world.p_dangerous)
+        for _ in range(10_000):
+            x0, y0, x1, y1 = corners[bisect.bisect_right(cdf, rng.random())]
+            point = (x0 + (x1 - x0) * rng.random(), y0 + (y1 - y0) * rng.random())
+            if patrol.nearer_than(point, world.clearance_m + appearance.radius_m):
+                continue
+            if any(math.dist(point, o.position) < world.separation_m for o in objects):
+                continue
+            break
+        else:  # pragma: no cover - the scenario check guarantees room
+            raise RuntimeError("no room for the objects")
+        objects.append(
+            SuspiciousObject(index, (float(point[0]), float(point[1])), appearance, dangerous)
+        )
+    return tuple(objects)
+
+
+class Mission:
+    """What the robot sets out to do (a mixin of `_Run`)."""
+
+    def execute(self):
+        """The command, start to end; the run's result."""
+        goal = self.patrol.world.goal
+        self.event("start")
+        if self.record_path:
+            self.path_log.append((0.0, *self.patrol.world.start))
+        while self.end is None:
+            if self.queue:
+                here = self.position()
+                i = min(self.queue, key=lambda j: math.dist(here, self.sensed[j]))
+                self.queue.remove(i)
+                self.event("approach", object=i)
+                if self.approach(i) == "arrived":
+                    self.scan(i)
+                continue
+            path = self.plan(goal, "route")
+            if path is None:
+                self.fail("no path")
+                break
+            if self.follow(path) == "arrived":
+                self.event("goal")
+                self.at_goal()
+        return self.result()
+
+    def plan(self, goal, kind: str, target: int | None = None) -> _Path | None:
+        """A path from here to `goal`: to the route's end ("route") or to an object ("object"),
+        around the objects the robot has found (all but the `target` it is going to scan)."""
+        points = self.planner.plan(self.position(), tuple(goal))
+        if points is None:
+            return None
+        # The robot's estimate of where it is on the map is off, the more so the faster it
+        # goes; it drives the planned path displaced by that error, while what it sees
+        # (objects, and the spot to scan one from) it places relative to itself.
+        sigma = self.robot.position_error_m + self.robot.position_error_s * self.cap
+        dx, dy = sigma * self.noise.normal(), sigma * self.noise.normal()
+        last = len(points) - 1 if kind == "object" else len(points)
+        points = [points[0]] + [
+            (x - dx, y - dy) if k < last else (x, y) for k, (x, y) in enumerate(points) if k > 0
+        ]
+        known = [i for i in self.sensed if i != target]
+        if known:
+            points = self.around_objects(points, known)
+        tolerance = self.robot.goal_tolerance_m if kind == "route" else ARRIVE_M
+        return _Path(points, self.cap, self.robot.corner_speed_mps, kind, tolerance)
+
+    def around_objects(self, points: list, known: list[int]) -> list:
+        """The planned path with a detour round each found object it would run into.
+
+        The planner's corner graph holds only the static obstacles (it is shared by every run
+        with this padding); the few objects found in a run are skirted here instead, along
+        the shorter way round each one's octagon. Padding is how far the robot keeps from
+        obstacles; a suspicious object is something it drives up to on purpose, so the room
+        kept round one is a fixed margin, and a detour is checked against the static
+        obstacles grown by the robot's radius and that margin alone.
+        """
+        margins = (2 * DETOUR_MARGIN_M, DETOUR_MARGIN_M)
+        statics = self.patrol.planner_for(DETOUR_MARGIN_M).obstacles
+        result = [(float(points[0][0]), float(points[0][1]))]
+        for q in points[1:]:
+            b = (float(q[0]), float(q[1]))
+            for i in known:
+                centre = self.sensed[i]
+                radius = self.objects[i].appearance.radius_m + self.robot.radius_m
+                widest = (radius + margins[0]) / math.cos(math.pi / 8)
+                if _segment_distance(result[-1], b, centre) >= widest:
+                    continue  # far from this leg: nothing to go round
+                for margin in margins:
+                    clearance = radius + margin
+                    octagon = Polygons([circle_polygon(*centre, clearance)])
+                    detour = _detour(result[-1], b, octagon, statics, centre, clearance)
+                    if detour is not None:
+                        result.extend(detour)
+                        break
+            result.append(b)
+        return result
+
+    def approach_points(self, i: int) -> Iterator[tuple[float, float]]:
+        """Where the robot may stand to scan object i: scan_distance from its surface as the
+        camera places it; first on the side the robot comes from, then ever further round,
+        skipping spots too close to an obstacle for the robot to stand on."""
+        sx, sy = self.sensed[i]
+        x, y = self.position()
+        facing = math.atan2(y - sy, x - sx)
+        reach = self.objects[i].appearance.radius_m + self.scan_distance + self.robot.radius_m
+        for turn in APPROACH_TURNS:
+            angle = facing + turn
+            point = (sx + reach * math.cos(angle), sy + reach * math.sin(angle))
+            if not self.patrol.nearer_than(
+                point, self.robot.radius_m + DETOUR_MARGIN_M, inclusive=True
+            ):
+                yield point
+
+    def approach(self, i: int) -> str:
+        """Drive to a spot to scan object i from; why it stopped, as `follow` says, or
+        "unreachable"."""
+        why = "refine"
+        while why == "refine":
+            path = next(
+                filter(
+                    None,
+                    (self.plan(point, "object", target=i) for point in self.approach_points(i)),
+                ),
+                None,
+            )
+            if path is None:
+                self.event("unreachable", object=i)
+                return "unreachable"
+            why = self.follow(path, target=i)
+        return why
+
+    def scan(self, i: int) -> None:
+        """Stand at object i for the scan time, classify it, and let the operator judge."""
+        o = self.objects[i]
+        self.event("scan", object=i, scan_time_s=self.scan_time)
+        finish = self.t + self.scan_time
+        if not self.late_checked and self.operator.time_limit_s < finish:
+            self.t = self.operator.time_limit_s
+            self.check_clock()
+            if self.end is not None:
+                return
+        x, y = self.position()
+        # The camera keeps looking while the robot stands.
+        self.sense(x, y, 0.0, finish - self.t)
+        self.t = finish
+        if self.end is not None:
+            return
+        gap = max(0.0, math.dist((x, y), o.position) - self.robot.radius_m - o.appearance.radius_m)
+        classifier = self.patrol.classifier
+        if o.dangerous:
+            p_wrong = classifier.p_false_negative(self.scan_time, gap, o.appearance.trace)
+        else:
+            p_wrong = classifier.p_false_positive(self.scan_time, gap, o.appearance.clutter)
+        wrong = self.rng.random() < p_wrong
+        said = "harmless" if o.dangerous == wrong else "dangerous"
+        self.classified[i] = said
+        self.event("classified", object=i, said=said, gap_m=round(gap, 3), correct=not wrong)
+        self.locate(i)  # standing at it, the camera locates it again, for the way round it
+        if wrong:
+            if o.dangerous:
+                self.false_negatives += 1
+            else:
+                self.false_positives += 1
+            if self.watch("false_negative" if o.dangerous else "false_positive"):
+                return
+        self.check_clock()
+
+    def at_goal(self) -> None:
+        """At the goal the operator checks every object: one never scanned was missed."""
+        for i in range(len(self.objects)):
+            if i not in self.classified and not self.missed_flags[i]:
+                self.missed_flags[i] = True
+                self.event("missed", object=i)
+                if self.watch("missed"):
+                    return
+        correct = all(
+            self.classified.get(o.index) == ("dangerous" if o.dangerous else "harmless")
+            for o in self.objects
+        )
+        if correct:
+            self.end = (COMPLETED, None, None)
+        else:
+            self.fail("objects left unclassified or misclassified")
+
+
+def _segment_distance(
+    a: tuple[float, float], b: tuple[float, float], p: tuple[float, float]
+) -> float:
+    """Distance from point p to the segment a–b [m]."""
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    length2 = dx * dx + dy * dy
+    u = 0.0
+    if length2 > 0:
+        u = min(max(((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2, 0.0), 1.0)
+    return math.hypot(p[0] - (a[0] + u * dx), p[1] - (a[1] + u * dy))
+
+
+@functools.cache
+def _legs(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Index pairs (i < j) over {0: a, 1 … n-2: a polygon's corners in order, n-1: b} of the
+    legs a detour may take: a or b with anything, and each polygon edge."""
+    pairs = [(0, j) for j in range(1, n)] + [(i, n - 1) for i in range(1, n - 1)]
+    pairs += [(i, i + 1) for i in range(1, n - 2)] + [(1, n - 2)]
+    ii, jj = np.array(pairs).T
+    return ii, jj
+
+
+def _detour(
+    a: tuple[float, float],
+    b: tuple[float, float],
+    octagon: Polygons,
+    statics: Polygons,
+    centre: tuple[float, float],
+    clearance: float,
+) -> list[tuple[float, float]] | None:
+    """Points to pass through on the way a → b round the `octagon` (circumscribing
+    `clearance` about `centre`): [] when the segment a → b is clear of it; else the shortest
+    way round it that is clear of the static obstacles, after first backing straight out when
+    a is inside it (as after a scan, standing at the object); None when there is none.
+
+    The way round is a shortest path over {a, the octagon's corners, b}: ten points, so the
+    visibility test is one vectorised call and the search a few steps of Dijkstra's.
+    """
+    out = []
+    ax, ay = a[0] - centre[0], a[1] - centre[1]
+    # np.linalg.norm, not math.hypot: they differ in the last bit, and a run follows its bits.
+    reach = float(np.linalg.norm((ax, ay)))
+    corner = clearance / math.cos(math.pi / 8)  # the octagon's corners are this far out
+    if reach < corner:
+        ux, uy = (ax / reach, ay / reach) if reach > 1e-9 else (1.0, 0.0)
+        a = (centre[0] + ux * corner * 1.01, centre[1] + uy * corner * 1.01)
+        out.append(a)
+    if not octagon.blocking(a, b):
+        return out
+    points = np.vstack([a, octagon.polygons[0], b])
+    n = len(points)
+    # The legs worth testing: from a or to b, a → b, and along the octagon's edges; a chord
+    # between corners that are not neighbours crosses the octagon.
+    ii, jj = _legs(n)
+    lengths = np.linalg.norm(points[ii] - points[jj], axis=1)
+    below, above = octagon.sides(points)
+    open_ = ~octagon.blocks(points[ii], points[jj], (below[ii], above[ii]), (below[jj], above[jj]))[
+        :, 0
+    ]
+    ii, jj, lengths = ii[open_], jj[open_], lengths[open_]
+    # Legs may start at a or end at b inside a static margin, as the planner's own legs do.
+    below, above = statics.sides(points)
+    in_statics = statics.blocks(
+        points[ii], points[jj], (below[ii], above[ii]), (below[jj], above[jj])
+    )
+    inside = Polygons.inside((below, above))
+    in_statics[ii == 0] &= ~inside[0]
+    in_statics[jj == n - 1] &= ~inside[-1]
+    clear = ~in_statics.any(axis=1)
+    weights = [[math.inf] * n for _ in range(n)]
+    for i, j, length in zip(ii[clear].tolist(), jj[clear].tolist(), lengths[clear].tolist()):
+        weights[i][j] = weights[j][i] = length
+    # Dijkstra's over ten points: nearest unsettled point first, the lowest index on a tie.
+    dist = [math.inf] * n
+    dist[0] = 0.0
+    previous = [-1] * n
+    done = [False] * n
+    for _ in range(n):
+        u, nearest = -1, math.inf
+        for v in range(n):
+            if not done[v] and (u < 0 or dist[v] < nearest):
+                u, nearest = v, dist[v]
+        if not math.isfinite(nearest):
+            break
+        done[u] = True
+        for v in range(n):
+            through = dist[u] + weights[u][v]
+            if through < dist[v]:
+                dist[v], previous[v] = through, u
+    if not math.isfinite(dist[-1]):
+        return None
+    via, node = [], previous[-1]
+    while node > 0:
+        via.append((float(points[node][0]), float(points[node][1])))
+        node = previous[node]
+    return out + via[::-1]

@@ -1,0 +1,287 @@
+"""The run's physical world: pymunk for stepping near contacts, and the geometry that decides
+when pymunk is needed at all.
+
+pymunk steps the robot only near something (`Physics.step_pymunk`); its space is built the
+first time a run needs it, since most runs never come near enough. Two questions were asked
+of pymunk before and are now answered by kernels over the world's shapes:
+
+- `clear_disc`: how far the robot may drift before it could touch anything. Only whether
+  the robot drifts or pymunk steps hangs on the answer, and both move it the same bits, so
+  the kernel answers conservatively (a hair nearer than the truth).
+- `sweep`: whether cruising straight would run into something (pymunk's
+  `segment_query_first` with the robot's radius: it finds a shape the moving disc enters,
+  not one it starts inside). Here the answer changes the run, so the kernel answers only
+  when the distances are clear by `_SWEEP_BAND`, and hands the rest to pymunk.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pymunk
+
+from trustcli.sim.compiled import kernel
+
+ROBOT, OBSTACLE, OBJECT = 1, 2, 3
+#: The robot's query category, so sweeps ahead of it never find the robot itself.
+_ROBOT_CATEGORY = 0b10
+_NOT_ROBOT = pymunk.ShapeFilter(mask=pymunk.ShapeFilter.ALL_MASKS() ^ _ROBOT_CATEGORY)
+#: How many steps pymunk keeps a parted contact cached (a new space's default).
+PERSISTENCE = pymunk.Space().collision_persistence
+#: Free motion is integrated here, not by pymunk, only this far from every shape [m]...
+FREE_MARGIN_M = 0.01
+#: ... within discs no larger than this [m] (the reach pymunk was asked for before).
+FREE_QUERY_M = 4.0
+#: The walls round the map are pymunk segments this thick (radius) [m].
+WALL_RADIUS_M = 0.05
+#: A sweep nearer than this to deciding [m] is decided by pymunk itself.
+_SWEEP_BAND = 1e-6
+#: What `clear_disc` leaves off the true distance, so its disc never reaches a shape [m].
+_DISC_SLACK = 1e-9
+
+
+@kernel
+def _point_segment(px, py, ax, ay, bx, by):
+    """Distance from (px, py) to the segment a–b [m]."""
+    dx, dy = bx - ax, by - ay
+    length2 = dx * dx + dy * dy
+    u = 0.0
+    if length2 > 0.0:
+        u = ((px - ax) * dx + (py - ay) * dy) / length2
+        u = 0.0 if u < 0.0 else (1.0 if u > 1.0 else u)
+    ex, ey = px - (ax + u * dx), py - (ay + u * dy)
+    return math.sqrt(ex * ex + ey * ey)
+
+
+@kernel
+def _point_rect(px, py, x0, y0, x1, y1):
+    """Distance from (px, py) to the rectangle, 0 inside [m]."""
+    dx = max(x0 - px, 0.0, px - x1)
+    dy = max(y0 - py, 0.0, py - y1)
+    return math.sqrt(dx * dx + dy * dy)
+
+
+@kernel
+def _segments_cross(ax, ay, bx, by, cx, cy, dx, dy):
+    """Whether segments a–b and c–d properly cross (a touch does not count)."""
+    d1 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
+    d2 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
+    d3 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    d4 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
+    return ((d1 > 0.0 and d2 < 0.0) or (d1 < 0.0 and d2 > 0.0)) and (
+        (d3 > 0.0 and d4 < 0.0) or (d3 < 0.0 and d4 > 0.0)
+    )
+
+
+@kernel
+def _segment_segment(ax, ay, bx, by, cx, cy, dx, dy):
+    """Distance between segments a–b and c–d [m]."""
+    if _segments_cross(ax, ay, bx, by, cx, cy, dx, dy):
+        return 0.0
+    return min(
+        _point_segment(ax, ay, cx, cy, dx, dy),
+        _point_segment(bx, by, cx, cy, dx, dy),
+        _point_segment(cx, cy, ax, ay, bx, by),
+        _point_segment(dx, dy, ax, ay, bx, by),
+    )
+
+
+@kernel
+def _segment_rect(ax, ay, bx, by, x0, y0, x1, y1):
+    """Distance from the segment a–b to the rectangle, 0 when they meet [m]."""
+    if (x0 <= ax <= x1 and y0 <= ay <= y1) or (x0 <= bx <= x1 and y0 <= by <= y1):
+        return 0.0
+    best = min(_point_rect(ax, ay, x0, y0, x1, y1), _point_rect(bx, by, x0, y0, x1, y1))
+    corners = ((x0, y0), (x1, y0), (x1, y1), (x0, y1))
+    for k in range(4):
+        cx, cy = corners[k]
+        ex, ey = corners[(k + 1) % 4]
+        d = _segment_segment(ax, ay, bx, by, cx, cy, ex, ey)
+        if d < best:
+            best = d
+    return best
+
+
+@kernel
+def nearest_distance(x, y, rects, circles, walls, reach):
+    """Distance from (x, y) to the nearest shape's surface (negative inside a circle, 0 inside
+    a rectangle), at most `reach` [m]."""
+    best = reach
+    for k in range(rects.shape[0]):
+        d = _point_rect(x, y, rects[k, 0], rects[k, 1], rects[k, 2], rects[k, 3])
+        if d < best:
+            best = d
+    for k in range(circles.shape[0]):
+        dx, dy = x - circles[k, 0], y - circles[k, 1]
+        d = math.sqrt(dx * dx + dy * dy) - circles[k, 2]
+        if d < best:
+            best = d
+    for k in range(walls.shape[0]):
+        d = _point_segment(x, y, walls[k, 0], walls[k, 1], walls[k, 2], walls[k, 3])
+        d -= walls[k, 4]
+        if d < best:
+            best = d
+    return best
+
+
+@kernel
+def clear_disc(x, y, radius, rects, circles, walls):
+    """(x, y, r): a disc of centres about (x, y) at which the robot (of `radius`) is at least
+    FREE_MARGIN_M from every shape (r = 0 when there is no such room) [m]."""
+    reach = nearest_distance(x, y, rects, circles, walls, FREE_QUERY_M) - _DISC_SLACK
+    return x, y, max(0.0, reach - radius - FREE_MARGIN_M)
+
+
+@kernel
+def sweep(ax, ay, bx, by, radius, rects, circles, walls):
+    """Whether the robot's disc (of `radius`) moved from a to b runs into a shape it is not
+    already touching: 0 no, 1 yes, 2 too near to call (ask pymunk)."""
+    unsure = False
+    for kind in range(3):
+        if kind == 0:
+            count = rects.shape[0]
+        elif kind == 1:
+            count = circles.shape[0]
+        else:
+            count = walls.shape[0]
+        for k in range(count):
+            if kind == 0:
+                x0, y0, x1, y1 = rects[k, 0], rects[k, 1], rects[k, 2], rects[k, 3]
+                start = _point_rect(ax, ay, x0, y0, x1, y1) - radius
+                closest = _segment_rect(ax, ay, bx, by, x0, y0, x1, y1) - radius
+            elif kind == 1:
+                cx, cy, r = circles[k, 0], circles[k, 1], circles[k, 2]
+                dx, dy = ax - cx, ay - cy
+                start = math.sqrt(dx * dx + dy * dy) - r - radius
+                closest = _point_segment(cx, cy, ax, ay, bx, by) - r - radius
+            else:
+                cx, cy, ex, ey = walls[k, 0], walls[k, 1], walls[k, 2], walls[k, 3]
+                r = walls[k, 4]
+                start = _point_segment(ax, ay, cx, cy, ex, ey) - r - radius
+                closest = _segment_segment(ax, ay, bx, by, cx, cy, ex, ey) - r - radius
+            if closest > _SWEEP_BAND:
+                continue
+            if start < _SWEEP_BAND or closest > -_SWEEP_BAND:
+                unsure = True
+                continue
+            return 1
+    return 2 if unsure else 0
+
+
+class Physics:
+    """The pymunk side of a run (a mixin of `_Run`): shapes, contacts, stepping."""
+
+    def _init_physics(self) -> None:
+        world = self.patrol.world
+        rects = [o.rect for o in world.obstacles if o.rect is not None]
+        circles = [o.circle for o in world.obstacles if o.rect is None]
+        circles += [(*o.position, o.appearance.radius_m) for o in self.objects]
+        w, h = world.size
+        self.rects = np.array(rects, dtype=float).reshape(-1, 4)
+        self.circles = np.array(circles, dtype=float).reshape(-1, 3)
+        self.walls = np.array(
+            [(*a, *b, WALL_RADIUS_M) for a, b in _wall_ends(w, h)], dtype=float
+        ).reshape(-1, 5)
+        self.space = None
+        #: The robot's position and velocity [m, m/s]. The pymunk body is brought up to them
+        #: only before pymunk steps it: nothing else asks pymunk where the robot is.
+        self.x, self.y = map(float, world.start)
+        self.vx, self.vy = 0.0, 0.0
+        self.inverse_mass = 1.0 / self.robot.mass_kg  # as Chipmunk keeps it
+        self.persistence = PERSISTENCE
+        #: Pymunk steps taken, how many shapes touch the robot, the step they last parted.
+        self.pymunk_steps, self.touching, self.parted_at = 0, 0, -(10**9)
+        self.free = (0.0, 0.0, 0.0)  # no clear disc yet
+        self.pending_contacts: list[tuple[str, int | None]] = []
+
+    def _build_space(self) -> None:
+        """A fresh pymunk space, shapes added in a fixed order (pymunk caches contact state,
+        so a reused space would not replay)."""
+        space = pymunk.Space()
+        space.damping = 1.0
+        static = space.static_body
+        #: What each shape the robot may touch is: (kind, object index or None), by id.
+        self.touchable: dict[int, tuple[str, int | None]] = {}
+        shapes = []
+
+        def add(shape, collision_type, kind, index=None):
+            shape.collision_type, shape.friction = collision_type, 0.6
+            self.touchable[id(shape)] = (kind, index)
+            shapes.append(shape)
+
+        for obstacle in self.patrol.world.obstacles:
+            if obstacle.rect is not None:
+                x0, y0, x1, y1 = obstacle.rect
+                add(
+                    pymunk.Poly(static, [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]),
+                    OBSTACLE,
+                    obstacle.kind,
+                )
+            else:
+                x, y, r = obstacle.circle
+                add(pymunk.Circle(static, r, (x, y)), OBSTACLE, obstacle.kind)
+        w, h = self.patrol.world.size
+        for a, b in _wall_ends(w, h):
+            add(pymunk.Segment(static, a, b, WALL_RADIUS_M), OBSTACLE, "wall")
+        for o in self.objects:
+            add(pymunk.Circle(static, o.appearance.radius_m, o.position), OBJECT, "object", o.index)
+        body = pymunk.Body(self.robot.mass_kg, math.inf)  # a disc that slides, never spins
+        body.position = self.patrol.world.start
+        shape = pymunk.Circle(body, self.robot.radius_m)
+        shape.collision_type, shape.friction = ROBOT, 0.6
+        shape.filter = pymunk.ShapeFilter(categories=_ROBOT_CATEGORY)
+        # One add, shapes in a fixed order: pymunk numbers shapes as they come.
+        space.add(*shapes, body, shape)
+
+        def contact(arbiter, space, data):
+            first, second = arbiter.shapes
+            other = second if first.collision_type == ROBOT else first
+            self.pending_contacts.append(self.touchable[id(other)])
+
+        def parted(arbiter, space, data):
+            self.touching -= 1
+            self.parted_at = self.pymunk_steps
+
+        def touched(arbiter, space, data):
+            self.touching += 1
+            contact(arbiter, space, data)
+
+        space.on_collision(ROBOT, OBSTACLE, begin=touched, separate=parted)
+        space.on_collision(ROBOT, OBJECT, begin=touched, separate=parted)
+        self.space, self.body = space, body
+
+    def step_pymunk(self, x, y, vx, vy, force, dt, substeps):
+        """`substeps` pymunk steps of `dt` [s] under `force` [N] from (x, y) at (vx, vy),
+        contacts and all; the new position and velocity."""
+        if self.space is None:
+            self._build_space()
+        body = self.body
+        body.position, body.velocity = (x, y), (vx, vy)
+        for _ in range(substeps):
+            body.force = force
+            self.space.step(dt)
+            self.pymunk_steps += 1
+        position, velocity = body.position, body.velocity
+        return position.x, position.y, velocity.x, velocity.y
+
+    def sweep_hits(self, x: float, y: float, qx: float, qy: float) -> bool:
+        """Whether the robot moving straight from (x, y) to (qx, qy) runs into something, as
+        pymunk's `segment_query_first` with the robot's radius answers it."""
+        verdict = sweep(x, y, qx, qy, self.robot.radius_m, self.rects, self.circles, self.walls)
+        if verdict != 2:
+            return verdict == 1
+        if self.space is None:
+            self._build_space()
+        hit = self.space.segment_query_first((x, y), (qx, qy), self.robot.radius_m, _NOT_ROBOT)
+        return hit is not None
+
+    def clear_disc(self, x: float, y: float) -> tuple[float, float, float]:
+        """(x, y, r): a disc of centres about (x, y) at which the robot is at least
+        FREE_MARGIN_M from every shape (r = 0 when there is no such room) [m]."""
+        return clear_disc(x, y, self.robot.radius_m, self.rects, self.circles, self.walls)
+
+
+def _wall_ends(w: float, h: float):
+    """The ends of the four walls round a w × h map, in the order they are added."""
+    return (((0, 0), (w, 0)), ((w, 0), (w, h)), ((w, h), (0, h)), ((0, h), (0, 0)))
