@@ -60,8 +60,17 @@ def _probe_fused() -> bool:
     return any(float(np.linalg.norm((x, y))) != math.sqrt(x * x + y * y) for x, y in pairs)
 
 
-#: Whether numpy's 2-vector dot products fuse (see the module docstring).
+def _probe_matmul_fused() -> bool:
+    """The same question of numpy's matrix product (a (k, 2) @ (2, k)), as `Polygons` uses."""
+    rng = np.random.default_rng(1)
+    a, b = rng.uniform(-5, 5, (8, 2)), rng.uniform(-1, 1, (8, 2))
+    plain = a[:, 0, None] * b[None, :, 0] + a[:, 1, None] * b[None, :, 1]
+    return bool((a @ b.T != plain).any())
+
+
+#: Whether numpy's 2-vector dot products and small matrix products fuse (see above).
 BLAS_FUSED = _probe_fused()
+MATMUL_FUSED = _probe_matmul_fused()
 
 _T27 = 134217729.0  # 2**27 + 1, Veltkamp's splitter
 _DBL_MIN = 2.2250738585072014e-308
@@ -142,19 +151,18 @@ if COMPILED:  # pragma: no cover - exercised when numba is installed
         """CPython's `x ** 2` (libm's pow), bit for bit."""
         return _c_pow(x, 2.0)
 
-    if BLAS_FUSED:
+    @kernel
+    def _fused(a0: float, a1: float, b0: float, b1: float) -> float:
+        return _c_fma(b0, b1, a0 * a1)
 
-        @kernel
-        def dot2(a0: float, a1: float, b0: float, b1: float) -> float:
-            """a0·a1 + b0·b1 rounded as numpy's BLAS rounds it."""
-            return _c_fma(b0, b1, a0 * a1)
+    @kernel
+    def _plain(a0: float, a1: float, b0: float, b1: float) -> float:
+        return a0 * a1 + b0 * b1
 
-    else:
-
-        @kernel
-        def dot2(a0: float, a1: float, b0: float, b1: float) -> float:
-            """a0·a1 + b0·b1 rounded as numpy's BLAS rounds it."""
-            return a0 * a1 + b0 * b1
+    #: a0·a1 + b0·b1 rounded as numpy's `np.dot` of two 2-vectors (and `np.linalg.norm` of
+    #: one) rounds it, and as its matrix product `@` does.
+    dot2 = _fused if BLAS_FUSED else _plain
+    matmul2 = _fused if MATMUL_FUSED else _plain
 
 else:  # pragma: no cover - exercised with TRUST_PURE_PYTHON=1
     hypot = math.hypot
@@ -166,5 +174,10 @@ else:  # pragma: no cover - exercised with TRUST_PURE_PYTHON=1
 
     @kernel
     def dot2(a0: float, a1: float, b0: float, b1: float) -> float:
-        """a0·a1 + b0·b1 rounded as numpy's BLAS rounds it."""
+        """a0·a1 + b0·b1 rounded as numpy's `np.dot` of two 2-vectors rounds it."""
         return float(np.dot((a0, b0), (a1, b1)))
+
+    @kernel
+    def matmul2(a0: float, a1: float, b0: float, b1: float) -> float:
+        """a0·a1 + b0·b1 rounded as numpy's matrix product rounds it."""
+        return float((np.array([[a0, b0]]) @ np.array([[a1], [b1]]))[0, 0])

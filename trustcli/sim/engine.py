@@ -132,6 +132,7 @@ class _Run(Mission, Motion, Perception, Watching, Physics):
         self.noise = _Noise(rng)
 
         self.objects = place_objects(patrol, rng)
+        self.object_xy = np.array([o.position for o in self.objects], dtype=float).reshape(-1, 2)
         n = len(self.objects)
         self.detected = [False] * n
         self.in_range = [False] * n

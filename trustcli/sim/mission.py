@@ -17,9 +17,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from trustcli.sim.compiled import COMPILED, dot2, hypot, kernel, matmul2
 from trustcli.sim.motion import ARRIVE_M, _Path
 from trustcli.sim.operator import COMPLETED
-from trustcli.sim.planner import Polygons, circle_polygon
+from trustcli.sim.planner import _BOX, _EPS, Polygons, circle_polygon, segment_blocks
 from trustcli.sim.world import Appearance, Patrol
 
 #: The least room a detour round a found object keeps, beyond the robot's radius [m].
@@ -132,6 +133,13 @@ class Mission:
         """
         margins = (2 * DETOUR_MARGIN_M, DETOUR_MARGIN_M)
         statics = self.patrol.planner_for(DETOUR_MARGIN_M).obstacles
+        if COMPILED:
+            found = np.array([self.sensed[i] for i in known], dtype=float)
+            radii = np.array(
+                [self.objects[i].appearance.radius_m + self.robot.radius_m for i in known]
+            )
+            way = around_objects(np.array(points, dtype=float), found, radii, statics.packed)
+            return list(map(tuple, way.tolist()))
         result = [(float(points[0][0]), float(points[0][1]))]
         for q in points[1:]:
             b = (float(q[0]), float(q[1]))
@@ -335,3 +343,176 @@ def _detour(
         via.append((float(points[node][0]), float(points[node][1])))
         node = previous[node]
     return out + via[::-1]
+
+
+#: The octagon's corner directions, as `circle_polygon` computes them (numpy's cos and sin).
+_OCTAGON_COS, _OCTAGON_SIN = (
+    (f(np.arange(8) * (math.pi / 4) + math.pi / 8)) for f in (np.cos, np.sin)
+)
+_COS_PI_8 = math.cos(math.pi / 8)
+
+
+@kernel
+def _octagon(cx, cy, clearance, cos8, sin8):
+    """`Polygons([circle_polygon(cx, cy, clearance)])` packed, as (vertices, axes, below_at,
+    above_at, box): the same numbers, bit for bit."""
+    big = clearance / _COS_PI_8
+    vertices = np.empty((8, 2))
+    for k in range(8):
+        vertices[k, 0] = cx + big * cos8[k]
+        vertices[k, 1] = cy + big * sin8[k]
+    axes = np.empty((8, 2))
+    for k in range(8):
+        nx = vertices[(k + 1) % 8, 1] - vertices[k, 1]
+        ny = -(vertices[(k + 1) % 8, 0] - vertices[k, 0])
+        length = math.sqrt(nx * nx + ny * ny)
+        axes[k, 0], axes[k, 1] = nx / length, ny / length
+    below_at, above_at = np.empty((1, 8)), np.empty((1, 8))
+    for k in range(8):
+        low, high = math.inf, -math.inf
+        for v in range(8):
+            proj = matmul2(vertices[v, 0], axes[k, 0], vertices[v, 1], axes[k, 1])
+            low, high = min(low, proj), max(high, proj)
+        below_at[0, k], above_at[0, k] = low + _EPS, high - _EPS
+    box = (
+        vertices[:, 0].min(),
+        vertices[:, 1].min(),
+        vertices[:, 0].max(),
+        vertices[:, 1].max(),
+    )
+    return vertices.reshape(1, 8, 2), axes.reshape(1, 8, 2), below_at, above_at, box
+
+
+@kernel
+def _detour_kernel(ax, ay, bx, by, cx, cy, clearance, statics):
+    """`_detour` round the octagon circumscribing `clearance` about (cx, cy): (found, the
+    points to pass through)."""
+    vertices, axes, below_at, above_at, box = _octagon(
+        cx, cy, clearance, _OCTAGON_COS, _OCTAGON_SIN
+    )
+    out = np.empty((0, 2))
+    rx, ry = ax - cx, ay - cy
+    reach = math.sqrt(dot2(rx, rx, ry, ry))
+    corner = clearance / _COS_PI_8
+    if reach < corner:
+        ux, uy = (rx / reach, ry / reach) if reach > 1e-9 else (1.0, 0.0)
+        ax, ay = cx + ux * corner * 1.01, cy + uy * corner * 1.01
+        out = np.empty((1, 2))
+        out[0, 0], out[0, 1] = ax, ay
+    lox, hix = (ax, bx) if ax <= bx else (bx, ax)
+    loy, hiy = (ay, by) if ay <= by else (by, ay)
+    apart = lox > box[2] + _BOX or hix < box[0] - _BOX or loy > box[3] + _BOX or hiy < box[1] - _BOX
+    if apart or not segment_blocks(ax, ay, bx, by, 0, axes, below_at, above_at, vertices):
+        return True, out
+    n = 10
+    points = np.empty((n, 2))
+    points[0, 0], points[0, 1] = ax, ay
+    points[1:9] = vertices[0]
+    points[9, 0], points[9, 1] = bx, by
+    s_axes, s_below, s_above, s_vertices, _ = statics
+    inside_a = np.zeros(s_axes.shape[0], dtype=np.bool_)
+    inside_b = np.zeros(s_axes.shape[0], dtype=np.bool_)
+    for p in range(s_axes.shape[0]):
+        inside_a[p] = _inside(ax, ay, p, s_axes, s_below, s_above)
+        inside_b[p] = _inside(bx, by, p, s_axes, s_below, s_above)
+    weights = np.full((n, n), math.inf)
+    for leg in range(25):
+        # The legs `_legs(10)` lists, in its order: a → anything, anything → b, the edges.
+        if leg < 9:
+            i, j = 0, leg + 1
+        elif leg < 17:
+            i, j = leg - 8, 9
+        elif leg < 24:
+            i, j = leg - 16, leg - 15
+        else:
+            i, j = 1, 8
+        pix, piy, pjx, pjy = points[i, 0], points[i, 1], points[j, 0], points[j, 1]
+        if segment_blocks(pix, piy, pjx, pjy, 0, axes, below_at, above_at, vertices):
+            continue
+        clear = True
+        for p in range(s_axes.shape[0]):
+            if (i == 0 and inside_a[p]) or (j == n - 1 and inside_b[p]):
+                continue
+            if segment_blocks(pix, piy, pjx, pjy, p, s_axes, s_below, s_above, s_vertices):
+                clear = False
+                break
+        if clear:
+            dx, dy = points[i, 0] - points[j, 0], points[i, 1] - points[j, 1]
+            weights[i, j] = weights[j, i] = math.sqrt(dx * dx + dy * dy)
+    # Dijkstra's over ten points: nearest unsettled point first, the lowest index on a tie.
+    dist = np.full(n, math.inf)
+    dist[0] = 0.0
+    previous = np.full(n, -1, dtype=np.int64)
+    done = np.zeros(n, dtype=np.bool_)
+    for _ in range(n):
+        u, nearest = -1, math.inf
+        for v in range(n):
+            if not done[v] and (u < 0 or dist[v] < nearest):
+                u, nearest = v, dist[v]
+        if not math.isfinite(nearest):
+            break
+        done[u] = True
+        for v in range(n):
+            through = dist[u] + weights[u, v]
+            if through < dist[v]:
+                dist[v], previous[v] = through, u
+    if not math.isfinite(dist[n - 1]):
+        return False, out
+    via = []
+    node = previous[n - 1]
+    while node > 0:
+        via.append(node)
+        node = previous[node]
+    way = np.empty((out.shape[0] + len(via), 2))
+    way[: out.shape[0]] = out
+    for k in range(len(via)):
+        way[out.shape[0] + k] = points[via[len(via) - 1 - k]]
+    return True, way
+
+
+@kernel
+def _inside(x, y, p, axes, below_at, above_at):
+    """Whether (x, y) lies strictly inside polygon p (`Polygons.inside`)."""
+    for k in range(axes.shape[1]):
+        proj = x * axes[p, k, 0] + y * axes[p, k, 1]
+        if proj <= below_at[p, k] or proj >= above_at[p, k]:
+            return False
+    return True
+
+
+@kernel
+def _segment_distance_kernel(ax, ay, bx, by, px, py):
+    """`_segment_distance` in plain floats."""
+    dx, dy = bx - ax, by - ay
+    length2 = dx * dx + dy * dy
+    u = 0.0
+    if length2 > 0:
+        u = min(max(((px - ax) * dx + (py - ay) * dy) / length2, 0.0), 1.0)
+    return hypot(px - (ax + u * dx), py - (ay + u * dy))
+
+
+@kernel
+def around_objects(points, found, radii, statics):
+    """`Mission.around_objects` over the path `points` (n, 2), round the objects found at
+    `found` (k, 2) with their radii plus the robot's (k,): the path with its detours."""
+    margins = (2 * DETOUR_MARGIN_M, DETOUR_MARGIN_M)
+    result = [(points[0, 0], points[0, 1])]
+    for q in range(1, points.shape[0]):
+        bx, by = points[q, 0], points[q, 1]
+        for i in range(found.shape[0]):
+            cx, cy = found[i, 0], found[i, 1]
+            widest = (radii[i] + margins[0]) / _COS_PI_8
+            ax, ay = result[-1]
+            if _segment_distance_kernel(ax, ay, bx, by, cx, cy) >= widest:
+                continue  # far from this leg: nothing to go round
+            for margin in margins:
+                ok, way = _detour_kernel(ax, ay, bx, by, cx, cy, radii[i] + margin, statics)
+                if ok:
+                    for k in range(way.shape[0]):
+                        result.append((way[k, 0], way[k, 1]))
+                    break
+        result.append((bx, by))
+    out = np.empty((len(result), 2))
+    for k in range(len(result)):
+        out[k, 0], out[k, 1] = result[k]
+    return out

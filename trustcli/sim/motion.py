@@ -16,6 +16,11 @@ import bisect
 import itertools
 import math
 
+import numpy as np
+
+from trustcli.sim.compiled import COMPILED, hypot, kernel, square
+from trustcli.sim.physics import clear_disc, sweep
+
 #: How near the robot must be to an approach point to scan from it, and how slowly moving.
 ARRIVE_M, ARRIVE_MPS = 0.1, 0.15
 #: Cruise is closed-form only when velocity error and cross-track error are below these.
@@ -66,6 +71,14 @@ class _Path:
             self.end_speeds.append(cap if straight else min(cap, corner))
         self.end_speeds.append(0.0)
         self.segment = 0
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(segments, cumulative, end speeds) as arrays, for the kernels."""
+        return (
+            np.array(self.segments, dtype=float).reshape(-1, 5),
+            np.array(self.cumulative, dtype=float),
+            np.array(self.end_speeds, dtype=float),
+        )
 
     @property
     def end(self) -> tuple[float, float]:
@@ -171,7 +184,41 @@ class Motion:
         stuck_after, brake, top = self.timing.stuck_after_s, self.brake, self.cap
         look_s, look_min = robot.lookahead_s, robot.lookahead_min_m
         tolerance, total = path.tolerance, path.total
+        fast = COMPILED and not self.record_path
+        if fast:
+            constants = np.array(
+                [
+                    a_max,
+                    mass,
+                    tau,
+                    look_s,
+                    look_min,
+                    brake,
+                    top,
+                    stuck_after,
+                    control,
+                    dt,
+                    substeps,
+                    self.inverse_mass,
+                    robot.radius_m,
+                    tolerance,
+                    ex,
+                    ey,
+                    total,
+                    noise,
+                    self.sensor.range_m,
+                    self.operator.time_limit_s,
+                    self.timing.time_cap_s,
+                ],
+                dtype=float,
+            )
+            arrays = path.arrays()
+            world = self.kernel_world()
         while True:
+            if fast:
+                x, y, vx, vy, last_progress_t, last_progress_s = self.advance(
+                    path, arrays, constants, world, target, last_progress_t, last_progress_s
+                )
             speed = math.hypot(vx, vy)
             s, cross = locate(x, y)
             to_end = math.hypot(ex - x, ey - y)
@@ -259,6 +306,68 @@ class Motion:
                 self.locate(target)
                 return "refine"
 
+    def kernel_world(self) -> tuple:
+        """The world as `advance` reads it: ground, and the shapes `physics` sweeps."""
+        ground = np.array(
+            [(*g.rect, g.speed_factor) for g in self.patrol.world.ground], dtype=float
+        ).reshape(-1, 5)
+        return (ground, self.rects, self.circles, self.walls)
+
+    def advance(self, path, arrays, constants, world, target, last_t, last_s):
+        """Run `advance` (the kernel) from the run's state, and take back what it did: the
+        control periods that needed nothing but arithmetic, up to the next one that needs
+        `follow` itself. Returns the robot's position, velocity and progress marks."""
+        sensing = np.array(
+            [
+                2 if (self.detected[i] or self.missed_flags[i]) else int(self.in_range[i])
+                for i in range(len(self.objects))
+            ],
+            dtype=np.int64,
+        )
+        if target is not None and target not in self.refined:
+            refine_at = np.array([*self.objects[target].position, 1.0])
+        else:
+            refine_at = np.zeros(3)
+        drift_ok = not (self.touching or self.pymunk_steps - self.parted_at <= self.persistence)
+        state = np.array(
+            [
+                self.x,
+                self.y,
+                self.vx,
+                self.vy,
+                self.t,
+                self.stepped_s,
+                last_t,
+                last_s,
+                path.segment,
+                *self.free,
+                *self.sense_slack,
+                self.late_checked,
+                drift_ok,
+            ],
+            dtype=float,
+        )
+        noise = self.noise
+        done, used = advance(
+            arrays,
+            constants,
+            world,
+            state,
+            noise.block,
+            noise.used(),
+            self.object_xy,
+            sensing,
+            refine_at,
+        )
+        if done:
+            noise.skip(used - noise.used())
+            x, y, vx, vy, t, stepped, last_t, last_s = state[:8].tolist()
+            self.x, self.y, self.vx, self.vy, self.t, self.stepped_s = x, y, vx, vy, t, stepped
+            path.segment = int(state[8])
+            self.free = tuple(state[9:12].tolist())
+            self.sense_slack = tuple(state[12:15].tolist())
+        return self.x, self.y, self.vx, self.vy, last_t, last_s
+
     def cruise_room(
         self, path: _Path, x: float, y: float, s: float, cap: float, lookahead: float
     ) -> float:
@@ -339,3 +448,310 @@ class Motion:
             vx += gx
             vy += gy
         return x, y, vx, vy
+
+
+@kernel
+def _min2(a, b):
+    """Python's `min(a, b)`: the first unless the second is smaller."""
+    return b if b < a else a
+
+
+@kernel
+def _max2(a, b):
+    """Python's `max(a, b)`: the first unless the second is larger."""
+    return b if b > a else a
+
+
+@kernel
+def _locate(segments, cumulative, segment, x, y):
+    """`_Path.locate`: (arc length, distance, segment) of the path point nearest (x, y)."""
+    best_s, best_d, best_k = 0.0, math.inf, segment
+    for k in range(segment, min(segment + 3, segments.shape[0])):
+        ax, ay, ux, uy, length = (
+            segments[k, 0],
+            segments[k, 1],
+            segments[k, 2],
+            segments[k, 3],
+            segments[k, 4],
+        )
+        u = (x - ax) * ux + (y - ay) * uy
+        if u < 0.0:
+            u = 0.0
+        elif u > length:
+            u = length
+        d = hypot(x - ax - u * ux, y - ay - u * uy)
+        if d < best_d - 1e-9:
+            best_s, best_d, best_k = cumulative[k] + u, d, k
+    return best_s, best_d, best_k
+
+
+@kernel
+def _point_at(segments, cumulative, total, s):
+    """`_Path.point_at`."""
+    if s < 0.0:
+        s = 0.0
+    elif s > total:
+        s = total
+    k = -1
+    for j in range(cumulative.shape[0]):  # bisect_right(cumulative, s) - 1
+        if cumulative[j] <= s:
+            k = j
+        else:
+            break
+    k = min(k, segments.shape[0] - 1)
+    u = s - cumulative[k]
+    return segments[k, 0] + u * segments[k, 2], segments[k, 1] + u * segments[k, 3]
+
+
+@kernel
+def _allowed_speed(cumulative, end_speeds, segment, s, brake):
+    """`_Path.allowed_speed`."""
+    best = math.inf
+    for k in range(segment, end_speeds.shape[0]):
+        ahead = cumulative[k + 1] - s
+        if ahead >= -1e-9:
+            speed = math.sqrt(square(end_speeds[k]) + 2 * brake * (ahead if ahead > 0.0 else 0.0))
+            if speed < best:
+                best = speed
+            if best * best < 2 * brake * ahead:
+                break
+    return best
+
+
+@kernel
+def _path_cruise_room(cumulative, end_speeds, segment, s, cap, brake):
+    """`_Path.cruise_room`."""
+    best = math.inf
+    for k in range(segment, end_speeds.shape[0]):
+        ahead = cumulative[k + 1] - s
+        if ahead > 0:
+            end = _min2(end_speeds[k], cap)
+            best = _min2(best, ahead - (cap * cap - end * end) / (2 * brake))
+    return best if best < math.inf else 0.0
+
+
+@kernel
+def _ground_factor(ground, x, y):
+    """`Motion.ground_factor`: ground rows are (x0, y0, x1, y1, speed factor)."""
+    factor = 1.0
+    for g in range(ground.shape[0]):
+        if ground[g, 0] <= x <= ground[g, 2] and ground[g, 1] <= y <= ground[g, 3]:
+            factor = _min2(factor, ground[g, 4])
+    return factor
+
+
+@kernel
+def _distance_to_ground_edge(ground, x, y, ux, uy):
+    """`Motion.distance_to_ground_edge`."""
+    best = math.inf
+    for g in range(ground.shape[0]):
+        for axis in range(2):
+            p, u = (x, ux) if axis == 0 else (y, uy)
+            if abs(u) > 1e-12:
+                for side in range(2):
+                    edge = ground[g, axis + 2 * side]
+                    s = (edge - p) / u
+                    if s > 1e-9:
+                        best = _min2(best, s)
+    return best
+
+
+@kernel
+def _distance_to_range(objects, state, range_m, x, y, ux, uy):
+    """`Perception.distance_to_range`; `state` per object: 0 unnoticed and out of range,
+    1 unnoticed in range, 2 detected or missed."""
+    best = math.inf
+    r2 = square(range_m)
+    for i in range(objects.shape[0]):
+        if state[i] != 0:
+            continue
+        dx, dy = objects[i, 0] - x, objects[i, 1] - y
+        along = dx * ux + dy * uy
+        cross2 = dx * dx + dy * dy - along * along
+        if cross2 >= r2:
+            continue
+        half = math.sqrt(r2 - cross2)
+        if along - half > 0:
+            best = _min2(best, along - half)
+        elif along + half > 0:
+            return 0.0
+    return best
+
+
+@kernel
+def _sense_slack(objects, state, range_m, x, y, sax, say, slack):
+    """The camera update at (x, y) when it needs no draw and logs nothing (`Perception.sense`):
+    (whether it was a full update, the new slack); the slack is NaN when the update needs
+    `sense` itself (an unnoticed object in range, or one passed by)."""
+    if hypot(x - sax, y - say) < slack:
+        return False, slack
+    slack = math.inf
+    for i in range(objects.shape[0]):
+        if state[i] == 2:
+            continue
+        distance = hypot(objects[i, 0] - x, objects[i, 1] - y)
+        if distance <= range_m or state[i] == 1:
+            return True, math.nan
+        if distance - range_m - 1e-9 < slack:
+            slack = distance - range_m - 1e-9
+    return True, slack
+
+
+@kernel
+def advance(path, robot, world, state, normals, used, objects, sensing, refine_at):
+    """As many control periods of `Motion.follow` as need nothing but arithmetic: no pymunk
+    step, no camera draw, no event, no normal beyond `normals`. Returns the number done (the
+    state arrays then hold where it stopped); the next period is `follow`'s own.
+
+    Args (arrays, so the call stays cheap):
+        path: (segments (m, 5), cumulative (m + 1,), end_speeds (m,)).
+        robot: (a_max, mass, tau, look_s, look_min, brake, top speed, stuck_after, control
+            period, substep, substeps, inverse mass, radius, tolerance, end x, end y, total,
+            actuation noise, sensor range, time limit, time cap).
+        world: (ground (g, 5), rects, circles, walls).
+        state: float64 [x, y, vx, vy, t, stepped, last_t, last_s, segment, free cx, cy, r,
+            slack x, y, slack, late_checked, drift allowed] — read and written.
+        normals, used: the normals buffer and how many of it are used.
+        objects, sensing: positions (n, 2) and their state (see `_distance_to_range`).
+        refine_at: (x, y, active): the target to locate again nearer than REFINE_M.
+    """
+    segments, cumulative, end_speeds = path
+    ground, rects, circles, walls = world
+    a_max, mass, tau, look_s, look_min = robot[0], robot[1], robot[2], robot[3], robot[4]
+    brake, top, stuck_after, control, dt = robot[5], robot[6], robot[7], robot[8], robot[9]
+    substeps, inverse_mass, radius, tolerance = int(robot[10]), robot[11], robot[12], robot[13]
+    ex, ey, total, noise_k, range_m = robot[14], robot[15], robot[16], robot[17], robot[18]
+    time_limit, time_cap = robot[19], robot[20]
+    x, y, vx, vy, t, stepped = state[0], state[1], state[2], state[3], state[4], state[5]
+    last_t, last_s, segment = state[6], state[7], int(state[8])
+    fcx, fcy, fr, sax, say, slack = state[9], state[10], state[11], state[12], state[13], state[14]
+    late_checked, drift_ok = state[15] != 0.0, state[16] != 0.0
+    done = 0
+    while True:
+        speed = hypot(vx, vy)
+        s, cross, seg = _locate(segments, cumulative, segment, x, y)
+        to_end = hypot(ex - x, ey - y)
+        if to_end < tolerance and speed < ARRIVE_MPS:
+            break
+        lt, ls = last_t, last_s
+        if s > ls + 0.5:
+            lt, ls = t, s
+        elif t - lt > stuck_after:
+            break
+        cap = top * _ground_factor(ground, x, y)
+        lookahead = look_s * speed
+        if lookahead < look_min:
+            lookahead = look_min
+        lag = speed * tau
+        if s + lookahead >= total:
+            hx0, hy0 = ex, ey
+            wanted = _min2(cap, math.sqrt(2 * brake * _max2(0.0, to_end - lag)))
+        else:
+            hx0, hy0 = _point_at(segments, cumulative, total, s + lookahead)
+            wanted = _min2(cap, _allowed_speed(cumulative, end_speeds, seg, s + lag, brake))
+        hx, hy = hx0 - x, hy0 - y
+        norm = hypot(hx, hy)
+        if norm > 1e-9:
+            wx, wy = hx / norm * wanted, hy / norm * wanted
+        else:
+            wx, wy = 0.0, 0.0
+        errx, erry = wx - vx, wy - vy
+        room = 0.0
+        if (
+            hypot(errx, erry) < CRUISE_MPS
+            and cross < CRUISE_M
+            and wanted >= cap - 1e-9
+            and s + lookahead < cumulative[seg + 1]
+        ):
+            ux, uy = segments[seg, 2], segments[seg, 3]
+            tick = cap * control
+            unnoticed = False
+            for i in range(sensing.shape[0]):
+                if sensing[i] == 1:
+                    unnoticed = True
+            if unnoticed:
+                room = tick
+            else:
+                clock = time_cap if late_checked else _min2(time_cap, time_limit)
+                room = _max2(
+                    tick,
+                    _min2(
+                        _min2(
+                            _min2(
+                                _min2(
+                                    cumulative[seg + 1] - lookahead - s,
+                                    _path_cruise_room(cumulative, end_speeds, seg, s, cap, brake),
+                                ),
+                                _distance_to_range(objects, sensing, range_m, x, y, ux, uy),
+                            ),
+                            _distance_to_ground_edge(ground, x, y, ux, uy),
+                        ),
+                        (clock - t) * cap,
+                    ),
+                )
+            verdict = sweep(x, y, x + ux * room, y + uy * room, radius, rects, circles, walls)
+            if verdict == 2:
+                break
+            if verdict == 1:
+                room = 0.0
+        n_used = used
+        ncx, ncy, nr = fcx, fcy, fr
+        if room > 0.0:
+            ux, uy = segments[seg, 2], segments[seg, 3]
+            nx, ny = x + ux * room, y + uy * room
+            nvx, nvy = ux * cap, uy * cap
+            nt = t + room / cap
+            nstepped = stepped
+            full, new_slack = _sense_slack(objects, sensing, range_m, nx, ny, sax, say, slack)
+        else:
+            accx, accy = errx / tau, erry / tau
+            magnitude = hypot(accx, accy)
+            if magnitude > a_max:
+                accx, accy = accx * a_max / magnitude, accy * a_max / magnitude
+            if magnitude > 0:
+                if n_used + 2 > normals.shape[0]:
+                    break
+                angle = noise_k * normals[n_used]
+                scale = 1.0 + noise_k * normals[n_used + 1]
+                n_used += 2
+                c, s_ = math.cos(angle), math.sin(angle)
+                accx, accy = scale * (c * accx - s_ * accy), scale * (s_ * accx + c * accy)
+            fx, fy = accx * mass, accy * mass
+            # Motion.drift
+            if not drift_ok:
+                break
+            gx, gy = fx * inverse_mass * dt, fy * inverse_mass * dt
+            reach = substeps * dt * (hypot(vx, vy) + (substeps - 1) / 2 * hypot(gx, gy))
+            if hypot(x - ncx, y - ncy) + reach >= nr:
+                ncx, ncy, nr = clear_disc(x, y, radius, rects, circles, walls)
+                if reach >= nr:
+                    break
+            nx, ny, nvx, nvy = x, y, vx, vy
+            for _ in range(substeps):
+                nx += nvx * dt
+                ny += nvy * dt
+                nvx += gx
+                nvy += gy
+            nt = t + control
+            nstepped = stepped + control
+            full, new_slack = _sense_slack(objects, sensing, range_m, nx, ny, sax, say, slack)
+        if math.isnan(new_slack):
+            break
+        if (not late_checked and nt >= time_limit) or nt >= time_cap:
+            break
+        if refine_at[2] != 0.0 and hypot(nx - refine_at[0], ny - refine_at[1]) < REFINE_M:
+            break
+        # The period is done: commit it.
+        if full:
+            sax, say, slack = nx, ny, new_slack
+        x, y, vx, vy, t, stepped = nx, ny, nvx, nvy, nt, nstepped
+        last_t, last_s, segment = lt, ls, seg
+        fcx, fcy, fr = ncx, ncy, nr
+        used = n_used
+        done += 1
+    state[0], state[1], state[2], state[3] = x, y, vx, vy
+    state[4], state[5], state[6], state[7] = t, stepped, last_t, last_s
+    state[8] = segment
+    state[9], state[10], state[11] = fcx, fcy, fr
+    state[12], state[13], state[14] = sax, say, slack
+    return done, used

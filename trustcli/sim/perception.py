@@ -16,15 +16,28 @@ import numpy as np
 
 @dataclass
 class _Noise:
-    """Standard normals from the run's generator, drawn 256 at a time: a draw costs a list pop."""
+    """Standard normals from the run's generator, drawn 256 at a time: a draw costs a list pop.
+    The block drawn last stays as an array too, for kernels (`Motion.follow`) to read on from
+    `used()` and report back how many they took (`skip`)."""
 
     rng: np.random.Generator
     _normal: list = field(default_factory=list)
+    block: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def normal(self) -> float:
         if not self._normal:
-            self._normal = self.rng.standard_normal(256).tolist()[::-1]
+            self.block = self.rng.standard_normal(256)
+            self._normal = self.block.tolist()[::-1]
         return self._normal.pop()
+
+    def used(self) -> int:
+        """How many of `block` have been drawn."""
+        return len(self.block) - len(self._normal)
+
+    def skip(self, count: int) -> None:
+        """Count `count` more of `block` as drawn."""
+        if count:
+            del self._normal[-count:]
 
 
 class Perception:

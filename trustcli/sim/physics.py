@@ -21,7 +21,7 @@ import math
 import numpy as np
 import pymunk
 
-from trustcli.sim.compiled import kernel
+from trustcli.sim.compiled import COMPILED, kernel
 
 ROBOT, OBSTACLE, OBJECT = 1, 2, 3
 #: The robot's query category, so sweeps ahead of it never find the robot itself.
@@ -268,9 +268,10 @@ class Physics:
     def sweep_hits(self, x: float, y: float, qx: float, qy: float) -> bool:
         """Whether the robot moving straight from (x, y) to (qx, qy) runs into something, as
         pymunk's `segment_query_first` with the robot's radius answers it."""
-        verdict = sweep(x, y, qx, qy, self.robot.radius_m, self.rects, self.circles, self.walls)
-        if verdict != 2:
-            return verdict == 1
+        if COMPILED:
+            verdict = sweep(x, y, qx, qy, self.robot.radius_m, self.rects, self.circles, self.walls)
+            if verdict != 2:
+                return verdict == 1
         if self.space is None:
             self._build_space()
         hit = self.space.segment_query_first((x, y), (qx, qy), self.robot.radius_m, _NOT_ROBOT)
@@ -278,8 +279,15 @@ class Physics:
 
     def clear_disc(self, x: float, y: float) -> tuple[float, float, float]:
         """(x, y, r): a disc of centres about (x, y) at which the robot is at least
-        FREE_MARGIN_M from every shape (r = 0 when there is no such room) [m]."""
-        return clear_disc(x, y, self.robot.radius_m, self.rects, self.circles, self.walls)
+        FREE_MARGIN_M from every shape (r = 0 when there is no such room) [m]. Without
+        numba the kernel's loops cost more than pymunk's own query, which is asked instead."""
+        if COMPILED:
+            return clear_disc(x, y, self.robot.radius_m, self.rects, self.circles, self.walls)
+        if self.space is None:
+            self._build_space()
+        hit = self.space.point_query_nearest((x, y), FREE_QUERY_M, _NOT_ROBOT)
+        reach = FREE_QUERY_M if hit is None else hit.distance
+        return x, y, max(0.0, reach - self.robot.radius_m - FREE_MARGIN_M)
 
 
 def _wall_ends(w: float, h: float):

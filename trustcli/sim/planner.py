@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from trustcli.core.registry import Registry
+from trustcli.sim.compiled import COMPILED, kernel
 
 #: Planners by name: each takes (obstacle polygons, map size) and returns an object with
 #: `plan(start, goal) -> list of (x, y) | None`.
@@ -121,6 +122,11 @@ class Polygons:
         self._above_at = (high - _EPS).reshape(-1)
         self._flat_axes = axes.reshape(-1, 2)
         self._plain_rows: list[tuple] | None = None
+        #: The same, packed for the kernels: (axes, below_at, above_at, vertices, boxes).
+        boxes = np.array(
+            [(*q.min(axis=0), *q.max(axis=0)) for q in self.polygons], dtype=float
+        ).reshape(-1, 4)
+        self.packed = (axes, low + _EPS, high - _EPS, vertices, boxes)
 
     @property
     def _plain(self) -> list[tuple]:
@@ -257,6 +263,156 @@ class Polygons:
         return ((proj > self.low + _EPS) & (proj < self.high - _EPS)).all(axis=1)
 
 
+@kernel
+def segment_blocks(ax, ay, bx, by, p, axes, below_at, above_at, vertices):
+    """Whether segment a→b passes through the interior of polygon p: `Polygons.blocks` for one
+    segment and one polygon, the same arithmetic in the same order."""
+    for k in range(axes.shape[1]):
+        ux, uy = axes[p, k, 0], axes[p, k, 1]
+        pa, pb = ax * ux + ay * uy, bx * ux + by * uy
+        under, over = below_at[p, k], above_at[p, k]
+        if (pa <= under and pb <= under) or (pa >= over and pb >= over):
+            return False  # an edge normal separates them
+    nx, ny = -(by - ay), bx - ax
+    length = math.sqrt(nx * nx + ny * ny)
+    if length > 0:
+        nx, ny = nx / length, ny / length
+    else:
+        nx, ny = 0.0, 0.0
+    offset = ax * nx + ay * ny
+    high, low = -math.inf, math.inf
+    for k in range(vertices.shape[1]):
+        proj = vertices[p, k, 0] * nx + vertices[p, k, 1] * ny
+        high = max(high, proj)
+        low = min(low, proj)
+    return not (high <= offset + _EPS or low >= offset - _EPS)
+
+
+@kernel
+def point_inside(x, y, p, axes, below_at, above_at):
+    """Whether (x, y) lies strictly inside polygon p (`Polygons.inside` of its sides)."""
+    for k in range(axes.shape[1]):
+        proj = x * axes[p, k, 0] + y * axes[p, k, 1]
+        if proj <= below_at[p, k] or proj >= above_at[p, k]:
+            return False
+    return True
+
+
+@kernel
+def segment_clear(ax, ay, bx, by, obstacles, cores):
+    """`VisibilityGraph._clear`: whether segment a→b is free, an obstacle whose margin holds
+    an end blocking only with its core, one whose core holds an end not at all."""
+    axes, below_at, above_at, vertices, boxes = obstacles
+    c_axes, c_below, c_above, c_vertices, _ = cores
+    lox, hix = (ax, bx) if ax <= bx else (bx, ax)
+    loy, hiy = (ay, by) if ay <= by else (by, ay)
+    for p in range(axes.shape[0]):
+        if (
+            lox > boxes[p, 2] + _BOX
+            or hix < boxes[p, 0] - _BOX
+            or loy > boxes[p, 3] + _BOX
+            or hiy < boxes[p, 1] - _BOX
+        ):
+            continue
+        if not segment_blocks(ax, ay, bx, by, p, axes, below_at, above_at, vertices):
+            continue
+        in_core = point_inside(ax, ay, p, c_axes, c_below, c_above) or point_inside(
+            bx, by, p, c_axes, c_below, c_above
+        )
+        if in_core:
+            continue
+        in_margin = point_inside(ax, ay, p, axes, below_at, above_at) or point_inside(
+            bx, by, p, axes, below_at, above_at
+        )
+        if not in_margin:
+            return False
+        if segment_blocks(ax, ay, bx, by, p, c_axes, c_below, c_above, c_vertices):
+            return False
+    return True
+
+
+@kernel
+def _cost_from(x, y, every, nodes, to_before, to_after, obstacles, cores):
+    """`VisibilityGraph._cost_from` for the point (x, y) [m]."""
+    axes, below_at, above_at, vertices, _ = obstacles
+    c_axes, c_below, c_above, c_vertices, _ = cores
+    count = axes.shape[0]
+    in_margin = np.zeros(count, dtype=np.bool_)
+    in_core = np.zeros(count, dtype=np.bool_)
+    for p in range(count):
+        if point_inside(x, y, p, axes, below_at, above_at):
+            in_margin[p] = True
+            in_core[p] = point_inside(x, y, p, c_axes, c_below, c_above)
+    cost = np.full(nodes.shape[0], np.inf)
+    for i in range(nodes.shape[0]):
+        awayx, awayy = nodes[i, 0] - x, nodes[i, 1] - y
+        distance = math.sqrt(awayx * awayx + awayy * awayy)
+        if not every:
+            sin_before = awayx * to_before[i, 1] - awayy * to_before[i, 0]
+            sin_after = awayx * to_after[i, 1] - awayy * to_after[i, 0]
+            tolerance = _EPS * distance
+            if (sin_before > tolerance and sin_after < -tolerance) or (
+                sin_before < -tolerance and sin_after > tolerance
+            ):
+                continue
+        nx, ny = nodes[i, 0], nodes[i, 1]
+        seen = True
+        for p in range(count):
+            if in_core[p]:
+                continue
+            if in_margin[p]:
+                blocked = segment_blocks(x, y, nx, ny, p, c_axes, c_below, c_above, c_vertices)
+            else:
+                blocked = segment_blocks(x, y, nx, ny, p, axes, below_at, above_at, vertices)
+            if blocked:
+                seen = False
+                break
+        if seen:
+            cost[i] = distance
+    return cost
+
+
+@kernel
+def plan_corners(sx, sy, gx, gy, bounds, nodes, to_before, to_after, dist, hop, obstacles, cores):
+    """`VisibilityGraph.plan` from (sx, sy) to (gx, gy): [0] when the straight segment is
+    free, [1, the corners to pass in order…] for a path round obstacles, [2] when none."""
+    if segment_clear(sx, sy, gx, gy, obstacles, cores):
+        return np.zeros(1, dtype=np.int64)
+    none = np.full(1, 2, dtype=np.int64)
+    if nodes.shape[0] == 0:
+        return none
+    axes, below_at, above_at, _, _ = obstacles
+    x0, y0, x1, y1 = bounds[0], bounds[1], bounds[2], bounds[3]
+    every = not (x0 <= sx <= x1 and y0 <= sy <= y1 and x0 <= gx <= x1 and y0 <= gy <= y1)
+    for p in range(axes.shape[0]):
+        if every:
+            break
+        every = point_inside(sx, sy, p, axes, below_at, above_at) or point_inside(
+            gx, gy, p, axes, below_at, above_at
+        )
+    start_cost = _cost_from(sx, sy, every, nodes, to_before, to_after, obstacles, cores)
+    goal_cost = _cost_from(gx, gy, every, nodes, to_before, to_after, obstacles, cores)
+    # The first of equal totals in row-major order over (first, last), as np.argmin gives.
+    best, bi, bj = math.inf, -1, -1
+    for i in range(nodes.shape[0]):
+        if start_cost[i] == math.inf:
+            continue
+        for j in range(nodes.shape[0]):
+            if goal_cost[j] == math.inf:
+                continue
+            total = start_cost[i] + dist[i, j] + goal_cost[j]
+            if bi < 0 or total < best:
+                best, bi, bj = total, i, j
+    if bi < 0 or not math.isfinite(best):
+        return none
+    corners = [1, bi]
+    i = bi
+    while i != bj:
+        i = hop[i, bj]
+        corners.append(i)
+    return np.array(corners, dtype=np.int64)
+
+
 @PLANNERS.register("visibility-graph")
 class VisibilityGraph:
     """Shortest paths among convex polygons, inside the rectangle [lo, hi]².
@@ -309,6 +465,8 @@ class VisibilityGraph:
             dist = np.where(better, through, dist)
             hop = np.where(better, hop[:, k : k + 1], hop)
         self.dist, self.hop = dist, hop
+        self._hop64 = hop.astype(np.int64)
+        self._bounds = np.array(self.bounds, dtype=float)
         #: The corners' sides of every obstacle edge: every query tests segments to them.
         self._node_sides = self.obstacles.sides(self.nodes)
         # What a point sees, by point, the latest 128: every run plans to the same goal again,
@@ -408,6 +566,8 @@ class VisibilityGraph:
         self, start: Sequence[float], goal: Sequence[float]
     ) -> list[tuple[float, float]] | None:
         """The shortest path start → goal as a list of points, or None when there is none."""
+        if COMPILED:
+            return self._plan_compiled(start, goal)
         s, g = np.asarray(start, float), np.asarray(goal, float)
         if self._clear(tuple(start), tuple(goal)):
             return [tuple(s), tuple(g)]
@@ -439,6 +599,32 @@ class VisibilityGraph:
             path.append(tuple(self.nodes[i]))
         path.append(tuple(g))
         return path
+
+    def _plan_compiled(self, start, goal) -> list[tuple[float, float]] | None:
+        """`plan` by the `plan_corners` kernel: the same path, bit for bit (a test holds it)."""
+        s = (float(start[0]), float(start[1]))
+        g = (float(goal[0]), float(goal[1]))
+        corners = plan_corners(
+            s[0],
+            s[1],
+            g[0],
+            g[1],
+            self._bounds,
+            self.nodes,
+            self._to_before,
+            self._to_after,
+            self.dist,
+            self._hop64,
+            self.obstacles.packed,
+            self.cores.packed,
+        )
+        status = corners[0]
+        if status == 0:
+            return [s, g]
+        if status == 2:
+            return None
+        nodes = self.nodes
+        return [s, *((float(nodes[i, 0]), float(nodes[i, 1])) for i in corners[1:].tolist()), g]
 
 
 def path_length(path: Sequence[Sequence[float]]) -> float:
