@@ -19,9 +19,12 @@ the written order in both, with four exceptions, which this module settles:
   matrices) go through BLAS, whose kernels on this CPU fuse the second product with the
   first (`fma(b0, b1, a0 * a1)`). Which way numpy rounds is probed once at import, and the
   compiled `dot2` does the same, through libm's `fma`.
-- Random draws: the run's `numpy.random.Generator` is passed into kernels; numba draws from
-  the same bit generator state with numpy's own algorithms, so the stream and its order are
-  the generator's (a test holds this).
+- Random draws: a kernel draws the run's uniforms from the run's own generator, in its
+  order: `generator_state` views the PCG64 state numpy keeps in memory, and `next_double`
+  steps it as numpy's PCG64 does (XSL-RR 128/64) and makes numpy's double of it, so numpy's
+  later draws go on from where the kernel left off. (numba can take a Generator itself, but
+  typing one costs ~17 µs a call.) A probe at import checks the stream against numpy's; a
+  kernel given no state (`NO_STATE`) leaves its draws to Python.
 """
 
 from __future__ import annotations
@@ -181,3 +184,70 @@ else:  # pragma: no cover - exercised with TRUST_PURE_PYTHON=1
     def matmul2(a0: float, a1: float, b0: float, b1: float) -> float:
         """a0·a1 + b0·b1 rounded as numpy's matrix product rounds it."""
         return float((np.array([[a0, b0]]) @ np.array([[a1], [b1]]))[0, 0])
+
+
+_PCG_MULTIPLIER_HI = np.uint64(0x2360ED051FC65DA4)
+_PCG_MULTIPLIER_LO = np.uint64(0x4385DF649FCCF645)
+_LOW32 = np.uint64(0xFFFFFFFF)
+_U32, _U11, _U58, _U63, _U64 = (np.uint64(k) for k in (32, 11, 58, 63, 64))
+#: What a kernel gets when it may not draw (its draws are then Python's).
+NO_STATE = np.zeros(0, dtype=np.uint64)
+
+
+@kernel
+def _high_product(a, b):
+    """The high 64 bits of the 128-bit product of two uint64."""
+    a_lo, a_hi = a & _LOW32, a >> _U32
+    b_lo, b_hi = b & _LOW32, b >> _U32
+    lolo, hilo, lohi = a_lo * b_lo, a_hi * b_lo, a_lo * b_hi
+    cross = (lolo >> _U32) + (hilo & _LOW32) + lohi
+    return a_hi * b_hi + (hilo >> _U32) + (cross >> _U32)
+
+
+@kernel
+def next_double(state):
+    """numpy's `Generator.random()` for a PCG64 whose state (low, high, increment low, high)
+    is `state`, which it advances in place."""
+    lo, hi = state[0], state[1]
+    new_lo = lo * _PCG_MULTIPLIER_LO
+    new_hi = _high_product(lo, _PCG_MULTIPLIER_LO) + lo * _PCG_MULTIPLIER_HI
+    new_hi += hi * _PCG_MULTIPLIER_LO
+    stepped_lo = new_lo + state[2]
+    carry = np.uint64(1) if stepped_lo < new_lo else np.uint64(0)
+    stepped_hi = new_hi + state[3] + carry
+    state[0], state[1] = stepped_lo, stepped_hi
+    x = stepped_hi ^ stepped_lo
+    turn = stepped_hi >> _U58
+    out = (x >> turn) | (x << ((_U64 - turn) & _U63))
+    return (out >> _U11) * (1.0 / 9007199254740992.0)
+
+
+def generator_state(rng: np.random.Generator) -> np.ndarray:
+    """A uint64 view of `rng`'s PCG64 state in numpy's memory (see the module docstring), or
+    NO_STATE when kernels cannot draw from it (another bit generator, a numpy that keeps it
+    otherwise, no numba)."""
+    if not (COMPILED and _STREAM_OK and type(rng.bit_generator) is np.random.PCG64):
+        return NO_STATE
+    address = ctypes.c_void_p.from_address(rng.bit_generator.ctypes.state_address).value
+    view = np.ctypeslib.as_array((ctypes.c_uint64 * 4).from_address(address))
+    view.flags.writeable = True
+    # The view does not keep the generator alive: the run holds both.
+    return view
+
+
+def _probe_stream() -> bool:
+    """Whether `next_double` on `generator_state` continues numpy's own stream."""
+    if not COMPILED:
+        return False
+    ours, theirs = np.random.default_rng(12345), np.random.default_rng(12345)
+    address = ctypes.c_void_p.from_address(ours.bit_generator.ctypes.state_address).value
+    view = np.ctypeslib.as_array((ctypes.c_uint64 * 4).from_address(address))
+    for _ in range(8):
+        if next_double(view) != theirs.random():
+            return False
+        if ours.random() != theirs.random():
+            return False
+    return True
+
+
+_STREAM_OK = _probe_stream()

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from trustcli.core.behavior import Behavior
+from trustcli.sim.compiled import generator_state
 from trustcli.sim.mission import Mission, SuspiciousObject, place_objects
 from trustcli.sim.motion import BRAKE_SHARE, Motion
 from trustcli.sim.operator import COMPLETED, FAILED, INTERRUPTED, Interruption, Watching
@@ -130,9 +131,13 @@ class _Run(Mission, Motion, Perception, Watching, Physics):
         self.planner = patrol.planner_for(self.padding)
         self.brake = BRAKE_SHARE * self.robot.max_acceleration_mps2
         self.noise = _Noise(rng)
+        #: The generator's state, for kernels to draw from in place (`compiled.generator_state`).
+        self.pcg = generator_state(rng)
 
         self.objects = place_objects(patrol, rng)
-        self.object_xy = np.array([o.position for o in self.objects], dtype=float).reshape(-1, 2)
+        self.object_xy = np.array(
+            [(*o.position, o.appearance.visibility) for o in self.objects], dtype=float
+        ).reshape(-1, 3)
         n = len(self.objects)
         self.detected = [False] * n
         self.in_range = [False] * n

@@ -18,8 +18,15 @@ import math
 
 import numpy as np
 
-from trustcli.sim.compiled import COMPILED, hypot, kernel, square
-from trustcli.sim.physics import clear_disc, sweep
+from trustcli.sim.compiled import COMPILED, hypot, kernel, next_double, square
+from trustcli.sim.physics import (
+    _DISC_SLACK,
+    FREE_MARGIN_M,
+    FREE_QUERY_M,
+    clear_disc,
+    nearest_distance,
+    sweep,
+)
 
 #: How near the robot must be to an approach point to scan from it, and how slowly moving.
 ARRIVE_M, ARRIVE_MPS = 0.1, 0.15
@@ -209,6 +216,8 @@ class Motion:
                     self.sensor.range_m,
                     self.operator.time_limit_s,
                     self.timing.time_cap_s,
+                    self.sensor.detection_rate_per_s,
+                    self.sensor.blur_speed_mps,
                 ],
                 dtype=float,
             )
@@ -216,9 +225,17 @@ class Motion:
             world = self.kernel_world()
         while True:
             if fast:
-                x, y, vx, vy, last_progress_t, last_progress_s = self.advance(
+                x, y, vx, vy, last_progress_t, last_progress_s, resume = self.advance(
                     path, arrays, constants, world, target, last_progress_t, last_progress_s
                 )
+                if resume is not None:
+                    # The kernel stopped inside a camera update: the rest is done here.
+                    self.sense_from(*resume)
+                    why = self.after_period(path, target, known)
+                    if why is not None:
+                        return why
+                    x, y, vx, vy = self.x, self.y, self.vx, self.vy
+                    continue
             speed = math.hypot(vx, vy)
             s, cross = locate(x, y)
             to_end = math.hypot(ex - x, ey - y)
@@ -287,24 +304,31 @@ class Motion:
                     if self.end is not None:
                         return "ended"
                 sense(x, y, math.hypot(vx, vy), control)
-            if self.record_path:
-                self.path_log.append((self.t, x, y))
-            if self.end is None:
-                self.check_clock()
-            if self.end is not None:
-                return "ended"
-            if self.queue and path.kind == "route":
-                return "detected"
-            if len(self.sensed) > known:
-                return "refine"  # another object found on the way to this one: plan round it
-            if (
-                target is not None
-                and target not in self.refined
-                and (math.dist(self.position(), self.objects[target].position) < REFINE_M)
-            ):
-                self.refined.add(target)
-                self.locate(target)
-                return "refine"
+            why = self.after_period(path, target, known)
+            if why is not None:
+                return why
+
+    def after_period(self, path: _Path, target: int | None, known: int) -> str | None:
+        """What ends a control period of `follow`: why it stops now, or None to go on."""
+        if self.record_path:
+            self.path_log.append((self.t, self.x, self.y))
+        if self.end is None:
+            self.check_clock()
+        if self.end is not None:
+            return "ended"
+        if self.queue and path.kind == "route":
+            return "detected"
+        if len(self.sensed) > known:
+            return "refine"  # another object found on the way to this one: plan round it
+        if (
+            target is not None
+            and target not in self.refined
+            and (math.dist(self.position(), self.objects[target].position) < REFINE_M)
+        ):
+            self.refined.add(target)
+            self.locate(target)
+            return "refine"
+        return None
 
     def kernel_world(self) -> tuple:
         """The world as `advance` reads it: ground, and the shapes `physics` sweeps."""
@@ -348,7 +372,7 @@ class Motion:
             dtype=float,
         )
         noise = self.noise
-        done, used = advance(
+        done, used, first, drawn, slack, speed, dt = advance(
             arrays,
             constants,
             world,
@@ -358,7 +382,11 @@ class Motion:
             self.object_xy,
             sensing,
             refine_at,
+            self.pcg,
         )
+        for i, seen in enumerate(sensing.tolist()):
+            if seen == 1:
+                self.in_range[i] = True
         if done:
             noise.skip(used - noise.used())
             x, y, vx, vy, t, stepped, last_t, last_s = state[:8].tolist()
@@ -366,7 +394,8 @@ class Motion:
             path.segment = int(state[8])
             self.free = tuple(state[9:12].tolist())
             self.sense_slack = tuple(state[12:15].tolist())
-        return self.x, self.y, self.vx, self.vy, last_t, last_s
+        resume = None if first < 0 else (first, self.x, self.y, speed, dt, slack, drawn)
+        return self.x, self.y, self.vx, self.vy, last_t, last_s, resume
 
     def cruise_room(
         self, path: _Path, x: float, y: float, s: float, cap: float, lookahead: float
@@ -579,26 +608,22 @@ def _distance_to_range(objects, state, range_m, x, y, ux, uy):
 
 
 @kernel
-def _sense_slack(objects, state, range_m, x, y, sax, say, slack):
-    """The camera update at (x, y) when it needs no draw and logs nothing (`Perception.sense`):
-    (whether it was a full update, the new slack); the slack is NaN when the update needs
-    `sense` itself (an unnoticed object in range, or one passed by)."""
-    if hypot(x - sax, y - say) < slack:
-        return False, slack
-    slack = math.inf
-    for i in range(objects.shape[0]):
-        if state[i] == 2:
-            continue
-        distance = hypot(objects[i, 0] - x, objects[i, 1] - y)
-        if distance <= range_m or state[i] == 1:
-            return True, math.nan
-        if distance - range_m - 1e-9 < slack:
-            slack = distance - range_m - 1e-9
-    return True, slack
+def _free_steps(x, y, vx, vy, gx, gy, dt, substeps, radius, rects, circles, walls):
+    """Whether every position the free body takes over `substeps` steps keeps the robot
+    FREE_MARGIN_M clear of every shape, as `Motion.drift`'s disc does for all at once."""
+    for _ in range(substeps):
+        x += vx * dt
+        y += vy * dt
+        vx += gx
+        vy += gy
+        d = nearest_distance(x, y, rects, circles, walls, FREE_QUERY_M)
+        if d - _DISC_SLACK - radius - FREE_MARGIN_M <= 0.0:
+            return False
+    return True
 
 
 @kernel
-def advance(path, robot, world, state, normals, used, objects, sensing, refine_at):
+def advance(path, robot, world, state, normals, used, objects, sensing, refine_at, pcg):
     """As many control periods of `Motion.follow` as need nothing but arithmetic: no pymunk
     step, no camera draw, no event, no normal beyond `normals`. Returns the number done (the
     state arrays then hold where it stopped); the next period is `follow`'s own.
@@ -614,6 +639,7 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
         normals, used: the normals buffer and how many of it are used.
         objects, sensing: positions (n, 2) and their state (see `_distance_to_range`).
         refine_at: (x, y, active): the target to locate again nearer than REFINE_M.
+        pcg: the run's generator state (`compiled.generator_state`), for the camera's draws.
     """
     segments, cumulative, end_speeds = path
     ground, rects, circles, walls = world
@@ -621,12 +647,14 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
     brake, top, stuck_after, control, dt = robot[5], robot[6], robot[7], robot[8], robot[9]
     substeps, inverse_mass, radius, tolerance = int(robot[10]), robot[11], robot[12], robot[13]
     ex, ey, total, noise_k, range_m = robot[14], robot[15], robot[16], robot[17], robot[18]
-    time_limit, time_cap = robot[19], robot[20]
+    time_limit, time_cap, detection_rate, blur_speed = robot[19], robot[20], robot[21], robot[22]
     x, y, vx, vy, t, stepped = state[0], state[1], state[2], state[3], state[4], state[5]
     last_t, last_s, segment = state[6], state[7], int(state[8])
     fcx, fcy, fr, sax, say, slack = state[9], state[10], state[11], state[12], state[13], state[14]
     late_checked, drift_ok = state[15] != 0.0, state[16] != 0.0
     done = 0
+    # Where a camera update stopped for `follow` to finish (-1: none), and its figures.
+    stop, drawn, new_slack, sense_speed, sense_dt = -1, False, 0.0, 0.0, 0.0
     while True:
         speed = hypot(vx, vy)
         s, cross, seg = _locate(segments, cumulative, segment, x, y)
@@ -702,7 +730,7 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
             nvx, nvy = ux * cap, uy * cap
             nt = t + room / cap
             nstepped = stepped
-            full, new_slack = _sense_slack(objects, sensing, range_m, nx, ny, sax, say, slack)
+            sense_speed, sense_dt = cap, room / cap
         else:
             accx, accy = errx / tau, erry / tau
             magnitude = hypot(accx, accy)
@@ -724,7 +752,10 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
             reach = substeps * dt * (hypot(vx, vy) + (substeps - 1) / 2 * hypot(gx, gy))
             if hypot(x - ncx, y - ncy) + reach >= nr:
                 ncx, ncy, nr = clear_disc(x, y, radius, rects, circles, walls)
-                if reach >= nr:
+                # Beyond the disc, the positions themselves: pymunk only if one is near.
+                if reach >= nr and not _free_steps(
+                    x, y, vx, vy, gx, gy, dt, substeps, radius, rects, circles, walls
+                ):
                     break
             nx, ny, nvx, nvy = x, y, vx, vy
             for _ in range(substeps):
@@ -734,24 +765,46 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
                 nvy += gy
             nt = t + control
             nstepped = stepped + control
-            full, new_slack = _sense_slack(objects, sensing, range_m, nx, ny, sax, say, slack)
-        if math.isnan(new_slack):
-            break
+            sense_speed, sense_dt = hypot(nvx, nvy), control
         if (not late_checked and nt >= time_limit) or nt >= time_cap:
             break
         if refine_at[2] != 0.0 and hypot(nx - refine_at[0], ny - refine_at[1]) < REFINE_M:
             break
-        # The period is done: commit it.
-        if full:
-            sax, say, slack = nx, ny, new_slack
+        # The motion of the period is done: commit it, then the camera update.
         x, y, vx, vy, t, stepped = nx, ny, nvx, nvy, nt, nstepped
         last_t, last_s, segment = lt, ls, seg
         fcx, fcy, fr = ncx, ncy, nr
         used = n_used
         done += 1
+        if hypot(x - sax, y - say) < slack:
+            continue
+        # `Perception.sense_from`, up to the first object that needs more than arithmetic.
+        new_slack = math.inf
+        for i in range(objects.shape[0]):
+            if sensing[i] == 2:
+                continue
+            distance = hypot(objects[i, 0] - x, objects[i, 1] - y)
+            if distance <= range_m:
+                new_slack = -math.inf
+                sensing[i] = 1
+                if pcg.shape[0] == 0:
+                    stop, drawn = i, False  # no state to draw from: `sense_from` draws
+                    break
+                rate = detection_rate * objects[i, 2] * math.exp(-sense_speed / blur_speed)
+                if next_double(pcg) < 1.0 - math.exp(-rate * sense_dt):
+                    stop, drawn = i, True
+                    break
+            elif sensing[i] == 1:
+                stop, drawn = i, False
+                break
+            elif distance - range_m - 1e-9 < new_slack:
+                new_slack = distance - range_m - 1e-9
+        if stop >= 0:
+            break
+        sax, say, slack = x, y, new_slack
     state[0], state[1], state[2], state[3] = x, y, vx, vy
     state[4], state[5], state[6], state[7] = t, stepped, last_t, last_s
     state[8] = segment
     state[9], state[10], state[11] = fcx, fcy, fr
     state[12], state[13], state[14] = sax, say, slack
-    return done, used
+    return done, used, stop, drawn, new_slack, sense_speed, sense_dt

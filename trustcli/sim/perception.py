@@ -53,17 +53,28 @@ class Perception:
         ax, ay, slack = self.sense_slack
         if math.hypot(x - ax, y - ay) < slack:
             return
+        self.sense_from(0, x, y, speed, dt, math.inf, False)
+
+    def sense_from(
+        self, first: int, x: float, y: float, speed: float, dt: float, slack: float, drawn: bool
+    ) -> None:
+        """A full camera update from object `first` on, the objects before it done (by the
+        `advance` kernel, which stops at the first that needs more than arithmetic): `slack`
+        is theirs, and `drawn` says object `first`'s draw was made and found it."""
         reach = self.sensor.range_m
-        slack = math.inf
-        for i, o in enumerate(self.objects):
+        for i in range(first, len(self.objects)):
             if self.detected[i] or self.missed_flags[i]:
                 continue
+            o = self.objects[i]
             distance = math.hypot(o.position[0] - x, o.position[1] - y)
             if distance <= reach:
                 slack = -math.inf
                 self.in_range[i] = True
-                rate = self.sensor.detection_rate(speed, o.appearance.visibility)
-                if self.rng.random() < 1.0 - math.exp(-rate * dt):
+                found = drawn and i == first
+                if not found:
+                    rate = self.sensor.detection_rate(speed, o.appearance.visibility)
+                    found = self.rng.random() < 1.0 - math.exp(-rate * dt)
+                if found:
                     self.detected[i] = True
                     self.queue.append(i)
                     self.locate(i)
