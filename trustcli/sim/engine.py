@@ -142,6 +142,8 @@ class _Run(Mission, Motion, Perception, Watching, Physics):
         self.detected = [False] * n
         self.in_range = [False] * n
         self.missed_flags = [False] * n
+        #: Per object, as kernels read it: 0 unnoticed, 1 unnoticed in range, 2 detected or missed.
+        self.sensing = np.zeros(n, dtype=np.int64)
         self.classified: dict[int, str] = {}
         self.queue: list[int] = []
         #: Where the robot believes each detected object is (its camera's estimate).

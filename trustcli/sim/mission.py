@@ -234,6 +234,7 @@ class Mission:
         for i in range(len(self.objects)):
             if i not in self.classified and not self.missed_flags[i]:
                 self.missed_flags[i] = True
+                self.sensing[i] = 2
                 self.event("missed", object=i)
                 if self.watch("missed"):
                     return

@@ -223,10 +223,14 @@ class Motion:
             )
             arrays = path.arrays()
             world = self.kernel_world()
+            if target is not None and target not in self.refined:
+                refine_at = np.array([*self.objects[target].position, 1.0])
+            else:
+                refine_at = np.zeros(3)
         while True:
             if fast:
                 x, y, vx, vy, last_progress_t, last_progress_s, resume = self.advance(
-                    path, arrays, constants, world, target, last_progress_t, last_progress_s
+                    path, arrays, constants, world, refine_at, last_progress_t, last_progress_s
                 )
                 if resume is not None:
                     # The kernel stopped inside a camera update: the rest is done here.
@@ -337,21 +341,11 @@ class Motion:
         ).reshape(-1, 5)
         return (ground, self.rects, self.circles, self.walls)
 
-    def advance(self, path, arrays, constants, world, target, last_t, last_s):
+    def advance(self, path, arrays, constants, world, refine_at, last_t, last_s):
         """Run `advance` (the kernel) from the run's state, and take back what it did: the
         control periods that needed nothing but arithmetic, up to the next one that needs
         `follow` itself. Returns the robot's position, velocity and progress marks."""
-        sensing = np.array(
-            [
-                2 if (self.detected[i] or self.missed_flags[i]) else int(self.in_range[i])
-                for i in range(len(self.objects))
-            ],
-            dtype=np.int64,
-        )
-        if target is not None and target not in self.refined:
-            refine_at = np.array([*self.objects[target].position, 1.0])
-        else:
-            refine_at = np.zeros(3)
+        sensing = self.sensing
         drift_ok = not (self.touching or self.pymunk_steps - self.parted_at <= self.persistence)
         state = np.array(
             [
@@ -386,7 +380,7 @@ class Motion:
         )
         for i, seen in enumerate(sensing.tolist()):
             if seen == 1:
-                self.in_range[i] = True
+                self.in_range[i] = True  # found in range by the kernel
         if done:
             noise.skip(used - noise.used())
             x, y, vx, vy, t, stepped, last_t, last_s = state[:8].tolist()

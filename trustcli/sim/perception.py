@@ -70,18 +70,21 @@ class Perception:
             if distance <= reach:
                 slack = -math.inf
                 self.in_range[i] = True
+                self.sensing[i] = 1
                 found = drawn and i == first
                 if not found:
                     rate = self.sensor.detection_rate(speed, o.appearance.visibility)
                     found = self.rng.random() < 1.0 - math.exp(-rate * dt)
                 if found:
                     self.detected[i] = True
+                    self.sensing[i] = 2
                     self.queue.append(i)
                     self.locate(i)
                     self.event("detected", object=i, distance_m=round(distance, 3))
             elif self.in_range[i]:
                 # The operator watched the robot pass it by.
                 self.missed_flags[i] = True
+                self.sensing[i] = 2
                 self.event("missed", object=i)
                 if self.watch("missed"):
                     return
