@@ -13,7 +13,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from trustcli.sim import engine, physics
+from trustcli.sim import engine, motion, physics
 from trustcli.sim.campaign import simulate
 from trustcli.sim.engine import run_generator, simulate_run
 
@@ -82,6 +82,8 @@ def test_free_motion_off_pymunk_is_pymunk_bit_for_bit(world, monkeypatch):
         ], steps[0]
 
     free, free_steps = records()
+    # Every period by `follow` itself (the controller kernel drifts too), every one stepped.
+    monkeypatch.setattr(motion, "COMPILED", False)
     monkeypatch.setattr(engine._Run, "drift", lambda self, *args: None)
     stepped, all_steps = records()
     assert free == stepped
