@@ -13,6 +13,19 @@ Figures:
                            world at the same time step: one body steered straight at a point
                            (the best of three, so the ratio below errs low)
     sim_vs_pymunk_floor    the first divided by the second (above 1: faster than stepping)
+    run_ms                 mean CPU milliseconds per simulated command, over the commands of
+                           trials of scenarios/paper.yaml in this process (its planners built
+                           beforehand, as a long evaluation amortises them)
+    run_ms_<part>          its breakdown by part, from a second pass with each part timed:
+                           planner (visibility-graph queries), detours (round found objects),
+                           controller_kernel (the compiled control periods), pymunk (stepping
+                           near contacts, its space built included) and pymunk_build (that
+                           build alone), camera_python (camera updates that need Python),
+                           placing (the objects), rest (Python control periods, events,
+                           records, trust)
+    trial_cpu_ms           mean CPU milliseconds per trial of the same trials, one process: a
+                           figure the machine's other load moves less than wall time
+    kernels_compiled       1 when the kernels ran compiled (numba), 0 in plain Python
     retrieval_ms_100k      milliseconds per case-based retrieval on a base of 100,000 cases
                            (1 to 3 evaluated pairs each) of the patrol scenario
     evaluate_trials_per_s_1    trials of scenarios/paper.yaml per second on one worker
@@ -163,6 +176,7 @@ def bench_sim(figures: dict, runs: int) -> None:
     world = _Run(
         patrol, behaviors[2], patrol.operators["speed-focused"], run_generator(0, 0), 0, 0, False
     )
+    world._build_space()  # a run builds it only when it first steps near something
     space, body = world.space, world.body
     dt = patrol.timing.time_step_s
     target = pymunk.Vec2d(40.0, 6.0)
@@ -181,6 +195,64 @@ def bench_sim(figures: dict, runs: int) -> None:
     floor = max(floors)
     figures["sim_pymunk_floor"] = round(floor)
     figures["sim_vs_pymunk_floor"] = round(figures["sim_realtime_factor"] / floor, 2)
+
+
+def bench_run(figures: dict, trials: int) -> None:
+    from trustcli.evaluation.experiment import load_experiment
+    from trustcli.evaluation.trials import run_trial
+    from trustcli.sim import compiled, engine, mission, motion, perception, physics, planner
+
+    experiment = load_experiment(ROOT / "scenarios" / "paper.yaml", trials=trials, repetitions=1)
+    patrol = experiment.patrol
+    for value in patrol.scenario.space.component("padding").values:
+        patrol.planner_for(float(value))
+    patrol.planner_for(mission.DETOUR_MARGIN_M)
+    run_trial(experiment, 1, 0)  # kernels loaded from numba's cache outside the timing
+
+    def trials_cpu() -> tuple[float, int]:
+        start = time.process_time()
+        runs = sum(run_trial(experiment, 0, k)["runs"] for k in range(trials))
+        return time.process_time() - start, runs
+
+    cpu, runs = trials_cpu()
+    figures["run_ms"] = round(1000 * cpu / runs, 3)
+    figures["trial_cpu_ms"] = round(1000 * cpu / trials, 2)
+    figures["kernels_compiled"] = int(compiled.COMPILED)
+
+    spent: dict[str, float] = {}
+    patches = [
+        (planner.VisibilityGraph, "plan", "planner"),
+        (mission.Mission, "around_objects", "detours"),
+        (motion, "advance", "controller_kernel"),
+        (physics.Physics, "step_pymunk", "pymunk"),
+        (physics.Physics, "_build_space", "pymunk_build"),
+        (perception.Perception, "sense_from", "camera_python"),
+        (engine, "place_objects", "placing"),
+    ]
+
+    def timed(function, part):
+        def wrapper(*args, **kwargs):
+            start = time.process_time()
+            try:
+                return function(*args, **kwargs)
+            finally:
+                spent[part] = spent.get(part, 0.0) + time.process_time() - start
+
+        return wrapper
+
+    originals = [(owner, name, getattr(owner, name)) for owner, name, _ in patches]
+    for owner, name, part in patches:
+        setattr(owner, name, timed(getattr(owner, name), part))
+    try:
+        timed_cpu, _ = trials_cpu()
+    finally:
+        for owner, name, function in originals:
+            setattr(owner, name, function)
+    # pymunk_build runs inside pymunk: the rest is what no part holds.
+    rest = timed_cpu - sum(v for k, v in spent.items() if k != "pymunk_build")
+    for part in [p for _, _, p in patches] + ["rest"]:
+        share = (rest if part == "rest" else spent.get(part, 0.0)) / timed_cpu
+        figures[f"run_ms_{part}"] = round(share * figures["run_ms"], 3)
 
 
 def bench_retrieval(figures: dict, queries: int = 50) -> None:
@@ -228,8 +300,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--queries", type=int, default=200_000)
     parser.add_argument("--sim-runs", type=int, default=15, help="runs per behavior and operator")
+    parser.add_argument("--run-trials", type=int, default=300, help="trials timed for run_ms")
     parser.add_argument(
-        "--only", choices=["explain", "sim", "retrieval", "evaluate"], help="one group of figures"
+        "--only",
+        choices=["explain", "sim", "run", "retrieval", "evaluate"],
+        help="one group of figures",
     )
     parser.add_argument("--out", default=str(ROOT / "bench.json"))
     args = parser.parse_args()
@@ -239,6 +314,8 @@ def main() -> None:
         bench_explain(figures, args.queries)
     if args.only in (None, "sim"):
         bench_sim(figures, args.sim_runs)
+    if args.only in (None, "run"):
+        bench_run(figures, args.run_trials)
     if args.only in (None, "retrieval"):
         bench_retrieval(figures)
     if args.only in (None, "evaluate"):

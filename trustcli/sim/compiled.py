@@ -138,7 +138,8 @@ if COMPILED:  # pragma: no cover - exercised when numba is installed
 
     @kernel
     def hypot(x: float, y: float) -> float:
-        """CPython's `math.hypot(x, y)`, bit for bit."""
+        """CPython's `math.hypot(x, y)`, bit for bit (for normal floats: CPython 3.11's own
+        rescaling of subnormal inputs is not reproduced, and no simulated length is one)."""
         x, y = abs(x), abs(y)
         if math.isinf(x) or math.isinf(y):
             return math.inf

@@ -410,7 +410,7 @@ def _detour_kernel(ax, ay, bx, by, cx, cy, clearance, statics):
     points[0, 0], points[0, 1] = ax, ay
     points[1:9] = vertices[0]
     points[9, 0], points[9, 1] = bx, by
-    s_axes, s_below, s_above, s_vertices, _ = statics
+    s_axes, s_below, s_above, s_vertices, s_boxes = statics
     inside_a = np.zeros(s_axes.shape[0], dtype=np.bool_)
     inside_b = np.zeros(s_axes.shape[0], dtype=np.bool_)
     for p in range(s_axes.shape[0]):
@@ -431,9 +431,18 @@ def _detour_kernel(ax, ay, bx, by, cx, cy, clearance, statics):
         if segment_blocks(pix, piy, pjx, pjy, 0, axes, below_at, above_at, vertices):
             continue
         clear = True
+        lox, hix = (pix, pjx) if pix <= pjx else (pjx, pix)
+        loy, hiy = (piy, pjy) if piy <= pjy else (pjy, piy)
         for p in range(s_axes.shape[0]):
             if (i == 0 and inside_a[p]) or (j == n - 1 and inside_b[p]):
                 continue
+            if (
+                lox > s_boxes[p, 2] + _BOX
+                or hix < s_boxes[p, 0] - _BOX
+                or loy > s_boxes[p, 3] + _BOX
+                or hiy < s_boxes[p, 1] - _BOX
+            ):
+                continue  # apart: cannot block it (`Polygons.blocking`)
             if segment_blocks(pix, piy, pjx, pjy, p, s_axes, s_below, s_above, s_vertices):
                 clear = False
                 break

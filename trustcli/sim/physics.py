@@ -106,15 +106,22 @@ def _segment_rect(ax, ay, bx, by, x0, y0, x1, y1):
 @kernel
 def nearest_distance(x, y, rects, circles, walls, reach):
     """Distance from (x, y) to the nearest shape's surface (negative inside a circle, 0 inside
-    a rectangle), at most `reach` [m]."""
+    a rectangle), at most `reach` [m]. Shapes whose bounding box is further than the best so
+    far are passed over: they cannot be nearer."""
     best = reach
     for k in range(rects.shape[0]):
-        d = _point_rect(x, y, rects[k, 0], rects[k, 1], rects[k, 2], rects[k, 3])
+        x0, y0, x1, y1 = rects[k, 0], rects[k, 1], rects[k, 2], rects[k, 3]
+        if x < x0 - best or x > x1 + best or y < y0 - best or y > y1 + best:
+            continue
+        d = _point_rect(x, y, x0, y0, x1, y1)
         if d < best:
             best = d
     for k in range(circles.shape[0]):
         dx, dy = x - circles[k, 0], y - circles[k, 1]
-        d = math.sqrt(dx * dx + dy * dy) - circles[k, 2]
+        r = circles[k, 2]
+        if abs(dx) > best + r or abs(dy) > best + r:
+            continue
+        d = math.sqrt(dx * dx + dy * dy) - r
         if d < best:
             best = d
     for k in range(walls.shape[0]):
@@ -138,6 +145,9 @@ def sweep(ax, ay, bx, by, radius, rects, circles, walls):
     """Whether the robot's disc (of `radius`) moved from a to b runs into a shape it is not
     already touching: 0 no, 1 yes, 2 too near to call (ask pymunk)."""
     unsure = False
+    grow = radius + 2 * _SWEEP_BAND
+    lox, hix = min(ax, bx) - grow, max(ax, bx) + grow
+    loy, hiy = min(ay, by) - grow, max(ay, by) + grow
     for kind in range(3):
         if kind == 0:
             count = rects.shape[0]
@@ -146,6 +156,20 @@ def sweep(ax, ay, bx, by, radius, rects, circles, walls):
         else:
             count = walls.shape[0]
         for k in range(count):
+            # Shapes whose bounding box is clear of the swept box by more than the band
+            # cannot be touched: passed over.
+            if kind == 0:
+                bx0, by0, bx1, by1 = rects[k, 0], rects[k, 1], rects[k, 2], rects[k, 3]
+            elif kind == 1:
+                r = circles[k, 2]
+                bx0, by0 = circles[k, 0] - r, circles[k, 1] - r
+                bx1, by1 = circles[k, 0] + r, circles[k, 1] + r
+            else:
+                r = walls[k, 4]
+                bx0, bx1 = min(walls[k, 0], walls[k, 2]) - r, max(walls[k, 0], walls[k, 2]) + r
+                by0, by1 = min(walls[k, 1], walls[k, 3]) - r, max(walls[k, 1], walls[k, 3]) + r
+            if bx0 > hix or bx1 < lox or by0 > hiy or by1 < loy:
+                continue
             if kind == 0:
                 x0, y0, x1, y1 = rects[k, 0], rects[k, 1], rects[k, 2], rects[k, 3]
                 start = _point_rect(ax, ay, x0, y0, x1, y1) - radius

@@ -334,7 +334,7 @@ def segment_clear(ax, ay, bx, by, obstacles, cores):
 @kernel
 def _cost_from(x, y, every, nodes, to_before, to_after, obstacles, cores):
     """`VisibilityGraph._cost_from` for the point (x, y) [m]."""
-    axes, below_at, above_at, vertices, _ = obstacles
+    axes, below_at, above_at, vertices, boxes = obstacles
     c_axes, c_below, c_above, c_vertices, _ = cores
     count = axes.shape[0]
     in_margin = np.zeros(count, dtype=np.bool_)
@@ -356,9 +356,19 @@ def _cost_from(x, y, every, nodes, to_before, to_after, obstacles, cores):
             ):
                 continue
         nx, ny = nodes[i, 0], nodes[i, 1]
+        lox, hix = (x, nx) if x <= nx else (nx, x)
+        loy, hiy = (y, ny) if y <= ny else (ny, y)
         seen = True
         for p in range(count):
             if in_core[p]:
+                continue
+            # A polygon whose box is apart from the segment's cannot block it (`blocking`).
+            if (
+                lox > boxes[p, 2] + _BOX
+                or hix < boxes[p, 0] - _BOX
+                or loy > boxes[p, 3] + _BOX
+                or hiy < boxes[p, 1] - _BOX
+            ):
                 continue
             if in_margin[p]:
                 blocked = segment_blocks(x, y, nx, ny, p, c_axes, c_below, c_above, c_vertices)
