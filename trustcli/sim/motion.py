@@ -228,7 +228,11 @@ class Motion:
             else:
                 refine_at = np.zeros(3)
         while True:
-            if fast:
+            # While pymunk has the robot (touching, or a parted contact still cached) the kernel
+            # could do no period: it is not asked.
+            if fast and not (
+                self.touching or self.pymunk_steps - self.parted_at <= self.persistence
+            ):
                 x, y, vx, vy, last_progress_t, last_progress_s, resume = self.advance(
                     path, arrays, constants, world, refine_at, last_progress_t, last_progress_s
                 )
@@ -336,10 +340,7 @@ class Motion:
 
     def kernel_world(self) -> tuple:
         """The world as `advance` reads it: ground, and the shapes `physics` sweeps."""
-        ground = np.array(
-            [(*g.rect, g.speed_factor) for g in self.patrol.world.ground], dtype=float
-        ).reshape(-1, 5)
-        return (ground, self.rects, self.circles, self.walls)
+        return (self.ground, self.rects, self.circles, self.walls)
 
     def advance(self, path, arrays, constants, world, refine_at, last_t, last_s):
         """Run `advance` (the kernel) from the run's state, and take back what it did: the

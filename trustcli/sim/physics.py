@@ -22,6 +22,7 @@ import numpy as np
 import pymunk
 
 from trustcli.sim.compiled import COMPILED, kernel
+from trustcli.sim.world import WALL_RADIUS_M
 
 ROBOT, OBSTACLE, OBJECT = 1, 2, 3
 #: The robot's query category, so sweeps ahead of it never find the robot itself.
@@ -33,8 +34,6 @@ PERSISTENCE = pymunk.Space().collision_persistence
 FREE_MARGIN_M = 0.01
 #: ... within discs no larger than this [m] (the reach pymunk was asked for before).
 FREE_QUERY_M = 4.0
-#: The walls round the map are pymunk segments this thick (radius) [m].
-WALL_RADIUS_M = 0.05
 #: A sweep nearer than this to deciding [m] is decided by pymunk itself.
 _SWEEP_BAND = 1e-6
 #: What `clear_disc` leaves off the true distance, so its disc never reaches a shape [m].
@@ -198,15 +197,11 @@ class Physics:
 
     def _init_physics(self) -> None:
         world = self.patrol.world
-        rects = [o.rect for o in world.obstacles if o.rect is not None]
-        circles = [o.circle for o in world.obstacles if o.rect is None]
-        circles += [(*o.position, o.appearance.radius_m) for o in self.objects]
-        w, h = world.size
-        self.rects = np.array(rects, dtype=float).reshape(-1, 4)
-        self.circles = np.array(circles, dtype=float).reshape(-1, 3)
-        self.walls = np.array(
-            [(*a, *b, WALL_RADIUS_M) for a, b in _wall_ends(w, h)], dtype=float
-        ).reshape(-1, 5)
+        self.rects, static_circles, self.walls, self.ground = self.patrol.shape_arrays()
+        objects = np.array(
+            [(*o.position, o.appearance.radius_m) for o in self.objects], dtype=float
+        ).reshape(-1, 3)
+        self.circles = np.concatenate((static_circles, objects))
         self.space = None
         #: The robot's position and velocity [m, m/s]. The pymunk body is brought up to them
         #: only before pymunk steps it: nothing else asks pymunk where the robot is.

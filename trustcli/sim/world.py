@@ -22,6 +22,8 @@ from trustcli.files.load import scenario_from
 from trustcli.files.schemas import ScenarioFile
 from trustcli.sim.planner import PLANNERS, circle_polygon, rect_polygon
 
+#: The walls round the map are pymunk segments this thick (radius) [m].
+WALL_RADIUS_M = 0.05
 #: The components the simulator reads from a behavior, and what it uses them for.
 SPEED, PADDING, SCAN_TIME, SCAN_DISTANCE = "speed", "padding", "scan_time", "scan_distance"
 REASONS = ("late", "contact", "false_positive", "false_negative", "missed")
@@ -211,6 +213,7 @@ class Patrol:
     planner: str = "visibility-graph"
     _planners: dict = field(default_factory=dict, repr=False, compare=False)
     _boxes: list = field(default_factory=list, repr=False, compare=False)
+    _arrays: dict = field(default_factory=dict, repr=False, compare=False)
 
     def operator(self, name: str) -> OperatorModel:
         try:
@@ -237,6 +240,26 @@ class Patrol:
                 [o.polygon(self.robot.radius_m) for o in self.world.obstacles],
             )
         return self._planners[padding]
+
+    def shape_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The static world as the kernels read it, made once: rectangles (x0, y0, x1, y1),
+        circles (x, y, r), the walls (x0, y0, x1, y1, radius) and ground (rect, factor)."""
+        if not self._arrays:
+            w, h = self.world.size
+            walls = [(0, 0, w, 0), (w, 0, w, h), (w, h, 0, h), (0, h, 0, 0)]
+            self._arrays["shapes"] = (
+                np.array(
+                    [o.rect for o in self.world.obstacles if o.rect is not None], float
+                ).reshape(-1, 4),
+                np.array([o.circle for o in self.world.obstacles if o.rect is None], float).reshape(
+                    -1, 3
+                ),
+                np.array([(*wall, WALL_RADIUS_M) for wall in walls], float).reshape(-1, 5),
+                np.array([(*g.rect, g.speed_factor) for g in self.world.ground], float).reshape(
+                    -1, 5
+                ),
+            )
+        return self._arrays["shapes"]
 
     def behavior_values(self, behavior: Behavior) -> dict[str, float]:
         """The four values the simulator reads; any other components are ignored."""
