@@ -128,6 +128,26 @@ def test_plan_kernel_is_the_numpy_planner(world, padding, monkeypatch):
         )
 
 
+@needs_numba
+def test_the_corner_graph_kernel_is_numpys(world):
+    graph = world.planner_for(0.3)
+    ii, jj = np.triu_indices(len(graph.nodes), k=1)
+    want = graph.obstacles.blocks(graph.nodes[ii], graph.nodes[jj]).any(axis=1)
+    assert want.any() and not want.all()
+    np.testing.assert_array_equal(
+        planner.pairs_blocked(graph.nodes, ii, jj, graph.obstacles.packed), want
+    )
+
+
+@needs_numba
+def test_the_scenario_check_grid_is_the_python_one(world, monkeypatch):
+    from trustcli.sim import world as world_module
+
+    ours = world_module.free_region_points(world, 0.25)
+    monkeypatch.setattr(world_module, "COMPILED", False)
+    np.testing.assert_array_equal(ours, world_module.free_region_points(world, 0.25))
+
+
 class _Detours(mission.Mission):
     """Just enough of a run for `Mission.around_objects`."""
 

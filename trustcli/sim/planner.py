@@ -383,6 +383,30 @@ def _cost_from(x, y, every, nodes, to_before, to_after, obstacles, cores):
 
 
 @kernel
+def pairs_blocked(nodes, ii, jj, obstacles):
+    """`Polygons.blocks(nodes[ii], nodes[jj]).any(axis=1)`: whether each corner pair's segment
+    passes through an obstacle (polygons whose box is apart from it passed over)."""
+    axes, below_at, above_at, vertices, boxes = obstacles
+    blocked = np.zeros(ii.shape[0], dtype=np.bool_)
+    for k in range(ii.shape[0]):
+        ax, ay, bx, by = nodes[ii[k], 0], nodes[ii[k], 1], nodes[jj[k], 0], nodes[jj[k], 1]
+        lox, hix = (ax, bx) if ax <= bx else (bx, ax)
+        loy, hiy = (ay, by) if ay <= by else (by, ay)
+        for p in range(axes.shape[0]):
+            if (
+                lox > boxes[p, 2] + _BOX
+                or hix < boxes[p, 0] - _BOX
+                or loy > boxes[p, 3] + _BOX
+                or hiy < boxes[p, 1] - _BOX
+            ):
+                continue
+            if segment_blocks(ax, ay, bx, by, p, axes, below_at, above_at, vertices):
+                blocked[k] = True
+                break
+    return blocked
+
+
+@kernel
 def plan_corners(sx, sy, gx, gy, bounds, nodes, to_before, to_after, dist, hop, obstacles, cores):
     """`VisibilityGraph.plan` from (sx, sy) to (gx, gy): [0] when the straight segment is
     free, [1, the corners to pass in order…] for a path round obstacles, [2] when none."""
@@ -461,7 +485,10 @@ class VisibilityGraph:
         self._to_after = _unit(after[keep] - self.nodes)
         n = len(self.nodes)
         ii, jj = np.triu_indices(n, k=1)
-        blocked = self.obstacles.blocks(self.nodes[ii], self.nodes[jj]).any(axis=1)
+        if COMPILED:
+            blocked = pairs_blocked(self.nodes, ii, jj, self.obstacles.packed)
+        else:
+            blocked = self.obstacles.blocks(self.nodes[ii], self.nodes[jj]).any(axis=1)
         dist = np.full((n, n), np.inf)
         lengths = np.linalg.norm(self.nodes[ii] - self.nodes[jj], axis=1)
         dist[ii[~blocked], jj[~blocked]] = lengths[~blocked]
@@ -478,7 +505,7 @@ class VisibilityGraph:
         self._hop64 = hop.astype(np.int64)
         self._bounds = np.array(self.bounds, dtype=float)
         #: The corners' sides of every obstacle edge: every query tests segments to them.
-        self._node_sides = self.obstacles.sides(self.nodes)
+        self._sides_of_nodes: _Sides | None = None
         # What a point sees, by point, the latest 128: every run plans to the same goal again,
         # and tries several goals from the same spot.
         self._seen_from: OrderedDict[tuple, np.ndarray] = OrderedDict()
@@ -556,7 +583,9 @@ class VisibilityGraph:
                 (sin_before < -tolerance) & (sin_after > tolerance)
             )
             candidate = np.flatnonzero(~opposite)
-        below, above = self._node_sides
+        if self._sides_of_nodes is None:  # made when the numpy path first needs it
+            self._sides_of_nodes = self.obstacles.sides(self.nodes)
+        below, above = self._sides_of_nodes
         blocked = self._blocked(
             np.broadcast_to(point, (len(candidate), 2)),
             self.nodes[candidate],

@@ -20,6 +20,7 @@ from trustcli.errors import InputError
 from trustcli.files.io import read_document
 from trustcli.files.load import scenario_from
 from trustcli.files.schemas import ScenarioFile
+from trustcli.sim.compiled import COMPILED, hypot, kernel
 from trustcli.sim.planner import PLANNERS, circle_polygon, rect_polygon
 
 #: The walls round the map are pymunk segments this thick (radius) [m].
@@ -428,12 +429,41 @@ def free_region_points(patrol: Patrol, spacing: float) -> np.ndarray:
     world = patrol.world
     largest = max(a.radius_m for a in world.appearances)
     points = []
+    rects, circles, _, _ = patrol.shape_arrays()
     for _, (x0, y0, x1, y1) in world.regions:
         xs = np.arange(x0, x1 + 1e-9, spacing)
         ys = np.arange(y0, y1 + 1e-9, spacing)
+        if COMPILED:
+            keep = _clear_grid(xs, ys, rects, circles, world.clearance_m + largest)
+            points.extend(np.array([x, y]) for x, y in keep.tolist())
+            continue
         for x in xs:
             for y in ys:
                 p = np.array([x, y])
                 if patrol.clearance(p) >= world.clearance_m + largest:
                     points.append(p)
     return np.array(points).reshape(-1, 2)
+
+
+@kernel
+def _clear_grid(xs, ys, rects, circles, margin):
+    """The grid points (x, y) whose `Patrol.clearance` is at least `margin`, in the order of
+    `free_region_points`: `Obstacle.distance` in the same arithmetic, rectangles first as the
+    obstacles come (the minimum does not depend on the order)."""
+    out = np.empty((xs.shape[0] * ys.shape[0], 2))
+    count = 0
+    for x in xs:
+        for y in ys:
+            best = math.inf
+            for k in range(rects.shape[0]):
+                dx = max(rects[k, 0] - x, 0.0, x - rects[k, 2])
+                dy = max(rects[k, 1] - y, 0.0, y - rects[k, 3])
+                best = min(best, hypot(dx, dy))
+            for k in range(circles.shape[0]):
+                best = min(
+                    best, max(0.0, hypot(x - circles[k, 0], y - circles[k, 1]) - circles[k, 2])
+                )
+            if best >= margin:
+                out[count, 0], out[count, 1] = x, y
+                count += 1
+    return out[:count]
