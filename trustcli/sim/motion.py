@@ -193,34 +193,20 @@ class Motion:
         tolerance, total = path.tolerance, path.total
         fast = COMPILED and not self.record_path
         if fast:
-            constants = np.array(
-                [
-                    a_max,
-                    mass,
-                    tau,
-                    look_s,
-                    look_min,
-                    brake,
-                    top,
-                    stuck_after,
-                    control,
-                    dt,
-                    substeps,
-                    self.inverse_mass,
-                    robot.radius_m,
-                    tolerance,
-                    ex,
-                    ey,
-                    total,
-                    noise,
-                    self.sensor.range_m,
-                    self.operator.time_limit_s,
-                    self.timing.time_cap_s,
-                    self.sensor.detection_rate_per_s,
-                    self.sensor.blur_speed_mps,
-                ],
-                dtype=float,
-            )
+            if self.constants is None:
+                self.constants = np.array(
+                    [
+                        a_max, mass, tau, look_s, look_min, brake, top, stuck_after, control,
+                        dt, substeps, self.inverse_mass, robot.radius_m, 0.0, 0.0, 0.0, 0.0,
+                        noise, self.sensor.range_m, self.operator.time_limit_s,
+                        self.timing.time_cap_s, self.sensor.detection_rate_per_s,
+                        self.sensor.blur_speed_mps,
+                    ],
+                    dtype=float,
+                )  # fmt: skip
+            # The run's constants, with this path's tolerance, end and length.
+            constants = self.constants.copy()
+            constants[13:17] = (tolerance, ex, ey, total)
             arrays = path.arrays()
             world = self.kernel_world()
             if target is not None and target not in self.refined:
@@ -619,22 +605,29 @@ def _free_steps(x, y, vx, vy, gx, gy, dt, substeps, radius, rects, circles, wall
 
 @kernel
 def advance(path, robot, world, state, normals, used, objects, sensing, refine_at, pcg):
-    """As many control periods of `Motion.follow` as need nothing but arithmetic: no pymunk
-    step, no camera draw, no event, no normal beyond `normals`. Returns the number done (the
-    state arrays then hold where it stopped); the next period is `follow`'s own.
+    """As many control periods of `Motion.follow` as need nothing but arithmetic and the
+    camera's draws: no pymunk step, no event, no normal beyond `normals`; the period that needs
+    more is `follow`'s own. A camera update that finds an object or notices one passed by stops
+    it mid-update, for `Perception.sense_from` to finish.
+
+    Returns (periods done, normals used, the object the camera update stopped at or -1,
+    whether its draw was made and found it, the update's slack so far, its speed and time
+    step); `state` then holds where it stopped, `sensing` the objects it saw come into range.
 
     Args (arrays, so the call stays cheap):
         path: (segments (m, 5), cumulative (m + 1,), end_speeds (m,)).
         robot: (a_max, mass, tau, look_s, look_min, brake, top speed, stuck_after, control
             period, substep, substeps, inverse mass, radius, tolerance, end x, end y, total,
-            actuation noise, sensor range, time limit, time cap).
+            actuation noise, sensor range, time limit, time cap, detection rate, blur speed).
         world: (ground (g, 5), rects, circles, walls).
         state: float64 [x, y, vx, vy, t, stepped, last_t, last_s, segment, free cx, cy, r,
             slack x, y, slack, late_checked, drift allowed] — read and written.
-        normals, used: the normals buffer and how many of it are used.
-        objects, sensing: positions (n, 2) and their state (see `_distance_to_range`).
+        normals, used: the normals block `_Noise` drew and how many of it are used.
+        objects, sensing: (x, y, visibility) per object, and its state (see
+            `_distance_to_range`) — read and written.
         refine_at: (x, y, active): the target to locate again nearer than REFINE_M.
-        pcg: the run's generator state (`compiled.generator_state`), for the camera's draws.
+        pcg: the run's generator state (`compiled.generator_state`), for the camera's draws;
+            empty, and the draws are `sense_from`'s.
     """
     segments, cumulative, end_speeds = path
     ground, rects, circles, walls = world
