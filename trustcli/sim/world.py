@@ -20,8 +20,11 @@ from trustcli.errors import InputError
 from trustcli.files.io import read_document
 from trustcli.files.load import scenario_from
 from trustcli.files.schemas import ScenarioFile
+from trustcli.sim.compiled import COMPILED, hypot, kernel
 from trustcli.sim.planner import PLANNERS, circle_polygon, rect_polygon
 
+#: The walls round the map are pymunk segments this thick (radius) [m].
+WALL_RADIUS_M = 0.05
 #: The components the simulator reads from a behavior, and what it uses them for.
 SPEED, PADDING, SCAN_TIME, SCAN_DISTANCE = "speed", "padding", "scan_time", "scan_distance"
 REASONS = ("late", "contact", "false_positive", "false_negative", "missed")
@@ -213,6 +216,7 @@ class Patrol:
     planner: str = "visibility-graph"
     _planners: dict = field(default_factory=dict, repr=False, compare=False)
     _boxes: list = field(default_factory=list, repr=False, compare=False)
+    _arrays: dict = field(default_factory=dict, repr=False, compare=False)
 
     def operator(self, name: str) -> OperatorModel:
         """The scenario's operator `name`, or one of the user's own named `module:callable`
@@ -254,6 +258,26 @@ class Patrol:
                 [o.polygon(self.robot.radius_m) for o in self.world.obstacles],
             )
         return self._planners[padding]
+
+    def shape_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The static world as the kernels read it, made once: rectangles (x0, y0, x1, y1),
+        circles (x, y, r), the walls (x0, y0, x1, y1, radius) and ground (rect, factor)."""
+        if not self._arrays:
+            w, h = self.world.size
+            walls = [(0, 0, w, 0), (w, 0, w, h), (w, h, 0, h), (0, h, 0, 0)]
+            self._arrays["shapes"] = (
+                np.array(
+                    [o.rect for o in self.world.obstacles if o.rect is not None], float
+                ).reshape(-1, 4),
+                np.array([o.circle for o in self.world.obstacles if o.rect is None], float).reshape(
+                    -1, 3
+                ),
+                np.array([(*wall, WALL_RADIUS_M) for wall in walls], float).reshape(-1, 5),
+                np.array([(*g.rect, g.speed_factor) for g in self.world.ground], float).reshape(
+                    -1, 5
+                ),
+            )
+        return self._arrays["shapes"]
 
     def behavior_values(self, behavior: Behavior) -> dict[str, float]:
         """The four values the simulator reads; any other components are ignored."""
@@ -431,12 +455,41 @@ def free_region_points(patrol: Patrol, spacing: float) -> np.ndarray:
     world = patrol.world
     largest = max(a.radius_m for a in world.appearances)
     points = []
+    rects, circles, _, _ = patrol.shape_arrays()
     for _, (x0, y0, x1, y1) in world.regions:
         xs = np.arange(x0, x1 + 1e-9, spacing)
         ys = np.arange(y0, y1 + 1e-9, spacing)
+        if COMPILED:
+            keep = _clear_grid(xs, ys, rects, circles, world.clearance_m + largest)
+            points.extend(np.array([x, y]) for x, y in keep.tolist())
+            continue
         for x in xs:
             for y in ys:
                 p = np.array([x, y])
                 if patrol.clearance(p) >= world.clearance_m + largest:
                     points.append(p)
     return np.array(points).reshape(-1, 2)
+
+
+@kernel
+def _clear_grid(xs, ys, rects, circles, margin):
+    """The grid points (x, y) whose `Patrol.clearance` is at least `margin`, in the order of
+    `free_region_points`: `Obstacle.distance` in the same arithmetic, rectangles first as the
+    obstacles come (the minimum does not depend on the order)."""
+    out = np.empty((xs.shape[0] * ys.shape[0], 2))
+    count = 0
+    for x in xs:
+        for y in ys:
+            best = math.inf
+            for k in range(rects.shape[0]):
+                dx = max(rects[k, 0] - x, 0.0, x - rects[k, 2])
+                dy = max(rects[k, 1] - y, 0.0, y - rects[k, 3])
+                best = min(best, hypot(dx, dy))
+            for k in range(circles.shape[0]):
+                best = min(
+                    best, max(0.0, hypot(x - circles[k, 0], y - circles[k, 1]) - circles[k, 2])
+                )
+            if best >= margin:
+                out[count, 0], out[count, 1] = x, y
+                count += 1
+    return out[:count]
