@@ -30,7 +30,7 @@ demo: $(INSTALLED)
 	$(BIN)/trust evaluate scenarios/quick.yaml --out evaluation-quick
 
 test: $(INSTALLED_TEST)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto
 
 bench: $(INSTALLED)
 	$(BIN)/python bench/bench.py

@@ -19,7 +19,7 @@ from typing import Any
 
 from trustcli.evaluation.experiment import BASELINE, Experiment
 from trustcli.evaluation.stats import interval, paired_p
-from trustcli.evaluation.trials import UNTRUSTWORTHY_TRIAL, run_chunk
+from trustcli.evaluation.trials import UNTRUSTWORTHY_TRIAL, fit_chunk, fit_for, run_chunk
 from trustcli.files.io import write_atomic
 
 METRICS = ("most_common", "most_common_strict", "matched_one", "mean_rank")
@@ -491,14 +491,33 @@ def _write_results(experiment, out, done, todo, started, workers, scheduler):
     return results
 
 
+#: Trials of the comparators' fitting campaign a task runs (no progress to show for them).
+FIT_CHUNK = 50
+
+
+def _fit_comparators(pool: Executor, path, overrides, experiment):
+    """The comparators, fitted once here from their campaign run across the pool (rather
+    than by every worker on its own), or None when the experiment has none."""
+    spec = experiment.spec.comparators
+    if spec is None or not experiment.trials:
+        return None
+    tasks = [
+        (path, overrides, experiment.digest, first, min(first + FIT_CHUNK, spec.trials))
+        for first in range(0, spec.trials, FIT_CHUNK)
+    ]
+    observations = [o for chunk in pool.map(fit_chunk, tasks) for o in chunk]  # in trial order
+    return fit_for(experiment, observations)
+
+
 def _collect(pool: Executor, client, path, overrides, todo, done, folder, experiment, progress):
     """Run the trials of `todo` on the pool, a bounded number in flight, saving each
     repetition as soon as all its trials are in (results are put in trial order first, so
     the order they finish in never matters)."""
     from concurrent.futures import FIRST_COMPLETED, wait
 
+    comparators = _fit_comparators(pool, path, overrides, experiment) if todo else None
     tasks = iter(
-        (path, overrides, experiment.digest, r, k, k + 1)
+        (path, overrides, experiment.digest, r, k, k + 1, comparators)
         for r in todo
         for k in range(experiment.trials)
     )

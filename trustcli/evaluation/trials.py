@@ -201,18 +201,33 @@ def fit_comparators(
 _FITTED: dict[str, Comparators] = {}
 
 
-def comparators_for(experiment: Experiment) -> Comparators:
-    """The experiment's comparators, fitted once per process on their own campaign."""
+def fitting_observations(experiment: Experiment, first: int, last: int) -> list:
+    """(R, the trial's feedback types) of the scored trials first … last − 1 of the
+    comparators' campaign (repetition 0 under `comparators.seed`)."""
+    observations = []
+    for k in range(first, last):
+        record, b_init, b_adapt = simulate_trial(
+            experiment, 0, k, seed=experiment.spec.comparators.seed
+        )
+        if b_adapt is not None:
+            observations.append((relationship(b_init, b_adapt), record["feedback"]))
+    return observations
+
+
+def fit_for(experiment: Experiment, observations: list) -> Comparators:
+    """The experiment's comparators from the observations of its whole fitting campaign."""
     spec = experiment.spec.comparators
+    names = experiment.patrol.scenario.vocabulary.names
+    return fit_comparators(names, observations, spec.seed, spec.trials)
+
+
+def comparators_for(experiment: Experiment) -> Comparators:
+    """The experiment's comparators: those `run_experiment` fitted once and handed to this
+    process with its trials, or, called from Python, fitted here on their own campaign."""
     key = experiment.digest
     if key not in _FITTED:
-        observations = []
-        for k in range(spec.trials):
-            record, b_init, b_adapt = simulate_trial(experiment, 0, k, seed=spec.seed)
-            if b_adapt is not None:
-                observations.append((relationship(b_init, b_adapt), record["feedback"]))
-        names = experiment.patrol.scenario.vocabulary.names
-        _FITTED[key] = fit_comparators(names, observations, spec.seed, spec.trials)
+        campaign = fitting_observations(experiment, 0, experiment.spec.comparators.trials)
+        _FITTED[key] = fit_for(experiment, campaign)
     return _FITTED[key]
 
 
@@ -241,8 +256,17 @@ def experiment_for(path: str, overrides: tuple, digest: str) -> Experiment:
     return _LOADED[key]
 
 
-def run_chunk(task: tuple[str, tuple, str, int, int, int]) -> list[dict[str, Any]]:
-    """Trials first … last − 1 of one repetition, on whichever worker gets them."""
-    path, overrides, digest, repetition, first, last = task
+def run_chunk(task: tuple) -> list[dict[str, Any]]:
+    """Trials first … last − 1 of one repetition, on whichever worker gets them; with the
+    comparators fitted once by the parent (None when the experiment has none)."""
+    path, overrides, digest, repetition, first, last, comparators = task
     experiment = experiment_for(path, overrides, digest)
+    if comparators is not None:
+        _FITTED[digest] = comparators
     return [run_trial(experiment, repetition, k) for k in range(first, last)]
+
+
+def fit_chunk(task: tuple) -> list:
+    """The observations of trials first … last − 1 of the comparators' fitting campaign."""
+    path, overrides, digest, first, last = task
+    return fitting_observations(experiment_for(path, overrides, digest), first, last)
