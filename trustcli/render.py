@@ -327,16 +327,21 @@ def _merge_identical(rows: list[dict]) -> tuple[list[dict], list[str], list[str]
             for other in rows
             if base is not None
             and other["feedback_base"] == base
+            and other.get("fallback") == row.get("fallback")
             and all(other[m]["per_repetition"] == row[m]["per_repetition"] for m in metrics)
         ]
         seen.update(o["name"] for o in same)
         drawn.append(row)
-        if len(same) > 1:
+        of_base = [o for o in rows if o["feedback_base"] == base and not o.get("fallback")]
+        if len(same) > 1 and len(same) == len(of_base):
             labels.append(f"{base} (all {len(same)} selectors)")
             notes.append(
                 f"{base}: its {len(same)} selectors gave identical results in every repetition"
-                " (as one feedback per relationship makes them), drawn as one bar"
+                ", drawn as one bar"
             )
+        elif len(same) > 1:
+            labels.append(" = ".join([same[0]["name"], *(o["selector"] for o in same[1:])]))
+            notes.append(f"{labels[-1]}: identical results in every repetition, drawn as one bar")
         else:
             labels.append(row["name"])
     return drawn, labels, notes
@@ -367,7 +372,7 @@ def render_evaluation(results: dict, out_dir, fmt: str = "png") -> None:
     marked = False
     for k, row in enumerate(rows):
         figures = reference.get(row["feedback_base"] or "")
-        if figures and row["selector"] != "random":
+        if figures and row["selector"] != "random" and not row.get("fallback"):
             for x, metric in ((x_mc[k], "most_common"), (x_m1[k], "matched_one")):
                 ax.plot(
                     [x - 0.2, x + 0.2],
@@ -440,6 +445,6 @@ def render_budget(results: dict, out_dir, fmt: str = "png") -> None:
         ax.set_xlabel("pieces of feedback learned (Σ cnt of the base)")
         ax.set_ylabel("% of trials")
         ax.set_title(title, fontsize=10)
-    axes[0].legend(fontsize=7, loc="lower right")
+    axes[1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
     figure.suptitle("Learned feedback bases by learning budget (95% intervals)", fontsize=10)
     save_figure(figure, Path(out_dir) / f"fig3.{fmt}", dpi=300)

@@ -387,10 +387,11 @@ def _p(entry) -> str:
 def _reference(results: dict, row: dict) -> str:
     """The reference figures the experiment file declares for this variant's base, or —.
 
-    The paper reports its best selectors, so Random (which it ranks below them) gets none.
+    The paper reports its best selectors, so Random (which it ranks below them) gets none,
+    nor do the variants beyond the paper (a fallback).
     """
     figures = (results["experiment"].get("reference") or {}).get(row["feedback_base"] or "")
-    if not figures or row["selector"] == "random":
+    if not figures or row["selector"] == "random" or row.get("fallback"):
         return "—"
     return f"{figures['most_common']:.0f} / {figures['matched_one']:.0f}"
 
