@@ -28,8 +28,11 @@ Figures:
     kernels_compiled       1 when the kernels ran compiled (numba), 0 in plain Python
     retrieval_ms_100k      milliseconds per case-based retrieval on a base of 100,000 cases
                            (1 to 3 evaluated pairs each) of the patrol scenario
-    evaluate_trials_per_s_1    trials of scenarios/paper.yaml per second on one worker
+    evaluate_trials_per_s_1    trials of scenarios/paper.yaml (its variants but the comparators)
+                               per second on one worker
     evaluate_trials_per_s_all  the same on every core (a process pool)
+    comparators_fit_s_all      the comparators' 4,000-trial campaign across every core
+    paper_protocol_estimate_s  that plus 25,000 trials at the all-core rate
     parallel_efficiency        the second / (the first × cores)
 """
 
@@ -278,21 +281,48 @@ def bench_retrieval(figures: dict, queries: int = 50) -> None:
     figures["retrieval_ms_100k"] = round((time.perf_counter() - start) / queries * 1000, 2)
 
 
-def bench_evaluate(figures: dict, trials: int = 120) -> None:
+def bench_evaluate(figures: dict, trials: int = 400) -> None:
+    """Trials of paper.yaml a second on one worker and on every core, pool start-up included,
+    and the comparators' fitting campaign timed on its own.
+
+    The campaign (4,000 trials before paper.yaml's first) is fixed work that would swamp the
+    per-trial rate of a short run, so the rates are of paper.yaml's trials with every variant
+    but the two comparators, and `comparators_fit_s_*` is the campaign across the same pool.
+    `paper_protocol_estimate_s` puts the two together for 25 × 1000 trials.
+    """
     import os
+    from concurrent.futures import ProcessPoolExecutor
 
     from trustcli.evaluation.experiment import load_experiment
-    from trustcli.evaluation.run import run_experiment
+    from trustcli.evaluation.run import _fit_comparators, run_experiment
 
     cores = os.cpu_count() or 1
-    experiment = load_experiment(ROOT / "scenarios" / "paper.yaml", trials=trials, repetitions=1)
-    for workers, name in ((1, "evaluate_trials_per_s_1"), (cores, "evaluate_trials_per_s_all")):
-        with tempfile.TemporaryDirectory() as tmp:
-            start = time.perf_counter()
-            run_experiment(experiment, Path(tmp), (trials, 1, None), workers=workers)
-            figures[name] = round(trials / (time.perf_counter() - start), 2)
+    paper = ROOT / "scenarios" / "paper.yaml"
+    full = load_experiment(paper, trials=trials, repetitions=1)
+    text = paper.read_text().replace("../", f"{ROOT}/").replace(
+        "scenario: patrol.yaml", f"scenario: {ROOT}/scenarios/patrol.yaml"
+    )
+    text = "\n".join(line for line in text.splitlines() if not line.startswith("comparators:"))
+    with tempfile.TemporaryDirectory() as folder:
+        without = Path(folder) / "paper-without-comparators.yaml"
+        without.write_text(text + "\n")
+        experiment = load_experiment(without, trials=trials, repetitions=1)
+        for workers, suffix in ((1, "1"), (cores, "all")):
+            with tempfile.TemporaryDirectory() as tmp:
+                start = time.perf_counter()
+                run_experiment(experiment, Path(tmp), (trials, 1, None), workers=workers)
+                figures[f"evaluate_trials_per_s_{suffix}"] = round(
+                    trials / (time.perf_counter() - start), 2
+                )
+    with ProcessPoolExecutor(cores) as pool:
+        start = time.perf_counter()
+        _fit_comparators(pool, str(paper.resolve()), (trials, 1, None), full)
+        figures["comparators_fit_s_all"] = round(time.perf_counter() - start, 2)
     figures["parallel_efficiency"] = round(
         figures["evaluate_trials_per_s_all"] / (figures["evaluate_trials_per_s_1"] * cores), 2
+    )
+    figures["paper_protocol_estimate_s"] = round(
+        figures["comparators_fit_s_all"] + 25_000 / figures["evaluate_trials_per_s_all"], 1
     )
 
 

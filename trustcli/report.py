@@ -360,7 +360,7 @@ def print_trust(estimates, trust) -> None:
 #: Below this many repetitions a t interval says nothing (two give t = 12.7 × the SEM).
 MIN_REPETITIONS_FOR_INTERVALS = 3
 #: Console width from which the evaluation is one table with [low–high] intervals.
-WIDE = 130
+WIDE = 160
 
 
 def _fmt(entry, percent=True, style="range", intervals=True) -> str:
@@ -405,6 +405,9 @@ def evaluation_rows(results: dict, style: str = "range") -> list[list[str]]:
         row = [
             r["name"],
             _fmt(r["most_common"], style=style, intervals=intervals),
+            _fmt(r["most_common_strict"], style=style, intervals=intervals)
+            if "most_common_strict" in r
+            else "—",
             _fmt(r["matched_one"], style=style, intervals=intervals),
             _fmt(r["mean_rank"], percent=False, style=style, intervals=intervals),
             _p(r["most_common"]),
@@ -424,6 +427,7 @@ def evaluation_headers(results: dict) -> list[str]:
     headers = [
         "variant",
         "Most Common",
+        "Most Common\nstrict",
         "Matched One",
         "Mean Rank",
         "p vs Baseline\n(Most Common)",
@@ -464,7 +468,9 @@ def print_evaluation(results: dict, out) -> None:
     style = "range" if wide else "pm"
     headers = evaluation_headers(results)
     rows = evaluation_rows(results, style)
-    groups = [list(range(len(headers)))] if wide else [[0, 1, 2, 3], [0, *range(4, len(headers))]]
+    groups = (
+        [list(range(len(headers)))] if wide else [[0, 1, 2, 3, 4], [0, *range(5, len(headers))]]
+    )
     for k, columns in enumerate(groups):
         title = _interval_note(results, style) if k == 0 else "Against Baseline, and coverage"
         table = Table(title=title, title_justify="left")
