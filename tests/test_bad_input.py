@@ -52,6 +52,10 @@ def assert_one_line(code, err, expected: str | None = None):
         assert expected in lines[0], lines[0]
 
 
+def adapt_evaluated(evaluated) -> list:
+    return ["adapt", "-c", CASES, "-e", evaluated]
+
+
 def explain(base) -> list:
     return ["explain", "-f", base, "--from", FROM, "--to", TO]
 
@@ -121,36 +125,11 @@ FILES = [
     ("fb.yaml", "kind: feedback-base\nschema_version: 1\nx: &a [*a]\n", explain, "alias"),
     ("fb.yaml", "\x00binary", explain, "not a text file"),
     ("fb.yaml", "   \n", explain, "the file is empty"),
-    (
-        "e.yaml",
-        GOOD_PAIRS.replace("41.2", ".inf"),
-        lambda f: ["adapt", "-c", CASES, "-e", f],
-        "pairs[0].time_s",
-    ),
-    (
-        "e.yaml",
-        GOOD_PAIRS.replace("41.2", "1e999"),
-        lambda f: ["adapt", "-c", CASES, "-e", f],
-        "pairs[0].time_s",
-    ),
-    (
-        "e.yaml",
-        GOOD_PAIRS.replace("41.2", ".nan"),
-        lambda f: ["adapt", "-c", CASES, "-e", f],
-        "pairs[0].time_s",
-    ),
-    (
-        "e.yaml",
-        GOOD_PAIRS.replace("speed: 9.0", "speed: 9.25"),
-        lambda f: ["adapt", "-c", CASES, "-e", f],
-        "9.25",
-    ),
-    (
-        "e.yaml",
-        GOOD_PAIRS.replace("speed: 9.0", "sped: 9.0"),
-        lambda f: ["adapt", "-c", CASES, "-e", f],
-        "sped",
-    ),
+    ("e.yaml", GOOD_PAIRS.replace("41.2", ".inf"), adapt_evaluated, "pairs[0].time_s"),
+    ("e.yaml", GOOD_PAIRS.replace("41.2", "1e999"), adapt_evaluated, "pairs[0].time_s"),
+    ("e.yaml", GOOD_PAIRS.replace("41.2", ".nan"), adapt_evaluated, "pairs[0].time_s"),
+    ("e.yaml", GOOD_PAIRS.replace("speed: 9.0", "speed: 9.25"), adapt_evaluated, "9.25"),
+    ("e.yaml", GOOD_PAIRS.replace("speed: 9.0", "sped: 9.0"), adapt_evaluated, "sped"),
     (
         "cb.yaml",
         CASES.read_text().replace("time_s: 32.738", "time_s: .inf", 1),

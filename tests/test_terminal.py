@@ -187,10 +187,12 @@ def test_simulate_json_with_trust_carries_trust_b():
         "simulate", "-b", FROM, "--operator", "speed-focused", "-n", "4", "--json", "--trust"
     )
     records = [json.loads(line) for line in done.stdout.splitlines()]
-    assert [r["trust"] for r in records] == [-1.0, -2.0, -3.0, -4.0] or all(
-        "trust" in r and r["verdict"] in ("trustworthy", "untrustworthy", "undecided")
-        for r in records
-    )
+    # uniform weights: Trust_B after run k is the sum of the influences so far
+    running = 0.0
+    for r in records:
+        running += 1.0 if r["outcome"] == "completed" else -1.0
+        assert r["trust"] == running
+        assert r["verdict"] in ("trustworthy", "untrustworthy", "undecided")
     from trustcli.files.schemas import RunRecord
 
     for line in done.stdout.splitlines():

@@ -161,14 +161,8 @@ OutOption = Annotated[
 ]
 
 
-def resolve(path: str | Path) -> Path:
-    """A relative input path: the current folder's if it exists there, else the shipped one
-    (`trustcli.files.shipped`), so the documented names work from anywhere."""
-    return shipped(path)
-
-
 def scenario_from(path: str | Path) -> Scenario:
-    return load_scenario(resolve(path))
+    return load_scenario(shipped(path))
 
 
 def _check_selector(method: str) -> None:
@@ -261,15 +255,15 @@ def explain(
     refuse_overwriting_inputs(
         {"--out": out},
         [
-            resolve(p)
+            shipped(p)
             for p in (feedback_base, pairs, scenario, b_curr, b_adapt)
             if p and "=" not in str(p)
         ],
     )
     world = scenario_from(scenario)
-    base = load_feedback_base(resolve(feedback_base), world)
+    base = load_feedback_base(shipped(feedback_base), world)
     if pairs is not None:
-        todo = load_pairs(resolve(pairs), world)
+        todo = load_pairs(shipped(pairs), world)
     else:
         todo = [(load_behavior(b_curr, world, "--from"), load_behavior(b_adapt, world, "--to"))]
     for i, (b_from, b_to) in enumerate(todo):
@@ -395,9 +389,9 @@ def simulate(
                 raise InputError(f"name it {' or '.join(suffixes)}", source=str(path))
     refuse_overwriting_inputs(
         {"--out": out, "--render": render, "--render-trust": render_trust},
-        [resolve(scenario), None if "=" in behavior else resolve(behavior)],
+        [shipped(scenario), None if "=" in behavior else shipped(behavior)],
     )
-    patrol = load_patrol(resolve(scenario))
+    patrol = load_patrol(shipped(scenario))
     patrol.operator(operator)
     chosen = load_behavior(behavior, patrol.scenario, "--behavior")
 
@@ -652,7 +646,7 @@ def adapt(
             check_writable(path)
     refuse_overwriting_inputs(
         {"--out": out, "--log": log},
-        [resolve(p) for p in (case_base, evaluated, feedback_base, use_feedback, scenario) if p],
+        [shipped(p) for p in (case_base, evaluated, feedback_base, use_feedback, scenario) if p],
     )
     if learn:
         _learn(
@@ -684,10 +678,10 @@ def adapt(
     from trustcli.sim.session import retrieval_data
 
     world = scenario_from(scenario)
-    base = load_case_base(resolve(case_base), world)
-    past = load_evaluated_pairs(resolve(evaluated), world)
+    base = load_case_base(shipped(case_base), world)
+    past = load_evaluated_pairs(shipped(evaluated), world)
     explain_with = (
-        None if feedback_base is None else load_feedback_base(resolve(feedback_base), world)
+        None if feedback_base is None else load_feedback_base(shipped(feedback_base), world)
     )
     rng = rng_from(seed)
     retrieval = base.retrieve(past, [e.behavior for e in past], rng)
@@ -780,7 +774,7 @@ def _learn(
         raise InputError(
             f"unknown strategy '{adapt_with}' (known: {', '.join(LEARNING)})", source="--adapt-with"
         )
-    patrol = load_patrol(resolve(scenario))
+    patrol = load_patrol(shipped(scenario))
     for name in operators:
         patrol.operator(name)
     world = patrol.scenario
@@ -790,11 +784,11 @@ def _learn(
         feedback_rate=feedback_rate,
         explain_with=None
         if feedback_base is None
-        else load_feedback_base(resolve(feedback_base), world),
+        else load_feedback_base(shipped(feedback_base), world),
         selector=method,
         use_feedback=None
         if use_feedback is None
-        else load_feedback_base(resolve(use_feedback), world),
+        else load_feedback_base(shipped(use_feedback), world),
         step=step,
         max_commands=max_commands,
     )
@@ -880,15 +874,15 @@ def learn_feedback_command(
 
     check_writable(out)
     refuse_overwriting_inputs(
-        {"--out": out}, [*(resolve(p) for p in logs), merge and resolve(merge), resolve(scenario)]
+        {"--out": out}, [*(shipped(p) for p in logs), merge and shipped(merge), shipped(scenario)]
     )
     world = scenario_from(scenario)
-    observations = read_session_logs([resolve(p) for p in logs], world)
+    observations = read_session_logs([shipped(p) for p in logs], world)
     learned = FeedbackBase.from_counts(
         world.space.names, world.vocabulary, learn_feedback(observations)
     )
     if merge is not None:
-        learned = load_feedback_base(resolve(merge), world).merge(learned)
+        learned = load_feedback_base(shipped(merge), world).merge(learned)
     header = (
         f"Learned by `trust learn-feedback {' '.join(map(str, logs))}`"
         + (f" merged into {merge}" if merge else "")
@@ -999,7 +993,7 @@ def evaluate(
         raise InputError(f"must be in 1 … 1024, not {count}", source="--workers")
     if scheduler is not None:
         check_scheduler(scheduler)
-    loaded = load_experiment(resolve(experiment), trials=trials, repetitions=repetitions, seed=seed)
+    loaded = load_experiment(shipped(experiment), trials=trials, repetitions=repetitions, seed=seed)
     from trustcli.report import print_evaluation, progress_bar
 
     def terminated(signum, frame):

@@ -97,10 +97,15 @@ def load_experiment(
     spec = spec.model_copy(update=overrides)
     here = path.parent
 
+    # The SHA-256 of every file the experiment reads, by role ("scenario",
+    # "feedback_bases.expert", "context.cases", …), recorded as each is named.
+    inputs = {"experiment": file_hash(path)}
+
     def file(field: str, relative: str, *loc) -> Path:
         target = (here / relative).resolve()
         if not target.is_file():
             raise document.error(f"no such file: {relative} (relative to {here})", (field, *loc))
+        inputs[".".join([field, *map(str, loc)])] = file_hash(target)
         return target
 
     patrol = load_patrol(file("scenario", spec.scenario))
@@ -186,12 +191,6 @@ def load_experiment(
         variants += [Variant(MAJORITY, None, MAJORITY), Variant(CEILING, None, CEILING)]
     if spec.baseline:
         variants.append(Variant(BASELINE, None, BASELINE))
-    inputs = {"experiment": file_hash(path), "scenario": file_hash(file("scenario", spec.scenario))}
-    inputs["case_base"] = file_hash(file("case_base", spec.case_base))
-    for name, relative in spec.feedback_bases.items():
-        inputs[f"feedback_bases.{name}"] = file_hash(file("feedback_bases", relative, name))
-    if spec.context is not None:
-        inputs["context.cases"] = file_hash(file("context", spec.context.cases, "cases"))
     digest = experiment_digest(spec, inputs)
     return Experiment(
         path, spec, patrol, case_base, bases, trust, tuple(variants), digest, inputs, feedback_cases

@@ -20,7 +20,15 @@ import numpy as np
 from trustcli.sim.compiled import COMPILED, dot2, hypot, kernel, matmul2
 from trustcli.sim.motion import ARRIVE_M, _Path
 from trustcli.sim.operator import COMPLETED
-from trustcli.sim.planner import _BOX, _EPS, Polygons, circle_polygon, segment_blocks
+from trustcli.sim.planner import (
+    _BOX,
+    _EPS,
+    Polygons,
+    boxes_apart,
+    circle_polygon,
+    point_inside,
+    segment_blocks,
+)
 from trustcli.sim.world import Appearance, Patrol
 
 #: The least room a detour round a found object keeps, beyond the robot's radius [m].
@@ -414,8 +422,8 @@ def _detour_kernel(ax, ay, bx, by, cx, cy, clearance, statics):
     inside_a = np.zeros(s_axes.shape[0], dtype=np.bool_)
     inside_b = np.zeros(s_axes.shape[0], dtype=np.bool_)
     for p in range(s_axes.shape[0]):
-        inside_a[p] = _inside(ax, ay, p, s_axes, s_below, s_above)
-        inside_b[p] = _inside(bx, by, p, s_axes, s_below, s_above)
+        inside_a[p] = point_inside(ax, ay, p, s_axes, s_below, s_above)
+        inside_b[p] = point_inside(bx, by, p, s_axes, s_below, s_above)
     weights = np.full((n, n), math.inf)
     for leg in range(25):
         # The legs `_legs(10)` lists, in its order: a → anything, anything → b, the edges.
@@ -436,12 +444,7 @@ def _detour_kernel(ax, ay, bx, by, cx, cy, clearance, statics):
         for p in range(s_axes.shape[0]):
             if (i == 0 and inside_a[p]) or (j == n - 1 and inside_b[p]):
                 continue
-            if (
-                lox > s_boxes[p, 2] + _BOX
-                or hix < s_boxes[p, 0] - _BOX
-                or loy > s_boxes[p, 3] + _BOX
-                or hiy < s_boxes[p, 1] - _BOX
-            ):
+            if boxes_apart(lox, hix, loy, hiy, s_boxes, p):
                 continue  # apart: cannot block it (`Polygons.blocking`)
             if segment_blocks(pix, piy, pjx, pjy, p, s_axes, s_below, s_above, s_vertices):
                 clear = False
@@ -478,16 +481,6 @@ def _detour_kernel(ax, ay, bx, by, cx, cy, clearance, statics):
     for k in range(len(via)):
         way[out.shape[0] + k] = points[via[len(via) - 1 - k]]
     return True, way
-
-
-@kernel
-def _inside(x, y, p, axes, below_at, above_at):
-    """Whether (x, y) lies strictly inside polygon p (`Polygons.inside`)."""
-    for k in range(axes.shape[1]):
-        proj = x * axes[p, k, 0] + y * axes[p, k, 1]
-        if proj <= below_at[p, k] or proj >= above_at[p, k]:
-            return False
-    return True
 
 
 @kernel

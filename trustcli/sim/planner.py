@@ -289,6 +289,18 @@ def segment_blocks(ax, ay, bx, by, p, axes, below_at, above_at, vertices):
 
 
 @kernel
+def boxes_apart(lox, hix, loy, hiy, boxes, p):
+    """Whether the box [lox, hix] × [loy, hiy] is more than _BOX from polygon p's box: then
+    nothing inside the one can meet the other (`blocking`'s first question)."""
+    return (
+        lox > boxes[p, 2] + _BOX
+        or hix < boxes[p, 0] - _BOX
+        or loy > boxes[p, 3] + _BOX
+        or hiy < boxes[p, 1] - _BOX
+    )
+
+
+@kernel
 def point_inside(x, y, p, axes, below_at, above_at):
     """Whether (x, y) lies strictly inside polygon p (`Polygons.inside` of its sides)."""
     for k in range(axes.shape[1]):
@@ -307,12 +319,7 @@ def segment_clear(ax, ay, bx, by, obstacles, cores):
     lox, hix = (ax, bx) if ax <= bx else (bx, ax)
     loy, hiy = (ay, by) if ay <= by else (by, ay)
     for p in range(axes.shape[0]):
-        if (
-            lox > boxes[p, 2] + _BOX
-            or hix < boxes[p, 0] - _BOX
-            or loy > boxes[p, 3] + _BOX
-            or hiy < boxes[p, 1] - _BOX
-        ):
+        if boxes_apart(lox, hix, loy, hiy, boxes, p):
             continue
         if not segment_blocks(ax, ay, bx, by, p, axes, below_at, above_at, vertices):
             continue
@@ -363,12 +370,7 @@ def _cost_from(x, y, every, nodes, to_before, to_after, obstacles, cores):
             if in_core[p]:
                 continue
             # A polygon whose box is apart from the segment's cannot block it (`blocking`).
-            if (
-                lox > boxes[p, 2] + _BOX
-                or hix < boxes[p, 0] - _BOX
-                or loy > boxes[p, 3] + _BOX
-                or hiy < boxes[p, 1] - _BOX
-            ):
+            if boxes_apart(lox, hix, loy, hiy, boxes, p):
                 continue
             if in_margin[p]:
                 blocked = segment_blocks(x, y, nx, ny, p, c_axes, c_below, c_above, c_vertices)
@@ -393,12 +395,7 @@ def pairs_blocked(nodes, ii, jj, obstacles):
         lox, hix = (ax, bx) if ax <= bx else (bx, ax)
         loy, hiy = (ay, by) if ay <= by else (by, ay)
         for p in range(axes.shape[0]):
-            if (
-                lox > boxes[p, 2] + _BOX
-                or hix < boxes[p, 0] - _BOX
-                or loy > boxes[p, 3] + _BOX
-                or hiy < boxes[p, 1] - _BOX
-            ):
+            if boxes_apart(lox, hix, loy, hiy, boxes, p):
                 continue
             if segment_blocks(ax, ay, bx, by, p, axes, below_at, above_at, vertices):
                 blocked[k] = True

@@ -29,10 +29,10 @@ DataOption = Annotated[
 
 
 def _study(path: str):
-    from trustcli.cli import resolve
+    from trustcli.files import shipped
     from trustcli.study.spec import load_study
 
-    return load_study(resolve(path))
+    return load_study(shipped(path))
 
 
 def _existing_store(data: Path):
