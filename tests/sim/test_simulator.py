@@ -63,13 +63,18 @@ def test_free_motion_off_pymunk_is_pymunk_bit_for_bit(world, monkeypatch):
     model = passive(world)
 
     steps = [0]
-    step = physics.pymunk.Space.step
 
-    def counted(space, dt):
-        steps[0] += 1
-        step(space, dt)
+    class Counted:
+        """Chipmunk's calls as `physics` makes them, its steps counted."""
 
-    monkeypatch.setattr(physics.pymunk.Space, "step", counted)
+        def __getattr__(self, name):
+            return getattr(physics.pymunk._chipmunk.lib, name)
+
+        def cpSpaceStep(self, space, dt):
+            steps[0] += 1
+            physics.pymunk._chipmunk.lib.cpSpaceStep(space, dt)
+
+    monkeypatch.setattr(physics, "_cp", Counted())
 
     def records():
         steps[0] = 0
@@ -211,3 +216,30 @@ def test_choosing_a_region_by_area_is_numpys_choice(world):
     for _ in range(5000):
         assert bisect.bisect_right(cdf, ours.random()) == int(numpys.choice(len(rects), p=p))
     assert ours.random() == numpys.random()
+
+
+def test_the_lent_static_shapes_step_as_new_ones(world):
+    """A run lends this thread's static pymunk shapes and gives them back at its end; a run
+    that finds them lent (another run still holds them) makes its own; either way a run with
+    contacts comes out as it did alone, byte for byte."""
+    import threading
+
+    from trustcli.sim.engine import _Run
+
+    b = behavior(world, speed=8.0, padding=0.1)
+    model = passive(world)
+    key = ("pymunk shapes", threading.get_ident())
+
+    def record(r):
+        return json.dumps(simulate_run(world, b, model, run_generator(21, r)).record())
+
+    first = [record(r) for r in range(4)]
+    assert any('"contact"' in r for r in first)
+    assert world._arrays[key].lent is False  # given back
+    holder = _Run(world, b, model, run_generator(5, 5), 0, 0, False)
+    holder._build_space()  # holds the thread's shapes, never gives them back
+    assert holder.lent is world._arrays[key]
+    assert [record(r) for r in range(4)] == first
+    holder.release_space()
+    assert world._arrays[key].lent is False
+    assert [record(r) for r in range(4)] == first

@@ -170,6 +170,7 @@ class _Run(Mission, Motion, Perception, Watching, Physics):
         return self.x, self.y
 
     def result(self) -> RunResult:
+        self.release_space()
         outcome, interruption, failure = self.end
         path = np.array(self.path_log) if self.record_path else np.zeros((0, 3))
         return RunResult(

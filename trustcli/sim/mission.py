@@ -24,6 +24,7 @@ from trustcli.sim.planner import (
     _BOX,
     _EPS,
     Polygons,
+    VisibilityGraph,
     boxes_apart,
     circle_polygon,
     point_inside,
@@ -111,6 +112,8 @@ class Mission:
     def plan(self, goal, kind: str, target: int | None = None) -> _Path | None:
         """A path from here to `goal`: to the route's end ("route") or to an object ("object"),
         around the objects the robot has found (all but the `target` it is going to scan)."""
+        if COMPILED and type(self.planner) is VisibilityGraph:
+            return self._plan_compiled(goal, kind, target)
         points = self.planner.plan(self.position(), tuple(goal))
         if points is None:
             return None
@@ -128,6 +131,28 @@ class Mission:
             points = self.around_objects(points, known)
         tolerance = self.robot.goal_tolerance_m if kind == "route" else ARRIVE_M
         return _Path(points, self.cap, self.robot.corner_speed_mps, kind, tolerance)
+
+    def _plan_compiled(self, goal, kind: str, target: int | None) -> _Path | None:
+        """`plan` with the planner's corners, the displacement, the detours and the path's
+        numbers each computed by a kernel: the same path, bit for bit."""
+        x, y = self.position()
+        gx, gy = float(goal[0]), float(goal[1])
+        corners = self.planner.corners((x, y), (gx, gy))
+        if corners[0] == 2:
+            return None
+        sigma = self.robot.position_error_m + self.robot.position_error_s * self.cap
+        dx, dy = sigma * self.noise.normal(), sigma * self.noise.normal()
+        known = [i for i in self.sensed if i != target]
+        found = np.array([self.sensed[i] for i in known], dtype=float).reshape(-1, 2)
+        radius = self.robot.radius_m
+        radii = np.array([self.objects[i].appearance.radius_m + radius for i in known])
+        statics = self.patrol.planner_for(DETOUR_MARGIN_M).obstacles
+        points = route_points(
+            x, y, gx, gy, self.planner.nodes, corners, dx, dy, kind == "object", found, radii,
+            statics.packed,
+        )  # fmt: skip
+        tolerance = self.robot.goal_tolerance_m if kind == "route" else ARRIVE_M
+        return _Path.from_points(points, self.cap, self.robot.corner_speed_mps, kind, tolerance)
 
     def around_objects(self, points: list, known: list[int]) -> list:
         """The planned path with a detour round each found object it would run into.
@@ -492,6 +517,27 @@ def _segment_distance_kernel(ax, ay, bx, by, px, py):
     if length2 > 0:
         u = min(max(((px - ax) * dx + (py - ay) * dy) / length2, 0.0), 1.0)
     return hypot(px - (ax + u * dx), py - (ay + u * dy))
+
+
+@kernel
+def route_points(sx, sy, gx, gy, nodes, corners, dx, dy, to_object, found, radii, statics):
+    """The points `Mission.plan` drives through, from the planner's `corners` (see
+    `VisibilityGraph.corners`, never "no path") between (sx, sy) and (gx, gy): each after the
+    start displaced by (−dx, −dy), the last too unless `to_object`; round the `found` objects
+    (k, 2) of `radii` (k,) when there are any."""
+    inner = corners.shape[0] - 1 if corners[0] == 1 else 0
+    points = np.empty((inner + 2, 2))
+    points[0, 0], points[0, 1] = sx, sy
+    for k in range(inner):
+        node = corners[k + 1]
+        points[k + 1, 0], points[k + 1, 1] = nodes[node, 0] - dx, nodes[node, 1] - dy
+    if to_object:
+        points[inner + 1, 0], points[inner + 1, 1] = gx, gy
+    else:
+        points[inner + 1, 0], points[inner + 1, 1] = gx - dx, gy - dy
+    if found.shape[0] == 0:
+        return points
+    return around_objects(points, found, radii, statics)
 
 
 @kernel

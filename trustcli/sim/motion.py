@@ -78,14 +78,33 @@ class _Path:
             self.end_speeds.append(cap if straight else min(cap, corner))
         self.end_speeds.append(0.0)
         self.segment = 0
+        self._arrays = None
+
+    @classmethod
+    def from_points(cls, points: np.ndarray, cap: float, corner: float, kind: str, tolerance: float):
+        """The path through `points` (n, 2), its segments and speeds computed by the
+        `path_arrays` kernel: the same numbers as `_Path(points, …)`, bit for bit."""
+        points, segments, cumulative, end_speeds = path_arrays(points, cap, corner, STRAIGHT_RAD)
+        path = cls.__new__(cls)
+        path.points = points.tolist()
+        path.kind, path.tolerance = kind, tolerance
+        path.segments = segments.tolist()
+        path.cumulative = cumulative.tolist()
+        path.total = path.cumulative[-1]
+        path.end_speeds = end_speeds.tolist()
+        path.segment = 0
+        path._arrays = (segments, cumulative, end_speeds)
+        return path
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(segments, cumulative, end speeds) as arrays, for the kernels."""
-        return (
-            np.array(self.segments, dtype=float).reshape(-1, 5),
-            np.array(self.cumulative, dtype=float),
-            np.array(self.end_speeds, dtype=float),
-        )
+        if self._arrays is None:
+            self._arrays = (
+                np.array(self.segments, dtype=float).reshape(-1, 5),
+                np.array(self.cumulative, dtype=float),
+                np.array(self.end_speeds, dtype=float),
+            )
+        return self._arrays
 
     @property
     def end(self) -> tuple[float, float]:
@@ -458,6 +477,45 @@ class Motion:
             vx += gx
             vy += gy
         return x, y, vx, vy
+
+
+@kernel
+def path_arrays(points, cap, corner, straight):
+    """`_Path`'s numbers for the polyline `points` (n, 2): (its points without repeats,
+    segments (m, 5) as (ax, ay, ux, uy, length), cumulative (m + 1,), end speeds (m,))."""
+    kept = np.empty((max(2, points.shape[0]), 2))
+    kept[0] = points[0]
+    n = 1
+    for q in range(1, points.shape[0]):
+        # math.dist(q, last) > 1e-9: CPython's dist is its hypot of the differences.
+        if hypot(points[q, 0] - kept[n - 1, 0], points[q, 1] - kept[n - 1, 1]) > 1e-9:
+            kept[n] = points[q]
+            n += 1
+    if n == 1:
+        kept[1] = kept[0]
+        n = 2
+    kept = kept[:n].copy()
+    segments = np.empty((n - 1, 5))
+    cumulative = np.empty(n)
+    cumulative[0] = 0.0
+    for k in range(n - 1):
+        ax, ay, bx, by = kept[k, 0], kept[k, 1], kept[k + 1, 0], kept[k + 1, 1]
+        length = hypot(bx - ax, by - ay)
+        if length > 0:
+            ux, uy = (bx - ax) / length, (by - ay) / length
+        else:
+            ux, uy = 1.0, 0.0
+        segments[k, 0], segments[k, 1], segments[k, 2], segments[k, 3] = ax, ay, ux, uy
+        segments[k, 4] = length
+        cumulative[k + 1] = cumulative[k] + length
+    end_speeds = np.empty(n - 1)
+    for k in range(1, n - 1):
+        cos = segments[k - 1, 2] * segments[k, 2] + segments[k - 1, 3] * segments[k, 3]
+        # max(-1.0, min(1.0, cos)), as Python's min and max pick.
+        clamped = _max2(-1.0, _min2(1.0, cos))
+        end_speeds[k - 1] = cap if math.acos(clamped) < straight else _min2(cap, corner)
+    end_speeds[n - 2] = 0.0
+    return kept, segments, cumulative, end_speeds
 
 
 @kernel

@@ -17,9 +17,11 @@ of pymunk before and are now answered by kernels over the world's shapes:
 from __future__ import annotations
 
 import math
+import threading
 
 import numpy as np
 import pymunk
+from pymunk._chipmunk import lib as _cp
 
 from trustcli.sim.compiled import COMPILED, kernel
 from trustcli.sim.world import WALL_RADIUS_M
@@ -203,6 +205,7 @@ class Physics:
         ).reshape(-1, 3)
         self.circles = np.concatenate((static_circles, objects))
         self.space = None
+        self.lent = None
         #: The robot's position and velocity [m, m/s]. The pymunk body is brought up to them
         #: only before pymunk steps it: nothing else asks pymunk where the robot is.
         self.x, self.y = map(float, world.start)
@@ -216,42 +219,31 @@ class Physics:
 
     def _build_space(self) -> None:
         """A fresh pymunk space, shapes added in a fixed order (pymunk caches contact state,
-        so a reused space would not replay)."""
+        so a reused space would not replay). The static world's shapes are made once per
+        thread and lent to the run that builds a space (`_StaticShapes`); what Chipmunk
+        keeps of a shape between spaces it recomputes when the shape is added (its bounding
+        box, its number in the space), so a lent shape steps as a new one would."""
         space = pymunk.Space()
         space.damping = 1.0
-        static = space.static_body
         #: What each shape the robot may touch is: (kind, object index or None), by id.
         self.touchable: dict[int, tuple[str, int | None]] = {}
-        shapes = []
-
-        def add(shape, collision_type, kind, index=None):
-            shape.collision_type, shape.friction = collision_type, 0.6
-            self.touchable[id(shape)] = (kind, index)
-            shapes.append(shape)
-
-        for obstacle in self.patrol.world.obstacles:
-            if obstacle.rect is not None:
-                x0, y0, x1, y1 = obstacle.rect
-                add(
-                    pymunk.Poly(static, [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]),
-                    OBSTACLE,
-                    obstacle.kind,
-                )
-            else:
-                x, y, r = obstacle.circle
-                add(pymunk.Circle(static, r, (x, y)), OBSTACLE, obstacle.kind)
-        w, h = self.patrol.world.size
-        for a, b in _wall_ends(w, h):
-            add(pymunk.Segment(static, a, b, WALL_RADIUS_M), OBSTACLE, "wall")
+        self.lent = _StaticShapes.lend(self.patrol)
+        static, shapes, kinds = self.lent.body, list(self.lent.shapes), self.lent.kinds
+        for shape, kind in zip(shapes, kinds):
+            self.touchable[id(shape)] = (kind, None)
         for o in self.objects:
-            add(pymunk.Circle(static, o.appearance.radius_m, o.position), OBJECT, "object", o.index)
+            shape = pymunk.Circle(static, o.appearance.radius_m, o.position)
+            shape.collision_type, shape.friction = OBJECT, 0.6
+            self.touchable[id(shape)] = ("object", o.index)
+            shapes.append(shape)
         body = pymunk.Body(self.robot.mass_kg, math.inf)  # a disc that slides, never spins
         body.position = self.patrol.world.start
         shape = pymunk.Circle(body, self.robot.radius_m)
         shape.collision_type, shape.friction = ROBOT, 0.6
         shape.filter = pymunk.ShapeFilter(categories=_ROBOT_CATEGORY)
         # One add, shapes in a fixed order: pymunk numbers shapes as they come.
-        space.add(*shapes, body, shape)
+        space.add(static, *shapes, body, shape)
+        self.own_shapes = shapes
 
         def contact(arbiter, space, data):
             first, second = arbiter.shapes
@@ -270,18 +262,30 @@ class Physics:
         space.on_collision(ROBOT, OBJECT, begin=touched, separate=parted)
         self.space, self.body = space, body
 
+    def release_space(self) -> None:
+        """Give back the lent static shapes at the end of the run (their space goes with it)."""
+        if self.space is not None and self.lent is not None:
+            self.space.remove(*self.own_shapes, self.lent.body)
+            self.lent.lent = False
+            self.lent = None
+
     def step_pymunk(self, x, y, vx, vy, force, dt, substeps):
         """`substeps` pymunk steps of `dt` [s] under `force` [N] from (x, y) at (vx, vy),
-        contacts and all; the new position and velocity."""
+        contacts and all; the new position and velocity.
+
+        Chipmunk's own calls, as `Body.position = …` and `Space.step` make them, without
+        their Python wrappers (a third of a step's cost): the space is never changed from
+        inside a step here, which is all `Space.step`'s own bookkeeping is for."""
         if self.space is None:
             self._build_space()
-        body = self.body
-        body.position, body.velocity = (x, y), (vx, vy)
+        body, space = self.body._body, self.space._space
+        _cp.cpBodySetPosition(body, (x, y))
+        _cp.cpBodySetVelocity(body, (vx, vy))
         for _ in range(substeps):
-            body.force = force
-            self.space.step(dt)
+            _cp.cpBodySetForce(body, force)
+            _cp.cpSpaceStep(space, dt)
             self.pymunk_steps += 1
-        position, velocity = body.position, body.velocity
+        position, velocity = _cp.cpBodyGetPosition(body), _cp.cpBodyGetVelocity(body)
         return position.x, position.y, velocity.x, velocity.y
 
     def sweep_hits(self, x: float, y: float, qx: float, qy: float) -> bool:
@@ -307,6 +311,45 @@ class Physics:
         hit = self.space.point_query_nearest((x, y), FREE_QUERY_M, _NOT_ROBOT)
         reach = FREE_QUERY_M if hit is None else hit.distance
         return x, y, max(0.0, reach - self.robot.radius_m - FREE_MARGIN_M)
+
+
+class _StaticShapes:
+    """The static world's pymunk shapes (obstacles and walls, in the order they are added),
+    on a static body of their own, made once per thread and scenario and lent to one run's
+    space at a time; a run that finds them lent (two runs interleaved in one thread) gets a
+    new set."""
+
+    def __init__(self, patrol):
+        self.body = pymunk.Body(body_type=pymunk.Body.STATIC)
+        self.shapes, self.kinds = [], []
+        for obstacle in patrol.world.obstacles:
+            if obstacle.rect is not None:
+                x0, y0, x1, y1 = obstacle.rect
+                shape = pymunk.Poly(self.body, [(x0, y0), (x1, y0), (x1, y1), (x0, y1)])
+            else:
+                x, y, r = obstacle.circle
+                shape = pymunk.Circle(self.body, r, (x, y))
+            self.shapes.append(shape)
+            self.kinds.append(obstacle.kind)
+        w, h = patrol.world.size
+        for a, b in _wall_ends(w, h):
+            self.shapes.append(pymunk.Segment(self.body, a, b, WALL_RADIUS_M))
+            self.kinds.append("wall")
+        for shape in self.shapes:
+            shape.collision_type, shape.friction = OBSTACLE, 0.6
+        self.lent = False
+
+    @classmethod
+    def lend(cls, patrol) -> _StaticShapes:
+        """This thread's shapes of `patrol`'s world, or a set of its own when they are lent."""
+        key = ("pymunk shapes", threading.get_ident())
+        shapes = patrol._arrays.get(key)
+        if shapes is None:
+            shapes = patrol._arrays[key] = cls(patrol)
+        elif shapes.lent:
+            return cls(patrol)
+        shapes.lent = True
+        return shapes
 
 
 def _wall_ends(w: float, h: float):

@@ -636,15 +636,14 @@ class VisibilityGraph:
         path.append(tuple(g))
         return path
 
-    def _plan_compiled(self, start, goal) -> list[tuple[float, float]] | None:
-        """`plan` by the `plan_corners` kernel: the same path, bit for bit (a test holds it)."""
-        s = (float(start[0]), float(start[1]))
-        g = (float(goal[0]), float(goal[1]))
-        corners = plan_corners(
-            s[0],
-            s[1],
-            g[0],
-            g[1],
+    def corners(self, start, goal) -> np.ndarray:
+        """The `plan_corners` kernel's answer from `start` to `goal`: [0] straight, [1, the
+        corners (indices into `nodes`) in order…], or [2] when there is no path."""
+        return plan_corners(
+            float(start[0]),
+            float(start[1]),
+            float(goal[0]),
+            float(goal[1]),
             self._bounds,
             self.nodes,
             self._to_before,
@@ -654,6 +653,12 @@ class VisibilityGraph:
             self.obstacles.packed,
             self.cores.packed,
         )
+
+    def _plan_compiled(self, start, goal) -> list[tuple[float, float]] | None:
+        """`plan` by the `plan_corners` kernel: the same path, bit for bit (a test holds it)."""
+        s = (float(start[0]), float(start[1]))
+        g = (float(goal[0]), float(goal[1]))
+        corners = self.corners(s, g)
         status = corners[0]
         if status == 0:
             return [s, g]
