@@ -38,6 +38,8 @@ BRAKE_SHARE = 0.7
 REFINE_M = 2.0
 #: A path bend smaller than this is driven through without slowing [rad].
 STRAIGHT_RAD = math.radians(15)
+#: Why the `advance` kernel stopped, when the path's end or a check is why.
+ARRIVED, STUCK, CHECK = 1, 2, 3
 
 
 class _Path:
@@ -56,6 +58,8 @@ class _Path:
         if len(pts) == 1:
             pts.append(pts[0])
         self.points = pts
+        #: Where the path ends.
+        self.end = pts[-1]
         self.kind, self.tolerance = kind, tolerance
         #: Per segment k: start (ax, ay), unit direction (ux, uy), length.
         self.segments = []
@@ -81,20 +85,31 @@ class _Path:
         self._arrays = None
 
     @classmethod
-    def from_points(cls, points: np.ndarray, cap: float, corner: float, kind: str, tolerance: float):
+    def from_points(
+        cls, points: np.ndarray, cap: float, corner: float, kind: str, tolerance: float
+    ) -> _Path:
         """The path through `points` (n, 2), its segments and speeds computed by the
         `path_arrays` kernel: the same numbers as `_Path(points, …)`, bit for bit."""
         points, segments, cumulative, end_speeds = path_arrays(points, cap, corner, STRAIGHT_RAD)
         path = cls.__new__(cls)
-        path.points = points.tolist()
         path.kind, path.tolerance = kind, tolerance
-        path.segments = segments.tolist()
-        path.cumulative = cumulative.tolist()
-        path.total = path.cumulative[-1]
-        path.end_speeds = end_speeds.tolist()
+        path.total = float(cumulative[-1])
+        path.end = (float(points[-1, 0]), float(points[-1, 1]))
         path.segment = 0
         path._arrays = (segments, cumulative, end_speeds)
+        path._points = points
         return path
+
+    def __getattr__(self, name: str):
+        """The lists a path made `from_points` has only as arrays, made when first asked for
+        (most such paths are driven by the kernels alone)."""
+        if name in ("points", "segments", "cumulative", "end_speeds"):
+            segments, cumulative, end_speeds = self.__dict__["_arrays"]
+            self.points = self.__dict__["_points"].tolist()
+            self.segments, self.cumulative = segments.tolist(), cumulative.tolist()
+            self.end_speeds = end_speeds.tolist()
+            return self.__dict__[name]
+        raise AttributeError(name)
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(segments, cumulative, end speeds) as arrays, for the kernels."""
@@ -105,10 +120,6 @@ class _Path:
                 np.array(self.end_speeds, dtype=float),
             )
         return self._arrays
-
-    @property
-    def end(self) -> tuple[float, float]:
-        return self.points[-1]
 
     def locate(self, x: float, y: float) -> tuple[float, float]:
         """Arc length of the point of the path nearest (x, y), searching from the current
@@ -205,7 +216,7 @@ class Motion:
         x, y, vx, vy = self.x, self.y, self.vx, self.vy
         # Looked up once: the loop runs every control period.
         locate, point_at, allowed_speed = path.locate, path.point_at, path.allowed_speed
-        ground_factor, drift, sense = self.ground_factor, self.drift, self.sense
+        ground_factor, drift = self.ground_factor, self.drift
         normal = self.noise.normal
         stuck_after, brake, top = self.timing.stuck_after_s, self.brake, self.cap
         look_s, look_min = robot.lookahead_s, robot.lookahead_min_m
@@ -233,14 +244,23 @@ class Motion:
             else:
                 refine_at = np.zeros(3)
         while True:
-            # While pymunk has the robot (touching, or a parted contact still cached) the kernel
-            # could do no period: it is not asked.
-            if fast and not (
-                self.touching or self.pymunk_steps - self.parted_at <= self.persistence
-            ):
-                x, y, vx, vy, last_progress_t, last_progress_s, resume = self.advance(
-                    path, arrays, constants, world, refine_at, last_progress_t, last_progress_s
+            if fast:
+                x, y, vx, vy, last_progress_t, last_progress_s, resume, force, ending = (
+                    self.advance(
+                        path, arrays, constants, world, refine_at, last_progress_t, last_progress_s
+                    )
                 )
+                if ending == ARRIVED:
+                    self.vx, self.vy = 0.0, 0.0
+                    return "arrived"
+                if ending == STUCK:
+                    self.fail("stuck")
+                    return "ended"
+                if ending == CHECK:
+                    why = self.after_period(path, target, known)
+                    if why is not None:
+                        return why
+                    continue
                 if resume is not None:
                     # The kernel stopped inside a camera update: the rest is done here.
                     self.sense_from(*resume)
@@ -248,6 +268,16 @@ class Motion:
                     if why is not None:
                         return why
                     x, y, vx, vy = self.x, self.y, self.vx, self.vy
+                    continue
+                if force is not None:
+                    # The kernel's next period needs pymunk (the robot is near something or
+                    # touching it): the force is the kernel's, the step pymunk's.
+                    x, y, vx, vy = self.step_pymunk(x, y, vx, vy, force, dt, substeps)
+                    if self.moved(x, y, vx, vy, control):
+                        return "ended"
+                    why = self.after_period(path, target, known)
+                    if why is not None:
+                        return why
                     continue
             speed = math.hypot(vx, vy)
             s, cross = locate(x, y)
@@ -309,17 +339,24 @@ class Motion:
                     x, y, vx, vy = self.step_pymunk(x, y, vx, vy, force, dt, substeps)
                 else:
                     x, y, vx, vy = moved
-                self.x, self.y, self.vx, self.vy = x, y, vx, vy
-                self.t += control
-                self.stepped_s += control
-                if self.pending_contacts:
-                    self.register_contacts()
-                    if self.end is not None:
-                        return "ended"
-                sense(x, y, math.hypot(vx, vy), control)
+                if self.moved(x, y, vx, vy, control):
+                    return "ended"
             why = self.after_period(path, target, known)
             if why is not None:
                 return why
+
+    def moved(self, x: float, y: float, vx: float, vy: float, control: float) -> bool:
+        """A stepped control period's end: the robot at (x, y) moving at (vx, vy), the
+        contacts it made told, the camera updated. Whether the run ended."""
+        self.x, self.y, self.vx, self.vy = x, y, vx, vy
+        self.t += control
+        self.stepped_s += control
+        if self.pending_contacts:
+            self.register_contacts()
+            if self.end is not None:
+                return True
+        self.sense(x, y, math.hypot(vx, vy), control)
+        return False
 
     def after_period(self, path: _Path, target: int | None, known: int) -> str | None:
         """What ends a control period of `follow`: why it stops now, or None to go on."""
@@ -372,7 +409,7 @@ class Motion:
             dtype=float,
         )
         noise = self.noise
-        done, used, first, drawn, slack, speed, dt = advance(
+        stopped = advance(
             arrays,
             constants,
             world,
@@ -384,10 +421,12 @@ class Motion:
             refine_at,
             self.pcg,
         )
-        for i, seen in enumerate(sensing.tolist()):
-            if seen == 1:
-                self.in_range[i] = True  # found in range by the kernel
+        done, used, first, drawn, slack, speed, dt = stopped[:7]
+        pymunk, fx, fy, p_used, p_t, p_s, p_seg, ending = stopped[7:]
         if done:
+            for i, seen in enumerate(sensing.tolist()):
+                if seen == 1:
+                    self.in_range[i] = True  # found in range by the kernel
             noise.skip(used - noise.used())
             x, y, vx, vy, t, stepped, last_t, last_s = state[:8].tolist()
             self.x, self.y, self.vx, self.vy, self.t, self.stepped_s = x, y, vx, vy, t, stepped
@@ -395,7 +434,15 @@ class Motion:
             self.free = tuple(state[9:12].tolist())
             self.sense_slack = tuple(state[12:15].tolist())
         resume = None if first < 0 else (first, self.x, self.y, speed, dt, slack, drawn)
-        return self.x, self.y, self.vx, self.vy, last_t, last_s, resume
+        force = None
+        if pymunk:
+            # The period it stopped at is pymunk's to step: its draws, segment and progress
+            # marks are taken as the kernel made them.
+            noise.skip(p_used - noise.used())
+            path.segment = p_seg
+            last_t, last_s = p_t, p_s
+            force = (fx, fy)
+        return self.x, self.y, self.vx, self.vy, last_t, last_s, resume, force, ending
 
     def cruise_room(
         self, path: _Path, x: float, y: float, s: float, cap: float, lookahead: float
@@ -670,7 +717,10 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
 
     Returns (periods done, normals used, the object the camera update stopped at or -1,
     whether its draw was made and found it, the update's slack so far, its speed and time
-    step); `state` then holds where it stopped, `sensing` the objects it saw come into range.
+    step; then whether it stopped at a period for pymunk to step, and that period's force
+    (x, y) [N], normals used, progress marks and segment; then how the path ends, if it
+    stopped for that: ARRIVED, STUCK, or CHECK after a period whose end `after_period` must
+    see); `state` then holds where it stopped, `sensing` the objects it saw come into range.
 
     Args (arrays, so the call stays cheap):
         path: (segments (m, 5), cumulative (m + 1,), end_speeds (m,)).
@@ -701,16 +751,21 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
     done = 0
     # Where a camera update stopped for `follow` to finish (-1: none), and its figures.
     stop, drawn, new_slack, sense_speed, sense_dt = -1, False, 0.0, 0.0, 0.0
+    # A period stopped at for pymunk to step: its force and what it drew and marked.
+    pymunk, pfx, pfy, p_used, p_t, p_s, p_seg = False, 0.0, 0.0, used, last_t, last_s, segment
+    ending = 0  # or ARRIVED, STUCK, CHECK
     while True:
         speed = hypot(vx, vy)
         s, cross, seg = _locate(segments, cumulative, segment, x, y)
         to_end = hypot(ex - x, ey - y)
         if to_end < tolerance and speed < ARRIVE_MPS:
+            ending = ARRIVED
             break
         lt, ls = last_t, last_s
         if s > ls + 0.5:
             lt, ls = t, s
         elif t - lt > stuck_after:
+            ending = STUCK
             break
         cap = top * _ground_factor(ground, x, y)
         lookahead = look_s * speed
@@ -791,18 +846,20 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
                 c, s_ = math.cos(angle), math.sin(angle)
                 accx, accy = scale * (c * accx - s_ * accy), scale * (s_ * accx + c * accy)
             fx, fy = accx * mass, accy * mass
-            # Motion.drift
-            if not drift_ok:
-                break
+            # Motion.drift, or the period is pymunk's
             gx, gy = fx * inverse_mass * dt, fy * inverse_mass * dt
-            reach = substeps * dt * (hypot(vx, vy) + (substeps - 1) / 2 * hypot(gx, gy))
-            if hypot(x - ncx, y - ncy) + reach >= nr:
-                ncx, ncy, nr = clear_disc(x, y, radius, rects, circles, walls)
-                # Beyond the disc, the positions themselves: pymunk only if one is near.
-                if reach >= nr and not _free_steps(
-                    x, y, vx, vy, gx, gy, dt, substeps, radius, rects, circles, walls
-                ):
-                    break
+            near = not drift_ok
+            if drift_ok:
+                reach = substeps * dt * (hypot(vx, vy) + (substeps - 1) / 2 * hypot(gx, gy))
+                if hypot(x - ncx, y - ncy) + reach >= nr:
+                    ncx, ncy, nr = clear_disc(x, y, radius, rects, circles, walls)
+                    # Beyond the disc, the positions themselves: pymunk only if one is near.
+                    near = reach >= nr and not _free_steps(
+                        x, y, vx, vy, gx, gy, dt, substeps, radius, rects, circles, walls
+                    )
+            if near:
+                pymunk, pfx, pfy, p_used, p_t, p_s, p_seg = True, fx, fy, n_used, lt, ls, seg
+                break
             nx, ny, nvx, nvy = x, y, vx, vy
             for _ in range(substeps):
                 nx += nvx * dt
@@ -812,45 +869,51 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
             nt = t + control
             nstepped = stepped + control
             sense_speed, sense_dt = hypot(nvx, nvy), control
-        if (not late_checked and nt >= time_limit) or nt >= time_cap:
-            break
-        if refine_at[2] != 0.0 and hypot(nx - refine_at[0], ny - refine_at[1]) < REFINE_M:
-            break
+        # A clock event, or the target near enough to locate again: the period is done here,
+        # and what it leads to is `Motion.after_period`'s.
+        check = ((not late_checked and nt >= time_limit) or nt >= time_cap) or (
+            refine_at[2] != 0.0 and hypot(nx - refine_at[0], ny - refine_at[1]) < REFINE_M
+        )
         # The motion of the period is done: commit it, then the camera update.
         x, y, vx, vy, t, stepped = nx, ny, nvx, nvy, nt, nstepped
         last_t, last_s, segment = lt, ls, seg
         fcx, fcy, fr = ncx, ncy, nr
         used = n_used
         done += 1
-        if hypot(x - sax, y - say) < slack:
-            continue
-        # `Perception.sense_from`, up to the first object that needs more than arithmetic.
-        new_slack = math.inf
-        for i in range(objects.shape[0]):
-            if sensing[i] == 2:
-                continue
-            distance = hypot(objects[i, 0] - x, objects[i, 1] - y)
-            if distance <= range_m:
-                new_slack = -math.inf
-                sensing[i] = 1
-                if pcg.shape[0] == 0:
-                    stop, drawn = i, False  # no state to draw from: `sense_from` draws
+        if hypot(x - sax, y - say) >= slack:
+            # `Perception.sense_from`, up to the first object that needs more than arithmetic.
+            new_slack = math.inf
+            for i in range(objects.shape[0]):
+                if sensing[i] == 2:
+                    continue
+                distance = hypot(objects[i, 0] - x, objects[i, 1] - y)
+                if distance <= range_m:
+                    new_slack = -math.inf
+                    sensing[i] = 1
+                    if pcg.shape[0] == 0:
+                        stop, drawn = i, False  # no state to draw from: `sense_from` draws
+                        break
+                    rate = detection_rate * objects[i, 2] * math.exp(-sense_speed / blur_speed)
+                    if next_double(pcg) < 1.0 - math.exp(-rate * sense_dt):
+                        stop, drawn = i, True
+                        break
+                elif sensing[i] == 1:
+                    stop, drawn = i, False
                     break
-                rate = detection_rate * objects[i, 2] * math.exp(-sense_speed / blur_speed)
-                if next_double(pcg) < 1.0 - math.exp(-rate * sense_dt):
-                    stop, drawn = i, True
-                    break
-            elif sensing[i] == 1:
-                stop, drawn = i, False
+                elif distance - range_m - 1e-9 < new_slack:
+                    new_slack = distance - range_m - 1e-9
+            if stop >= 0:
                 break
-            elif distance - range_m - 1e-9 < new_slack:
-                new_slack = distance - range_m - 1e-9
-        if stop >= 0:
+            sax, say, slack = x, y, new_slack
+        if check:
+            ending = CHECK
             break
-        sax, say, slack = x, y, new_slack
     state[0], state[1], state[2], state[3] = x, y, vx, vy
     state[4], state[5], state[6], state[7] = t, stepped, last_t, last_s
     state[8] = segment
     state[9], state[10], state[11] = fcx, fcy, fr
     state[12], state[13], state[14] = sax, say, slack
-    return done, used, stop, drawn, new_slack, sense_speed, sense_dt
+    return (
+        done, used, stop, drawn, new_slack, sense_speed, sense_dt,
+        pymunk, pfx, pfy, p_used, p_t, p_s, p_seg, ending,
+    )  # fmt: skip
