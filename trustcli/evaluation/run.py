@@ -159,9 +159,13 @@ def package_versions() -> dict[str, str]:
 #: How long a Dask cluster may have no worker at all before the run gives up [s]
 #: (the environment variable TRUST_NO_WORKERS_TIMEOUT_S sets another).
 NO_WORKERS_TIMEOUT_S = 60.0
-#: Trials in flight per worker: enough to keep every worker busy, few enough that Ctrl-C
-#: or a lost cluster stops the run within about one trial per worker.
-IN_FLIGHT_PER_WORKER = 4
+#: Trials per task: enough that handing a task over (pickling it and its results, in the
+#: parent and in the worker) costs little beside the trials (about 1.5 ms of the parent's
+#: CPU a task, which on two cores the workers lose), few enough that progress moves often.
+TRIALS_PER_TASK = 10
+#: Tasks in flight per worker: enough to keep every worker busy, few enough that Ctrl-C
+#: or a lost cluster stops the run within about two tasks per worker.
+IN_FLIGHT_PER_WORKER = 2
 
 
 class EvaluationStopped(Exception):
@@ -516,10 +520,19 @@ def _collect(pool: Executor, client, path, overrides, todo, done, folder, experi
     from concurrent.futures import FIRST_COMPLETED, wait
 
     comparators = _fit_comparators(pool, path, overrides, experiment) if todo else None
+    per_task = TRIALS_PER_TASK
     tasks = iter(
-        (path, overrides, experiment.digest, r, k, k + 1, comparators)
+        (
+            path,
+            overrides,
+            experiment.digest,
+            r,
+            k,
+            min(k + per_task, experiment.trials),
+            comparators,
+        )
         for r in todo
-        for k in range(experiment.trials)
+        for k in range(0, experiment.trials, per_task)
     )
     pending: dict[int, list] = {r: [] for r in todo}
     workers = getattr(pool, "_max_workers", None) or _dask_workers(client) or 1
