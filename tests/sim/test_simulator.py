@@ -228,7 +228,7 @@ def test_the_lent_static_shapes_step_as_new_ones(world):
 
     b = behavior(world, speed=8.0, padding=0.1)
     model = passive(world)
-    key = ("pymunk shapes", threading.get_ident())
+    key = ("pymunk shapes", threading.get_ident(), world.world.object_count)
 
     def record(r):
         return json.dumps(simulate_run(world, b, model, run_generator(21, r)).record())

@@ -107,11 +107,7 @@ def run_trial(experiment: Experiment, repetition: int, k: int) -> dict[str, Any]
     r = relationship(b_init, b_adapt)
     scores = {}
     for variant in experiment.variants:
-        rng = np.random.default_rng(
-            np.random.SeedSequence(
-                experiment.seed, spawn_key=(repetition, k, 2, zlib.crc32(variant.name.encode()))
-            )
-        )
+        rng = _OnFirstDraw(experiment.seed, (repetition, k, 2, zlib.crc32(variant.name.encode())))
         candidates = None
         if variant.selector in (MAJORITY, CEILING):
             fitted = comparators_for(experiment)
@@ -141,6 +137,22 @@ def run_trial(experiment: Experiment, repetition: int, k: int) -> dict[str, Any]
         }
     result["scores"] = scores
     return result
+
+
+class _OnFirstDraw:
+    """A variant's generator (`np.random.default_rng(SeedSequence(seed, spawn_key=key))`),
+    made when it is first drawn from: the same draws, but most explanations draw nothing
+    (only ties do), and making a generator costs more than explaining."""
+
+    def __init__(self, seed: int, key: tuple):
+        self._seed, self._key, self._rng = seed, key, None
+
+    def __getattr__(self, name: str):  # only names the instance lacks: the generator's
+        if self._rng is None:
+            self._rng = np.random.default_rng(
+                np.random.SeedSequence(self._seed, spawn_key=self._key)
+            )
+        return getattr(self._rng, name)
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from trustcli.sim.compiled import COMPILED, dot2, hypot, kernel, matmul2
+from trustcli.sim.compiled import (
+    COMPILED,
+    dot2,
+    generator_state,
+    hypot,
+    kernel,
+    matmul2,
+    next_double,
+)
 from trustcli.sim.motion import ARRIVE_M, _Path
 from trustcli.sim.operator import COMPLETED
 from trustcli.sim.planner import (
@@ -30,7 +38,7 @@ from trustcli.sim.planner import (
     point_inside,
     segment_blocks,
 )
-from trustcli.sim.world import Appearance, Patrol
+from trustcli.sim.world import Appearance, Patrol, nearer_than_kernel
 
 #: The least room a detour round a found object keeps, beyond the robot's radius [m].
 DETOUR_MARGIN_M = 0.15
@@ -54,18 +62,33 @@ def place_objects(patrol: Patrol, rng: np.random.Generator) -> tuple[SuspiciousO
     """The run's objects: each in a region chosen in proportion to its area, uniformly within
     it, clear of obstacles and of the others (rejection sampling)."""
     world = patrol.world
-    rects = np.array([r for _, r in world.regions], dtype=float)
-    areas = (rects[:, 2] - rects[:, 0]) * (rects[:, 3] - rects[:, 1])
-    # A region by area is numpy's `rng.choice(len(rects), p=areas / areas.sum())`, done as
-    # numpy does it (one uniform draw against the normalised cumulative sum; a test holds
-    # the two equal) without its per-call checks.
-    cdf = (areas / areas.sum()).cumsum()
-    cdf = (cdf / cdf[-1]).tolist()
-    corners = rects.tolist()
+    if "regions" not in patrol._arrays:
+        rects = np.array([r for _, r in world.regions], dtype=float)
+        areas = (rects[:, 2] - rects[:, 0]) * (rects[:, 3] - rects[:, 1])
+        # A region by area is numpy's `rng.choice(len(rects), p=areas / areas.sum())`, done
+        # as numpy does it (one uniform draw against the normalised cumulative sum; a test
+        # holds the two equal) without its per-call checks.
+        cdf = (areas / areas.sum()).cumsum()
+        cdf = cdf / cdf[-1]
+        patrol._arrays["regions"] = (rects, cdf, rects.tolist(), cdf.tolist())
+    rects, cdf_array, corners, cdf = patrol._arrays["regions"]
     objects: list[SuspiciousObject] = []
+    pcg = generator_state(rng)
+    placed = np.empty((world.object_count, 2))
     for index in range(world.object_count):
         appearance = world.appearances[int(rng.integers(len(world.appearances)))]
         dangerous = bool(rng.random() < world.p_dangerous)
+        if pcg.shape[0]:  # the rejection sampling below, by a kernel drawing from `rng`
+            shapes, boxes = patrol.obstacle_arrays()
+            found, x, y = _place(
+                pcg, cdf_array, rects, world.clearance_m + appearance.radius_m,
+                world.separation_m, placed[:index], shapes, boxes,
+            )  # fmt: skip
+            if not found:  # pragma: no cover - the scenario check guarantees room
+                raise RuntimeError("no room for the objects")
+            placed[index] = x, y
+            objects.append(SuspiciousObject(index, (x, y), appearance, dangerous))
+            continue
         for _ in range(10_000):
             x0, y0, x1, y1 = corners[bisect.bisect_right(cdf, rng.random())]
             point = (x0 + (x1 - x0) * rng.random(), y0 + (y1 - y0) * rng.random())
@@ -80,6 +103,30 @@ def place_objects(patrol: Patrol, rng: np.random.Generator) -> tuple[SuspiciousO
             SuspiciousObject(index, (float(point[0]), float(point[1])), appearance, dangerous)
         )
     return tuple(objects)
+
+
+@kernel
+def _place(pcg, cdf, rects, margin, separation, placed, shapes, boxes):
+    """`place_objects`' rejection sampling of one object's position, its draws from the PCG64
+    state `pcg` (as `rng.random()` makes them): (found, x, y)."""
+    for _ in range(10_000):
+        u = next_double(pcg)
+        k = 0  # bisect_right(cdf, u)
+        while k < cdf.shape[0] and cdf[k] <= u:
+            k += 1
+        x0, y0, x1, y1 = rects[k, 0], rects[k, 1], rects[k, 2], rects[k, 3]
+        x = x0 + (x1 - x0) * next_double(pcg)
+        y = y0 + (y1 - y0) * next_double(pcg)
+        if nearer_than_kernel(x, y, margin, False, shapes, boxes):
+            continue
+        clear = True
+        for j in range(placed.shape[0]):
+            if hypot(x - placed[j, 0], y - placed[j, 1]) < separation:
+                clear = False
+                break
+        if clear:
+            return True, x, y
+    return False, 0.0, 0.0
 
 
 class Mission:

@@ -219,31 +219,36 @@ class Physics:
 
     def _build_space(self) -> None:
         """A fresh pymunk space, shapes added in a fixed order (pymunk caches contact state,
-        so a reused space would not replay). The static world's shapes are made once per
-        thread and lent to the run that builds a space (`_StaticShapes`); what Chipmunk
-        keeps of a shape between spaces it recomputes when the shape is added (its bounding
-        box, its number in the space), so a lent shape steps as a new one would."""
+        so a reused space would not replay).
+
+        The static world's shapes and the objects' circles are made once per thread and lent
+        to the run that builds a space (`_StaticShapes`), the circles moved to this run's
+        objects; what Chipmunk keeps of a shape between spaces it recomputes when the shape
+        is added (its bounding box, its number in the space), so a lent shape steps as a new
+        one would. Everything is added by Chipmunk's own calls, in the order `Space.add`
+        would make them (bodies, then shapes), without pymunk's bookkeeping, which nothing
+        here reads."""
         space = pymunk.Space()
         space.damping = 1.0
+        self.lent = lent = _StaticShapes.lend(self.patrol, len(self.objects))
         #: What each shape the robot may touch is: (kind, object index or None), by id.
-        self.touchable: dict[int, tuple[str, int | None]] = {}
-        self.lent = _StaticShapes.lend(self.patrol)
-        static, shapes, kinds = self.lent.body, list(self.lent.shapes), self.lent.kinds
-        for shape, kind in zip(shapes, kinds):
-            self.touchable[id(shape)] = (kind, None)
-        for o in self.objects:
-            shape = pymunk.Circle(static, o.appearance.radius_m, o.position)
-            shape.collision_type, shape.friction = OBJECT, 0.6
-            self.touchable[id(shape)] = ("object", o.index)
-            shapes.append(shape)
+        self.touchable = lent.touchable
+        for circle, o in zip(lent.objects, self.objects):
+            circle.unsafe_set_radius(o.appearance.radius_m)
+            circle.unsafe_set_offset(o.position)
         body = pymunk.Body(self.robot.mass_kg, math.inf)  # a disc that slides, never spins
         body.position = self.patrol.world.start
         shape = pymunk.Circle(body, self.robot.radius_m)
         shape.collision_type, shape.friction = ROBOT, 0.6
         shape.filter = pymunk.ShapeFilter(categories=_ROBOT_CATEGORY)
-        # One add, shapes in a fixed order: pymunk numbers shapes as they come.
-        space.add(static, *shapes, body, shape)
-        self.own_shapes = shapes
+        cp_space = space._space
+        _cp.cpSpaceAddBody(cp_space, lent.body._body)
+        _cp.cpSpaceAddBody(cp_space, body._body)
+        # Shapes in a fixed order: Chipmunk numbers shapes as they come.
+        for lent_shape in lent.shapes:
+            _cp.cpSpaceAddShape(cp_space, lent_shape._shape)
+        _cp.cpSpaceAddShape(cp_space, shape._shape)
+        self.robot_shape = shape
 
         def contact(arbiter, space, data):
             first, second = arbiter.shapes
@@ -263,9 +268,13 @@ class Physics:
         self.space, self.body = space, body
 
     def release_space(self) -> None:
-        """Give back the lent static shapes at the end of the run (their space goes with it)."""
+        """Give back the lent shapes at the end of the run (the space goes with the run; it
+        takes the robot's body and shape with it)."""
         if self.space is not None and self.lent is not None:
-            self.space.remove(*self.own_shapes, self.lent.body)
+            cp_space = self.space._space
+            for shape in self.lent.shapes:
+                _cp.cpSpaceRemoveShape(cp_space, shape._shape)
+            _cp.cpSpaceRemoveBody(cp_space, self.lent.body._body)
             self.lent.lent = False
             self.lent = None
 
@@ -314,40 +323,50 @@ class Physics:
 
 
 class _StaticShapes:
-    """The static world's pymunk shapes (obstacles and walls, in the order they are added),
-    on a static body of their own, made once per thread and scenario and lent to one run's
-    space at a time; a run that finds them lent (two runs interleaved in one thread) gets a
-    new set."""
+    """The static world's pymunk shapes (obstacles and walls, in the order they are added)
+    and a circle for each of a run's objects, on a static body of their own, made once per
+    thread and scenario and lent to one run's space at a time; a run that finds them lent
+    (two runs interleaved in one thread) gets a set of its own.
 
-    def __init__(self, patrol):
+    `shapes` lists them in the order they are added (obstacles, walls, objects); `touchable`
+    says what each is, by id: (kind, object index or None)."""
+
+    def __init__(self, patrol, objects: int):
         self.body = pymunk.Body(body_type=pymunk.Body.STATIC)
-        self.shapes, self.kinds = [], []
+        self.shapes, self.touchable = [], {}
+
+        def add(shape, collision_type, kind, index=None):
+            shape.collision_type, shape.friction = collision_type, 0.6
+            self.touchable[id(shape)] = (kind, index)
+            self.shapes.append(shape)
+
         for obstacle in patrol.world.obstacles:
             if obstacle.rect is not None:
                 x0, y0, x1, y1 = obstacle.rect
-                shape = pymunk.Poly(self.body, [(x0, y0), (x1, y0), (x1, y1), (x0, y1)])
+                corners = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+                add(pymunk.Poly(self.body, corners), OBSTACLE, obstacle.kind)
             else:
                 x, y, r = obstacle.circle
-                shape = pymunk.Circle(self.body, r, (x, y))
-            self.shapes.append(shape)
-            self.kinds.append(obstacle.kind)
+                add(pymunk.Circle(self.body, r, (x, y)), OBSTACLE, obstacle.kind)
         w, h = patrol.world.size
         for a, b in _wall_ends(w, h):
-            self.shapes.append(pymunk.Segment(self.body, a, b, WALL_RADIUS_M))
-            self.kinds.append("wall")
-        for shape in self.shapes:
-            shape.collision_type, shape.friction = OBSTACLE, 0.6
+            add(pymunk.Segment(self.body, a, b, WALL_RADIUS_M), OBSTACLE, "wall")
+        # Placeholders: each run gives them its objects' radii and places.
+        self.objects = []
+        for index in range(objects):
+            add(pymunk.Circle(self.body, 1.0), OBJECT, "object", index)
+            self.objects.append(self.shapes[-1])
         self.lent = False
 
     @classmethod
-    def lend(cls, patrol) -> _StaticShapes:
+    def lend(cls, patrol, objects: int) -> _StaticShapes:
         """This thread's shapes of `patrol`'s world, or a set of its own when they are lent."""
-        key = ("pymunk shapes", threading.get_ident())
+        key = ("pymunk shapes", threading.get_ident(), objects)
         shapes = patrol._arrays.get(key)
         if shapes is None:
-            shapes = patrol._arrays[key] = cls(patrol)
+            shapes = patrol._arrays[key] = cls(patrol, objects)
         elif shapes.lent:
-            return cls(patrol)
+            return cls(patrol, objects)
         shapes.lent = True
         return shapes
 

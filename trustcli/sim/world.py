@@ -288,11 +288,29 @@ class Patrol:
         """Distance from `point` to the nearest obstacle surface [m]."""
         return min((o.distance(point) for o in self.world.obstacles), default=math.inf)
 
+    def obstacle_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """The obstacles as `nearer_than_kernel` reads them, made once: per obstacle its
+        shape (x0, y0, x1, y1, 0) for a rectangle or (x, y, r, 0, 1) for a circle, and its
+        bounding box."""
+        if "obstacles" not in self._arrays:
+            shapes = [
+                (*o.rect, 0.0) if o.rect is not None else (*o.circle, 0.0, 1.0)
+                for o in self.world.obstacles
+            ]
+            self._arrays["obstacles"] = (
+                np.array(shapes, dtype=float).reshape(-1, 5),
+                np.array([o.box for o in self.world.obstacles], dtype=float).reshape(-1, 4),
+            )
+        return self._arrays["obstacles"]
+
     def nearer_than(self, point, margin: float, *, inclusive: bool = False) -> bool:
         """Whether some obstacle surface is nearer to `point` than `margin` [m] (or as near,
         when `inclusive`): `clearance(point) < margin` (`<=`), the same answer, at the cost
         of only the obstacles whose bounding box comes within the margin."""
         x, y = float(point[0]), float(point[1])
+        if COMPILED:
+            shapes, boxes = self.obstacle_arrays()
+            return nearer_than_kernel(x, y, margin, inclusive, shapes, boxes)
         reach = margin + 1e-9  # beyond this, certainly further than margin
         if not self._boxes:
             self._boxes.extend((o, o.box) for o in self.world.obstacles)
@@ -303,6 +321,43 @@ class Patrol:
             if d < margin or (inclusive and d == margin):
                 return True
         return False
+
+
+@kernel
+def obstacle_distance(x, y, shape):
+    """`Obstacle.distance` of the obstacle packed as `shape` (see `Patrol.obstacle_arrays`)."""
+    if shape[4] == 0.0:
+        dx = _max3(shape[0] - x, 0.0, x - shape[2])
+        dy = _max3(shape[1] - y, 0.0, y - shape[3])
+        return hypot(dx, dy)
+    d = hypot(x - shape[0], y - shape[1]) - shape[2]
+    return d if d > 0.0 else 0.0
+
+
+@kernel
+def _max3(a, b, c):
+    """Python's `max(a, b, c)`: the first of the largest."""
+    best = a
+    if b > best:
+        best = b
+    if c > best:
+        best = c
+    return best
+
+
+@kernel
+def nearer_than_kernel(x, y, margin, inclusive, shapes, boxes):
+    """`Patrol.nearer_than` over the packed obstacles."""
+    reach = margin + 1e-9
+    for k in range(shapes.shape[0]):
+        if x < boxes[k, 0] - reach or x > boxes[k, 2] + reach:
+            continue
+        if y < boxes[k, 1] - reach or y > boxes[k, 3] + reach:
+            continue
+        d = obstacle_distance(x, y, shapes[k])
+        if d < margin or (inclusive and d == margin):
+            return True
+    return False
 
 
 def _rect(value, where: str, document, loc) -> tuple[float, float, float, float]:
