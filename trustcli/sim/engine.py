@@ -133,7 +133,9 @@ class _Run(Mission, Motion, Perception, Watching, Physics):
         self.noise = _Noise(rng)
         #: The generator's state, for kernels to draw from in place (`compiled.generator_state`).
         self.pcg = generator_state(rng)
-        #: What the controller kernel reads of the run, packed by the first `follow`.
+        #: What `follow` reads of the run (and the controller kernel, packed in `constants`),
+        #: set by the first `follow`.
+        self.follow_constants: tuple | None = None
         self.constants: np.ndarray | None = None
 
         self.objects = place_objects(patrol, rng)

@@ -26,7 +26,7 @@ from trustcli.sim.compiled import (
     matmul2,
     next_double,
 )
-from trustcli.sim.motion import ARRIVE_M, _Path
+from trustcli.sim.motion import ARRIVE_M, STRAIGHT_RAD, _Path, path_arrays
 from trustcli.sim.operator import COMPLETED
 from trustcli.sim.planner import (
     _BOX,
@@ -35,6 +35,7 @@ from trustcli.sim.planner import (
     VisibilityGraph,
     boxes_apart,
     circle_polygon,
+    plan_corners,
     point_inside,
     segment_blocks,
 )
@@ -184,22 +185,31 @@ class Mission:
         numbers each computed by a kernel: the same path, bit for bit."""
         x, y = self.position()
         gx, gy = float(goal[0]), float(goal[1])
-        corners = self.planner.corners((x, y), (gx, gy))
-        if corners[0] == 2:
-            return None
-        sigma = self.robot.position_error_m + self.robot.position_error_s * self.cap
-        dx, dy = sigma * self.noise.normal(), sigma * self.noise.normal()
+        robot, noise = self.robot, self.noise
+        sigma = robot.position_error_m + robot.position_error_s * self.cap
         known = [i for i in self.sensed if i != target]
         found = np.array([self.sensed[i] for i in known], dtype=float).reshape(-1, 2)
-        radius = self.robot.radius_m
-        radii = np.array([self.objects[i].appearance.radius_m + radius for i in known])
-        statics = self.patrol.planner_for(DETOUR_MARGIN_M).obstacles
+        radii = np.array([self.objects[i].appearance.radius_m + robot.radius_m for i in known])
+        statics = self.patrol.planner_for(DETOUR_MARGIN_M).obstacles.packed
+        tolerance = robot.goal_tolerance_m if kind == "route" else ARRIVE_M
+        # One kernel call: the corners, then (with the two normals drawn next) the path.
+        status, kept, segments, cumulative, end_speeds = plan_path(
+            x, y, gx, gy, self.planner.kernel_args(), noise.block, noise.used(), sigma,
+            kind == "object", found, radii, statics, self.cap, robot.corner_speed_mps,
+        )  # fmt: skip
+        if status == 2:
+            return None
+        if status == 0:
+            noise.skip(2)
+            return _Path.from_arrays(kept, segments, cumulative, end_speeds, kind, tolerance)
+        # The drawn normals ran out: the same steps, one call each, with new draws.
+        corners = self.planner.corners((x, y), (gx, gy))
+        dx, dy = sigma * noise.normal(), sigma * noise.normal()
         points = route_points(
             x, y, gx, gy, self.planner.nodes, corners, dx, dy, kind == "object", found, radii,
-            statics.packed,
+            statics,
         )  # fmt: skip
-        tolerance = self.robot.goal_tolerance_m if kind == "route" else ARRIVE_M
-        return _Path.from_points(points, self.cap, self.robot.corner_speed_mps, kind, tolerance)
+        return _Path.from_points(points, self.cap, robot.corner_speed_mps, kind, tolerance)
 
     def around_objects(self, points: list, known: list[int]) -> list:
         """The planned path with a detour round each found object it would run into.
@@ -564,6 +574,30 @@ def _segment_distance_kernel(ax, ay, bx, by, px, py):
     if length2 > 0:
         u = min(max(((px - ax) * dx + (py - ay) * dy) / length2, 0.0), 1.0)
     return hypot(px - (ax + u * dx), py - (ay + u * dy))
+
+
+@kernel
+def plan_path(
+    sx, sy, gx, gy, graph, normals, used, sigma, to_object, found, radii, statics, cap, corner
+):
+    """`Mission.plan` from (sx, sy) to (gx, gy) over the planner's `graph` (its
+    `kernel_args`), with the displacement drawn as sigma × the two normals after `used` in
+    `normals`: (status, then the path's points, segments, cumulative and end speeds as
+    `path_arrays` gives them). Status 0: a path, the two normals used; 2: no path, none
+    drawn; 1: a path, but the normals ran out (nothing else is returned)."""
+    bounds, nodes, to_before, to_after, dist, hop, obstacles, cores = graph
+    corners = plan_corners(
+        sx, sy, gx, gy, bounds, nodes, to_before, to_after, dist, hop, obstacles, cores
+    )
+    none = np.empty((0, 2)), np.empty((0, 5)), np.empty(0), np.empty(0)
+    if corners[0] == 2:
+        return 2, none[0], none[1], none[2], none[3]
+    if used + 2 > normals.shape[0]:
+        return 1, none[0], none[1], none[2], none[3]
+    dx, dy = sigma * normals[used], sigma * normals[used + 1]
+    points = route_points(sx, sy, gx, gy, nodes, corners, dx, dy, to_object, found, radii, statics)
+    kept, segments, cumulative, end_speeds = path_arrays(points, cap, corner, STRAIGHT_RAD)
+    return 0, kept, segments, cumulative, end_speeds
 
 
 @kernel

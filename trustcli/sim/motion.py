@@ -40,6 +40,9 @@ REFINE_M = 2.0
 STRAIGHT_RAD = math.radians(15)
 #: Why the `advance` kernel stopped, when the path's end or a check is why.
 ARRIVED, STUCK, CHECK = 1, 2, 3
+#: `advance`'s `refine_at` when there is no target to locate again.
+_NO_TARGET = np.zeros(3)
+_NO_TARGET.flags.writeable = False
 
 
 class _Path:
@@ -90,7 +93,11 @@ class _Path:
     ) -> _Path:
         """The path through `points` (n, 2), its segments and speeds computed by the
         `path_arrays` kernel: the same numbers as `_Path(points, …)`, bit for bit."""
-        points, segments, cumulative, end_speeds = path_arrays(points, cap, corner, STRAIGHT_RAD)
+        return cls.from_arrays(*path_arrays(points, cap, corner, STRAIGHT_RAD), kind, tolerance)
+
+    @classmethod
+    def from_arrays(cls, points, segments, cumulative, end_speeds, kind, tolerance) -> _Path:
+        """The path `path_arrays` describes."""
         path = cls.__new__(cls)
         path.kind, path.tolerance = kind, tolerance
         path.total = float(cumulative[-1])
@@ -204,12 +211,10 @@ class Motion:
         ended on the way), "detected" (an object found while on the route), or "refine" (on the
         way to the `target` object: close enough to locate it again, or another object found,
         so the rest of the way is planned again)."""
-        robot = self.robot
-        control = self.timing.control_period_s
-        substeps = max(1, round(control / self.timing.time_step_s))
-        dt = control / substeps
-        a_max, mass, tau = robot.max_acceleration_mps2, robot.mass_kg, robot.response_time_s
-        noise = robot.actuation_noise
+        if self.follow_constants is None:
+            self.follow_constants = self._follow_constants()
+        (control, substeps, dt, a_max, mass, tau, noise, stuck_after, brake, top, look_s,
+         look_min) = self.follow_constants  # fmt: skip
         ex, ey = path.end
         last_progress_t, last_progress_s = self.t, -math.inf
         known = len(self.sensed)
@@ -218,31 +223,18 @@ class Motion:
         locate, point_at, allowed_speed = path.locate, path.point_at, path.allowed_speed
         ground_factor, drift = self.ground_factor, self.drift
         normal = self.noise.normal
-        stuck_after, brake, top = self.timing.stuck_after_s, self.brake, self.cap
-        look_s, look_min = robot.lookahead_s, robot.lookahead_min_m
         tolerance, total = path.tolerance, path.total
         fast = COMPILED and not self.record_path
         if fast:
-            if self.constants is None:
-                self.constants = np.array(
-                    [
-                        a_max, mass, tau, look_s, look_min, brake, top, stuck_after, control,
-                        dt, substeps, self.inverse_mass, robot.radius_m, 0.0, 0.0, 0.0, 0.0,
-                        noise, self.sensor.range_m, self.operator.time_limit_s,
-                        self.timing.time_cap_s, self.sensor.detection_rate_per_s,
-                        self.sensor.blur_speed_mps,
-                    ],
-                    dtype=float,
-                )  # fmt: skip
             # The run's constants, with this path's tolerance, end and length.
             constants = self.constants.copy()
             constants[13:17] = (tolerance, ex, ey, total)
             arrays = path.arrays()
-            world = self.kernel_world()
+            world = self.kernel_world
             if target is not None and target not in self.refined:
                 refine_at = np.array([*self.objects[target].position, 1.0])
             else:
-                refine_at = np.zeros(3)
+                refine_at = _NO_TARGET
         while True:
             if fast:
                 x, y, vx, vy, last_progress_t, last_progress_s, resume, force, ending = (
@@ -345,6 +337,33 @@ class Motion:
             if why is not None:
                 return why
 
+    def _follow_constants(self) -> tuple:
+        """What `follow` reads of the run every time, looked up once a run; and the same
+        packed for the `advance` kernel (`constants`)."""
+        robot = self.robot
+        control = self.timing.control_period_s
+        substeps = max(1, round(control / self.timing.time_step_s))
+        dt = control / substeps
+        a_max, mass, tau = robot.max_acceleration_mps2, robot.mass_kg, robot.response_time_s
+        noise = robot.actuation_noise
+        stuck_after, brake, top = self.timing.stuck_after_s, self.brake, self.cap
+        look_s, look_min = robot.lookahead_s, robot.lookahead_min_m
+        self.constants = np.array(
+            [
+                a_max, mass, tau, look_s, look_min, brake, top, stuck_after, control,
+                dt, substeps, self.inverse_mass, robot.radius_m, 0.0, 0.0, 0.0, 0.0,
+                noise, self.sensor.range_m, self.operator.time_limit_s,
+                self.timing.time_cap_s, self.sensor.detection_rate_per_s,
+                self.sensor.blur_speed_mps,
+            ],
+            dtype=float,
+        )  # fmt: skip
+        self.kernel_world = (self.ground, self.rects, self.circles, self.walls)
+        return (
+            control, substeps, dt, a_max, mass, tau, noise, stuck_after, brake, top, look_s,
+            look_min,
+        )  # fmt: skip
+
     def moved(self, x: float, y: float, vx: float, vy: float, control: float) -> bool:
         """A stepped control period's end: the robot at (x, y) moving at (vx, vy), the
         contacts it made told, the camera updated. Whether the run ended."""
@@ -379,10 +398,6 @@ class Motion:
             self.locate(target)
             return "refine"
         return None
-
-    def kernel_world(self) -> tuple:
-        """The world as `advance` reads it: ground, and the shapes `physics` sweeps."""
-        return (self.ground, self.rects, self.circles, self.walls)
 
     def advance(self, path, arrays, constants, world, refine_at, last_t, last_s):
         """Run `advance` (the kernel) from the run's state, and take back what it did: the

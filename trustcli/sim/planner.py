@@ -636,6 +636,19 @@ class VisibilityGraph:
         path.append(tuple(g))
         return path
 
+    def kernel_args(self) -> tuple:
+        """What `plan_corners` reads of this graph after the two ends, in its order."""
+        return (
+            self._bounds,
+            self.nodes,
+            self._to_before,
+            self._to_after,
+            self.dist,
+            self._hop64,
+            self.obstacles.packed,
+            self.cores.packed,
+        )
+
     def corners(self, start, goal) -> np.ndarray:
         """The `plan_corners` kernel's answer from `start` to `goal`: [0] straight, [1, the
         corners (indices into `nodes`) in order…], or [2] when there is no path."""
