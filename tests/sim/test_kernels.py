@@ -296,3 +296,25 @@ def test_the_controller_kernel_does_most_periods(world, monkeypatch):
     for run in range(5):
         simulate_run(world, b, world.operator("speed-focused"), run_generator(3, run))
     assert done[0] > 2 * done[1]
+
+
+def test_the_kernel_cache_is_named_for_every_source_of_the_simulator(tmp_path, monkeypatch):
+    """numba checks a cached kernel against its own file only, though its machine code holds
+    the kernels it calls from other modules: the cache folder is named for all the sources,
+    so an edit of any module starts a fresh one; without a writable package folder it is the
+    user's cache folder."""
+    from trustcli.sim import compiled
+
+    sim = tmp_path / "sim"
+    sim.mkdir()
+    (sim / "a.py").write_text("x = 1\n")
+    (sim / "b.py").write_text("y = 2\n")
+    first = compiled._cache_folder(sim)
+    assert first.parent == sim / "__pycache__" and first.name.startswith("numba-")
+    assert compiled._cache_folder(sim) == first
+    (sim / "b.py").write_text("y = 3\n")  # an edit of another module than a kernel's own
+    second = compiled._cache_folder(sim)
+    assert second != first
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "user"))
+    monkeypatch.setattr(compiled.os, "access", lambda path, mode: False)
+    assert compiled._cache_folder(sim) == tmp_path / "user" / "trustcli" / second.name

@@ -2,9 +2,10 @@
 
 A kernel is a plain function over floats, tuples and numpy arrays, written once; `kernel`
 compiles it with numba (`@njit`, no fastmath, so no reassociation and no FMA contraction;
-`cache=True`, so a fresh process loads it from `__pycache__` instead of compiling it) and
-keeps the plain function as `.py_func`. Without numba, or with `TRUST_PURE_PYTHON=1` in the
-environment, `kernel` returns the function itself and everything runs in CPython.
+`cache=True`, so a fresh process loads it from the cache folder, `_cache_folder`, instead of
+compiling it) and keeps the plain function as `.py_func`. Without numba, or with
+`TRUST_PURE_PYTHON=1` in the environment, `kernel` returns the function itself and everything
+runs in CPython.
 
 The two paths give the same bits because a kernel's arithmetic is IEEE double arithmetic in
 the written order in both, with four exceptions, which this module settles:
@@ -31,8 +32,10 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import hashlib
 import math
 import os
+from pathlib import Path
 
 import numpy as np
 
@@ -45,6 +48,37 @@ except ImportError:  # pragma: no cover
 
 #: Whether kernels are compiled (numba present and not switched off).
 COMPILED = numba is not None
+
+
+def _cache_folder(here: Path | None = None) -> Path:
+    """Where numba keeps the compiled kernels: a folder named for the sources of every
+    module in `trustcli.sim`.
+
+    numba checks a cached kernel against its own file only, yet a kernel's machine code
+    holds the kernels it calls from other modules: after an edit of one module another's
+    cache would run the old code (or fail). Keyed by all the sources, an edit anywhere
+    starts a fresh cache. In the package's `__pycache__` when that can be written, else in
+    the user's cache folder (`NUMBA_CACHE_DIR`, or XDG_CACHE_HOME, or ~/.cache).
+    """
+    here = Path(__file__).resolve().parent if here is None else here
+    digest = hashlib.sha256()
+    for source in sorted(here.glob("*.py")):
+        digest.update(source.name.encode() + b"\0" + source.read_bytes())
+    name = f"numba-{digest.hexdigest()[:16]}"
+    in_tree = here / "__pycache__"
+    try:
+        in_tree.mkdir(exist_ok=True)
+        if os.access(in_tree, os.W_OK):
+            return in_tree / name
+    except OSError:
+        pass
+    user = os.environ.get("NUMBA_CACHE_DIR") or os.environ.get("XDG_CACHE_HOME")
+    root = Path(user) if user else Path.home() / ".cache"
+    return root / "trustcli" / name
+
+
+if numba is not None:
+    numba.config.CACHE_DIR = str(_cache_folder())
 
 
 def kernel(function):

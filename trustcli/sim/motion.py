@@ -609,7 +609,13 @@ def _locate(segments, cumulative, segment, x, y):
             u = 0.0
         elif u > length:
             u = length
-        d = hypot(x - ax - u * ux, y - ay - u * uy)
+        ex, ey = x - ax - u * ux, y - ay - u * uy
+        # A segment whose nearer offset alone is beyond the best so far cannot be nearer:
+        # hypot is never below the larger offset (by more than its rounding, which the
+        # 1e-12 m covers), so the answer is the same without its hypot.
+        if max(abs(ex), abs(ey)) >= best_d - 1e-9 + 1e-12:
+            continue
+        d = hypot(ex, ey)
         if d < best_d - 1e-9:
             best_s, best_d, best_k = cumulative[k] + u, d, k
     return best_s, best_d, best_k
@@ -769,13 +775,18 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
     # A period stopped at for pymunk to step: its force and what it drew and marked.
     pymunk, pfx, pfy, p_used, p_t, p_s, p_seg = False, 0.0, 0.0, used, last_t, last_s, segment
     ending = 0  # or ARRIVED, STUCK, CHECK
+    known_speed = -1.0  # the speed hypot(vx, vy), when the last period computed it
     while True:
-        speed = hypot(vx, vy)
+        # Each hypot below is computed only where its answer is read (they are a good part
+        # of a period's cost), and the speed is the last period's when it stepped.
+        speed = known_speed if known_speed >= 0.0 else hypot(vx, vy)
         s, cross, seg = _locate(segments, cumulative, segment, x, y)
-        to_end = hypot(ex - x, ey - y)
-        if to_end < tolerance and speed < ARRIVE_MPS:
-            ending = ARRIVED
-            break
+        to_end = -1.0
+        if speed < ARRIVE_MPS:
+            to_end = hypot(ex - x, ey - y)
+            if to_end < tolerance:
+                ending = ARRIVED
+                break
         lt, ls = last_t, last_s
         if s > ls + 0.5:
             lt, ls = t, s
@@ -789,6 +800,8 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
         lag = speed * tau
         if s + lookahead >= total:
             hx0, hy0 = ex, ey
+            if to_end < 0.0:
+                to_end = hypot(ex - x, ey - y)
             wanted = _min2(cap, math.sqrt(2 * brake * _max2(0.0, to_end - lag)))
         else:
             hx0, hy0 = _point_at(segments, cumulative, total, s + lookahead)
@@ -802,10 +815,10 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
         errx, erry = wx - vx, wy - vy
         room = 0.0
         if (
-            hypot(errx, erry) < CRUISE_MPS
-            and cross < CRUISE_M
+            cross < CRUISE_M
             and wanted >= cap - 1e-9
             and s + lookahead < cumulative[seg + 1]
+            and hypot(errx, erry) < CRUISE_MPS
         ):
             ux, uy = segments[seg, 2], segments[seg, 3]
             tick = cap * control
@@ -847,6 +860,7 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
             nt = t + room / cap
             nstepped = stepped
             sense_speed, sense_dt = cap, room / cap
+            n_known = -1.0  # the next speed is hypot(ux·cap, uy·cap), not cap
         else:
             accx, accy = errx / tau, erry / tau
             magnitude = hypot(accx, accy)
@@ -865,7 +879,7 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
             gx, gy = fx * inverse_mass * dt, fy * inverse_mass * dt
             near = not drift_ok
             if drift_ok:
-                reach = substeps * dt * (hypot(vx, vy) + (substeps - 1) / 2 * hypot(gx, gy))
+                reach = substeps * dt * (speed + (substeps - 1) / 2 * hypot(gx, gy))
                 if hypot(x - ncx, y - ncy) + reach >= nr:
                     ncx, ncy, nr = clear_disc(x, y, radius, rects, circles, walls)
                     # Beyond the disc, the positions themselves: pymunk only if one is near.
@@ -884,6 +898,7 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
             nt = t + control
             nstepped = stepped + control
             sense_speed, sense_dt = hypot(nvx, nvy), control
+            n_known = sense_speed
         # A clock event, or the target near enough to locate again: the period is done here,
         # and what it leads to is `Motion.after_period`'s.
         check = ((not late_checked and nt >= time_limit) or nt >= time_cap) or (
@@ -894,6 +909,7 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
         last_t, last_s, segment = lt, ls, seg
         fcx, fcy, fr = ncx, ncy, nr
         used = n_used
+        known_speed = n_known
         done += 1
         if hypot(x - sax, y - say) >= slack:
             # `Perception.sense_from`, up to the first object that needs more than arithmetic.
