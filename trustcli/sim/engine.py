@@ -15,6 +15,7 @@ Every random draw comes from the run's generator, in a fixed order, so a run is 
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -59,7 +60,8 @@ class RunResult:
     classified: int
     interruption: Interruption | None
     failure: str | None
-    events: list[dict[str, Any]]
+    #: What `Watching.event` logged: (t [s], type, x, y [m], data) each.
+    logged: list[tuple]
     objects: tuple[SuspiciousObject, ...]
     said: dict[int, str]
     path: np.ndarray
@@ -68,6 +70,14 @@ class RunResult:
     @property
     def completed(self) -> bool:
         return self.outcome == COMPLETED
+
+    @functools.cached_property
+    def events(self) -> list[dict[str, Any]]:
+        """The run's log, a line each: its time [s], type, where the robot was [m], data."""
+        return [
+            {"t_s": round(t, 3), "type": kind, "at": [round(x, 2), round(y, 2)], **data}
+            for t, kind, x, y, data in self.logged
+        ]
 
     def record(self) -> dict[str, Any]:
         record: dict[str, Any] = {
@@ -159,7 +169,8 @@ class _Run(Mission, Motion, Perception, Watching, Physics):
 
         self.t = 0.0
         self.stepped_s = 0.0
-        self.events: list[dict[str, Any]] = []
+        #: The log as `Watching.event` keeps it (see `RunResult.events`).
+        self.events: list[tuple] = []
         self.path_log: list[tuple[float, float, float]] = []
         self.contacts = 0
         self.false_positives = 0
@@ -189,7 +200,7 @@ class _Run(Mission, Motion, Perception, Watching, Physics):
             classified=len(self.classified),
             interruption=interruption,
             failure=failure,
-            events=self.events,
+            logged=self.events,
             objects=self.objects,
             said=dict(self.classified),
             path=path,

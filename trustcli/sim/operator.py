@@ -25,11 +25,9 @@ class Watching:
     """The operator and the log (a mixin of `_Run`)."""
 
     def event(self, kind: str, **data: Any) -> None:
-        """Log what happened now, and where the robot was [m]."""
-        x, y = self.position()
-        self.events.append(
-            {"t_s": round(self.t, 3), "type": kind, "at": [round(x, 2), round(y, 2)], **data}
-        )
+        """Log what happened now, and where the robot was [m] (made into the log's lines,
+        `RunResult.events`, only when they are read: a trial of an evaluation never does)."""
+        self.events.append((self.t, kind, self.x, self.y, data))
 
     def watch(self, reason: str) -> bool:
         """The operator sees `reason` happen and interrupts with its probability."""
