@@ -222,10 +222,13 @@ def test_the_lent_static_shapes_step_as_new_ones(world):
     """A run lends this thread's static pymunk shapes and gives them back at its end; a run
     that finds them lent (another run still holds them) makes its own; either way a run with
     contacts comes out as it did alone, byte for byte."""
+    import dataclasses
     import threading
 
     from trustcli.sim.engine import _Run
 
+    # A world of its own: other tests' runs may hold the shared world's shapes.
+    world = dataclasses.replace(world, _planners={}, _boxes=[], _arrays={})
     b = behavior(world, speed=8.0, padding=0.1)
     model = passive(world)
     key = ("pymunk shapes", threading.get_ident(), world.world.object_count)

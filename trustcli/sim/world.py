@@ -262,7 +262,7 @@ class Patrol:
     def shape_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The static world as the kernels read it, made once: rectangles (x0, y0, x1, y1),
         circles (x, y, r), the walls (x0, y0, x1, y1, radius) and ground (rect, factor)."""
-        if not self._arrays:
+        if "shapes" not in self._arrays:
             w, h = self.world.size
             walls = [(0, 0, w, 0), (w, 0, w, h), (w, h, 0, h), (0, h, 0, 0)]
             self._arrays["shapes"] = (
