@@ -17,12 +17,13 @@ Figures:
                            trials of scenarios/paper.yaml in this process (its planners built
                            beforehand, as a long evaluation amortises them)
     run_ms_<part>          its breakdown by part, from a second pass with each part timed:
-                           planner (visibility-graph queries), detours (round found objects),
+                           plan (the kernel that plans a path: visibility-graph corners,
+                           displacement, detours round found objects, the path's numbers),
                            controller_kernel (the compiled control periods), pymunk (stepping
                            near contacts, its space built included) and pymunk_build (that
                            build alone), camera_python (camera updates that need Python),
-                           placing (the objects), rest (Python control periods, events,
-                           records, trust)
+                           placing (the objects), rest (Python: what follows each kernel
+                           call, the mission, events, records, trust)
     trial_cpu_ms           mean CPU milliseconds per trial of the same trials, one process: a
                            figure the machine's other load moves less than wall time
     kernels_compiled       1 when the kernels ran compiled (numba), 0 in plain Python
@@ -203,7 +204,7 @@ def bench_sim(figures: dict, runs: int) -> None:
 def bench_run(figures: dict, trials: int) -> None:
     from trustcli.evaluation.experiment import load_experiment
     from trustcli.evaluation.trials import run_trial
-    from trustcli.sim import compiled, engine, mission, motion, perception, physics, planner
+    from trustcli.sim import compiled, engine, mission, motion, perception, physics
 
     experiment = load_experiment(ROOT / "scenarios" / "paper.yaml", trials=trials, repetitions=1)
     patrol = experiment.patrol
@@ -224,8 +225,7 @@ def bench_run(figures: dict, trials: int) -> None:
 
     spent: dict[str, float] = {}
     patches = [
-        (planner.VisibilityGraph, "plan", "planner"),
-        (mission.Mission, "around_objects", "detours"),
+        (mission, "plan_path", "plan"),
         (motion, "advance", "controller_kernel"),
         (physics.Physics, "step_pymunk", "pymunk"),
         (physics.Physics, "_build_space", "pymunk_build"),
