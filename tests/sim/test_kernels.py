@@ -126,6 +126,15 @@ def test_plan_kernel_is_the_numpy_planner(world, padding, monkeypatch):
         np.testing.assert_array_equal(
             twin, planner.plan_corners(*args, graph.dist, graph._hop64, *packed)
         )
+    # With the goal's costs remembered (as for the route, whose goal every run shares), the
+    # same corners; a remembered goal is used only for that goal.
+    remembered = []
+    for s, g in queries:
+        args = (*s, *g, *graph.kernel_args())
+        remembered.append(planner.plan_corners_to(*args, True))
+        np.testing.assert_array_equal(remembered[-1], graph.corners(s, g))
+    goal_at, known, _ = graph._goal_memo
+    assert known.any() and tuple(goal_at) in {tuple(map(float, g)) for _, g in queries}
 
 
 @needs_numba

@@ -35,7 +35,7 @@ from trustcli.sim.planner import (
     VisibilityGraph,
     boxes_apart,
     circle_polygon,
-    plan_corners,
+    plan_corners_to,
     point_inside,
     segment_blocks,
 )
@@ -585,10 +585,11 @@ def plan_path(
     `normals`: (status, then the path's points, segments, cumulative and end speeds as
     `path_arrays` gives them). Status 0: a path, the two normals used; 2: no path, none
     drawn; 1: a path, but the normals ran out (nothing else is returned)."""
-    bounds, nodes, to_before, to_after, dist, hop, obstacles, cores = graph
-    corners = plan_corners(
-        sx, sy, gx, gy, bounds, nodes, to_before, to_after, dist, hop, obstacles, cores
-    )
+    bounds, nodes, to_before, to_after, dist, hop, obstacles, cores, memo = graph
+    corners = plan_corners_to(
+        sx, sy, gx, gy, bounds, nodes, to_before, to_after, dist, hop, obstacles, cores, memo,
+        not to_object,
+    )  # fmt: skip
     none = np.empty((0, 2)), np.empty((0, 5)), np.empty(0), np.empty(0)
     if corners[0] == 2:
         return 2, none[0], none[1], none[2], none[3]

@@ -407,6 +407,22 @@ def pairs_blocked(nodes, ii, jj, obstacles):
 def plan_corners(sx, sy, gx, gy, bounds, nodes, to_before, to_after, dist, hop, obstacles, cores):
     """`VisibilityGraph.plan` from (sx, sy) to (gx, gy): [0] when the straight segment is
     free, [1, the corners to pass in order…] for a path round obstacles, [2] when none."""
+    memo = (np.full(2, np.nan), np.zeros(2, dtype=np.bool_), np.empty((2, nodes.shape[0])))
+    return plan_corners_to(
+        sx, sy, gx, gy, bounds, nodes, to_before, to_after, dist, hop, obstacles, cores, memo,
+        False,
+    )  # fmt: skip
+
+
+@kernel
+def plan_corners_to(
+    sx, sy, gx, gy, bounds, nodes, to_before, to_after, dist, hop, obstacles, cores, memo,
+    remember,
+):  # fmt: skip
+    """`plan_corners`, with the goal's costs to the corners kept in `memo` (the goal (2,),
+    whether each row is known (2,), the rows for `every` false and true (2, nodes)) when
+    `remember`: the route's goal is the same for every run, so its half of the work is done
+    once per graph and goal (the same numbers, looked up)."""
     if segment_clear(sx, sy, gx, gy, obstacles, cores):
         return np.zeros(1, dtype=np.int64)
     none = np.full(1, 2, dtype=np.int64)
@@ -422,7 +438,18 @@ def plan_corners(sx, sy, gx, gy, bounds, nodes, to_before, to_after, dist, hop, 
             gx, gy, p, axes, below_at, above_at
         )
     start_cost = _cost_from(sx, sy, every, nodes, to_before, to_after, obstacles, cores)
-    goal_cost = _cost_from(gx, gy, every, nodes, to_before, to_after, obstacles, cores)
+    goal_at, known, costs = memo
+    row = 1 if every else 0
+    if remember and goal_at[0] == gx and goal_at[1] == gy and known[row]:
+        goal_cost = costs[row]
+    else:
+        goal_cost = _cost_from(gx, gy, every, nodes, to_before, to_after, obstacles, cores)
+        if remember:
+            if not (goal_at[0] == gx and goal_at[1] == gy):
+                goal_at[0], goal_at[1] = gx, gy
+                known[0], known[1] = False, False
+            costs[row] = goal_cost
+            known[row] = True
     # The first of equal totals in row-major order over (first, last), as np.argmin gives.
     best, bi, bj = math.inf, -1, -1
     for i in range(nodes.shape[0]):
@@ -501,6 +528,12 @@ class VisibilityGraph:
         self.dist, self.hop = dist, hop
         self._hop64 = hop.astype(np.int64)
         self._bounds = np.array(self.bounds, dtype=float)
+        #: The route's goal's costs to the corners, once computed (`plan_corners_to`).
+        self._goal_memo = (
+            np.full(2, np.nan),
+            np.zeros(2, dtype=np.bool_),
+            np.empty((2, len(self.nodes))),
+        )
         #: The corners' sides of every obstacle edge: every query tests segments to them.
         self._sides_of_nodes: _Sides | None = None
         # What a point sees, by point, the latest 128: every run plans to the same goal again,
@@ -637,7 +670,7 @@ class VisibilityGraph:
         return path
 
     def kernel_args(self) -> tuple:
-        """What `plan_corners` reads of this graph after the two ends, in its order."""
+        """What `plan_corners_to` reads of this graph after the two ends, in its order."""
         return (
             self._bounds,
             self.nodes,
@@ -647,6 +680,7 @@ class VisibilityGraph:
             self._hop64,
             self.obstacles.packed,
             self.cores.packed,
+            self._goal_memo,
         )
 
     def corners(self, start, goal) -> np.ndarray:
