@@ -226,6 +226,7 @@ def test_geometry_kernels_answer_as_pymunk_does(world):
         reach = physics.FREE_QUERY_M if nearest is None else nearest.distance
         assert r <= max(0.0, reach - radius - physics.FREE_MARGIN_M)
     assert decided > 8_000  # the rest start inside a shape (the buildings are large)
+    run.release_space()  # this thread's shapes go back, for the tests after
 
 
 def _runs_script(cases) -> str:

@@ -12,6 +12,7 @@ from collections import Counter
 from dataclasses import replace
 
 import numpy as np
+import pytest
 
 from trustcli.sim import engine, motion, physics
 from trustcli.sim.campaign import simulate
@@ -228,7 +229,7 @@ def test_the_lent_static_shapes_step_as_new_ones(world):
     from trustcli.sim.engine import _Run
 
     # A world of its own: other tests' runs may hold the shared world's shapes.
-    world = dataclasses.replace(world, _planners={}, _boxes=[], _arrays={})
+    world = dataclasses.replace(world)  # its caches are its own
     b = behavior(world, speed=8.0, padding=0.1)
     model = passive(world)
     key = ("pymunk shapes", threading.get_ident(), world.world.object_count)
@@ -244,5 +245,22 @@ def test_the_lent_static_shapes_step_as_new_ones(world):
     assert holder.lent is world._arrays[key]
     assert [record(r) for r in range(4)] == first
     holder.release_space()
+    assert world._arrays[key].lent is False
+    assert [record(r) for r in range(4)] == first
+
+    # A run that raises once pymunk has stepped it gives them back too.
+    touching = next(r for r in range(4) if '"contact"' in first[r])
+    original = _Run.step_pymunk
+
+    def failing(self, *args):
+        original(self, *args)
+        raise KeyboardInterrupt
+
+    _Run.step_pymunk = failing
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            simulate_run(world, b, model, run_generator(21, touching))
+    finally:
+        _Run.step_pymunk = original
     assert world._arrays[key].lent is False
     assert [record(r) for r in range(4)] == first

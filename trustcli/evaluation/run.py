@@ -536,7 +536,7 @@ def _collect(pool: Executor, client, path, overrides, todo, done, folder, experi
     )
     pending: dict[int, list] = {r: [] for r in todo}
     workers = getattr(pool, "_max_workers", None) or _dask_workers(client) or 1
-    limit = max(2, IN_FLIGHT_PER_WORKER * workers)
+    limit = max(4, IN_FLIGHT_PER_WORKER * workers)  # a cluster may grow after the start
     in_flight: dict[Any, tuple] = {}
     no_workers_since: float | None = None
 

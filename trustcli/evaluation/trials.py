@@ -107,7 +107,10 @@ def run_trial(experiment: Experiment, repetition: int, k: int) -> dict[str, Any]
     r = relationship(b_init, b_adapt)
     scores = {}
     for variant in experiment.variants:
-        rng = _OnFirstDraw(experiment.seed, (repetition, k, 2, zlib.crc32(variant.name.encode())))
+        key = (repetition, k, 2, zlib.crc32(variant.name.encode()))
+        rng = _OnFirstDraw(experiment.seed, key)
+        if ":" in variant.selector:  # a selector of the user's own gets a Generator itself
+            rng = np.random.default_rng(np.random.SeedSequence(experiment.seed, spawn_key=key))
         candidates = None
         if variant.selector in (MAJORITY, CEILING):
             fitted = comparators_for(experiment)
@@ -148,6 +151,8 @@ class _OnFirstDraw:
         self._seed, self._key, self._rng = seed, key, None
 
     def __getattr__(self, name: str):  # only names the instance lacks: the generator's
+        if name.startswith("_"):  # not yet set (a copy, an unpickling): no generator's
+            raise AttributeError(name)
         if self._rng is None:
             self._rng = np.random.default_rng(
                 np.random.SeedSequence(self._seed, spawn_key=self._key)

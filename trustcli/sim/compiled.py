@@ -35,6 +35,7 @@ import ctypes.util
 import hashlib
 import math
 import os
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -50,44 +51,68 @@ except ImportError:  # pragma: no cover
 COMPILED = numba is not None
 
 
-def _cache_folder(here: Path | None = None) -> Path:
+#: Cache folders not touched for this long are another version's, and removed [s].
+_STALE_CACHE_S = 7 * 24 * 3600
+
+
+def _cache_folder(here: Path | None = None, settings: str = "") -> Path:
     """Where numba keeps the compiled kernels: a folder named for the sources of every
-    module in `trustcli.sim`.
+    module in `trustcli.sim` and for `settings` (what else the machine code depends on:
+    the rounding probes below, numpy's and Python's versions).
 
     numba checks a cached kernel against its own file only, yet a kernel's machine code
     holds the kernels it calls from other modules: after an edit of one module another's
     cache would run the old code (or fail). Keyed by all the sources, an edit anywhere
     starts a fresh cache. In the package's `__pycache__` when that can be written, else in
-    the user's cache folder (`NUMBA_CACHE_DIR`, or XDG_CACHE_HOME, or ~/.cache).
+    the user's cache folder (`NUMBA_CACHE_DIR`, or XDG_CACHE_HOME, or ~/.cache). Sibling
+    folders untouched for a week are removed.
     """
     here = Path(__file__).resolve().parent if here is None else here
-    digest = hashlib.sha256()
+    digest = hashlib.sha256(settings.encode())
     for source in sorted(here.glob("*.py")):
         digest.update(source.name.encode() + b"\0" + source.read_bytes())
     name = f"numba-{digest.hexdigest()[:16]}"
     in_tree = here / "__pycache__"
     try:
         in_tree.mkdir(exist_ok=True)
-        if os.access(in_tree, os.W_OK):
-            return in_tree / name
+        folder = in_tree / name if os.access(in_tree, os.W_OK) else None
+    except OSError:
+        folder = None
+    if folder is None:
+        user = os.environ.get("NUMBA_CACHE_DIR") or os.environ.get("XDG_CACHE_HOME")
+        root = Path(user) if user else Path.home() / ".cache"
+        folder = root / "trustcli" / name
+    _prune(folder)
+    return folder
+
+
+def _prune(folder: Path) -> None:
+    """Remove the `numba-*` folders beside `folder` that nothing has used for a week."""
+    import shutil
+    import time
+
+    try:
+        for other in folder.parent.glob("numba-*"):
+            if other != folder and time.time() - other.stat().st_mtime > _STALE_CACHE_S:
+                shutil.rmtree(other, ignore_errors=True)
     except OSError:
         pass
-    user = os.environ.get("NUMBA_CACHE_DIR") or os.environ.get("XDG_CACHE_HOME")
-    root = Path(user) if user else Path.home() / ".cache"
-    return root / "trustcli" / name
-
-
-if numba is not None:
-    numba.config.CACHE_DIR = str(_cache_folder())
 
 
 def kernel(function):
-    """`function` compiled in nopython mode (no fastmath, cached on disk), or `function` itself
-    without numba. The plain function stays reachable as `.py_func` either way."""
+    """`function` compiled in nopython mode (no fastmath, cached on disk in `_CACHE`), or
+    `function` itself without numba. The plain function stays reachable as `.py_func`."""
     if numba is None:
         function.py_func = function
         return function
-    return numba.njit(cache=True, fastmath=False, error_model="python")(function)
+    # numba takes the cache folder when a function is decorated: set for ours alone, so
+    # other libraries' cached functions (and a user's NUMBA_CACHE_DIR for them) are as
+    # they were.
+    saved, numba.config.CACHE_DIR = numba.config.CACHE_DIR, str(_CACHE)
+    try:
+        return numba.njit(cache=True, fastmath=False, error_model="python")(function)
+    finally:
+        numba.config.CACHE_DIR = saved
 
 
 def _probe_fused() -> bool:
@@ -108,6 +133,11 @@ def _probe_matmul_fused() -> bool:
 #: Whether numpy's 2-vector dot products and small matrix products fuse (see above).
 BLAS_FUSED = _probe_fused()
 MATMUL_FUSED = _probe_matmul_fused()
+
+#: The kernels' cache folder (see `_cache_folder`).
+_CACHE = _cache_folder(
+    settings=f"{BLAS_FUSED} {MATMUL_FUSED} numpy {np.__version__} python {sys.version}"
+)
 
 _T27 = 134217729.0  # 2**27 + 1, Veltkamp's splitter
 _DBL_MIN = 2.2250738585072014e-308

@@ -220,7 +220,11 @@ def simulate_run(
 ) -> RunResult:
     """One command: drive from start to goal, scanning the objects on the way, until done or
     interrupted. `run` and `seed` are recorded so the run can be found again."""
-    return _Run(patrol, behavior, operator, rng, run, seed, record_path).execute()
+    state = _Run(patrol, behavior, operator, rng, run, seed, record_path)
+    try:
+        return state.execute()
+    finally:  # the lent shapes go back even when the run raises (Ctrl-C in a notebook)
+        state.release_space()
 
 
 def run_generator(seed: int, run: int) -> np.random.Generator:

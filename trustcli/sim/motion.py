@@ -452,7 +452,8 @@ class Motion:
         force = None
         if pymunk:
             # The period it stopped at is pymunk's to step: its draws, segment and progress
-            # marks are taken as the kernel made them.
+            # marks are taken as the kernel made them, and the clear disc it found.
+            self.free = tuple(state[9:12].tolist())
             noise.skip(p_used - noise.used())
             path.segment = p_seg
             last_t, last_s = p_t, p_s
@@ -888,6 +889,7 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
                     )
             if near:
                 pymunk, pfx, pfy, p_used, p_t, p_s, p_seg = True, fx, fy, n_used, lt, ls, seg
+                fcx, fcy, fr = ncx, ncy, nr  # the disc it found stays the run's, as in drift
                 break
             nx, ny, nvx, nvy = x, y, vx, vy
             for _ in range(substeps):

@@ -277,6 +277,7 @@ class Physics:
             _cp.cpSpaceRemoveBody(cp_space, self.lent.body._body)
             self.lent.lent = False
             self.lent = None
+            self.space = None  # a step after this would build a space of its own
 
     def step_pymunk(self, x, y, vx, vy, force, dt, substeps):
         """`substeps` pymunk steps of `dt` [s] under `force` [N] from (x, y) at (vx, vy),

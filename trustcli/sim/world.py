@@ -214,9 +214,11 @@ class Patrol:
     timing: Timing
     operators: dict[str, OperatorModel]
     planner: str = "visibility-graph"
-    _planners: dict = field(default_factory=dict, repr=False, compare=False)
-    _boxes: list = field(default_factory=list, repr=False, compare=False)
-    _arrays: dict = field(default_factory=dict, repr=False, compare=False)
+    # Caches of what is made from the fields above: never copied (`dataclasses.replace`
+    # makes new ones), never compared.
+    _planners: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    _boxes: list = field(default_factory=list, init=False, repr=False, compare=False)
+    _arrays: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def operator(self, name: str) -> OperatorModel:
         """The scenario's operator `name`, or one of the user's own named `module:callable`

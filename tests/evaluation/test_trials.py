@@ -1,0 +1,26 @@
+"""The evaluation's per-variant generator."""
+
+import copy
+import pickle
+
+import numpy as np
+
+from trustcli.evaluation.trials import _OnFirstDraw
+
+KEY = (0, 3, 2, 12345)
+
+
+def generator():
+    return np.random.default_rng(np.random.SeedSequence(2017, spawn_key=KEY))
+
+
+def test_a_variants_generator_is_made_on_its_first_draw_and_draws_as_the_generator():
+    """The stand-in a built-in selector gets draws what the variant's generator would, makes
+    it only when drawn from, and copies and pickles like a plain object."""
+    lazy = _OnFirstDraw(2017, KEY)
+    assert lazy._rng is None
+    copied = pickle.loads(pickle.dumps(copy.copy(lazy)))
+    real = generator()
+    assert [int(lazy.integers(7)) for _ in range(20)] == [int(real.integers(7)) for _ in range(20)]
+    assert lazy._rng is not None
+    assert int(copied.integers(1000)) == int(generator().integers(1000))
