@@ -76,11 +76,11 @@ def place_objects(patrol: Patrol, rng: np.random.Generator) -> tuple[SuspiciousO
     objects: list[SuspiciousObject] = []
     pcg = generator_state(rng)
     placed = np.empty((world.object_count, 2))
+    shapes, boxes = patrol.obstacle_arrays()
     for index in range(world.object_count):
         appearance = world.appearances[int(rng.integers(len(world.appearances)))]
         dangerous = bool(rng.random() < world.p_dangerous)
         if pcg.shape[0]:  # the rejection sampling below, by a kernel drawing from `rng`
-            shapes, boxes = patrol.obstacle_arrays()
             found, x, y = _place(
                 pcg, cdf_array, rects, world.clearance_m + appearance.radius_m,
                 world.separation_m, placed[:index], shapes, boxes,

@@ -446,14 +446,14 @@ class Motion:
             x, y, vx, vy, t, stepped, last_t, last_s = state[:8].tolist()
             self.x, self.y, self.vx, self.vy, self.t, self.stepped_s = x, y, vx, vy, t, stepped
             path.segment = int(state[8])
-            self.free = tuple(state[9:12].tolist())
             self.sense_slack = tuple(state[12:15].tolist())
+        if done or pymunk:  # the clear disc it found stays the run's, as drift keeps it
+            self.free = tuple(state[9:12].tolist())
         resume = None if first < 0 else (first, self.x, self.y, speed, dt, slack, drawn)
         force = None
         if pymunk:
             # The period it stopped at is pymunk's to step: its draws, segment and progress
-            # marks are taken as the kernel made them, and the clear disc it found.
-            self.free = tuple(state[9:12].tolist())
+            # marks are taken as the kernel made them.
             noise.skip(p_used - noise.used())
             path.segment = p_seg
             last_t, last_s = p_t, p_s

@@ -534,6 +534,17 @@ class VisibilityGraph:
             np.zeros(2, dtype=np.bool_),
             np.empty((2, len(self.nodes))),
         )
+        self._kernel_args = (
+            self._bounds,
+            self.nodes,
+            self._to_before,
+            self._to_after,
+            self.dist,
+            self._hop64,
+            self.obstacles.packed,
+            self.cores.packed,
+            self._goal_memo,
+        )
         #: The corners' sides of every obstacle edge: every query tests segments to them.
         self._sides_of_nodes: _Sides | None = None
         # What a point sees, by point, the latest 128: every run plans to the same goal again,
@@ -670,36 +681,15 @@ class VisibilityGraph:
         return path
 
     def kernel_args(self) -> tuple:
-        """What `plan_corners_to` reads of this graph after the two ends, in its order."""
-        return (
-            self._bounds,
-            self.nodes,
-            self._to_before,
-            self._to_after,
-            self.dist,
-            self._hop64,
-            self.obstacles.packed,
-            self.cores.packed,
-            self._goal_memo,
-        )
+        """What `plan_corners_to` reads of this graph after the two ends, in its order (the
+        goal memo last; `plan_corners` reads the rest)."""
+        return self._kernel_args
 
     def corners(self, start, goal) -> np.ndarray:
         """The `plan_corners` kernel's answer from `start` to `goal`: [0] straight, [1, the
         corners (indices into `nodes`) in order…], or [2] when there is no path."""
-        return plan_corners(
-            float(start[0]),
-            float(start[1]),
-            float(goal[0]),
-            float(goal[1]),
-            self._bounds,
-            self.nodes,
-            self._to_before,
-            self._to_after,
-            self.dist,
-            self._hop64,
-            self.obstacles.packed,
-            self.cores.packed,
-        )
+        ends = (float(start[0]), float(start[1]), float(goal[0]), float(goal[1]))
+        return plan_corners(*ends, *self._kernel_args[:-1])
 
     def _plan_compiled(self, start, goal) -> list[tuple[float, float]] | None:
         """`plan` by the `plan_corners` kernel: the same path, bit for bit (a test holds it)."""
