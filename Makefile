@@ -4,6 +4,9 @@
 # make lint   — ruff
 # make casebases — regenerate every shipped case base (byte-identical; see each file's header)
 # make budget  — the learning-budget bases: learned feedback from 100- and 400-case campaigns
+# make reproduce — run the full paper protocol afresh into build/reproduce (minutes), print its
+#                  wall time and compare its results.json with docs/paper-results.json number
+#                  for number (exit 0 when equal, 1 when not)
 
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
@@ -12,7 +15,7 @@ BIN := $(VENV)/bin
 INSTALLED := $(VENV)/.installed
 INSTALLED_TEST := $(VENV)/.installed-test
 
-.PHONY: demo test bench lint casebases budget clean
+.PHONY: demo test bench lint casebases budget reproduce clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -68,6 +71,21 @@ budget: $(INSTALLED)
 		$(BIN)/trust learn-feedback build/campaign-$$cases-sessions.jsonl \
 			--out casebases/learned-feedback-$$cases.yaml --json > /dev/null || exit 1; \
 	done
+
+# The full protocol of docs/evaluation.md, run afresh (the folder is removed first, so nothing
+# of an earlier run is reused), then compared with the results.json kept from the documented run
+# (tools/compare_results.py: package versions are noted, not compared).
+REPRODUCE_WORKERS ?= 2
+REPRODUCE_OUT := build/reproduce
+
+reproduce: $(INSTALLED)
+	rm -rf $(REPRODUCE_OUT)
+	mkdir -p build
+	$(BIN)/trust evaluate scenarios/paper.yaml --workers $(REPRODUCE_WORKERS) --out $(REPRODUCE_OUT)
+	@$(BIN)/python -c 'import json, sys; t = json.load(open(sys.argv[1])); \
+		print("wall time: %s s, %s trials/s, workers: %s (%s)" \
+		% (t["wall_s"], t["trials_per_s"], t["workers"], sys.argv[1]))' $(REPRODUCE_OUT)/timing.json
+	$(BIN)/python tools/compare_results.py $(REPRODUCE_OUT)/results.json docs/paper-results.json
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache .hypothesis bench.json

@@ -19,14 +19,17 @@ Figures:
     run_ms_<part>          its breakdown by part, from a second pass with each part timed:
                            plan (the kernel that plans a path: visibility-graph corners,
                            displacement, detours round found objects, the path's numbers),
-                           controller_kernel (the compiled control periods), pymunk (stepping
-                           near contacts, its space built included) and pymunk_build (that
-                           build alone), camera_python (camera updates that need Python),
-                           placing (the objects), rest (Python: what follows each kernel
-                           call, the mission, events, records, trust)
+                           controller_kernel (the compiled control periods and their camera),
+                           pymunk (stepping near contacts, its space built included) and
+                           pymunk_build (that build alone), camera (camera updates called from
+                           Python: after pymunk steps, during scans, after an event), placing
+                           (the objects), rest (Python: the mission, events, records, trust)
     trial_cpu_ms           mean CPU milliseconds per trial of the same trials, one process: a
                            figure the machine's other load moves less than wall time
     kernels_compiled       1 when the kernels ran compiled (numba), 0 in plain Python
+    compile_s              seconds `compile_kernels` took before anything was timed: the first
+                           run's compilation on a cold cache, ~0 on a warm one (never counted
+                           in the figures above or below)
     retrieval_ms_100k      milliseconds per case-based retrieval on a base of 100,000 cases
                            (1 to 3 evaluated pairs each) of the patrol scenario
     evaluate_trials_per_s_1    trials of scenarios/paper.yaml (its variants but the comparators)
@@ -221,7 +224,7 @@ def bench_run(figures: dict, trials: int) -> None:
     cpu, runs = trials_cpu()
     figures["run_ms"] = round(1000 * cpu / runs, 3)
     figures["trial_cpu_ms"] = round(1000 * cpu / trials, 2)
-    figures["kernels_compiled"] = int(compiled.COMPILED)
+    figures["kernels_compiled"] = int(not compiled.PURE_PYTHON)
 
     spent: dict[str, float] = {}
     patches = [
@@ -229,7 +232,7 @@ def bench_run(figures: dict, trials: int) -> None:
         (motion, "advance", "controller_kernel"),
         (physics.Physics, "step_pymunk", "pymunk"),
         (physics.Physics, "_build_space", "pymunk_build"),
-        (perception.Perception, "sense_from", "camera_python"),
+        (perception.Perception, "sense_from", "camera"),
         (engine, "place_objects", "placing"),
     ]
 
@@ -340,6 +343,12 @@ def main() -> None:
     args = parser.parse_args()
 
     figures: dict[str, float] = {}
+    from trustcli.sim.engine import compile_kernels
+
+    # Compilation (a cold cache's first run) is not simulation: done, and timed, first.
+    start = time.perf_counter()
+    compile_kernels(note=lambda text: print(text, file=sys.stderr))
+    figures["compile_s"] = round(time.perf_counter() - start, 2)
     if args.only in (None, "explain"):
         bench_explain(figures, args.queries)
     if args.only in (None, "sim"):

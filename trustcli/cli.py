@@ -394,6 +394,9 @@ def simulate(
     patrol = load_patrol(shipped(scenario))
     patrol.operator(operator)
     chosen = load_behavior(behavior, patrol.scenario, "--behavior")
+    from trustcli.sim.engine import compile_kernels
+
+    compile_kernels(note=lambda text: print(text, file=sys.stderr))
 
     from trustcli.report import progress_bar
 
@@ -793,7 +796,9 @@ def _learn(
         max_commands=max_commands,
     )
     from trustcli.report import learning_progress, print_learning
+    from trustcli.sim.engine import compile_kernels
 
+    compile_kernels(note=lambda text: print(text, file=sys.stderr))
     lines: list[str] = []
     sessions = []
     with learning_progress(cases, quiet=as_json) as progress:
@@ -995,6 +1000,10 @@ def evaluate(
         check_scheduler(scheduler)
     loaded = load_experiment(shipped(experiment), trials=trials, repetitions=repetitions, seed=seed)
     from trustcli.report import print_evaluation, progress_bar
+    from trustcli.sim.engine import compile_kernels
+
+    # Once per install, here in the parent: the workers then load the kernels' machine code.
+    compile_kernels(note=lambda text: print(text, file=sys.stderr))
 
     def terminated(signum, frame):
         raise Terminated()

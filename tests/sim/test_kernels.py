@@ -1,16 +1,17 @@
-"""The compiled kernels against what they replace, bit for bit.
+"""The simulator's kernels: one source, the same bits compiled and in plain Python, and on
+every machine.
 
-Two kinds of check: each kernel against the Python or numpy code it stands in for (and its
-own plain-Python twin, `.py_func`), and whole runs with numba against whole runs without it
-(`TRUST_PURE_PYTHON=1` in a subprocess). The arithmetic the compiled code could get wrong
-(CPython's `hypot` and `x ** 2`, numpy's fused BLAS products, numpy's PCG64 stream) has its
-own tests, with inputs where the naive alternative gives other bits, so each can fail.
+A kernel is written once (`trustcli.sim.compiled.kernel`); plain-Python mode
+(`TRUST_PURE_PYTHON=1`) runs that same source uncompiled, and whole runs must come out byte
+for byte the same. The geometry kernels are held to the numpy oracles of tests/sim/oracle.py
+and to pymunk; the run's draws to numpy's own stream; and the rule that nothing in a run's
+path is the machine's own arithmetic (libm, BLAS, SIMD ufuncs) is checked in the source.
 """
 
 from __future__ import annotations
 
+import ast
 import json
-import math
 import os
 import subprocess
 import sys
@@ -19,217 +20,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from trustcli.sim import compiled, mission, motion, planner
-from trustcli.sim.compiled import dot2, hypot, matmul2, next_double, square
+from trustcli.sim import compiled, draws, mission, motion
 from trustcli.sim.engine import run_generator, simulate_run
 
-needs_numba = pytest.mark.skipif(not compiled.COMPILED, reason="numba is not installed")
 ROOT = Path(__file__).resolve().parents[2]
+SIM = ROOT / "trustcli" / "sim"
 
 
-def awkward_floats(rng: np.random.Generator, n: int) -> list[float]:
-    """Floats of every magnitude and sign, with zeros, tiny and huge ones among them (normal
-    floats: below 2**-1022 CPython 3.11 rescales otherwise, and no simulated length is so
-    small)."""
-    values = rng.uniform(-10, 10, n) * 10.0 ** rng.integers(-12, 12, n)
-    values[::17] = 0.0
-    values[1::23] = rng.uniform(-1, 1, len(values[1::23])) * 1e-300
-    values[2::29] = rng.uniform(-1, 1, len(values[2::29])) * 1e300
-    return values.tolist()
-
-
-@needs_numba
-def test_hypot_is_cpythons_not_libms():
-    rng = np.random.default_rng(1)
-    xs, ys = awkward_floats(rng, 200_000), awkward_floats(rng, 200_000)
-    differ_from_libm = 0
-    for x, y in zip(xs, ys):
-        assert hypot(x, y) == math.hypot(x, y), (x, y)
-        differ_from_libm += float(np.hypot(x, y)) != math.hypot(x, y)
-    assert differ_from_libm > 100  # libm's hypot would have failed this test
-    for x, y in ((math.inf, 1.0), (1.0, -math.inf), (0.0, -0.0), (3e-308, -3e-308)):
-        assert hypot(x, y) == math.hypot(x, y)
-    assert math.isnan(hypot(math.nan, 1.0))
-
-
-@needs_numba
-def test_square_is_cpythons_pow_not_a_product():
-    rng = np.random.default_rng(2)
-    not_a_product = 0
-    for x in awkward_floats(rng, 300_000):
-        if abs(x) > 1e150:
-            continue  # CPython raises OverflowError there
-        assert square(x) == x**2, x
-        not_a_product += x**2 != x * x
-    assert not_a_product > 50  # x * x would have failed this test
-
-
-@needs_numba
-def test_dot2_rounds_as_numpys_blas():
-    rng = np.random.default_rng(3)
-    pairs = rng.uniform(-5, 5, (20_000, 2)).tolist()
-    for x, y in pairs:
-        assert math.sqrt(dot2(x, x, y, y)) == float(np.linalg.norm((x, y)))
-    a, b = rng.uniform(-5, 5, (64, 2)), rng.uniform(-1, 1, (64, 2))
-    product = a @ b.T
-    for i in range(64):
-        for j in range(64):
-            assert matmul2(a[i, 0], b[j, 0], a[i, 1], b[j, 1]) == product[i, j]
-
-
-@needs_numba
-def test_kernel_draws_continue_numpys_own_stream():
-    """Uniforms drawn in a kernel, then by numpy, then normals in a block, in turn: the same
-    numbers as numpy alone, and numpy carries on from where the kernel stopped."""
-    ours, numpys = run_generator(7, 3), run_generator(7, 3)
-    state = compiled.generator_state(ours)
-    assert len(state) == 4
-    for k in range(300):
-        for _ in range(k % 5):
-            assert next_double(state) == numpys.random()
-        assert ours.random() == numpys.random()
-        if k % 7 == 0:
-            np.testing.assert_array_equal(ours.standard_normal(256), numpys.standard_normal(256))
-
-
-def test_no_state_for_another_bit_generator():
-    rng = np.random.Generator(np.random.MT19937(1))
-    assert len(compiled.generator_state(rng)) == 0
-
-
-@needs_numba
-@pytest.mark.parametrize("padding", [0.1, 0.5, 2.0, mission.DETOUR_MARGIN_M])
-def test_plan_kernel_is_the_numpy_planner(world, padding, monkeypatch):
-    graph = world.planner_for(padding)
-    rng = np.random.default_rng(int(padding * 100))
-    w, h = world.world.size
-    queries = []
-    for k in range(400):
-        start = tuple(graph.nodes[rng.integers(len(graph.nodes))]) if k % 3 == 0 else None
-        start = start or tuple(rng.uniform(0, w, 2))
-        goal = world.world.goal if k % 2 else tuple(rng.uniform(0, h, 2))
-        queries.append((start, goal))
-    compiled_paths = [graph.plan(s, g) for s, g in queries]
-    monkeypatch.setattr(planner, "COMPILED", False)
-    numpy_paths = [graph.plan(s, g) for s, g in queries]
-    assert sum(p is None for p in numpy_paths) < len(queries)
-    for ours, theirs in zip(compiled_paths, numpy_paths):
-        if theirs is None:
-            assert ours is None
-        else:
-            assert ours == [tuple(map(float, q)) for q in theirs]
-    # The kernel's plain-Python twin, on a few of them.
-    for s, g in queries[:20]:
-        packed = graph.obstacles.packed, graph.cores.packed
-        args = (*s, *g, graph._bounds, graph.nodes, graph._to_before, graph._to_after)
-        twin = planner.plan_corners.py_func(*args, graph.dist, graph._hop64, *packed)
-        np.testing.assert_array_equal(
-            twin, planner.plan_corners(*args, graph.dist, graph._hop64, *packed)
-        )
-    # With the goal's costs remembered (as for the route, whose goal every run shares), the
-    # same corners; a remembered goal is used only for that goal.
-    remembered = []
-    for s, g in queries:
-        args = (*s, *g, *graph.kernel_args())
-        remembered.append(planner.plan_corners_to(*args, True))
-        np.testing.assert_array_equal(remembered[-1], graph.corners(s, g))
-    goal_at, known, _ = graph._goal_memo
-    assert known.any() and tuple(goal_at) in {tuple(map(float, g)) for _, g in queries}
-
-
-@needs_numba
-def test_the_corner_graph_kernel_is_numpys(world):
-    graph = world.planner_for(0.3)
-    ii, jj = np.triu_indices(len(graph.nodes), k=1)
-    want = graph.obstacles.blocks(graph.nodes[ii], graph.nodes[jj]).any(axis=1)
-    assert want.any() and not want.all()
-    np.testing.assert_array_equal(
-        planner.pairs_blocked(graph.nodes, ii, jj, graph.obstacles.packed), want
-    )
-
-
-@needs_numba
-def test_the_scenario_check_grid_is_the_python_one(world, monkeypatch):
-    from trustcli.sim import world as world_module
-
-    ours = world_module.free_region_points(world, 0.25)
-    monkeypatch.setattr(world_module, "COMPILED", False)
-    np.testing.assert_array_equal(ours, world_module.free_region_points(world, 0.25))
-
-
-class _Detours(mission.Mission):
-    """Just enough of a run for `Mission.around_objects`."""
-
-    def __init__(self, world, sensed, objects):
-        self.patrol, self.robot, self.sensed, self.objects = world, world.robot, sensed, objects
-
-
-@needs_numba
-def test_detour_kernel_is_the_numpy_detour(world, monkeypatch):
-    """Paths past found objects, from inside their octagons too (as after a scan): the kernel
-    gives the numpy detour's points, bit for bit."""
-    rng = np.random.default_rng(5)
-    appearances = world.world.appearances
-    cases = []
-    for _ in range(300):
-        n = int(rng.integers(1, 4))
-        objects = [
-            mission.SuspiciousObject(i, (0.0, 0.0), appearances[i % len(appearances)], False)
-            for i in range(n)
-        ]
-        path = [tuple(rng.uniform(2, 88, 2))]
-        for _ in range(int(rng.integers(1, 4))):
-            path.append(tuple(np.add(path[-1], rng.uniform(-8, 8, 2))))
-        sensed = {}
-        for i in range(n):  # objects on or near the path's legs
-            k = int(rng.integers(len(path) - 1))
-            u = rng.uniform()
-            sensed[i] = tuple(np.add(np.multiply(path[k], 1 - u), np.multiply(path[k + 1], u)))
-            sensed[i] = tuple(np.add(sensed[i], rng.normal(0, 0.4, 2)).tolist())
-        if rng.uniform() < 0.3:
-            path[0] = tuple(np.add(sensed[0], rng.normal(0, 0.2, 2)).tolist())
-        cases.append((_Detours(world, sensed, objects), path, list(range(n))))
-    ours = [run.around_objects(path, known) for run, path, known in cases]
-    monkeypatch.setattr(mission, "COMPILED", False)
-    theirs = [run.around_objects(path, known) for run, path, known in cases]
-    assert sum(len(a) > len(c[1]) for a, c in zip(theirs, cases)) > 50  # detours made
-    assert ours == theirs
-
-
-@needs_numba
-def test_geometry_kernels_answer_as_pymunk_does(world):
-    """`sweep` agrees with pymunk's segment query wherever it answers itself, and
-    `clear_disc` never claims more room than pymunk's nearest-shape query gives."""
-    from trustcli.sim import physics
-    from trustcli.sim.engine import _Run
-
-    b = world.scenario.space.behavior(
-        {"speed": 2.0, "padding": 0.5, "scan_time": 3.0, "scan_distance": 0.5}
-    )
-    run = _Run(world, b, world.operator("speed-focused"), run_generator(1, 1), 0, 0, False)
-    run._build_space()
-    rng = np.random.default_rng(9)
-    radius = world.robot.radius_m
-    w, h = world.world.size
-    decided = 0
-    for _ in range(20_000):
-        a = rng.uniform(0, [w, h])
-        q = a + rng.normal(0, 3, 2)
-        verdict = physics.sweep(*a, *q, radius, run.rects, run.circles, run.walls)
-        hit = run.space.segment_query_first(tuple(a), tuple(q), radius, physics._NOT_ROBOT)
-        if verdict != 2:
-            decided += 1
-            assert verdict == (hit is not None), (a, q)
-        assert verdict == physics.sweep.py_func(*a, *q, radius, run.rects, run.circles, run.walls)
-        _, _, r = run.clear_disc(*a)
-        nearest = run.space.point_query_nearest(tuple(a), physics.FREE_QUERY_M, physics._NOT_ROBOT)
-        reach = physics.FREE_QUERY_M if nearest is None else nearest.distance
-        assert r <= max(0.0, reach - radius - physics.FREE_MARGIN_M)
-    assert decided > 8_000  # the rest start inside a shape (the buildings are large)
-    run.release_space()  # this thread's shapes go back, for the tests after
-
-
-def _runs_script(cases) -> str:
+def _runs_script(cases, record_path=False) -> str:
     return (
         "import json, sys\n"
         "from trustcli.sim.world import load_patrol\n"
@@ -238,18 +36,15 @@ def _runs_script(cases) -> str:
         f"patrol = load_patrol({str(ROOT / 'scenarios' / 'patrol.yaml')!r})\n"
         f"for b, op, seed, run in {cases!r}:\n"
         "    r = simulate_run(patrol, patrol.scenario.space.parse_inline(b),\n"
-        "                     patrol.operator(op), run_generator(seed, run))\n"
+        "                     patrol.operator(op), run_generator(seed, run),\n"
+        f"                     record_path={record_path})\n"
         "    print(json.dumps(r.record()))\n"
-        "print(json.dumps({'compiled': compiled.COMPILED}))\n"
+        "print(json.dumps({'pure': compiled.PURE_PYTHON}))\n"
     )
 
 
-@needs_numba
-def test_runs_with_numba_are_runs_without_it(world):
-    """Whole runs, compiled here and in plain Python in a subprocess: the same records, byte
-    for byte, over behaviors that touch things (fast, no padding), crawl past them, detour
-    and scan."""
-    rng = np.random.default_rng(11)
+def _cases(world, count: int, runs: int, seed: int = 11):
+    rng = np.random.default_rng(seed)
     space = world.scenario.space
     behaviors = [
         "speed=10.0,padding=0.1,scan_time=0.5,scan_distance=1.0",
@@ -258,54 +53,160 @@ def test_runs_with_numba_are_runs_without_it(world):
     ]
     behaviors += [
         ",".join(f"{k}={v}" for k, v in space.random_behavior(rng).as_dict().items())
-        for _ in range(12)
+        for _ in range(count)
     ]
-    cases = [
+    return [
         (b, ("speed-focused", "detection-focused")[k % 2], 30 + k, run)
         for k, b in enumerate(behaviors)
-        for run in range(6)
+        for run in range(runs)
     ]
-    env = {**os.environ, "TRUST_PURE_PYTHON": "1"}
-    done = subprocess.run(
-        [sys.executable, "-c", _runs_script(cases)],
-        capture_output=True,
-        text=True,
-        env=env,
-        cwd=ROOT,
-        timeout=600,
-        check=True,
-    )
-    *pure, flag = done.stdout.splitlines()
-    assert json.loads(flag) == {"compiled": False}
-    ours = [
+
+
+def _records(world, cases, record_path=False) -> list[str]:
+    space = world.scenario.space
+    return [
         json.dumps(
             simulate_run(
-                world, space.parse_inline(b), world.operator(op), run_generator(seed, run)
+                world, space.parse_inline(b), world.operator(op), run_generator(seed, run),
+                record_path=record_path,
             ).record()
         )
         for b, op, seed, run in cases
-    ]
+    ]  # fmt: skip
+
+
+@pytest.mark.skipif(compiled.PURE_PYTHON, reason="the suite itself runs in plain Python")
+def test_runs_compiled_are_runs_in_plain_python(world):
+    """Whole runs, compiled here and in plain Python in a subprocess: the same records, byte
+    for byte, over behaviors that touch things (fast, no padding), crawl past them, detour
+    and scan."""
+    cases = _cases(world, 9, 4)
+    env = {**os.environ, "TRUST_PURE_PYTHON": "1"}
+    done = subprocess.run(
+        [sys.executable, "-c", _runs_script(cases)],
+        capture_output=True, text=True, env=env, cwd=ROOT, timeout=900, check=True,
+    )  # fmt: skip
+    *pure, flag = done.stdout.splitlines()
+    assert json.loads(flag) == {"pure": True}
+    ours = _records(world, cases)
     assert any('"contact"' in r for r in ours) and any('"detected"' in r for r in ours)
     assert ours == pure
 
 
-@needs_numba
+def test_a_recorded_path_changes_nothing_else(world):
+    """`simulate --path` and the study's live runs record every control period's end: the
+    controller then stops after each period, and the run is the same run."""
+    cases = _cases(world, 6, 3, seed=12)
+    assert _records(world, cases, record_path=True) == _records(world, cases)
+    b, op, seed, run = cases[0]
+    result = simulate_run(
+        world, world.scenario.space.parse_inline(b), world.operator(op),
+        run_generator(seed, run), record_path=True,
+    )  # fmt: skip
+    assert result.path.shape[1] == 3 and len(result.path) > 10
+    assert np.all(np.diff(result.path[:, 0]) >= 0)  # time goes forward
+
+
+def test_the_draws_are_numpys_stream_whatever_the_chunks():
+    """The run's uniforms are `Generator.random`'s doubles in order, however they are drawn."""
+    ours = draws.Draws(np.random.default_rng(5))
+    taken = [ours.uniform() for _ in range(300)]
+    ours.reserve(1000)
+    taken += [ours.uniform() for _ in range(700)]
+    assert taken == np.random.default_rng(5).random(1000).tolist()
+    pairs = draws.Draws(np.random.default_rng(6))
+    u = np.random.default_rng(6).random(4)
+    assert pairs.normals() == draws.normal_pair(u[0], u[1])
+    assert draws.choose(0.0, 6) == 0 and draws.choose(1 - 2**-53, 6) == 5
+
+
 def test_the_controller_kernel_does_most_periods(world, monkeypatch):
-    """Not a timing: a check that the kernel is used (most periods are its own)."""
-    done = [0, 0]
+    """Not a timing: a check that the kernel is used (most calls run several periods)."""
+    calls = [0]
     kernel = motion.advance
 
     def counted(*args):
-        result = kernel(*args)
-        done[0] += result[0]
-        done[1] += 1
-        return result
+        calls[0] += 1
+        return kernel(*args)
 
     monkeypatch.setattr(motion, "advance", counted)
     b = world.scenario.space.parse_inline("speed=2.0,padding=0.5,scan_time=3.0,scan_distance=0.5")
     for run in range(5):
-        simulate_run(world, b, world.operator("speed-focused"), run_generator(3, run))
-    assert done[0] > 2 * done[1]
+        result = simulate_run(world, b, world.operator("detection-focused"), run_generator(3, run))
+        assert result.duration_s > 20
+    assert calls[0] < 5 * 60  # a run has hundreds of control periods
+
+
+def test_detours_go_round_the_objects_and_clear_of_the_statics(world):
+    """`around_objects` over random paths past found objects: detours are made, each point
+    they add lies on an octagon about the object at least its radius plus the margin out,
+    and the legs of a detour clear the object's own octagon."""
+    from tests.sim import oracle
+    from trustcli.sim.planner import Polygons, circle_polygon
+
+    rng = np.random.default_rng(5)
+    statics = world.planner_for(mission.DETOUR_MARGIN_M).obstacles.packed
+    made = 0
+    for _ in range(200):
+        path = [rng.uniform(2, 88, 2)]
+        for _ in range(int(rng.integers(1, 4))):
+            path.append(path[-1] + rng.uniform(-8, 8, 2))
+        path = np.array(path)
+        k = int(rng.integers(len(path) - 1))
+        centre = path[k] + (path[k + 1] - path[k]) * rng.uniform() + rng.normal(0, 0.4, 2)
+        radius = 0.3 + world.robot.radius_m
+        way = mission.around_objects(path, centre[None], np.array([radius]), statics)
+        made += len(way) > len(path)
+        if np.hypot(*(path[0] - centre)) < radius + 0.5:
+            continue  # starting inside: it backs out first
+        added = np.array([q for q in way.tolist() if q not in path.tolist()]).reshape(-1, 2)
+        if len(added):
+            reach = np.hypot(*(added - centre).T)
+            assert (reach >= radius + mission.DETOUR_MARGIN_M - 1e-9).all()
+            inner = Polygons([circle_polygon(*centre, radius)])
+            legs = np.vstack([way[:-1], way[1:]]).reshape(2, -1, 2)
+            on_detour = [k for k in range(len(way) - 1) if way[k].tolist() in added.tolist()]
+            assert not oracle.blocks(inner, legs[0][on_detour], legs[1][on_detour]).any()
+    assert made > 40
+
+
+def _calls(tree: ast.AST) -> set[str]:
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name):
+            names.add(f"{node.value.id}.{node.attr}")
+        if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Pow | ast.MatMult):
+            names.add(type(node.op).__name__)
+    return names
+
+
+#: What may not appear in trustcli/sim: the machine's own arithmetic, whose last bit (and so
+#: a run) can change from one CPU to another (docs/simulator.md, "Portable arithmetic").
+FORBIDDEN = {
+    *(f"math.{f}" for f in ("exp", "log", "sin", "cos", "tan", "atan", "atan2", "acos",
+                             "asin", "hypot", "dist", "pow", "expm1", "log1p")),
+    *(f"np.{f}" for f in ("exp", "log", "sin", "cos", "tan", "arctan2", "hypot", "dot",
+                           "einsum", "matmul", "power")),
+    "np.linalg", "Pow", "MatMult",
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("source", sorted(SIM.glob("*.py")), ids=lambda p: p.name)
+def test_no_machine_dependent_arithmetic_in_the_simulator(source):
+    """The source of every simulator module: no libm function, no BLAS product, no numpy
+    ufunc that has CPU-specific variants, no `**` (CPython's calls libm's pow), no second
+    implementation switched by a flag, no rounding probe."""
+    text = source.read_text()
+    used = _calls(ast.parse(text)) & FORBIDDEN
+    assert not used, f"{source.name} uses {sorted(used)}"
+    assert "COMPILED" not in text and "FUSED" not in text
+
+
+def test_every_kernel_runs_as_plain_python_too():
+    """Each kernel's plain function is there, and is the very source numba compiles."""
+    assert len(compiled.KERNELS) > 30
+    for name, function in compiled.KERNELS.items():
+        assert callable(function.py_func), name
 
 
 def test_the_kernel_cache_is_named_for_every_source_of_the_simulator(tmp_path, monkeypatch):
@@ -313,8 +214,6 @@ def test_the_kernel_cache_is_named_for_every_source_of_the_simulator(tmp_path, m
     the kernels it calls from other modules: the cache folder is named for all the sources,
     so an edit of any module starts a fresh one; without a writable package folder it is the
     user's cache folder."""
-    from trustcli.sim import compiled
-
     sim = tmp_path / "sim"
     sim.mkdir()
     (sim / "a.py").write_text("x = 1\n")

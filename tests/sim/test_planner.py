@@ -1,4 +1,5 @@
-"""The planner's geometry against plain, one-pair-at-a-time references."""
+"""The planner's kernels against plain, one-pair-at-a-time references and the numpy oracle
+(tests/sim/oracle.py)."""
 
 from __future__ import annotations
 
@@ -9,6 +10,8 @@ import math
 import numpy as np
 import pytest
 
+from tests.sim import oracle
+from trustcli.sim import planner
 from trustcli.sim.planner import (
     _EPS,
     Polygons,
@@ -17,6 +20,28 @@ from trustcli.sim.planner import (
     path_length,
     rect_polygon,
 )
+
+
+def kernel_blocks(polygons: Polygons, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(S, P) bool from the `segment_blocks` kernel, one pair at a time."""
+    axes, below_at, above_at, vertices, _ = polygons.packed
+    return np.array(
+        [
+            [planner.segment_blocks(*p, *q, k, axes, below_at, above_at, vertices)
+             for k in range(len(polygons.polygons))]
+            for p, q in zip(a.tolist(), b.tolist())
+        ],
+        dtype=bool,
+    ).reshape(len(a), len(polygons.polygons))  # fmt: skip
+
+
+def kernel_inside(polygons: Polygons, points: np.ndarray) -> np.ndarray:
+    axes, below_at, above_at, _, _ = polygons.packed
+    return np.array(
+        [[planner.point_inside(*p, k, axes, below_at, above_at)
+          for k in range(len(polygons.polygons))] for p in points.tolist()],
+        dtype=bool,
+    )  # fmt: skip
 
 
 def reference_blocks(a, b, polygon) -> bool:
@@ -55,35 +80,27 @@ def test_blocks_agrees_with_the_one_pair_reference(shapes):
     corners = np.vstack(shapes)
     a = np.vstack([rng.uniform(0, 11, (300, 2)), corners, corners])
     b = np.vstack([rng.uniform(0, 11, (300, 2)), np.roll(corners, 3, axis=0), corners[::-1]])
-    got = Polygons(shapes).blocks(a, b)
+    got = kernel_blocks(Polygons(shapes), a, b)
     want = np.array([[reference_blocks(p, q, s) for s in shapes] for p, q in zip(a, b)])
     assert got.any() and not got.all()
     np.testing.assert_array_equal(got, want)
-
-
-def test_given_sides_give_the_same_answer(shapes):
-    polygons = Polygons(shapes)
-    rng = np.random.default_rng(8)
-    a, b = rng.uniform(0, 11, (50, 2)), rng.uniform(0, 11, (50, 2))
-    np.testing.assert_array_equal(
-        polygons.blocks(a, b, polygons.sides(a), polygons.sides(b)), polygons.blocks(a, b)
-    )
+    np.testing.assert_array_equal(oracle.blocks(Polygons(shapes), a, b), want)
 
 
 def test_running_along_an_edge_or_through_a_corner_is_not_blocked(shapes):
     square = Polygons([rect_polygon([0, 0, 1, 1])])
     a = np.array([[-1.0, 0.0], [-1.0, 1.0], [0.5, -1.0]])
     b = np.array([[2.0, 0.0], [1.0, -1.0], [0.5, 2.0]])
-    assert square.blocks(a, b).ravel().tolist() == [False, False, True]
+    assert kernel_blocks(square, a, b).ravel().tolist() == [False, False, True]
 
 
-def test_inside_is_contains(shapes):
+def test_point_inside_is_the_oracles(shapes):
     polygons = Polygons(shapes)
     rng = np.random.default_rng(9)
     points = np.vstack([rng.uniform(0, 11, (400, 2)), np.vstack(shapes)])
-    inside = Polygons.inside(polygons.sides(points))
-    np.testing.assert_array_equal(inside, np.array([polygons.contains(p) for p in points]))
-    assert inside.any()
+    inside = kernel_inside(polygons, points)
+    np.testing.assert_array_equal(inside, oracle.inside(oracle.sides(polygons, points)))
+    assert inside.any() and not inside.all()
 
 
 def reference_shortest(graph: VisibilityGraph, start, goal) -> float:
@@ -103,7 +120,7 @@ def reference_shortest(graph: VisibilityGraph, start, goal) -> float:
                 continue
             if any(reference_blocks(points[u], points[v], s) for s in graph.obstacles.polygons):
                 continue
-            through = d + float(np.linalg.norm(points[v] - points[u]))
+            through = d + math.hypot(*(points[v] - points[u]))
             if through < dist[v] - 1e-12:
                 dist[v] = through
                 heapq.heappush(queue, (through, v))
@@ -119,35 +136,20 @@ def assert_plans_are_clear_and_shortest(shapes, size: float, seed: int, count: i
     checked = 0
     while checked < count:
         start, goal = rng.uniform(0, size, 2), rng.uniform(0, size, 2)
-        if polygons.contains(start).any() or polygons.contains(goal).any():
+        if kernel_inside(polygons, np.stack([start, goal])).any():
             continue
         path = graph.plan(start, goal)
         want = reference_shortest(graph, start, goal)
         assert (path is None) == (want == math.inf)
         if path is not None:
             points = np.asarray(path)
-            assert not polygons.blocks(points[:-1], points[1:]).any()
+            assert not kernel_blocks(polygons, points[:-1], points[1:]).any()
             assert path_length(path) == pytest.approx(want, abs=1e-9)
             checked += 1
 
 
 def test_plans_are_clear_and_shortest(shapes):
     assert_plans_are_clear_and_shortest(shapes, 11, seed=10, count=12)
-
-
-def test_one_segment_and_one_point_in_plain_floats_agree_with_numpy(shapes):
-    polygons = Polygons(shapes)
-    rng = np.random.default_rng(11)
-    corners = np.vstack(shapes)
-    a = np.vstack([rng.uniform(0, 11, (300, 2)), corners])
-    b = np.vstack([rng.uniform(0, 11, (300, 2)), np.roll(corners, 5, axis=0)])
-    blocked = polygons.blocks(a, b)
-    for p, q, row in zip(a, b, blocked):
-        assert polygons.blocking(tuple(p), tuple(q)) == np.flatnonzero(row).tolist()
-    inside = Polygons.inside(polygons.sides(a))
-    for p, row in zip(a, inside):
-        assert polygons.holding(tuple(p)) == set(np.flatnonzero(row).tolist())
-    assert blocked.any() and inside.any()
 
 
 def test_touching_obstacles_still_give_shortest_paths():
@@ -169,12 +171,40 @@ def test_passing_over_non_tangent_corners_changes_no_plan(world):
         graph = world.planner_for(padding)
         queries = [(p, goal) for p in points] + list(itertools.pairwise(points))
         fast = [graph.plan(s, g) for s, g in queries]
-        every = VisibilityGraph(graph.obstacles.polygons, graph.bounds, graph.cores.polygons)
-        every._cost_from = lambda point, sides, every, graph=every: VisibilityGraph._cost_from(
-            graph, point, sides, every=True
-        )
-        assert [every.plan(s, g) for s, g in queries] == fast
+        assert [oracle.plan(graph, s, g, every=True) for s, g in queries] == fast
         assert sum(len(p or []) > 2 for p in fast) > 100
+
+
+@pytest.mark.parametrize("padding", [0.1, 0.5, 2.0, 0.15])
+def test_the_plan_kernel_is_the_numpy_oracle(world, padding):
+    """Random queries over the shipped map (a third from corners, half to the goal): the
+    kernel's paths are the oracle's, point for point; a remembered goal (the route's, which
+    every run shares) gives the same corners."""
+    graph = world.planner_for(padding)
+    rng = np.random.default_rng(int(padding * 100))
+    w, h = world.world.size
+    queries = []
+    for k in range(300):
+        start = tuple(graph.nodes[rng.integers(len(graph.nodes))]) if k % 3 == 0 else None
+        start = start or tuple(rng.uniform(0, w, 2))
+        goal = world.world.goal if k % 2 else tuple(rng.uniform(0, h, 2))
+        queries.append((start, goal))
+    ours = [graph.plan(s, g) for s, g in queries]
+    assert sum(p is None for p in ours) < len(queries)
+    assert ours == [oracle.plan(graph, s, g) for s, g in queries]
+    for s, g in queries:
+        remembered = planner.plan_corners_to(*s, *g, *graph.kernel_args(), True)
+        np.testing.assert_array_equal(remembered, graph.corners(s, g))
+
+
+def test_the_corner_graph_is_the_oracles(world):
+    graph = world.planner_for(0.3)
+    ii, jj = np.triu_indices(len(graph.nodes), k=1)
+    want = oracle.blocks(graph.obstacles, graph.nodes[ii], graph.nodes[jj]).any(axis=1)
+    assert want.any() and not want.all()
+    np.testing.assert_array_equal(
+        planner.pairs_blocked(graph.nodes, ii, jj, graph.obstacles.packed), want
+    )
 
 
 def test_nearer_than_is_the_clearance_compared(world):

@@ -14,7 +14,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from trustcli.sim import engine, motion, physics
+from trustcli.sim import physics
 from trustcli.sim.campaign import simulate
 from trustcli.sim.engine import run_generator, simulate_run
 
@@ -88,9 +88,8 @@ def test_free_motion_off_pymunk_is_pymunk_bit_for_bit(world, monkeypatch):
         ], steps[0]
 
     free, free_steps = records()
-    # Every period by `follow` itself (the controller kernel drifts too), every one stepped.
-    monkeypatch.setattr(motion, "COMPILED", False)
-    monkeypatch.setattr(engine._Run, "drift", lambda self, *args: None)
+    # Every manoeuvring period stepped by pymunk: as if a contact were always still cached.
+    monkeypatch.setattr(physics, "PERSISTENCE", 10**12)
     stepped, all_steps = records()
     assert free == stepped
     assert any('"contact"' in r for r in stepped)
@@ -202,21 +201,6 @@ def test_the_operators_find_different_behaviors_trustworthy(world):
         return mean(results, lambda r: r.completed)
 
     assert completed("detection-focused") > completed("speed-focused") + 0.5
-
-
-def test_choosing_a_region_by_area_is_numpys_choice(world):
-    """place_objects draws a region as Generator.choice(p=…) does, without calling it."""
-    import bisect
-
-    rects = np.array([r for _, r in world.world.regions], dtype=float)
-    areas = (rects[:, 2] - rects[:, 0]) * (rects[:, 3] - rects[:, 1])
-    p = areas / areas.sum()
-    cdf = p.cumsum()
-    cdf = (cdf / cdf[-1]).tolist()
-    ours, numpys = np.random.default_rng(3), np.random.default_rng(3)
-    for _ in range(5000):
-        assert bisect.bisect_right(cdf, ours.random()) == int(numpys.choice(len(rects), p=p))
-    assert ours.random() == numpys.random()
 
 
 def test_the_lent_static_shapes_step_as_new_ones(world):

@@ -81,7 +81,7 @@ def test_the_stream_plays_the_run_and_a_click_cuts_it(client):
     frames = [data for kind, data in stream[1:]]
     assert frames[-1]["end"] and frames[0]["t"] == 0.0
     times = [f["t"] for f in frames]
-    assert times == sorted(times) and len(frames) > 3
+    assert times == sorted(times) and len(frames) >= 3  # 25 s of the run a frame, at 500×
     assert sum(len(f["events"]) for f in frames) == frames[-1]["seen"]
     # A resumed stream starts where it is asked to, with every event up to there.
     later = events(client, token, "p0", start=frames[2]["t"])
@@ -89,7 +89,7 @@ def test_the_stream_plays_the_run_and_a_click_cuts_it(client):
     assert later[1][1]["seen"] == frames[2]["seen"] == len(later[1][1]["events"])
     page = client.post(f"/api/s/{token}/watched", json={"run": "p0"}).json()
     assert page["phase"] == "run" and page["run"] == "m0"
-    frame = events(client, token, "m0")[3][1]
+    frame = events(client, token, "m0")[2][1]  # inside the run (the last frame is its end)
     page = client.post(
         f"/api/s/{token}/interrupt",
         json={
@@ -101,7 +101,7 @@ def test_the_stream_plays_the_run_and_a_click_cuts_it(client):
             "text": "too slow",
         },
     ).json()
-    assert page["phase"] == "questionnaire"
+    assert page.get("phase") == "questionnaire", page
     driver = client.app.state.driver
     run = driver.store.logged(token, "session-event")[-1]
     assert run["event"] == "run" and run["record"]["by"] == "human"

@@ -16,6 +16,7 @@ Every random draw comes from the run's generator, in a fixed order, so a run is 
 from __future__ import annotations
 
 import functools
+import hashlib
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -23,11 +24,11 @@ from typing import Any
 import numpy as np
 
 from trustcli.core.behavior import Behavior
-from trustcli.sim.compiled import generator_state
+from trustcli.sim.draws import Draws
 from trustcli.sim.mission import Mission, SuspiciousObject, place_objects
 from trustcli.sim.motion import BRAKE_SHARE, Motion
 from trustcli.sim.operator import COMPLETED, FAILED, INTERRUPTED, Interruption, Watching
-from trustcli.sim.perception import Perception, _Noise
+from trustcli.sim.perception import Perception
 from trustcli.sim.physics import Physics
 from trustcli.sim.world import OperatorModel, Patrol
 
@@ -140,32 +141,28 @@ class _Run(Mission, Motion, Perception, Watching, Physics):
         self.robot, self.sensor, self.timing = patrol.robot, patrol.sensor, patrol.timing
         self.planner = patrol.planner_for(self.padding)
         self.brake = BRAKE_SHARE * self.robot.max_acceleration_mps2
-        self.noise = _Noise(rng)
-        #: The generator's state, for kernels to draw from in place (`compiled.generator_state`).
-        self.pcg = generator_state(rng)
-        #: What `follow` reads of the run (and the controller kernel, packed in `constants`),
-        #: set by the first `follow`.
-        self.follow_constants: tuple | None = None
+        #: The run's random numbers: every draw of the run, in order (`draws.Draws`).
+        self.draws = Draws(rng)
+        #: What the controller kernel reads of the run, packed by the first `follow`.
         self.constants: np.ndarray | None = None
 
-        self.objects = place_objects(patrol, rng)
+        self.objects = place_objects(patrol, self.draws)
         self.object_xy = np.array(
             [(*o.position, o.appearance.visibility) for o in self.objects], dtype=float
         ).reshape(-1, 3)
-        n = len(self.objects)
-        self.detected = [False] * n
-        self.in_range = [False] * n
-        self.missed_flags = [False] * n
         #: Per object, as kernels read it: 0 unnoticed, 1 unnoticed in range, 2 detected or missed.
-        self.sensing = np.zeros(n, dtype=np.int64)
+        self.sensing = np.zeros(len(self.objects), dtype=np.int64)
+        self.detected: set[int] = set()
+        self.missed: set[int] = set()
         self.classified: dict[int, str] = {}
         self.queue: list[int] = []
         #: Where the robot believes each detected object is (its camera's estimate).
         self.sensed: dict[int, tuple[float, float]] = {}
         self.refined: set[int] = set()
-        #: Where the camera last looked at every object, and how far the robot may move from
-        #: there before any unnoticed object can come into range [m] (see `sense`).
-        self.sense_slack = (0.0, 0.0, -math.inf)
+        #: Where the camera last looked at every object, how far the robot may move from
+        #: there before any unnoticed object can come into range, and the slack of an update
+        #: under way [m] (see `perception.camera`).
+        self.sense_slack = (0.0, 0.0, -math.inf, math.inf)
 
         self.t = 0.0
         self.stepped_s = 0.0
@@ -194,7 +191,7 @@ class _Run(Mission, Motion, Perception, Watching, Physics):
             outcome=outcome,
             duration_s=self.t,
             contacts=self.contacts,
-            missed=sum(self.missed_flags),
+            missed=len(self.missed),
             false_positives=self.false_positives,
             false_negatives=self.false_negatives,
             classified=len(self.classified),
@@ -231,3 +228,52 @@ def run_generator(seed: int, run: int) -> np.random.Generator:
     """The generator of run number `run` of a campaign seeded `seed`: independent of every
     other run and of how many workers share the campaign."""
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(run,)))
+
+
+#: Behaviors whose runs reach every kernel a run calls: fast with no padding (contacts,
+#: pymunk), slow and careful (approaches, scans, detours), and one recorded period by period.
+_WARM_UP = (
+    ("speed=10.0,padding=0.1,scan_time=0.5,scan_distance=1.0", False),
+    ("speed=2.0,padding=0.5,scan_time=3.0,scan_distance=0.5", False),
+    ("speed=0.5,padding=2.0,scan_time=5.0,scan_distance=0.25", True),
+)
+
+
+def _machine() -> str:
+    """What numba compiles for: the CPU it targets and its features."""
+    import llvmlite.binding
+    import numba
+
+    cpu = numba.config.CPU_NAME or llvmlite.binding.get_host_cpu_name()
+    features = numba.config.CPU_FEATURES or llvmlite.binding.get_host_cpu_features().flatten()
+    return hashlib.sha256(f"{cpu} {features}".encode()).hexdigest()[:16]
+
+
+def compile_kernels(note=None) -> bool:
+    """Compile the simulator's kernels into their cache (`compiled.CACHE`) unless this
+    machine's are there already, saying so first through `note` ("compiling the simulator,
+    first run only"). Call it in the parent before workers start: they then load the machine
+    code from the cache instead of each compiling it. Returns whether it compiled."""
+    from trustcli.files.io import shipped
+    from trustcli.sim.compiled import CACHE, PURE_PYTHON
+    from trustcli.sim.world import load_patrol
+
+    if PURE_PYTHON:
+        return False
+    stamp = CACHE / f"compiled-{_machine()}"
+    if stamp.exists():
+        return False
+    if note is not None:
+        note("compiling the simulator, first run only")
+    patrol = load_patrol(shipped("scenarios/patrol.yaml"))
+    operator = patrol.operator("speed-focused")
+    for k, (behavior, record_path) in enumerate(_WARM_UP):
+        chosen = patrol.scenario.space.parse_inline(behavior)
+        for run in range(3):
+            simulate_run(patrol, chosen, operator, run_generator(k, run), record_path=record_path)
+    try:
+        stamp.parent.mkdir(parents=True, exist_ok=True)
+        stamp.touch()
+    except OSError:  # a cache that cannot be written: numba compiles in memory every time
+        pass
+    return True

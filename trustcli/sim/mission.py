@@ -9,32 +9,25 @@ robot has found added here.
 
 from __future__ import annotations
 
-import bisect
-import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
 
-from trustcli.sim.compiled import (
-    COMPILED,
-    dot2,
-    generator_state,
-    hypot,
-    kernel,
-    matmul2,
-    next_double,
-)
-from trustcli.sim.motion import ARRIVE_M, STRAIGHT_RAD, _Path, path_arrays
+from trustcli.sim.arith import atan2, cos, hypot, normal_pair, sin
+from trustcli.sim.compiled import kernel
+from trustcli.sim.draws import Draws
+from trustcli.sim.motion import ARRIVE_M, _Path, path_arrays
 from trustcli.sim.operator import COMPLETED
+from trustcli.sim.physics import _point_segment
 from trustcli.sim.planner import (
     _BOX,
     _EPS,
-    Polygons,
+    COS_PI_8,
+    OCTAGON_DIRECTIONS,
     VisibilityGraph,
     boxes_apart,
-    circle_polygon,
     plan_corners_to,
     point_inside,
     segment_blocks,
@@ -43,10 +36,13 @@ from trustcli.sim.world import Appearance, Patrol, nearer_than_kernel
 
 #: The least room a detour round a found object keeps, beyond the robot's radius [m].
 DETOUR_MARGIN_M = 0.15
-#: The sides of an object tried in turn to scan it from, relative to the robot's side [rad].
+#: The sides of an object tried in turn to scan it from, relative to the robot's side, in
+#: eighths of a half turn: 0, +1, −1, +2, −2, …, +8 (π/8 each) [rad].
 APPROACH_TURNS = tuple(
     sign * k * math.pi / 8 for k in range(9) for sign in ((1,) if k in (0, 8) else (1, -1))
 )
+#: Tries of the rejection sampling of one object's place, at most.
+_PLACE_TRIES = 10_000
 
 
 @dataclass(frozen=True, slots=True)
@@ -59,65 +55,57 @@ class SuspiciousObject:
     dangerous: bool
 
 
-def place_objects(patrol: Patrol, rng: np.random.Generator) -> tuple[SuspiciousObject, ...]:
-    """The run's objects: each in a region chosen in proportion to its area, uniformly within
-    it, clear of obstacles and of the others (rejection sampling)."""
+def place_objects(patrol: Patrol, draws: Draws) -> tuple[SuspiciousObject, ...]:
+    """The run's objects: each with an appearance drawn uniformly and a hidden label, in a
+    region chosen in proportion to its area, uniformly within it, clear of obstacles and of
+    the others (rejection sampling, by `_place`)."""
     world = patrol.world
     if "regions" not in patrol._arrays:
         rects = np.array([r for _, r in world.regions], dtype=float)
         areas = (rects[:, 2] - rects[:, 0]) * (rects[:, 3] - rects[:, 1])
-        # A region by area is numpy's `rng.choice(len(rects), p=areas / areas.sum())`, done
-        # as numpy does it (one uniform draw against the normalised cumulative sum; a test
-        # holds the two equal) without its per-call checks.
-        cdf = (areas / areas.sum()).cumsum()
-        cdf = cdf / cdf[-1]
-        patrol._arrays["regions"] = (rects, cdf, rects.tolist(), cdf.tolist())
-    rects, cdf_array, corners, cdf = patrol._arrays["regions"]
+        cdf = np.cumsum(areas) / float(np.cumsum(areas)[-1])
+        patrol._arrays["regions"] = (rects, cdf)
+    rects, cdf = patrol._arrays["regions"]
     objects: list[SuspiciousObject] = []
-    pcg = generator_state(rng)
     placed = np.empty((world.object_count, 2))
     shapes, boxes = patrol.obstacle_arrays()
     for index in range(world.object_count):
-        appearance = world.appearances[int(rng.integers(len(world.appearances)))]
-        dangerous = bool(rng.random() < world.p_dangerous)
-        if pcg.shape[0]:  # the rejection sampling below, by a kernel drawing from `rng`
-            found, x, y = _place(
-                pcg, cdf_array, rects, world.clearance_m + appearance.radius_m,
-                world.separation_m, placed[:index], shapes, boxes,
+        appearance = world.appearances[draws.index(len(world.appearances))]
+        dangerous = draws.uniform() < world.p_dangerous
+        margin = world.clearance_m + appearance.radius_m
+        while True:
+            status, x, y = _place(
+                draws.u, draws.at, cdf, rects, margin, world.separation_m, placed[:index],
+                shapes, boxes,
             )  # fmt: skip
-            if not found:  # pragma: no cover - the scenario check guarantees room
-                raise RuntimeError("no room for the objects")
-            placed[index] = x, y
-            objects.append(SuspiciousObject(index, (x, y), appearance, dangerous))
-            continue
-        for _ in range(10_000):
-            x0, y0, x1, y1 = corners[bisect.bisect_right(cdf, rng.random())]
-            point = (x0 + (x1 - x0) * rng.random(), y0 + (y1 - y0) * rng.random())
-            if patrol.nearer_than(point, world.clearance_m + appearance.radius_m):
-                continue
-            if any(math.dist(point, o.position) < world.separation_m for o in objects):
-                continue
-            break
-        else:  # pragma: no cover - the scenario check guarantees room
+            if status != 1:
+                break
+            draws.more()
+        if status == 2:  # pragma: no cover - the scenario check guarantees room
             raise RuntimeError("no room for the objects")
-        objects.append(
-            SuspiciousObject(index, (float(point[0]), float(point[1])), appearance, dangerous)
-        )
+        placed[index] = x, y
+        objects.append(SuspiciousObject(index, (x, y), appearance, dangerous))
     return tuple(objects)
 
 
 @kernel
-def _place(pcg, cdf, rects, margin, separation, placed, shapes, boxes):
-    """`place_objects`' rejection sampling of one object's position, its draws from the PCG64
-    state `pcg` (as `rng.random()` makes them): (found, x, y)."""
-    for _ in range(10_000):
-        u = next_double(pcg)
-        k = 0  # bisect_right(cdf, u)
-        while k < cdf.shape[0] and cdf[k] <= u:
-            k += 1
-        x0, y0, x1, y1 = rects[k, 0], rects[k, 1], rects[k, 2], rects[k, 3]
-        x = x0 + (x1 - x0) * next_double(pcg)
-        y = y0 + (y1 - y0) * next_double(pcg)
+def _place(u, at, cdf, rects, margin, separation, placed, shapes, boxes):
+    """One object's place by rejection sampling, three uniforms from `u` at `at` a try: a
+    region by `cdf` (the regions' cumulative share of the area), a point uniformly in it,
+    kept when it is `margin` clear of every obstacle and `separation` from every `placed`
+    one [m]. Returns (0, x, y) when placed; (1, 0, 0) when the draws ran out (nothing used:
+    call again with more); (2, 0, 0) when _PLACE_TRIES tries found no room."""
+    k = at[0]
+    for _ in range(_PLACE_TRIES):
+        if k + 3 > u.shape[0]:
+            return 1, 0.0, 0.0
+        r = 0
+        while r < cdf.shape[0] - 1 and cdf[r] <= u[k]:
+            r += 1
+        x0, y0, x1, y1 = rects[r, 0], rects[r, 1], rects[r, 2], rects[r, 3]
+        x = x0 + (x1 - x0) * u[k + 1]
+        y = y0 + (y1 - y0) * u[k + 2]
+        k += 3
         if nearer_than_kernel(x, y, margin, False, shapes, boxes):
             continue
         clear = True
@@ -126,8 +114,10 @@ def _place(pcg, cdf, rects, margin, separation, placed, shapes, boxes):
                 clear = False
                 break
         if clear:
-            return True, x, y
-    return False, 0.0, 0.0
+            at[0] = k
+            return 0, x, y
+    at[0] = k
+    return 2, 0.0, 0.0
 
 
 class Mission:
@@ -141,8 +131,7 @@ class Mission:
             self.path_log.append((0.0, *self.patrol.world.start))
         while self.end is None:
             if self.queue:
-                here = self.position()
-                i = min(self.queue, key=lambda j: math.dist(here, self.sensed[j]))
+                i = min(self.queue, key=self.distance_to)
                 self.queue.remove(i)
                 self.event("approach", object=i)
                 if self.approach(i) == "arrived":
@@ -157,97 +146,46 @@ class Mission:
                 self.at_goal()
         return self.result()
 
+    def distance_to(self, i: int) -> float:
+        """How far object i is from the robot, as the robot believes [m]."""
+        sx, sy = self.sensed[i]
+        return hypot(self.x - sx, self.y - sy)
+
     def plan(self, goal, kind: str, target: int | None = None) -> _Path | None:
         """A path from here to `goal`: to the route's end ("route") or to an object ("object"),
-        around the objects the robot has found (all but the `target` it is going to scan)."""
-        if COMPILED and type(self.planner) is VisibilityGraph:
-            return self._plan_compiled(goal, kind, target)
-        points = self.planner.plan(self.position(), tuple(goal))
-        if points is None:
-            return None
-        # The robot's estimate of where it is on the map is off, the more so the faster it
-        # goes; it drives the planned path displaced by that error, while what it sees
-        # (objects, and the spot to scan one from) it places relative to itself.
-        sigma = self.robot.position_error_m + self.robot.position_error_s * self.cap
-        dx, dy = sigma * self.noise.normal(), sigma * self.noise.normal()
-        last = len(points) - 1 if kind == "object" else len(points)
-        points = [points[0]] + [
-            (x - dx, y - dy) if k < last else (x, y) for k, (x, y) in enumerate(points) if k > 0
-        ]
-        known = [i for i in self.sensed if i != target]
-        if known:
-            points = self.around_objects(points, known)
-        tolerance = self.robot.goal_tolerance_m if kind == "route" else ARRIVE_M
-        return _Path(points, self.cap, self.robot.corner_speed_mps, kind, tolerance)
+        around the objects the robot has found (all but the `target` it is going to scan).
 
-    def _plan_compiled(self, goal, kind: str, target: int | None) -> _Path | None:
-        """`plan` with the planner's corners, the displacement, the detours and the path's
-        numbers each computed by a kernel: the same path, bit for bit."""
+        The robot's estimate of where it is on the map is off, the more so the faster it
+        goes; it drives the planned path displaced by that error, while what it sees
+        (objects, and the spot to scan one from) it places relative to itself (`route`)."""
         x, y = self.position()
         gx, gy = float(goal[0]), float(goal[1])
-        robot, noise = self.robot, self.noise
+        robot = self.robot
         sigma = robot.position_error_m + robot.position_error_s * self.cap
         known = [i for i in self.sensed if i != target]
         found = np.array([self.sensed[i] for i in known], dtype=float).reshape(-1, 2)
         radii = np.array([self.objects[i].appearance.radius_m + robot.radius_m for i in known])
         statics = self.patrol.planner_for(DETOUR_MARGIN_M).obstacles.packed
         tolerance = robot.goal_tolerance_m if kind == "route" else ARRIVE_M
-        # One kernel call: the corners, then (with the two normals drawn next) the path.
-        status, kept, segments, cumulative, end_speeds = plan_path(
-            x, y, gx, gy, self.planner.kernel_args(), noise.block, noise.used(), sigma,
-            kind == "object", found, radii, statics, self.cap, robot.corner_speed_mps,
-        )  # fmt: skip
-        if status == 2:
-            return None
-        if status == 0:
-            noise.skip(2)
-            return _Path.from_arrays(kept, segments, cumulative, end_speeds, kind, tolerance)
-        # The drawn normals ran out: the same steps, one call each, with new draws.
-        corners = self.planner.corners((x, y), (gx, gy))
-        dx, dy = sigma * noise.normal(), sigma * noise.normal()
-        points = route_points(
-            x, y, gx, gy, self.planner.nodes, corners, dx, dy, kind == "object", found, radii,
-            statics,
-        )  # fmt: skip
-        return _Path.from_points(points, self.cap, robot.corner_speed_mps, kind, tolerance)
-
-    def around_objects(self, points: list, known: list[int]) -> list:
-        """The planned path with a detour round each found object it would run into.
-
-        The planner's corner graph holds only the static obstacles (it is shared by every run
-        with this padding); the few objects found in a run are skirted here instead, along
-        the shorter way round each one's octagon. Padding is how far the robot keeps from
-        obstacles; a suspicious object is something it drives up to on purpose, so the room
-        kept round one is a fixed margin, and a detour is checked against the static
-        obstacles grown by the robot's radius and that margin alone.
-        """
-        margins = (2 * DETOUR_MARGIN_M, DETOUR_MARGIN_M)
-        statics = self.patrol.planner_for(DETOUR_MARGIN_M).obstacles
-        if COMPILED:
-            found = np.array([self.sensed[i] for i in known], dtype=float)
-            radii = np.array(
-                [self.objects[i].appearance.radius_m + self.robot.radius_m for i in known]
-            )
-            way = around_objects(np.array(points, dtype=float), found, radii, statics.packed)
-            return list(map(tuple, way.tolist()))
-        result = [(float(points[0][0]), float(points[0][1]))]
-        for q in points[1:]:
-            b = (float(q[0]), float(q[1]))
-            for i in known:
-                centre = self.sensed[i]
-                radius = self.objects[i].appearance.radius_m + self.robot.radius_m
-                widest = (radius + margins[0]) / math.cos(math.pi / 8)
-                if _segment_distance(result[-1], b, centre) >= widest:
-                    continue  # far from this leg: nothing to go round
-                for margin in margins:
-                    clearance = radius + margin
-                    octagon = Polygons([circle_polygon(*centre, clearance)])
-                    detour = _detour(result[-1], b, octagon, statics, centre, clearance)
-                    if detour is not None:
-                        result.extend(detour)
-                        break
-            result.append(b)
-        return result
+        draws = self.draws
+        draws.reserve(2)
+        to_object = kind == "object"
+        if type(self.planner) is VisibilityGraph:
+            planned, *path = plan_path(
+                x, y, gx, gy, self.planner.kernel_args(), draws.u, draws.at, sigma, to_object,
+                found, radii, statics, self.cap, robot.corner_speed_mps,
+            )  # fmt: skip
+            if not planned:
+                return None
+        else:  # a planner of the user's own (`PLANNERS`): its points, then the same kernels
+            points = self.planner.plan((x, y), (gx, gy))
+            if points is None:
+                return None
+            path = route(
+                np.array(points, dtype=float).reshape(-1, 2), draws.u, draws.at, sigma,
+                to_object, found, radii, statics, self.cap, robot.corner_speed_mps,
+            )  # fmt: skip
+        return _Path(*path, kind, tolerance)
 
     def approach_points(self, i: int) -> Iterator[tuple[float, float]]:
         """Where the robot may stand to scan object i: scan_distance from its surface as the
@@ -255,11 +193,11 @@ class Mission:
         skipping spots too close to an obstacle for the robot to stand on."""
         sx, sy = self.sensed[i]
         x, y = self.position()
-        facing = math.atan2(y - sy, x - sx)
+        facing = atan2(y - sy, x - sx)
         reach = self.objects[i].appearance.radius_m + self.scan_distance + self.robot.radius_m
         for turn in APPROACH_TURNS:
             angle = facing + turn
-            point = (sx + reach * math.cos(angle), sy + reach * math.sin(angle))
+            point = (sx + reach * cos(angle), sy + reach * sin(angle))
             if not self.patrol.nearer_than(
                 point, self.robot.radius_m + DETOUR_MARGIN_M, inclusive=True
             ):
@@ -299,13 +237,14 @@ class Mission:
         self.t = finish
         if self.end is not None:
             return
-        gap = max(0.0, math.dist((x, y), o.position) - self.robot.radius_m - o.appearance.radius_m)
+        ox, oy = o.position
+        gap = max(0.0, hypot(x - ox, y - oy) - self.robot.radius_m - o.appearance.radius_m)
         classifier = self.patrol.classifier
         if o.dangerous:
             p_wrong = classifier.p_false_negative(self.scan_time, gap, o.appearance.trace)
         else:
             p_wrong = classifier.p_false_positive(self.scan_time, gap, o.appearance.clutter)
-        wrong = self.rng.random() < p_wrong
+        wrong = self.draws.uniform() < p_wrong
         said = "harmless" if o.dangerous == wrong else "dangerous"
         self.classified[i] = said
         self.event("classified", object=i, said=said, gap_m=round(gap, 3), correct=not wrong)
@@ -322,8 +261,8 @@ class Mission:
     def at_goal(self) -> None:
         """At the goal the operator checks every object: one never scanned was missed."""
         for i in range(len(self.objects)):
-            if i not in self.classified and not self.missed_flags[i]:
-                self.missed_flags[i] = True
+            if i not in self.classified and i not in self.missed:
+                self.missed.add(i)
                 self.sensing[i] = 2
                 self.event("missed", object=i)
                 if self.watch("missed"):
@@ -338,116 +277,15 @@ class Mission:
             self.fail("objects left unclassified or misclassified")
 
 
-def _segment_distance(
-    a: tuple[float, float], b: tuple[float, float], p: tuple[float, float]
-) -> float:
-    """Distance from point p to the segment a–b [m]."""
-    dx, dy = b[0] - a[0], b[1] - a[1]
-    length2 = dx * dx + dy * dy
-    u = 0.0
-    if length2 > 0:
-        u = min(max(((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2, 0.0), 1.0)
-    return math.hypot(p[0] - (a[0] + u * dx), p[1] - (a[1] + u * dy))
-
-
-@functools.cache
-def _legs(n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Index pairs (i < j) over {0: a, 1 … n-2: a polygon's corners in order, n-1: b} of the
-    legs a detour may take: a or b with anything, and each polygon edge."""
-    pairs = [(0, j) for j in range(1, n)] + [(i, n - 1) for i in range(1, n - 1)]
-    pairs += [(i, i + 1) for i in range(1, n - 2)] + [(1, n - 2)]
-    ii, jj = np.array(pairs).T
-    return ii, jj
-
-
-def _detour(
-    a: tuple[float, float],
-    b: tuple[float, float],
-    octagon: Polygons,
-    statics: Polygons,
-    centre: tuple[float, float],
-    clearance: float,
-) -> list[tuple[float, float]] | None:
-    """Points to pass through on the way a → b round the `octagon` (circumscribing
-    `clearance` about `centre`): [] when the segment a → b is clear of it; else the shortest
-    way round it that is clear of the static obstacles, after first backing straight out when
-    a is inside it (as after a scan, standing at the object); None when there is none.
-
-    The way round is a shortest path over {a, the octagon's corners, b}: ten points, so the
-    visibility test is one vectorised call and the search a few steps of Dijkstra's.
-    """
-    out = []
-    ax, ay = a[0] - centre[0], a[1] - centre[1]
-    # np.linalg.norm, not math.hypot: they differ in the last bit, and a run follows its bits.
-    reach = float(np.linalg.norm((ax, ay)))
-    corner = clearance / math.cos(math.pi / 8)  # the octagon's corners are this far out
-    if reach < corner:
-        ux, uy = (ax / reach, ay / reach) if reach > 1e-9 else (1.0, 0.0)
-        a = (centre[0] + ux * corner * 1.01, centre[1] + uy * corner * 1.01)
-        out.append(a)
-    if not octagon.blocking(a, b):
-        return out
-    points = np.vstack([a, octagon.polygons[0], b])
-    n = len(points)
-    # The legs worth testing: from a or to b, a → b, and along the octagon's edges; a chord
-    # between corners that are not neighbours crosses the octagon.
-    ii, jj = _legs(n)
-    lengths = np.linalg.norm(points[ii] - points[jj], axis=1)
-    below, above = octagon.sides(points)
-    open_ = ~octagon.blocks(points[ii], points[jj], (below[ii], above[ii]), (below[jj], above[jj]))[
-        :, 0
-    ]
-    ii, jj, lengths = ii[open_], jj[open_], lengths[open_]
-    # Legs may start at a or end at b inside a static margin, as the planner's own legs do.
-    below, above = statics.sides(points)
-    in_statics = statics.blocks(
-        points[ii], points[jj], (below[ii], above[ii]), (below[jj], above[jj])
-    )
-    inside = Polygons.inside((below, above))
-    in_statics[ii == 0] &= ~inside[0]
-    in_statics[jj == n - 1] &= ~inside[-1]
-    clear = ~in_statics.any(axis=1)
-    weights = [[math.inf] * n for _ in range(n)]
-    for i, j, length in zip(ii[clear].tolist(), jj[clear].tolist(), lengths[clear].tolist()):
-        weights[i][j] = weights[j][i] = length
-    # Dijkstra's over ten points: nearest unsettled point first, the lowest index on a tie.
-    dist = [math.inf] * n
-    dist[0] = 0.0
-    previous = [-1] * n
-    done = [False] * n
-    for _ in range(n):
-        u, nearest = -1, math.inf
-        for v in range(n):
-            if not done[v] and (u < 0 or dist[v] < nearest):
-                u, nearest = v, dist[v]
-        if not math.isfinite(nearest):
-            break
-        done[u] = True
-        for v in range(n):
-            through = dist[u] + weights[u][v]
-            if through < dist[v]:
-                dist[v], previous[v] = through, u
-    if not math.isfinite(dist[-1]):
-        return None
-    via, node = [], previous[-1]
-    while node > 0:
-        via.append((float(points[node][0]), float(points[node][1])))
-        node = previous[node]
-    return out + via[::-1]
-
-
-#: The octagon's corner directions, as `circle_polygon` computes them (numpy's cos and sin).
-_OCTAGON_COS, _OCTAGON_SIN = (
-    (f(np.arange(8) * (math.pi / 4) + math.pi / 8)) for f in (np.cos, np.sin)
-)
-_COS_PI_8 = math.cos(math.pi / 8)
+#: The octagon's corner directions, as `circle_polygon` computes them.
+_OCTAGON_COS, _OCTAGON_SIN = OCTAGON_DIRECTIONS[:, 0].copy(), OCTAGON_DIRECTIONS[:, 1].copy()
 
 
 @kernel
 def _octagon(cx, cy, clearance, cos8, sin8):
-    """`Polygons([circle_polygon(cx, cy, clearance)])` packed, as (vertices, axes, below_at,
-    above_at, box): the same numbers, bit for bit."""
-    big = clearance / _COS_PI_8
+    """The octagon circumscribing `clearance` about (cx, cy), packed as `Polygons` packs
+    `circle_polygon(cx, cy, clearance)`: (vertices, axes, below_at, above_at, box)."""
+    big = clearance / COS_PI_8
     vertices = np.empty((8, 2))
     for k in range(8):
         vertices[k, 0] = cx + big * cos8[k]
@@ -462,7 +300,7 @@ def _octagon(cx, cy, clearance, cos8, sin8):
     for k in range(8):
         low, high = math.inf, -math.inf
         for v in range(8):
-            proj = matmul2(vertices[v, 0], axes[k, 0], vertices[v, 1], axes[k, 1])
+            proj = vertices[v, 0] * axes[k, 0] + vertices[v, 1] * axes[k, 1]
             low, high = min(low, proj), max(high, proj)
         below_at[0, k], above_at[0, k] = low + _EPS, high - _EPS
     box = (
@@ -475,16 +313,24 @@ def _octagon(cx, cy, clearance, cos8, sin8):
 
 
 @kernel
-def _detour_kernel(ax, ay, bx, by, cx, cy, clearance, statics):
-    """`_detour` round the octagon circumscribing `clearance` about (cx, cy): (found, the
-    points to pass through)."""
+def detour(ax, ay, bx, by, cx, cy, clearance, statics):
+    """The way a → b round the octagon circumscribing `clearance` about (cx, cy):
+    (found, the points to pass through). None to pass when the segment a → b is clear of
+    it; else the shortest way round it that is clear of the `statics` (packed `Polygons`),
+    after first backing straight out when a is inside it (as after a scan, standing at the
+    object); not found when there is none.
+
+    The way round is a shortest path over {a, the octagon's corners, b}: ten points, and
+    only the legs a detour can take are tested (from a, to b, along the octagon's edges: a
+    chord between corners that are not neighbours crosses the octagon); Dijkstra's over
+    them, the nearest unsettled point first and the lowest index on a tie."""
     vertices, axes, below_at, above_at, box = _octagon(
         cx, cy, clearance, _OCTAGON_COS, _OCTAGON_SIN
     )
     out = np.empty((0, 2))
     rx, ry = ax - cx, ay - cy
-    reach = math.sqrt(dot2(rx, rx, ry, ry))
-    corner = clearance / _COS_PI_8
+    reach = hypot(rx, ry)
+    corner = clearance / COS_PI_8
     if reach < corner:
         ux, uy = (rx / reach, ry / reach) if reach > 1e-9 else (1.0, 0.0)
         ax, ay = cx + ux * corner * 1.01, cy + uy * corner * 1.01
@@ -508,7 +354,7 @@ def _detour_kernel(ax, ay, bx, by, cx, cy, clearance, statics):
         inside_b[p] = point_inside(bx, by, p, s_axes, s_below, s_above)
     weights = np.full((n, n), math.inf)
     for leg in range(25):
-        # The legs `_legs(10)` lists, in its order: a → anything, anything → b, the edges.
+        # a → anything, anything → b, the edges.
         if leg < 9:
             i, j = 0, leg + 1
         elif leg < 17:
@@ -527,14 +373,13 @@ def _detour_kernel(ax, ay, bx, by, cx, cy, clearance, statics):
             if (i == 0 and inside_a[p]) or (j == n - 1 and inside_b[p]):
                 continue
             if boxes_apart(lox, hix, loy, hiy, s_boxes, p):
-                continue  # apart: cannot block it (`Polygons.blocking`)
+                continue  # apart: cannot block it
             if segment_blocks(pix, piy, pjx, pjy, p, s_axes, s_below, s_above, s_vertices):
                 clear = False
                 break
         if clear:
             dx, dy = points[i, 0] - points[j, 0], points[i, 1] - points[j, 1]
             weights[i, j] = weights[j, i] = math.sqrt(dx * dx + dy * dy)
-    # Dijkstra's over ten points: nearest unsettled point first, the lowest index on a tie.
     dist = np.full(n, math.inf)
     dist[0] = 0.0
     previous = np.full(n, -1, dtype=np.int64)
@@ -566,25 +411,11 @@ def _detour_kernel(ax, ay, bx, by, cx, cy, clearance, statics):
 
 
 @kernel
-def _segment_distance_kernel(ax, ay, bx, by, px, py):
-    """`_segment_distance` in plain floats."""
-    dx, dy = bx - ax, by - ay
-    length2 = dx * dx + dy * dy
-    u = 0.0
-    if length2 > 0:
-        u = min(max(((px - ax) * dx + (py - ay) * dy) / length2, 0.0), 1.0)
-    return hypot(px - (ax + u * dx), py - (ay + u * dy))
-
-
-@kernel
-def plan_path(
-    sx, sy, gx, gy, graph, normals, used, sigma, to_object, found, radii, statics, cap, corner
-):
+def plan_path(sx, sy, gx, gy, graph, u, at, sigma, to_object, found, radii, statics, cap, corner):
     """`Mission.plan` from (sx, sy) to (gx, gy) over the planner's `graph` (its
-    `kernel_args`), with the displacement drawn as sigma × the two normals after `used` in
-    `normals`: (status, then the path's points, segments, cumulative and end speeds as
-    `path_arrays` gives them). Status 0: a path, the two normals used; 2: no path, none
-    drawn; 1: a path, but the normals ran out (nothing else is returned)."""
+    `kernel_args`), displaced by sigma × two normals from the uniforms `u` at `at` (two must
+    be left): (found, then the path's points, segments, cumulative and end speeds as
+    `path_arrays` gives them). No path takes no draws."""
     bounds, nodes, to_before, to_after, dist, hop, obstacles, cores, memo = graph
     corners = plan_corners_to(
         sx, sy, gx, gy, bounds, nodes, to_before, to_after, dist, hop, obstacles, cores, memo,
@@ -592,52 +423,68 @@ def plan_path(
     )  # fmt: skip
     none = np.empty((0, 2)), np.empty((0, 5)), np.empty(0), np.empty(0)
     if corners[0] == 2:
-        return 2, none[0], none[1], none[2], none[3]
-    if used + 2 > normals.shape[0]:
-        return 1, none[0], none[1], none[2], none[3]
-    dx, dy = sigma * normals[used], sigma * normals[used + 1]
-    points = route_points(sx, sy, gx, gy, nodes, corners, dx, dy, to_object, found, radii, statics)
-    kept, segments, cumulative, end_speeds = path_arrays(points, cap, corner, STRAIGHT_RAD)
-    return 0, kept, segments, cumulative, end_speeds
+        return False, none[0], none[1], none[2], none[3]
+    points = corner_points(sx, sy, gx, gy, nodes, corners)
+    return True, *route(points, u, at, sigma, to_object, found, radii, statics, cap, corner)
 
 
 @kernel
-def route_points(sx, sy, gx, gy, nodes, corners, dx, dy, to_object, found, radii, statics):
-    """The points `Mission.plan` drives through, from the planner's `corners` (see
-    `VisibilityGraph.corners`, never "no path") between (sx, sy) and (gx, gy): each after the
-    start displaced by (−dx, −dy), the last too unless `to_object`; round the `found` objects
-    (k, 2) of `radii` (k,) when there are any."""
+def corner_points(sx, sy, gx, gy, nodes, corners):
+    """The points of a planned path from the planner's `corners` (see
+    `VisibilityGraph.corners`, never "no path") between (sx, sy) and (gx, gy)."""
     inner = corners.shape[0] - 1 if corners[0] == 1 else 0
     points = np.empty((inner + 2, 2))
     points[0, 0], points[0, 1] = sx, sy
     for k in range(inner):
         node = corners[k + 1]
-        points[k + 1, 0], points[k + 1, 1] = nodes[node, 0] - dx, nodes[node, 1] - dy
-    if to_object:
-        points[inner + 1, 0], points[inner + 1, 1] = gx, gy
-    else:
-        points[inner + 1, 0], points[inner + 1, 1] = gx - dx, gy - dy
-    if found.shape[0] == 0:
-        return points
-    return around_objects(points, found, radii, statics)
+        points[k + 1, 0], points[k + 1, 1] = nodes[node, 0], nodes[node, 1]
+    points[inner + 1, 0], points[inner + 1, 1] = gx, gy
+    return points
+
+
+@kernel
+def route(points, u, at, sigma, to_object, found, radii, statics, cap, corner):
+    """The path the robot drives for the planned `points` (n, 2): each after the start
+    displaced by sigma × two normals from `u` at `at` (the robot's error about where it is on
+    the map), the last too unless `to_object` (what it sees it places relative to itself);
+    round the `found` objects (k, 2) of `radii` (k,); as `path_arrays` gives it."""
+    k = at[0]
+    zx, zy = normal_pair(u[k], u[k + 1])
+    at[0] = k + 2
+    dx, dy = sigma * zx, sigma * zy
+    points = points.copy()
+    last = points.shape[0] - 1 if to_object else points.shape[0]
+    for q in range(1, last):
+        points[q, 0], points[q, 1] = points[q, 0] - dx, points[q, 1] - dy
+    if found.shape[0]:
+        points = around_objects(points, found, radii, statics)
+    return path_arrays(points, cap, corner)
 
 
 @kernel
 def around_objects(points, found, radii, statics):
-    """`Mission.around_objects` over the path `points` (n, 2), round the objects found at
-    `found` (k, 2) with their radii plus the robot's (k,): the path with its detours."""
+    """The path `points` (n, 2) with a detour round each found object it would run into:
+    `found` (k, 2) where the robot believes them, `radii` (k,) theirs plus the robot's.
+
+    The planner's corner graph holds only the static obstacles (it is shared by every run
+    with this padding); the few objects found in a run are skirted here instead, along
+    the shorter way round each one's octagon. Padding is how far the robot keeps from
+    obstacles; a suspicious object is something it drives up to on purpose, so the room
+    kept round one is a fixed margin (twice DETOUR_MARGIN_M, else DETOUR_MARGIN_M), and a
+    detour is checked against the static obstacles grown by the robot's radius and that
+    margin alone (`statics`)."""
     margins = (2 * DETOUR_MARGIN_M, DETOUR_MARGIN_M)
     result = [(points[0, 0], points[0, 1])]
     for q in range(1, points.shape[0]):
         bx, by = points[q, 0], points[q, 1]
         for i in range(found.shape[0]):
             cx, cy = found[i, 0], found[i, 1]
-            widest = (radii[i] + margins[0]) / _COS_PI_8
+            widest = (radii[i] + margins[0]) / COS_PI_8
             ax, ay = result[-1]
-            if _segment_distance_kernel(ax, ay, bx, by, cx, cy) >= widest:
+            if _point_segment(cx, cy, ax, ay, bx, by) >= widest:
                 continue  # far from this leg: nothing to go round
             for margin in margins:
-                ok, way = _detour_kernel(ax, ay, bx, by, cx, cy, radii[i] + margin, statics)
+                ok, way = detour(ax, ay, bx, by, cx, cy, radii[i] + margin, statics)
                 if ok:
                     for k in range(way.shape[0]):
                         result.append((way[k, 0], way[k, 1]))

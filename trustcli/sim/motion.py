@@ -2,23 +2,26 @@
 
 While the robot manoeuvres (accelerates, brakes, turns) it is stepped at the scenario's time
 step, with the controller and the camera updated every control period: away from every
-shape the free body's motion is integrated here with Chipmunk's own arithmetic (`drift`), bit
-for bit, and pymunk steps it only near something (`physics`). While it cruises straight at
-its capped speed no force acts (actuation noise scales with the commanded force, so it is
-zero too) and nothing can be hit (a sweep checks), so it is moved in closed form to the next
-point where anything changes: an object coming into sensor range, braking for a bend, a
-change of ground, the operator's time limit.
+shape the free body's motion is integrated here with Chipmunk's own arithmetic, bit for bit,
+and pymunk steps it only near something (`physics`). While it cruises straight at its capped
+speed no force acts (actuation noise scales with the commanded force, so it is zero too) and
+nothing can be hit (a sweep checks), so it is moved in closed form to the next point where
+anything changes: an object coming into sensor range, braking for a bend, a change of
+ground, the operator's time limit.
+
+The controller is one kernel, `advance`; `Motion.follow` calls it and does what needs Python:
+pymunk's steps, the camera's events, the clock and the log.
 """
 
 from __future__ import annotations
 
-import bisect
-import itertools
 import math
 
 import numpy as np
 
-from trustcli.sim.compiled import COMPILED, hypot, kernel, next_double, square
+from trustcli.sim.arith import cos, hypot, normal_pair, sin
+from trustcli.sim.compiled import kernel
+from trustcli.sim.perception import camera
 from trustcli.sim.physics import (
     _DISC_SLACK,
     FREE_MARGIN_M,
@@ -36,336 +39,136 @@ CRUISE_MPS, CRUISE_M = 0.02, 0.03
 BRAKE_SHARE = 0.7
 #: Nearer than this to an object it is about to scan, the robot locates it again [m].
 REFINE_M = 2.0
-#: A path bend smaller than this is driven through without slowing [rad].
-STRAIGHT_RAD = math.radians(15)
-#: Why the `advance` kernel stopped, when the path's end or a check is why.
-ARRIVED, STUCK, CHECK = 1, 2, 3
+#: A path bend smaller than this is driven through without slowing [rad] ...
+STRAIGHT_RAD = math.pi / 12
+#: ... that is, one whose segments' directions have a dot product above cos 15°, written
+#: with sqrt alone so that it is the same double everywhere: (√6 + √2) / 4.
+COS_STRAIGHT = (math.sqrt(6.0) + math.sqrt(2.0)) / 4.0
+#: Why the `advance` kernel stopped, when the path's end, a check or its draws are why.
+ARRIVED, STUCK, CHECK, NEED_DRAWS = 1, 2, 3, 4
+#: The most uniforms one control period takes: two for the actuation noise's normals, then
+#: one per object for the camera (`advance` stops before a period when fewer are left).
+PERIOD_DRAWS = 2
 #: `advance`'s `refine_at` when there is no target to locate again.
 _NO_TARGET = np.zeros(3)
 _NO_TARGET.flags.writeable = False
 
 
 class _Path:
-    """A polyline with what the controller asks of it: progress, lookahead, braking.
+    """A polyline as the controller reads it (`path_arrays`): its points, per segment k the
+    start (ax, ay), unit direction (ux, uy) and length, the arc length at each point, and
+    the speed allowed through each later point; what kind of path it is, how near its end
+    counts as there, and which segment the robot is on."""
 
-    Plain floats, not numpy: the controller asks these questions every control period about
-    a path of a handful of points, where numpy's per-call cost would dominate.
-    """
+    __slots__ = ("cumulative", "end", "end_speeds", "kind", "points", "segment", "segments",
+                 "tolerance", "total")  # fmt: skip
 
-    def __init__(self, points, cap: float, corner: float, kind: str, tolerance: float):
-        pts = [(float(points[0][0]), float(points[0][1]))]
-        for q in points[1:]:
-            q = (float(q[0]), float(q[1]))
-            if math.dist(q, pts[-1]) > 1e-9:
-                pts.append(q)
-        if len(pts) == 1:
-            pts.append(pts[0])
-        self.points = pts
-        #: Where the path ends.
-        self.end = pts[-1]
+    def __init__(self, points, segments, cumulative, end_speeds, kind: str, tolerance: float):
+        self.points, self.segments = points, segments
+        self.cumulative, self.end_speeds = cumulative, end_speeds
         self.kind, self.tolerance = kind, tolerance
-        #: Per segment k: start (ax, ay), unit direction (ux, uy), length.
-        self.segments = []
-        self.cumulative = [0.0]
-        for (ax, ay), (bx, by) in itertools.pairwise(pts):
-            length = math.hypot(bx - ax, by - ay)
-            ux, uy = ((bx - ax) / length, (by - ay) / length) if length > 0 else (1.0, 0.0)
-            self.segments.append((ax, ay, ux, uy, length))
-            self.cumulative.append(self.cumulative[-1] + length)
-        self.total = self.cumulative[-1]
-        # The speed allowed through each later point: full speed for a slight bend, the
-        # corner speed for a real one; a stop at the end.
-        self.end_speeds = []
-        for k in range(1, len(self.segments)):
-            cos = (
-                self.segments[k - 1][2] * self.segments[k][2]
-                + self.segments[k - 1][3] * self.segments[k][3]
-            )
-            straight = math.acos(max(-1.0, min(1.0, cos))) < STRAIGHT_RAD
-            self.end_speeds.append(cap if straight else min(cap, corner))
-        self.end_speeds.append(0.0)
+        self.total = float(cumulative[-1])
+        self.end = (float(points[-1, 0]), float(points[-1, 1]))
         self.segment = 0
-        self._arrays = None
 
     @classmethod
-    def from_points(
-        cls, points: np.ndarray, cap: float, corner: float, kind: str, tolerance: float
-    ) -> _Path:
-        """The path through `points` (n, 2), its segments and speeds computed by the
-        `path_arrays` kernel: the same numbers as `_Path(points, …)`, bit for bit."""
-        return cls.from_arrays(*path_arrays(points, cap, corner, STRAIGHT_RAD), kind, tolerance)
-
-    @classmethod
-    def from_arrays(cls, points, segments, cumulative, end_speeds, kind, tolerance) -> _Path:
-        """The path `path_arrays` describes."""
-        path = cls.__new__(cls)
-        path.kind, path.tolerance = kind, tolerance
-        path.total = float(cumulative[-1])
-        path.end = (float(points[-1, 0]), float(points[-1, 1]))
-        path.segment = 0
-        path._arrays = (segments, cumulative, end_speeds)
-        path._points = points
-        return path
-
-    def __getattr__(self, name: str):
-        """The lists a path made `from_points` has only as arrays, made when first asked for
-        (most such paths are driven by the kernels alone)."""
-        if name in ("points", "segments", "cumulative", "end_speeds"):
-            segments, cumulative, end_speeds = self.__dict__["_arrays"]
-            self.points = self.__dict__["_points"].tolist()
-            self.segments, self.cumulative = segments.tolist(), cumulative.tolist()
-            self.end_speeds = end_speeds.tolist()
-            return self.__dict__[name]
-        raise AttributeError(name)
-
-    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(segments, cumulative, end speeds) as arrays, for the kernels."""
-        if self._arrays is None:
-            self._arrays = (
-                np.array(self.segments, dtype=float).reshape(-1, 5),
-                np.array(self.cumulative, dtype=float),
-                np.array(self.end_speeds, dtype=float),
-            )
-        return self._arrays
-
-    def locate(self, x: float, y: float) -> tuple[float, float]:
-        """Arc length of the point of the path nearest (x, y), searching from the current
-        segment forward (never back), and the distance to it."""
-        # Clamps are written out, not min(max(…)): this runs every control period.
-        best_s, best_d, best_k = 0.0, math.inf, self.segment
-        segments = self.segments
-        for k in range(self.segment, min(self.segment + 3, len(segments))):
-            ax, ay, ux, uy, length = segments[k]
-            u = (x - ax) * ux + (y - ay) * uy
-            if u < 0.0:
-                u = 0.0
-            elif u > length:
-                u = length
-            d = math.hypot(x - ax - u * ux, y - ay - u * uy)
-            if d < best_d - 1e-9:
-                best_s, best_d, best_k = self.cumulative[k] + u, d, k
-        self.segment = best_k
-        return best_s, best_d
-
-    def point_at(self, s: float) -> tuple[float, float]:
-        if s < 0.0:
-            s = 0.0
-        elif s > self.total:
-            s = self.total
-        k = min(bisect.bisect_right(self.cumulative, s) - 1, len(self.segments) - 1)
-        ax, ay, ux, uy, _ = self.segments[k]
-        u = s - self.cumulative[k]
-        return ax + u * ux, ay + u * uy
-
-    def allowed_speed(self, s: float, brake: float) -> float:
-        """The fastest speed at arc length s from which every later bend and the end can still
-        be taken at its speed, braking at `brake` [m/s²]."""
-        best = math.inf
-        cumulative, end_speeds = self.cumulative, self.end_speeds
-        for k in range(self.segment, len(self.segments)):
-            ahead = cumulative[k + 1] - s
-            if ahead >= -1e-9:
-                speed = math.sqrt(end_speeds[k] ** 2 + 2 * brake * (ahead if ahead > 0.0 else 0.0))
-                if speed < best:
-                    best = speed
-                if best * best < 2 * brake * ahead:
-                    break  # every later point is further than `best` needs to stop from
-        return best
-
-    def cruise_room(self, s: float, cap: float, brake: float) -> float:
-        """How far past s the allowed speed stays at least `cap` [m]."""
-        best = math.inf
-        for k in range(self.segment, len(self.segments)):
-            ahead = self.cumulative[k + 1] - s
-            if ahead > 0:
-                end = min(self.end_speeds[k], cap)
-                best = min(best, ahead - (cap * cap - end * end) / (2 * brake))
-        return best if best < math.inf else 0.0
+    def through(cls, points: np.ndarray, cap: float, corner: float, kind: str, tolerance: float):
+        """The path through `points` (n, 2) at the speed cap `cap` and corner speed `corner`
+        [m/s]."""
+        return cls(*path_arrays(points, cap, corner), kind, tolerance)
 
 
 class Motion:
-    """Driving (a mixin of `_Run`): follow a path, cruise, drift."""
-
-    def ground_factor(self, x: float, y: float) -> float:
-        factor = 1.0
-        for g in self.patrol.world.ground:
-            x0, y0, x1, y1 = g.rect
-            if x0 <= x <= x1 and y0 <= y <= y1:
-                factor = min(factor, g.speed_factor)
-        return factor
-
-    def distance_to_ground_edge(self, x: float, y: float, ux: float, uy: float) -> float:
-        best = math.inf
-        for g in self.patrol.world.ground:
-            x0, y0, x1, y1 = g.rect
-            for p, u, edges in ((x, ux, (x0, x1)), (y, uy, (y0, y1))):
-                if abs(u) > 1e-12:
-                    for edge in edges:
-                        s = (edge - p) / u
-                        if s > 1e-9:
-                            best = min(best, s)
-        return best
+    """Driving (a mixin of `_Run`): follow a path."""
 
     def follow(self, path: _Path, target: int | None = None) -> str:
         """Drive along `path`. Returns why it stopped: "arrived" at its end, "ended" (the run
         ended on the way), "detected" (an object found while on the route), or "refine" (on the
         way to the `target` object: close enough to locate it again, or another object found,
         so the rest of the way is planned again)."""
-        if self.follow_constants is None:
-            self.follow_constants = self._follow_constants()
-        (control, substeps, dt, a_max, mass, tau, noise, stuck_after, brake, top, look_s,
-         look_min) = self.follow_constants  # fmt: skip
-        ex, ey = path.end
-        last_progress_t, last_progress_s = self.t, -math.inf
+        if self.constants is None:
+            self.constants = self._constants()
+        control, substeps, dt = self.control
         known = len(self.sensed)
-        x, y, vx, vy = self.x, self.y, self.vx, self.vy
-        # Looked up once: the loop runs every control period.
-        locate, point_at, allowed_speed = path.locate, path.point_at, path.allowed_speed
-        ground_factor, drift = self.ground_factor, self.drift
-        normal = self.noise.normal
-        tolerance, total = path.tolerance, path.total
-        fast = COMPILED and not self.record_path
-        if fast:
-            # The run's constants, with this path's tolerance, end and length.
-            constants = self.constants.copy()
-            constants[13:17] = (tolerance, ex, ey, total)
-            arrays = path.arrays()
-            world = self.kernel_world
-            if target is not None and target not in self.refined:
-                refine_at = np.array([*self.objects[target].position, 1.0])
-            else:
-                refine_at = _NO_TARGET
+        # The run's constants, with this path's tolerance, end and length.
+        constants = self.constants.copy()
+        constants[13:17] = (path.tolerance, *path.end, path.total)
+        arrays = (path.segments, path.cumulative, path.end_speeds)
+        if target is not None and target not in self.refined:
+            refine_at = np.array([*self.objects[target].position, 1.0])
+        else:
+            refine_at = _NO_TARGET
+        # A recorded path has every control period's end: one period a call.
+        limit = 1 if self.record_path else 1 << 40
+        draws = self.draws
+        last = np.array([self.t, -math.inf])  # the last progress: when [s], where [m]
         while True:
-            if fast:
-                x, y, vx, vy, last_progress_t, last_progress_s, resume, force, ending = (
-                    self.advance(
-                        path, arrays, constants, world, refine_at, last_progress_t, last_progress_s
-                    )
-                )
-                if ending == ARRIVED:
-                    self.vx, self.vy = 0.0, 0.0
-                    return "arrived"
-                if ending == STUCK:
-                    self.fail("stuck")
-                    return "ended"
-                if ending == CHECK:
-                    why = self.after_period(path, target, known)
-                    if why is not None:
-                        return why
-                    continue
-                if resume is not None:
-                    # The kernel stopped inside a camera update: the rest is done here.
-                    self.sense_from(*resume)
-                    why = self.after_period(path, target, known)
-                    if why is not None:
-                        return why
-                    x, y, vx, vy = self.x, self.y, self.vx, self.vy
-                    continue
-                if force is not None:
-                    # The kernel's next period needs pymunk (the robot is near something or
-                    # touching it): the force is the kernel's, the step pymunk's.
-                    x, y, vx, vy = self.step_pymunk(x, y, vx, vy, force, dt, substeps)
-                    if self.moved(x, y, vx, vy, control):
-                        return "ended"
-                    why = self.after_period(path, target, known)
-                    if why is not None:
-                        return why
-                    continue
-            speed = math.hypot(vx, vy)
-            s, cross = locate(x, y)
-            to_end = math.hypot(ex - x, ey - y)
-            if to_end < tolerance and speed < ARRIVE_MPS:
+            draws.reserve(PERIOD_DRAWS + len(self.objects))
+            drift_ok = not (self.touching or self.pymunk_steps - self.parted_at <= self.persistence)
+            state = np.array(
+                [self.x, self.y, self.vx, self.vy, self.t, self.stepped_s, last[0], last[1],
+                 path.segment, *self.free, *self.sense_slack, self.late_checked, drift_ok],
+                dtype=float,
+            )  # fmt: skip
+            stop, stop_kind, distance, speed, period, pymunk, fx, fy, ending = advance(
+                arrays, constants, self.kernel_world, state, self.object_xy, self.sensing,
+                refine_at, draws.u, draws.at, limit,
+            )  # fmt: skip
+            self.x, self.y, self.vx, self.vy, self.t, self.stepped_s = state[:6].tolist()
+            last[0], last[1] = state[6], state[7]
+            path.segment = int(state[8])
+            self.free = tuple(state[9:12].tolist())
+            self.sense_slack = tuple(state[12:16].tolist())
+            if ending == ARRIVED:
                 self.vx, self.vy = 0.0, 0.0
                 return "arrived"
-            if s > last_progress_s + 0.5:
-                last_progress_t, last_progress_s = self.t, s
-            elif self.t - last_progress_t > stuck_after:
+            if ending == STUCK:
                 self.fail("stuck")
                 return "ended"
-            cap = top * ground_factor(x, y)
-            lookahead = look_s * speed
-            if lookahead < look_min:
-                lookahead = look_min
-            # Braking is planned for where the robot will be one response time from now: the
-            # velocity controller lags by that much, and braking later overshoots.
-            lag = speed * tau
-            if s + lookahead >= total:
-                # Closing on the end: aim at it, at the braking speed for the straight distance,
-                # which also brings the robot back if it overshot.
-                ax, ay = ex, ey
-                wanted = min(cap, math.sqrt(2 * brake * max(0.0, to_end - lag)))
-            else:
-                ax, ay = point_at(s + lookahead)
-                wanted = min(cap, allowed_speed(s + lag, brake))
-            hx, hy = ax - x, ay - y
-            norm = math.hypot(hx, hy)
-            wx, wy = (hx / norm * wanted, hy / norm * wanted) if norm > 1e-9 else (0.0, 0.0)
-            errx, erry = wx - vx, wy - vy
-
-            room = 0.0
-            k = path.segment
-            if (
-                math.hypot(errx, erry) < CRUISE_MPS
-                and cross < CRUISE_M
-                and wanted >= cap - 1e-9
-                and s + lookahead < path.cumulative[k + 1]
-            ):
-                room = self.cruise_room(path, x, y, s, cap, lookahead)
-            if room > 0.0:
-                x, y, vx, vy = self.cruise(path, x, y, cap, room)
-            else:
-                accx, accy = errx / tau, erry / tau
-                magnitude = math.hypot(accx, accy)
-                if magnitude > a_max:
-                    accx, accy = accx * a_max / magnitude, accy * a_max / magnitude
-                if magnitude > 0:
-                    # Slip: the applied force errs in size and direction, in proportion to it.
-                    angle = noise * normal()
-                    scale = 1.0 + noise * normal()
-                    c, s_ = math.cos(angle), math.sin(angle)
-                    accx, accy = scale * (c * accx - s_ * accy), scale * (s_ * accx + c * accy)
-                force = (accx * mass, accy * mass)
-                moved = drift(x, y, vx, vy, force, dt, substeps)
-                if moved is None:
-                    # Near something: pymunk steps it, contacts and all.
-                    x, y, vx, vy = self.step_pymunk(x, y, vx, vy, force, dt, substeps)
-                else:
-                    x, y, vx, vy = moved
+            if ending == NEED_DRAWS:
+                continue
+            if stop >= 0:
+                # The camera update stopped at an object that needs the log and the queue.
+                if self.seen(stop, stop_kind, distance):
+                    return "ended"
+                self.sense_from(stop + 1, self.x, self.y, speed, period)
+                if self.end is not None:
+                    return "ended"
+            elif pymunk:
+                # The period needs pymunk (the robot is near something or touching it): the
+                # force is the kernel's, the steps pymunk's.
+                x, y, vx, vy = self.step_pymunk(
+                    self.x, self.y, self.vx, self.vy, (fx, fy), dt, substeps
+                )
                 if self.moved(x, y, vx, vy, control):
                     return "ended"
+            elif ending != CHECK:
+                continue
             why = self.after_period(path, target, known)
             if why is not None:
                 return why
 
-    def _follow_constants(self) -> tuple:
-        """What `follow` reads of the run every time, looked up once a run; and the same
-        packed for the `advance` kernel (`constants`)."""
-        robot = self.robot
-        control = self.timing.control_period_s
-        substeps = max(1, round(control / self.timing.time_step_s))
-        dt = control / substeps
-        a_max, mass, tau = robot.max_acceleration_mps2, robot.mass_kg, robot.response_time_s
-        noise = robot.actuation_noise
-        stuck_after, brake, top = self.timing.stuck_after_s, self.brake, self.cap
-        look_s, look_min = robot.lookahead_s, robot.lookahead_min_m
-        self.constants = np.array(
+    def _constants(self) -> np.ndarray:
+        """What the `advance` kernel reads of the run, packed once a run."""
+        robot, timing = self.robot, self.timing
+        control = timing.control_period_s
+        substeps = max(1, round(control / timing.time_step_s))
+        self.control = (control, substeps, control / substeps)
+        self.kernel_world = (self.ground, self.rects, self.circles, self.walls)
+        return np.array(
             [
-                a_max, mass, tau, look_s, look_min, brake, top, stuck_after, control,
-                dt, substeps, self.inverse_mass, robot.radius_m, 0.0, 0.0, 0.0, 0.0,
-                noise, self.sensor.range_m, self.operator.time_limit_s,
-                self.timing.time_cap_s, self.sensor.detection_rate_per_s,
-                self.sensor.blur_speed_mps,
+                robot.max_acceleration_mps2, robot.mass_kg, robot.response_time_s,
+                robot.lookahead_s, robot.lookahead_min_m, self.brake, self.cap,
+                timing.stuck_after_s, control, control / substeps, substeps, self.inverse_mass,
+                robot.radius_m, 0.0, 0.0, 0.0, 0.0, robot.actuation_noise, self.sensor.range_m,
+                self.operator.time_limit_s, timing.time_cap_s,
+                self.sensor.detection_rate_per_s, self.sensor.blur_speed_mps,
             ],
             dtype=float,
         )  # fmt: skip
-        self.kernel_world = (self.ground, self.rects, self.circles, self.walls)
-        return (
-            control, substeps, dt, a_max, mass, tau, noise, stuck_after, brake, top, look_s,
-            look_min,
-        )  # fmt: skip
 
     def moved(self, x: float, y: float, vx: float, vy: float, control: float) -> bool:
-        """A stepped control period's end: the robot at (x, y) moving at (vx, vy), the
+        """A pymunk-stepped control period's end: the robot at (x, y) moving at (vx, vy), the
         contacts it made told, the camera updated. Whether the run ended."""
         self.x, self.y, self.vx, self.vy = x, y, vx, vy
         self.t += control
@@ -374,8 +177,8 @@ class Motion:
             self.register_contacts()
             if self.end is not None:
                 return True
-        self.sense(x, y, math.hypot(vx, vy), control)
-        return False
+        self.sense(x, y, hypot(vx, vy), control)
+        return self.end is not None
 
     def after_period(self, path: _Path, target: int | None, known: int) -> str | None:
         """What ends a control period of `follow`: why it stops now, or None to go on."""
@@ -389,168 +192,25 @@ class Motion:
             return "detected"
         if len(self.sensed) > known:
             return "refine"  # another object found on the way to this one: plan round it
-        if (
-            target is not None
-            and target not in self.refined
-            and (math.dist(self.position(), self.objects[target].position) < REFINE_M)
-        ):
-            self.refined.add(target)
-            self.locate(target)
-            return "refine"
+        if target is not None and target not in self.refined:
+            tx, ty = self.objects[target].position
+            if hypot(self.x - tx, self.y - ty) < REFINE_M:
+                self.refined.add(target)
+                self.locate(target)
+                return "refine"
         return None
-
-    def advance(self, path, arrays, constants, world, refine_at, last_t, last_s):
-        """Run `advance` (the kernel) from the run's state, and take back what it did: the
-        control periods that needed nothing but arithmetic, up to the next one that needs
-        `follow` itself. Returns the robot's position, velocity and progress marks."""
-        sensing = self.sensing
-        drift_ok = not (self.touching or self.pymunk_steps - self.parted_at <= self.persistence)
-        state = np.array(
-            [
-                self.x,
-                self.y,
-                self.vx,
-                self.vy,
-                self.t,
-                self.stepped_s,
-                last_t,
-                last_s,
-                path.segment,
-                *self.free,
-                *self.sense_slack,
-                self.late_checked,
-                drift_ok,
-            ],
-            dtype=float,
-        )
-        noise = self.noise
-        stopped = advance(
-            arrays,
-            constants,
-            world,
-            state,
-            noise.block,
-            noise.used(),
-            self.object_xy,
-            sensing,
-            refine_at,
-            self.pcg,
-        )
-        done, used, first, drawn, slack, speed, dt = stopped[:7]
-        pymunk, fx, fy, p_used, p_t, p_s, p_seg, ending = stopped[7:]
-        if done:
-            for i, seen in enumerate(sensing.tolist()):
-                if seen == 1:
-                    self.in_range[i] = True  # found in range by the kernel
-            noise.skip(used - noise.used())
-            x, y, vx, vy, t, stepped, last_t, last_s = state[:8].tolist()
-            self.x, self.y, self.vx, self.vy, self.t, self.stepped_s = x, y, vx, vy, t, stepped
-            path.segment = int(state[8])
-            self.sense_slack = tuple(state[12:15].tolist())
-        if done or pymunk:  # the clear disc it found stays the run's, as drift keeps it
-            self.free = tuple(state[9:12].tolist())
-        resume = None if first < 0 else (first, self.x, self.y, speed, dt, slack, drawn)
-        force = None
-        if pymunk:
-            # The period it stopped at is pymunk's to step: its draws, segment and progress
-            # marks are taken as the kernel made them.
-            noise.skip(p_used - noise.used())
-            path.segment = p_seg
-            last_t, last_s = p_t, p_s
-            force = (fx, fy)
-        return self.x, self.y, self.vx, self.vy, last_t, last_s, resume, force, ending
-
-    def cruise_room(
-        self, path: _Path, x: float, y: float, s: float, cap: float, lookahead: float
-    ) -> float:
-        """How far the robot may cruise straight in closed form from (x, y) [m]; 0 to step.
-
-        To the first of: the lookahead reaching the next bend, the braking point for a later
-        bend or the end, an object coming into camera range, a change of ground, the next
-        clock event. While an unnoticed object is in range, one control period, so the camera
-        still updates at its rate. Never into anything: a sweep of the robot's circle checks.
-        """
-        k = path.segment
-        _, _, ux, uy, _ = path.segments[k]
-        tick = cap * self.timing.control_period_s
-        if self.any_unnoticed_in_range():
-            room = tick
-        else:
-            room = max(
-                tick,
-                min(
-                    path.cumulative[k + 1] - lookahead - s,
-                    path.cruise_room(s, cap, self.brake),
-                    self.distance_to_range(x, y, ux, uy),
-                    self.distance_to_ground_edge(x, y, ux, uy),
-                    (self.next_clock_event() - self.t) * cap,
-                ),
-            )
-        return 0.0 if self.sweep_hits(x, y, x + ux * room, y + uy * room) else room
-
-    def cruise(
-        self, path: _Path, x: float, y: float, cap: float, room: float
-    ) -> tuple[float, float, float, float]:
-        """Move `room` metres straight at `cap` along the current segment, in closed form.
-        Returns the new position and velocity."""
-        _, _, ux, uy, _ = path.segments[path.segment]
-        qx, qy = x + ux * room, y + uy * room
-        self.x, self.y, self.vx, self.vy = qx, qy, ux * cap, uy * cap
-        self.t += room / cap
-        self.sense(qx, qy, cap, room / cap)
-        return qx, qy, ux * cap, uy * cap
-
-    def drift(
-        self,
-        x: float,
-        y: float,
-        vx: float,
-        vy: float,
-        force: tuple[float, float],
-        dt: float,
-        substeps: int,
-    ) -> tuple[float, float, float, float] | None:
-        """Position and velocity after `substeps` pymunk steps of `dt` [s] under `force` [N]
-        when nothing can touch the robot meanwhile; None when something might (pymunk steps
-        it then).
-
-        With nothing touching, a pymunk step is Chipmunk's semi-implicit Euler on a free body
-        (no gravity, damping 1): the position moves by the old velocity, then the velocity by
-        force / mass. Computed here in the same order with the same doubles it is the same
-        motion bit for bit (a test holds it to pymunk), without pymunk's per-step cost. It is
-        taken only while the robot has touched nothing for longer than pymunk keeps contacts
-        cached (a cached contact would change the next collision), and while every position
-        it passes stays inside a disc known to be clear of every shape by FREE_MARGIN_M.
-        """
-        if self.touching or self.pymunk_steps - self.parted_at <= self.persistence:
-            return None
-        gx, gy = force[0] * self.inverse_mass * dt, force[1] * self.inverse_mass * dt
-        # No step takes the robot further from (x, y) than this: k steps move it by
-        # Σ_{m<k} |v + m·g|·dt ≤ k·dt·(|v| + (k-1)/2·|g|) [m].
-        reach = substeps * dt * (math.hypot(vx, vy) + (substeps - 1) / 2 * math.hypot(gx, gy))
-        cx, cy, r = self.free
-        if math.hypot(x - cx, y - cy) + reach >= r:
-            # It could leave the last clear disc: a new one about where it starts from.
-            cx, cy, r = self.free = self.clear_disc(x, y)
-            if reach >= r:
-                return None
-        for _ in range(substeps):
-            x += vx * dt
-            y += vy * dt
-            vx += gx
-            vy += gy
-        return x, y, vx, vy
 
 
 @kernel
-def path_arrays(points, cap, corner, straight):
-    """`_Path`'s numbers for the polyline `points` (n, 2): (its points without repeats,
-    segments (m, 5) as (ax, ay, ux, uy, length), cumulative (m + 1,), end speeds (m,))."""
+def path_arrays(points, cap, corner):
+    """The path through the polyline `points` (n, 2): (its points without repeats, segments
+    (m, 5) as (ax, ay, ux, uy, length), cumulative arc length (m + 1,), the speed allowed
+    through each later point (m,): the cap for a bend below STRAIGHT_RAD, else the corner
+    speed; a stop at the end) [m, m/s]."""
     kept = np.empty((max(2, points.shape[0]), 2))
     kept[0] = points[0]
     n = 1
     for q in range(1, points.shape[0]):
-        # math.dist(q, last) > 1e-9: CPython's dist is its hypot of the differences.
         if hypot(points[q, 0] - kept[n - 1, 0], points[q, 1] - kept[n - 1, 1]) > 1e-9:
             kept[n] = points[q]
             n += 1
@@ -573,10 +233,9 @@ def path_arrays(points, cap, corner, straight):
         cumulative[k + 1] = cumulative[k] + length
     end_speeds = np.empty(n - 1)
     for k in range(1, n - 1):
-        cos = segments[k - 1, 2] * segments[k, 2] + segments[k - 1, 3] * segments[k, 3]
-        # max(-1.0, min(1.0, cos)), as Python's min and max pick.
-        clamped = _max2(-1.0, _min2(1.0, cos))
-        end_speeds[k - 1] = cap if math.acos(clamped) < straight else _min2(cap, corner)
+        dot = segments[k - 1, 2] * segments[k, 2] + segments[k - 1, 3] * segments[k, 3]
+        # The bend is below STRAIGHT_RAD exactly when the directions' cosine is above its.
+        end_speeds[k - 1] = cap if dot > COS_STRAIGHT else _min2(cap, corner)
     end_speeds[n - 2] = 0.0
     return kept, segments, cumulative, end_speeds
 
@@ -595,7 +254,8 @@ def _max2(a, b):
 
 @kernel
 def _locate(segments, cumulative, segment, x, y):
-    """`_Path.locate`: (arc length, distance, segment) of the path point nearest (x, y)."""
+    """(arc length, distance, segment) of the path point nearest (x, y), searching from
+    `segment` forward (never back), three segments at most."""
     best_s, best_d, best_k = 0.0, math.inf, segment
     for k in range(segment, min(segment + 3, segments.shape[0])):
         ax, ay, ux, uy, length = (
@@ -624,7 +284,7 @@ def _locate(segments, cumulative, segment, x, y):
 
 @kernel
 def _point_at(segments, cumulative, total, s):
-    """`_Path.point_at`."""
+    """The point at arc length s along the path (clamped to its ends) [m]."""
     if s < 0.0:
         s = 0.0
     elif s > total:
@@ -642,12 +302,14 @@ def _point_at(segments, cumulative, total, s):
 
 @kernel
 def _allowed_speed(cumulative, end_speeds, segment, s, brake):
-    """`_Path.allowed_speed`."""
+    """The fastest speed at arc length s from which every later bend and the end can still
+    be taken at its speed, braking at `brake` [m/s²]."""
     best = math.inf
     for k in range(segment, end_speeds.shape[0]):
         ahead = cumulative[k + 1] - s
         if ahead >= -1e-9:
-            speed = math.sqrt(square(end_speeds[k]) + 2 * brake * (ahead if ahead > 0.0 else 0.0))
+            end = end_speeds[k]
+            speed = math.sqrt(end * end + 2 * brake * (ahead if ahead > 0.0 else 0.0))
             if speed < best:
                 best = speed
             if best * best < 2 * brake * ahead:
@@ -657,7 +319,7 @@ def _allowed_speed(cumulative, end_speeds, segment, s, brake):
 
 @kernel
 def _path_cruise_room(cumulative, end_speeds, segment, s, cap, brake):
-    """`_Path.cruise_room`."""
+    """How far past s the allowed speed stays at least `cap` [m]."""
     best = math.inf
     for k in range(segment, end_speeds.shape[0]):
         ahead = cumulative[k + 1] - s
@@ -669,7 +331,7 @@ def _path_cruise_room(cumulative, end_speeds, segment, s, cap, brake):
 
 @kernel
 def _ground_factor(ground, x, y):
-    """`Motion.ground_factor`: ground rows are (x0, y0, x1, y1, speed factor)."""
+    """The speed cap's factor at (x, y): ground rows are (x0, y0, x1, y1, speed factor)."""
     factor = 1.0
     for g in range(ground.shape[0]):
         if ground[g, 0] <= x <= ground[g, 2] and ground[g, 1] <= y <= ground[g, 3]:
@@ -679,7 +341,7 @@ def _ground_factor(ground, x, y):
 
 @kernel
 def _distance_to_ground_edge(ground, x, y, ux, uy):
-    """`Motion.distance_to_ground_edge`."""
+    """How far along (ux, uy) from (x, y) until the ground changes [m]."""
     best = math.inf
     for g in range(ground.shape[0]):
         for axis in range(2):
@@ -695,10 +357,11 @@ def _distance_to_ground_edge(ground, x, y, ux, uy):
 
 @kernel
 def _distance_to_range(objects, state, range_m, x, y, ux, uy):
-    """`Perception.distance_to_range`; `state` per object: 0 unnoticed and out of range,
-    1 unnoticed in range, 2 detected or missed."""
+    """How far along (ux, uy) until an unnoticed object comes into camera range [m];
+    `state` per object: 0 unnoticed and out of range, 1 unnoticed in range, 2 detected or
+    missed."""
     best = math.inf
-    r2 = square(range_m)
+    r2 = range_m * range_m
     for i in range(objects.shape[0]):
         if state[i] != 0:
             continue
@@ -718,7 +381,7 @@ def _distance_to_range(objects, state, range_m, x, y, ux, uy):
 @kernel
 def _free_steps(x, y, vx, vy, gx, gy, dt, substeps, radius, rects, circles, walls):
     """Whether every position the free body takes over `substeps` steps keeps the robot
-    FREE_MARGIN_M clear of every shape, as `Motion.drift`'s disc does for all at once."""
+    FREE_MARGIN_M clear of every shape, as a clear disc does for all at once."""
     for _ in range(substeps):
         x += vx * dt
         y += vy * dt
@@ -731,18 +394,18 @@ def _free_steps(x, y, vx, vy, gx, gy, dt, substeps, radius, rects, circles, wall
 
 
 @kernel
-def advance(path, robot, world, state, normals, used, objects, sensing, refine_at, pcg):
-    """As many control periods of `Motion.follow` as need nothing but arithmetic and the
-    camera's draws: no pymunk step, no event, no normal beyond `normals`; the period that needs
-    more is `follow`'s own. A camera update that finds an object or notices one passed by stops
-    it mid-update, for `Perception.sense_from` to finish.
+def advance(path, robot, world, state, objects, sensing, refine_at, u, at, limit):
+    """Control periods of `Motion.follow`, as many as need nothing but arithmetic and the
+    run's draws, and at most `limit`: it stops before a period that needs pymunk (returning
+    that period's force), after a period whose end Python must see (a clock event, the target
+    near enough to locate again), inside a camera update at an object that was detected or
+    passed by, at the path's end, when stuck, or when fewer than a period's draws are left.
 
-    Returns (periods done, normals used, the object the camera update stopped at or -1,
-    whether its draw was made and found it, the update's slack so far, its speed and time
-    step; then whether it stopped at a period for pymunk to step, and that period's force
-    (x, y) [N], normals used, progress marks and segment; then how the path ends, if it
-    stopped for that: ARRIVED, STUCK, or CHECK after a period whose end `after_period` must
-    see); `state` then holds where it stopped, `sensing` the objects it saw come into range.
+    Returns (the object the camera stopped at or -1, what it saw (`perception.DETECTED` or
+    `PASSED`), its distance [m], the camera update's speed [m/s] and time step [s]; whether
+    the next period is pymunk's, its force (x, y) [N]; how the path ends, if it stopped for
+    that: ARRIVED, STUCK, CHECK after a period whose end `after_period` must see, NEED_DRAWS).
+    `state` then holds where it stopped, `sensing` what the camera saw, `at` the draws used.
 
     Args (arrays, so the call stays cheap):
         path: (segments (m, 5), cumulative (m + 1,), end_speeds (m,)).
@@ -750,14 +413,14 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
             period, substep, substeps, inverse mass, radius, tolerance, end x, end y, total,
             actuation noise, sensor range, time limit, time cap, detection rate, blur speed).
         world: (ground (g, 5), rects, circles, walls).
-        state: float64 [x, y, vx, vy, t, stepped, last_t, last_s, segment, free cx, cy, r,
-            slack x, y, slack, late_checked, drift allowed] — read and written.
-        normals, used: the normals block `_Noise` drew and how many of it are used.
+        state: float64 [x, y, vx, vy, t, stepped, last progress t, s, segment, clear disc
+            cx, cy, r, camera slack x, y, slack, running slack, late_checked, drift allowed]
+            — read and written.
         objects, sensing: (x, y, visibility) per object, and its state (see
             `_distance_to_range`) — read and written.
         refine_at: (x, y, active): the target to locate again nearer than REFINE_M.
-        pcg: the run's generator state (`compiled.generator_state`), for the camera's draws;
-            empty, and the draws are `sense_from`'s.
+        u, at: the run's uniforms and how many of them are used (`draws.Draws`).
+        limit: the most periods to run.
     """
     segments, cumulative, end_speeds = path
     ground, rects, circles, walls = world
@@ -768,26 +431,27 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
     time_limit, time_cap, detection_rate, blur_speed = robot[19], robot[20], robot[21], robot[22]
     x, y, vx, vy, t, stepped = state[0], state[1], state[2], state[3], state[4], state[5]
     last_t, last_s, segment = state[6], state[7], int(state[8])
-    fcx, fcy, fr, sax, say, slack = state[9], state[10], state[11], state[12], state[13], state[14]
-    late_checked, drift_ok = state[15] != 0.0, state[16] != 0.0
+    fcx, fcy, fr = state[9], state[10], state[11]
+    late_checked, drift_ok = state[16] != 0.0, state[17] != 0.0
+    slack = state[12:16]
+    need = PERIOD_DRAWS + objects.shape[0]
     done = 0
-    # Where a camera update stopped for `follow` to finish (-1: none), and its figures.
-    stop, drawn, new_slack, sense_speed, sense_dt = -1, False, 0.0, 0.0, 0.0
-    # A period stopped at for pymunk to step: its force and what it drew and marked.
-    pymunk, pfx, pfy, p_used, p_t, p_s, p_seg = False, 0.0, 0.0, used, last_t, last_s, segment
-    ending = 0  # or ARRIVED, STUCK, CHECK
-    known_speed = -1.0  # the speed hypot(vx, vy), when the last period computed it
+    stop, stop_kind, stop_distance, sense_speed, sense_dt = -1, 0, 0.0, 0.0, 0.0
+    pymunk, pfx, pfy = False, 0.0, 0.0
+    ending = 0
     while True:
-        # Each hypot below is computed only where its answer is read (they are a good part
-        # of a period's cost), and the speed is the last period's when it stepped.
-        speed = known_speed if known_speed >= 0.0 else hypot(vx, vy)
+        if done >= limit:
+            ending = CHECK
+            break
+        if at[0] + need > u.shape[0]:
+            ending = NEED_DRAWS
+            break
+        speed = hypot(vx, vy)
         s, cross, seg = _locate(segments, cumulative, segment, x, y)
-        to_end = -1.0
-        if speed < ARRIVE_MPS:
-            to_end = hypot(ex - x, ey - y)
-            if to_end < tolerance:
-                ending = ARRIVED
-                break
+        to_end = hypot(ex - x, ey - y)
+        if speed < ARRIVE_MPS and to_end < tolerance:
+            ending = ARRIVED
+            break
         lt, ls = last_t, last_s
         if s > ls + 0.5:
             lt, ls = t, s
@@ -798,11 +462,13 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
         lookahead = look_s * speed
         if lookahead < look_min:
             lookahead = look_min
+        # Braking is planned for where the robot will be one response time from now: the
+        # velocity controller lags by that much, and braking later overshoots.
         lag = speed * tau
         if s + lookahead >= total:
+            # Closing on the end: aim at it, at the braking speed for the straight distance,
+            # which also brings the robot back if it overshot.
             hx0, hy0 = ex, ey
-            if to_end < 0.0:
-                to_end = hypot(ex - x, ey - y)
             wanted = _min2(cap, math.sqrt(2 * brake * _max2(0.0, to_end - lag)))
         else:
             hx0, hy0 = _point_at(segments, cumulative, total, s + lookahead)
@@ -821,6 +487,10 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
             and s + lookahead < cumulative[seg + 1]
             and hypot(errx, erry) < CRUISE_MPS
         ):
+            # Cruising: to the first of the lookahead reaching the next bend, the braking
+            # point for a later bend or the end, an object coming into camera range, a change
+            # of ground, the next clock event; one control period while an unnoticed object
+            # is in range, so the camera keeps its rate. Never into anything (the sweep).
             ux, uy = segments[seg, 2], segments[seg, 3]
             tick = cap * control
             unnoticed = False
@@ -831,29 +501,16 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
                 room = tick
             else:
                 clock = time_cap if late_checked else _min2(time_cap, time_limit)
-                room = _max2(
-                    tick,
-                    _min2(
-                        _min2(
-                            _min2(
-                                _min2(
-                                    cumulative[seg + 1] - lookahead - s,
-                                    _path_cruise_room(cumulative, end_speeds, seg, s, cap, brake),
-                                ),
-                                _distance_to_range(objects, sensing, range_m, x, y, ux, uy),
-                            ),
-                            _distance_to_ground_edge(ground, x, y, ux, uy),
-                        ),
-                        (clock - t) * cap,
-                    ),
+                room = _min2(
+                    cumulative[seg + 1] - lookahead - s,
+                    _path_cruise_room(cumulative, end_speeds, seg, s, cap, brake),
                 )
-            verdict = sweep(x, y, x + ux * room, y + uy * room, radius, rects, circles, walls)
-            if verdict == 2:
-                break
-            if verdict == 1:
+                room = _min2(room, _distance_to_range(objects, sensing, range_m, x, y, ux, uy))
+                room = _min2(room, _distance_to_ground_edge(ground, x, y, ux, uy))
+                room = _max2(tick, _min2(room, (clock - t) * cap))
+            if sweep(x, y, x + ux * room, y + uy * room, radius, rects, circles, walls):
                 room = 0.0
-        n_used = used
-        ncx, ncy, nr = fcx, fcy, fr
+        k = at[0]
         if room > 0.0:
             ux, uy = segments[seg, 2], segments[seg, 3]
             nx, ny = x + ux * room, y + uy * room
@@ -861,35 +518,38 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
             nt = t + room / cap
             nstepped = stepped
             sense_speed, sense_dt = cap, room / cap
-            n_known = -1.0  # the next speed is hypot(ux·cap, uy·cap), not cap
         else:
             accx, accy = errx / tau, erry / tau
             magnitude = hypot(accx, accy)
             if magnitude > a_max:
                 accx, accy = accx * a_max / magnitude, accy * a_max / magnitude
             if magnitude > 0:
-                if n_used + 2 > normals.shape[0]:
-                    break
-                angle = noise_k * normals[n_used]
-                scale = 1.0 + noise_k * normals[n_used + 1]
-                n_used += 2
-                c, s_ = math.cos(angle), math.sin(angle)
+                # Slip: the applied force errs in size and direction, in proportion to it.
+                z0, z1 = normal_pair(u[k], u[k + 1])
+                k += 2
+                angle = noise_k * z0
+                scale = 1.0 + noise_k * z1
+                c, s_ = cos(angle), sin(angle)
                 accx, accy = scale * (c * accx - s_ * accy), scale * (s_ * accx + c * accy)
             fx, fy = accx * mass, accy * mass
-            # Motion.drift, or the period is pymunk's
+            # Chipmunk's free-body step, here, unless something is near (then pymunk's).
             gx, gy = fx * inverse_mass * dt, fy * inverse_mass * dt
             near = not drift_ok
             if drift_ok:
+                # No step takes the robot further from (x, y) than this: k steps move it by
+                # Σ_{m<k} |v + m·g|·dt ≤ k·dt·(|v| + (k-1)/2·|g|) [m].
                 reach = substeps * dt * (speed + (substeps - 1) / 2 * hypot(gx, gy))
-                if hypot(x - ncx, y - ncy) + reach >= nr:
-                    ncx, ncy, nr = clear_disc(x, y, radius, rects, circles, walls)
+                if hypot(x - fcx, y - fcy) + reach >= fr:
+                    fcx, fcy, fr = clear_disc(x, y, radius, rects, circles, walls)
                     # Beyond the disc, the positions themselves: pymunk only if one is near.
-                    near = reach >= nr and not _free_steps(
+                    near = reach >= fr and not _free_steps(
                         x, y, vx, vy, gx, gy, dt, substeps, radius, rects, circles, walls
                     )
             if near:
-                pymunk, pfx, pfy, p_used, p_t, p_s, p_seg = True, fx, fy, n_used, lt, ls, seg
-                fcx, fcy, fr = ncx, ncy, nr  # the disc it found stays the run's, as in drift
+                # The period is pymunk's: its draws, progress and segment are taken here.
+                pymunk, pfx, pfy = True, fx, fy
+                at[0] = k
+                last_t, last_s, segment = lt, ls, seg
                 break
             nx, ny, nvx, nvy = x, y, vx, vy
             for _ in range(substeps):
@@ -900,44 +560,21 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
             nt = t + control
             nstepped = stepped + control
             sense_speed, sense_dt = hypot(nvx, nvy), control
-            n_known = sense_speed
         # A clock event, or the target near enough to locate again: the period is done here,
         # and what it leads to is `Motion.after_period`'s.
         check = ((not late_checked and nt >= time_limit) or nt >= time_cap) or (
             refine_at[2] != 0.0 and hypot(nx - refine_at[0], ny - refine_at[1]) < REFINE_M
         )
-        # The motion of the period is done: commit it, then the camera update.
         x, y, vx, vy, t, stepped = nx, ny, nvx, nvy, nt, nstepped
         last_t, last_s, segment = lt, ls, seg
-        fcx, fcy, fr = ncx, ncy, nr
-        used = n_used
-        known_speed = n_known
+        at[0] = k
         done += 1
-        if hypot(x - sax, y - say) >= slack:
-            # `Perception.sense_from`, up to the first object that needs more than arithmetic.
-            new_slack = math.inf
-            for i in range(objects.shape[0]):
-                if sensing[i] == 2:
-                    continue
-                distance = hypot(objects[i, 0] - x, objects[i, 1] - y)
-                if distance <= range_m:
-                    new_slack = -math.inf
-                    sensing[i] = 1
-                    if pcg.shape[0] == 0:
-                        stop, drawn = i, False  # no state to draw from: `sense_from` draws
-                        break
-                    rate = detection_rate * objects[i, 2] * math.exp(-sense_speed / blur_speed)
-                    if next_double(pcg) < 1.0 - math.exp(-rate * sense_dt):
-                        stop, drawn = i, True
-                        break
-                elif sensing[i] == 1:
-                    stop, drawn = i, False
-                    break
-                elif distance - range_m - 1e-9 < new_slack:
-                    new_slack = distance - range_m - 1e-9
-            if stop >= 0:
-                break
-            sax, say, slack = x, y, new_slack
+        stop, stop_kind, stop_distance = camera(
+            objects, sensing, slack, x, y, sense_speed, sense_dt, 0, range_m, detection_rate,
+            blur_speed, u, at,
+        )  # fmt: skip
+        if stop >= 0:
+            break
         if check:
             ending = CHECK
             break
@@ -945,8 +582,4 @@ def advance(path, robot, world, state, normals, used, objects, sensing, refine_a
     state[4], state[5], state[6], state[7] = t, stepped, last_t, last_s
     state[8] = segment
     state[9], state[10], state[11] = fcx, fcy, fr
-    state[12], state[13], state[14] = sax, say, slack
-    return (
-        done, used, stop, drawn, new_slack, sense_speed, sense_dt,
-        pymunk, pfx, pfy, p_used, p_t, p_s, p_seg, ending,
-    )  # fmt: skip
+    return stop, stop_kind, stop_distance, sense_speed, sense_dt, pymunk, pfx, pfy, ending

@@ -9,121 +9,112 @@ placed with an error that grows with its distance.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 
+from trustcli.sim.arith import exp, hypot
+from trustcli.sim.compiled import kernel
 
-@dataclass
-class _Noise:
-    """Standard normals from the run's generator, drawn 256 at a time: a draw costs a list pop.
-    The block drawn last stays as an array too, for kernels (`Motion.follow`) to read on from
-    `used()` and report back how many they took (`skip`)."""
+#: What a camera update stops at an object for (`camera`).
+DETECTED, PASSED = 1, 2
 
-    rng: np.random.Generator
-    _normal: list = field(default_factory=list)
-    block: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
-    def normal(self) -> float:
-        if not self._normal:
-            self.block = self.rng.standard_normal(256)
-            self._normal = self.block.tolist()[::-1]
-        return self._normal.pop()
+@kernel
+def detection_rate(rate_per_s, visibility, speed, blur_speed):
+    """λ [1/s]: the hazard of detecting an object of `visibility` in range while moving at
+    `speed` [m/s]. Motion blur halves the rate every blur_speed·ln 2 m/s, so a fast robot
+    both spends less time near each object and sees it less well while it does."""
+    return rate_per_s * visibility * exp(-speed / blur_speed)
 
-    def used(self) -> int:
-        """How many of `block` have been drawn."""
-        return len(self.block) - len(self._normal)
 
-    def skip(self, count: int) -> None:
-        """Count `count` more of `block` as drawn."""
-        if count:
-            del self._normal[-count:]
+@kernel
+def camera(objects, sensing, slack, x, y, speed, dt, first, range_m, rate_per_s, blur, u, at):
+    """One camera update over the last `dt` [s] at (x, y) [m], moving at `speed` [m/s], from
+    object `first` on (the objects before it done by an update that stopped at one).
+
+    `objects` rows are (x, y, visibility); `sensing` per object: 0 unnoticed out of range,
+    1 unnoticed in range, 2 detected or missed (read and written). Each unnoticed object in
+    range takes one uniform from `u` at `at` (at most one per object: the caller leaves that
+    many). `slack` is (x, y, slack, running slack): where the last full update was and how
+    far the robot may move from there before an unnoticed object can come into range (so an
+    update that cannot change anything returns at once: draws are only for objects in
+    range), and the slack of the update under way.
+
+    Returns (the object it stopped at, DETECTED or PASSED, its distance [m]), or (-1, 0, 0)
+    when the update is done.
+    """
+    if first == 0:
+        if hypot(x - slack[0], y - slack[1]) < slack[2]:
+            return -1, 0, 0.0
+        running = math.inf
+    else:
+        running = slack[3]
+    for i in range(first, objects.shape[0]):
+        if sensing[i] == 2:
+            continue
+        distance = hypot(objects[i, 0] - x, objects[i, 1] - y)
+        if distance <= range_m:
+            running = -math.inf
+            sensing[i] = 1
+            rate = detection_rate(rate_per_s, objects[i, 2], speed, blur)
+            draw = u[at[0]]
+            at[0] += 1
+            if draw < 1.0 - exp(-rate * dt):
+                sensing[i] = 2
+                slack[3] = running
+                return i, DETECTED, distance
+        elif sensing[i] == 1:
+            # Out of range, never detected: the operator watched the robot pass it by.
+            sensing[i] = 2
+            slack[3] = running
+            return i, PASSED, distance
+        elif distance - range_m - 1e-9 < running:
+            running = distance - range_m - 1e-9
+    slack[0], slack[1], slack[2], slack[3] = x, y, running, running
+    return -1, 0, 0.0
 
 
 class Perception:
     """Sensing (a mixin of `_Run`)."""
 
     def sense(self, x: float, y: float, speed: float, dt: float) -> None:
-        """One camera update over the last `dt` seconds, at (x, y) moving at `speed`.
+        """One camera update over the last `dt` seconds, at (x, y) moving at `speed`."""
+        self.sense_from(0, x, y, speed, dt)
 
-        Nothing can happen while no unnoticed object is in range and the robot has not
-        moved, since the last full update at (ax, ay), by the `slack` that every unnoticed
-        object then lay beyond the range: that case returns at once (no draw is skipped:
-        draws are only for objects in range)."""
-        ax, ay, slack = self.sense_slack
-        if math.hypot(x - ax, y - ay) < slack:
-            return
-        self.sense_from(0, x, y, speed, dt, math.inf, False)
+    def sense_from(self, first: int, x: float, y: float, speed: float, dt: float) -> None:
+        """A camera update from object `first` on (`camera`), its events logged."""
+        sensor = self.sensor
+        while self.end is None:
+            self.draws.reserve(len(self.objects))
+            slack = np.array(self.sense_slack)
+            stop, kind, distance = camera(
+                self.object_xy, self.sensing, slack, x, y, speed, dt, first, sensor.range_m,
+                sensor.detection_rate_per_s, sensor.blur_speed_mps, self.draws.u, self.draws.at,
+            )  # fmt: skip
+            self.sense_slack = tuple(slack.tolist())
+            if stop < 0 or self.seen(stop, kind, distance):
+                return
+            first = stop + 1
 
-    def sense_from(
-        self, first: int, x: float, y: float, speed: float, dt: float, slack: float, drawn: bool
-    ) -> None:
-        """A full camera update from object `first` on, the objects before it done (by the
-        `advance` kernel, which stops at the first that needs more than arithmetic): `slack`
-        is theirs, and `drawn` says object `first`'s draw was made and found it."""
-        reach = self.sensor.range_m
-        for i in range(first, len(self.objects)):
-            if self.detected[i] or self.missed_flags[i]:
-                continue
-            o = self.objects[i]
-            distance = math.hypot(o.position[0] - x, o.position[1] - y)
-            if distance <= reach:
-                slack = -math.inf
-                self.in_range[i] = True
-                self.sensing[i] = 1
-                found = drawn and i == first
-                if not found:
-                    rate = self.sensor.detection_rate(speed, o.appearance.visibility)
-                    found = self.rng.random() < 1.0 - math.exp(-rate * dt)
-                if found:
-                    self.detected[i] = True
-                    self.sensing[i] = 2
-                    self.queue.append(i)
-                    self.locate(i)
-                    self.event("detected", object=i, distance_m=round(distance, 3))
-            elif self.in_range[i]:
-                # The operator watched the robot pass it by.
-                self.missed_flags[i] = True
-                self.sensing[i] = 2
-                self.event("missed", object=i)
-                if self.watch("missed"):
-                    return
-            elif distance - reach - 1e-9 < slack:
-                slack = distance - reach - 1e-9
-        self.sense_slack = (x, y, slack)
+    def seen(self, i: int, kind: int, distance: float) -> bool:
+        """What follows the camera's finding object i (`kind`, at `distance` [m]): a detected
+        one is located and queued to scan; one passed by was missed, and the operator may
+        interrupt. Whether the run ended."""
+        if kind == DETECTED:
+            self.detected.add(i)
+            self.queue.append(i)
+            self.locate(i)
+            self.event("detected", object=i, distance_m=round(distance, 3))
+            return False
+        self.missed.add(i)
+        self.event("missed", object=i)
+        return self.watch("missed")
 
     def locate(self, i: int) -> None:
         """The camera's estimate of object i's position: off by a normal error whose size
         grows with the distance, localisation_noise_m at the sensor's full range."""
         ox, oy = self.objects[i].position
-        sigma = (
-            self.sensor.localisation_noise_m
-            * math.dist(self.position(), (ox, oy))
-            / self.sensor.range_m
-        )
-        self.sensed[i] = (ox + sigma * self.noise.normal(), oy + sigma * self.noise.normal())
-
-    def any_unnoticed_in_range(self) -> bool:
-        return any(
-            self.in_range[i] and not (self.detected[i] or self.missed_flags[i])
-            for i in range(len(self.objects))
-        )
-
-    def distance_to_range(self, x: float, y: float, ux: float, uy: float) -> float:
-        """How far along (ux, uy) until an unnoticed object comes into camera range [m]."""
-        best = math.inf
-        r2 = self.sensor.range_m**2
-        for i, o in enumerate(self.objects):
-            if self.detected[i] or self.missed_flags[i] or self.in_range[i]:
-                continue
-            dx, dy = o.position[0] - x, o.position[1] - y
-            along = dx * ux + dy * uy
-            cross2 = dx * dx + dy * dy - along * along
-            if cross2 >= r2:
-                continue
-            half = math.sqrt(r2 - cross2)
-            if along - half > 0:
-                best = min(best, along - half)
-            elif along + half > 0:
-                return 0.0
-        return best
+        sensor = self.sensor
+        sigma = sensor.localisation_noise_m * hypot(self.x - ox, self.y - oy) / sensor.range_m
+        zx, zy = self.draws.normals()
+        self.sensed[i] = (ox + sigma * zx, oy + sigma * zy)

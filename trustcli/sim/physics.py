@@ -8,10 +8,13 @@ of pymunk before and are now answered by kernels over the world's shapes:
 - `clear_disc`: how far the robot may drift before it could touch anything. Only whether
   the robot drifts or pymunk steps hangs on the answer, and both move it the same bits, so
   the kernel answers conservatively (a hair nearer than the truth).
-- `sweep`: whether cruising straight would run into something (pymunk's
-  `segment_query_first` with the robot's radius: it finds a shape the moving disc enters,
-  not one it starts inside). Here the answer changes the run, so the kernel answers only
-  when the distances are clear by `_SWEEP_BAND`, and hands the rest to pymunk.
+- `sweep`: whether cruising straight could run into something. A distance within
+  `_SWEEP_BAND` of touching counts as a hit: the robot is then stepped, and pymunk decides
+  what it touches.
+
+pymunk's Chipmunk calls (`pymunk._chipmunk.lib`, below the public API, for a step's cost)
+are made here alone, and `tests/sim/test_physics.py` fails loudly when the pinned pymunk's
+calls change.
 """
 
 from __future__ import annotations
@@ -23,20 +26,19 @@ import numpy as np
 import pymunk
 from pymunk._chipmunk import lib as _cp
 
-from trustcli.sim.compiled import COMPILED, kernel
+from trustcli.sim.compiled import kernel
 from trustcli.sim.world import WALL_RADIUS_M
 
 ROBOT, OBSTACLE, OBJECT = 1, 2, 3
-#: The robot's query category, so sweeps ahead of it never find the robot itself.
+#: The robot's shape category.
 _ROBOT_CATEGORY = 0b10
-_NOT_ROBOT = pymunk.ShapeFilter(mask=pymunk.ShapeFilter.ALL_MASKS() ^ _ROBOT_CATEGORY)
 #: How many steps pymunk keeps a parted contact cached (a new space's default).
 PERSISTENCE = pymunk.Space().collision_persistence
 #: Free motion is integrated here, not by pymunk, only this far from every shape [m]...
 FREE_MARGIN_M = 0.01
-#: ... within discs no larger than this [m] (the reach pymunk was asked for before).
+#: ... within discs no larger than this [m].
 FREE_QUERY_M = 4.0
-#: A sweep nearer than this to deciding [m] is decided by pymunk itself.
+#: A sweep nearer than this to deciding [m] counts as a hit.
 _SWEEP_BAND = 1e-6
 #: What `clear_disc` leaves off the true distance, so its disc never reaches a shape [m].
 _DISC_SLACK = 1e-9
@@ -143,9 +145,8 @@ def clear_disc(x, y, radius, rects, circles, walls):
 
 @kernel
 def sweep(ax, ay, bx, by, radius, rects, circles, walls):
-    """Whether the robot's disc (of `radius`) moved from a to b runs into a shape it is not
-    already touching: 0 no, 1 yes, 2 too near to call (ask pymunk)."""
-    unsure = False
+    """Whether the robot's disc (of `radius`) moved from a to b comes within _SWEEP_BAND of
+    a shape (touching one it starts against counts too: the robot is then stepped)."""
     grow = radius + 2 * _SWEEP_BAND
     lox, hix = min(ax, bx) - grow, max(ax, bx) + grow
     loy, hiy = min(ay, by) - grow, max(ay, by) + grow
@@ -173,25 +174,16 @@ def sweep(ax, ay, bx, by, radius, rects, circles, walls):
                 continue
             if kind == 0:
                 x0, y0, x1, y1 = rects[k, 0], rects[k, 1], rects[k, 2], rects[k, 3]
-                start = _point_rect(ax, ay, x0, y0, x1, y1) - radius
                 closest = _segment_rect(ax, ay, bx, by, x0, y0, x1, y1) - radius
             elif kind == 1:
                 cx, cy, r = circles[k, 0], circles[k, 1], circles[k, 2]
-                dx, dy = ax - cx, ay - cy
-                start = math.sqrt(dx * dx + dy * dy) - r - radius
                 closest = _point_segment(cx, cy, ax, ay, bx, by) - r - radius
             else:
                 cx, cy, ex, ey = walls[k, 0], walls[k, 1], walls[k, 2], walls[k, 3]
-                r = walls[k, 4]
-                start = _point_segment(ax, ay, cx, cy, ex, ey) - r - radius
-                closest = _segment_segment(ax, ay, bx, by, cx, cy, ex, ey) - r - radius
-            if closest > _SWEEP_BAND:
-                continue
-            if start < _SWEEP_BAND or closest > -_SWEEP_BAND:
-                unsure = True
-                continue
-            return 1
-    return 2 if unsure else 0
+                closest = _segment_segment(ax, ay, bx, by, cx, cy, ex, ey) - walls[k, 4] - radius
+            if closest <= _SWEEP_BAND:
+                return True
+    return False
 
 
 class Physics:
@@ -213,7 +205,7 @@ class Physics:
         self.inverse_mass = 1.0 / self.robot.mass_kg  # as Chipmunk keeps it
         self.persistence = PERSISTENCE
         #: Pymunk steps taken, how many shapes touch the robot, the step they last parted.
-        self.pymunk_steps, self.touching, self.parted_at = 0, 0, -(10**9)
+        self.pymunk_steps, self.touching, self.parted_at = 0, 0, -1_000_000_000
         self.free = (0.0, 0.0, 0.0)  # no clear disc yet
         self.pending_contacts: list[tuple[str, int | None]] = []
 
@@ -297,30 +289,6 @@ class Physics:
             self.pymunk_steps += 1
         position, velocity = _cp.cpBodyGetPosition(body), _cp.cpBodyGetVelocity(body)
         return position.x, position.y, velocity.x, velocity.y
-
-    def sweep_hits(self, x: float, y: float, qx: float, qy: float) -> bool:
-        """Whether the robot moving straight from (x, y) to (qx, qy) runs into something, as
-        pymunk's `segment_query_first` with the robot's radius answers it."""
-        if COMPILED:
-            verdict = sweep(x, y, qx, qy, self.robot.radius_m, self.rects, self.circles, self.walls)
-            if verdict != 2:
-                return verdict == 1
-        if self.space is None:
-            self._build_space()
-        hit = self.space.segment_query_first((x, y), (qx, qy), self.robot.radius_m, _NOT_ROBOT)
-        return hit is not None
-
-    def clear_disc(self, x: float, y: float) -> tuple[float, float, float]:
-        """(x, y, r): a disc of centres about (x, y) at which the robot is at least
-        FREE_MARGIN_M from every shape (r = 0 when there is no such room) [m]. Without
-        numba the kernel's loops cost more than pymunk's own query, which is asked instead."""
-        if COMPILED:
-            return clear_disc(x, y, self.robot.radius_m, self.rects, self.circles, self.walls)
-        if self.space is None:
-            self._build_space()
-        hit = self.space.point_query_nearest((x, y), FREE_QUERY_M, _NOT_ROBOT)
-        reach = FREE_QUERY_M if hit is None else hit.distance
-        return x, y, max(0.0, reach - self.robot.radius_m - FREE_MARGIN_M)
 
 
 class _StaticShapes:

@@ -17,14 +17,14 @@ least δ from every obstacle.
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from trustcli.core.registry import Registry
-from trustcli.sim.compiled import COMPILED, kernel
+from trustcli.sim.arith import sincos_turn
+from trustcli.sim.compiled import kernel
 
 #: Planners by name: each takes (obstacle polygons, map size) and returns an object with
 #: `plan(start, goal) -> list of (x, y) | None`.
@@ -35,8 +35,12 @@ _EPS = 1e-7
 _BOX = 1e-6
 
 
-#: Per point and polygon, bit sets of the edges it is below / above (`Polygons.sides`).
-_Sides = tuple[np.ndarray, np.ndarray]
+#: tan(π/8) and cos(π/8), written with sqrt alone so that they are the same doubles
+#: everywhere (libm's tan and cos may differ in the last bit from one machine to another).
+TAN_PI_8 = math.sqrt(2.0) - 1.0
+COS_PI_8 = math.sqrt(2.0 + math.sqrt(2.0)) / 2.0
+#: The directions (cos, sin) of a regular octagon's corners, at (2k + 1)·π/8 (k = 0 … 7).
+OCTAGON_DIRECTIONS = np.array([sincos_turn((2 * k + 1) / 16) for k in range(8)], dtype=float)
 
 
 def rect_polygon(rect: Sequence[float], inflate: float = 0.0) -> np.ndarray:
@@ -50,7 +54,7 @@ def rect_polygon(rect: Sequence[float], inflate: float = 0.0) -> np.ndarray:
     d = inflate
     if d <= 0:
         return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=float)
-    t = d * math.tan(math.pi / 8)
+    t = d * TAN_PI_8
     return np.array(
         [
             [x0 - t, y0 - d],
@@ -68,34 +72,39 @@ def rect_polygon(rect: Sequence[float], inflate: float = 0.0) -> np.ndarray:
 
 def circle_polygon(x: float, y: float, r: float, inflate: float = 0.0) -> np.ndarray:
     """The regular octagon circumscribing the circle of radius r + inflate, counter-clockwise."""
-    big = (r + inflate) / math.cos(math.pi / 8)
-    angles = np.arange(8) * (math.pi / 4) + math.pi / 8
-    return np.column_stack((x + big * np.cos(angles), y + big * np.sin(angles)))
+    big = (r + inflate) / COS_PI_8
+    return np.column_stack(
+        (x + big * OCTAGON_DIRECTIONS[:, 0], y + big * OCTAGON_DIRECTIONS[:, 1])
+    )
+
+
+def _lengths(vectors: np.ndarray) -> np.ndarray:
+    """Each row's length, as sqrt(x·x + y·y) (elementwise, so the same bits everywhere;
+    np.linalg.norm goes through BLAS, whose rounding depends on the CPU)."""
+    return np.sqrt(vectors[:, 0] * vectors[:, 0] + vectors[:, 1] * vectors[:, 1])
 
 
 def _unit(vectors: np.ndarray) -> np.ndarray:
     """Each row scaled to length 1."""
-    return vectors / np.linalg.norm(vectors, axis=1, keepdims=True)
+    return vectors / _lengths(vectors)[:, None]
 
 
 def _axes(polygon: np.ndarray) -> np.ndarray:
     """Unit outward normals of a counter-clockwise polygon's edges."""
     edges = np.roll(polygon, -1, axis=0) - polygon
-    normals = np.column_stack((edges[:, 1], -edges[:, 0]))
-    return normals / np.linalg.norm(normals, axis=1, keepdims=True)
+    return _unit(np.column_stack((edges[:, 1], -edges[:, 0])))
 
 
 @dataclass
 class Polygons:
-    """Convex polygons packed for vectorised separating-axis tests.
+    """Convex polygons packed for the separating-axis tests of the kernels.
 
     A segment and a convex polygon are apart when one of the polygon's edge normals separates
-    them, or the segment's own normal does. Whether an edge normal separates a segment depends
-    on its two ends alone (both project below the polygon, or both above), so each point's
-    side of every edge is computed once, as bits (`sides`), and a segment's test is a bitwise
-    AND of its ends' bits. The robot plans from many points to the same corners: their bits
-    are kept, and only the few (segment, polygon) pairs that no edge normal separates need
-    the segment's normal.
+    them (both ends project below the polygon's least projection, or both above its
+    greatest), or the segment's own normal does (`segment_blocks`). `packed` holds, per
+    polygon, its edge normals (padded by repeating one), the thresholds below and above
+    which a point is on the outer side of an edge (within _EPS), its vertices (padded by
+    repeating one) and its bounding box.
     """
 
     polygons: list[np.ndarray]
@@ -114,159 +123,23 @@ class Polygons:
             size = len(a)
             axes[i, :size], axes[i, size:] = a, a[0]
             vertices[i, :size], vertices[i, size:] = polygon, polygon[0]
-            projections = polygon @ axes[i].T
+            # Each vertex projected on each axis, elementwise (a matrix product is BLAS's).
+            ax, ay = axes[i, None, :, 0], axes[i, None, :, 1]
+            projections = polygon[:, 0, None] * ax + polygon[:, 1, None] * ay
             low[i], high[i] = projections.min(axis=0), projections.max(axis=0)
         self.vertices, self.axes, self.low, self.high = vertices, axes, low, high
-        # Thresholds of the sides, flattened to (P·K,) for one comparison per point set.
-        self._below_at = (low + _EPS).reshape(-1)
-        self._above_at = (high - _EPS).reshape(-1)
-        self._flat_axes = axes.reshape(-1, 2)
-        self._plain_rows: list[tuple] | None = None
-        #: The same, packed for the kernels: (axes, below_at, above_at, vertices, boxes).
+        #: (axes, below_at, above_at, vertices, boxes), as the kernels read them.
         boxes = np.array(
             [(*q.min(axis=0), *q.max(axis=0)) for q in self.polygons], dtype=float
         ).reshape(-1, 4)
         self.packed = (axes, low + _EPS, high - _EPS, vertices, boxes)
 
-    @property
-    def _plain(self) -> list[tuple]:
-        """The same, as plain floats per polygon, for one segment or point at a time: made
-        when first asked for (an octagon packed for one detour never is)."""
-        if self._plain_rows is None:
-            low, high, axes = self.low, self.high, self.axes
-            self._plain_rows = [
-                (
-                    i,
-                    tuple(float(v) for v in (*polygon.min(axis=0), *polygon.max(axis=0))),
-                    tuple(zip(*(a.tolist() for a in axes[i, : len(polygon)].T))),
-                    tuple((low[i, : len(polygon)] + _EPS).tolist()),
-                    tuple((high[i, : len(polygon)] - _EPS).tolist()),
-                    tuple(map(tuple, polygon.tolist())),
-                )
-                for i, polygon in enumerate(self.polygons)
-            ]
-        return self._plain_rows
-
-    def sides(self, points: np.ndarray) -> _Sides:
-        """For each point and polygon, two (M, P, B) uint8 bit sets over the polygon's edge
-        normals: those along which the point projects at or below the polygon's least
-        projection (within _EPS), and those at or above its greatest. B = ceil(K / 8)."""
-        count, k = self.axes.shape[:2]
-        proj = points[:, 0, None] * self._flat_axes[None, :, 0] + (
-            points[:, 1, None] * self._flat_axes[None, :, 1]
-        )
-        below = (proj <= self._below_at).reshape(len(points), count, k)
-        above = (proj >= self._above_at).reshape(len(points), count, k)
-        return (
-            np.packbits(below, axis=2, bitorder="little"),
-            np.packbits(above, axis=2, bitorder="little"),
-        )
-
-    def blocks(
-        self,
-        a: np.ndarray,
-        b: np.ndarray,
-        sides_a: _Sides | None = None,
-        sides_b: _Sides | None = None,
-    ) -> np.ndarray:
-        """(S, P) bool: segment a[s]→b[s] passes through the interior of polygon p.
-
-        A segment and a convex polygon overlap exactly when no separating axis exists among
-        the polygon's edge normals and the segment's normal; touching an edge or a corner is
-        not overlapping, so paths may run along inflated edges and bend at their corners.
-        `sides_a` / `sides_b`, when given, are `sides(a)` / `sides(b)` computed before.
-        """
-        result = np.zeros((len(a), len(self.polygons)), dtype=bool)
-        if not self.polygons or not len(a):
-            return result
-        below_a, above_a = self.sides(a) if sides_a is None else sides_a
-        below_b, above_b = self.sides(b) if sides_b is None else sides_b
-        separated = ((below_a & below_b) | (above_a & above_b)).any(axis=2)
-        s, p = np.nonzero(~separated)
-        if not len(s):
-            return result
-        # The segment's own normal, for the pairs no edge normal separates.
-        sa, sb = a[s], b[s]
-        d = sb - sa
-        n = np.column_stack((-d[:, 1], d[:, 0]))
-        length = np.sqrt(n[:, 0] * n[:, 0] + n[:, 1] * n[:, 1])[:, None]
-        n = np.divide(n, length, out=np.zeros_like(n), where=length > 0)
-        offset = sa[:, 0] * n[:, 0] + sa[:, 1] * n[:, 1]
-        vertices = self.vertices[p]
-        proj = vertices[:, :, 0] * n[:, 0, None] + vertices[:, :, 1] * n[:, 1, None]
-        beside = (proj.max(axis=1) <= offset + _EPS) | (proj.min(axis=1) >= offset - _EPS)
-        result[s, p] = ~beside
-        return result
-
-    def blocking(self, a: tuple[float, float], b: tuple[float, float]) -> list[int]:
-        """The polygons segment a→b passes through the interior of: `blocks` for a single
-        segment, in plain floats (the same arithmetic, so the same answers), since for one
-        segment numpy's per-call cost is more than the test. Polygons whose bounding boxes
-        are apart from the segment's are passed over: they cannot overlap it."""
-        ax, ay = a
-        bx, by = b
-        lox, hix = (ax, bx) if ax <= bx else (bx, ax)
-        loy, hiy = (ay, by) if ay <= by else (by, ay)
-        normal = None
-        hits = []
-        for i, (x0, y0, x1, y1), axes, below, above, vertices in self._plain:
-            if lox > x1 + _BOX or hix < x0 - _BOX or loy > y1 + _BOX or hiy < y0 - _BOX:
-                continue
-            for (ux, uy), under, over in zip(axes, below, above):
-                pa, pb = ax * ux + ay * uy, bx * ux + by * uy
-                if (pa <= under and pb <= under) or (pa >= over and pb >= over):
-                    break  # an edge normal separates them
-            else:
-                if normal is None:
-                    nx, ny = -(by - ay), bx - ax
-                    length = math.sqrt(nx * nx + ny * ny)
-                    if length > 0:
-                        nx, ny = nx / length, ny / length
-                    else:
-                        nx, ny = 0.0, 0.0
-                    normal = (nx, ny, ax * nx + ay * ny)
-                nx, ny, offset = normal
-                proj = [vx * nx + vy * ny for vx, vy in vertices]
-                if not (max(proj) <= offset + _EPS or min(proj) >= offset - _EPS):
-                    hits.append(i)
-        return hits
-
-    def holding(self, point: tuple[float, float]) -> set[int]:
-        """The polygons `point` lies strictly inside: `inside` for a single point, in plain
-        floats."""
-        x, y = point
-        held = set()
-        for i, (x0, y0, x1, y1), axes, below, above, _ in self._plain:
-            if (
-                x0 <= x <= x1
-                and y0 <= y <= y1
-                and all(
-                    under < x * ux + y * uy < over
-                    for (ux, uy), under, over in zip(axes, below, above)
-                )
-            ):
-                held.add(i)
-        return held
-
-    @staticmethod
-    def inside(sides: _Sides) -> np.ndarray:
-        """(M, P) bool from `sides` of M points: the point lies strictly inside polygon p (on
-        the inner side of every edge, by more than _EPS)."""
-        below, above = sides
-        return ~(below | above).any(axis=2)
-
-    def contains(self, point: np.ndarray) -> np.ndarray:
-        """(P,) bool: the point lies strictly inside polygon p."""
-        if not self.polygons:
-            return np.zeros(0, dtype=bool)
-        proj = np.einsum("d,pkd->pk", point, self.axes)
-        return ((proj > self.low + _EPS) & (proj < self.high - _EPS)).all(axis=1)
-
 
 @kernel
 def segment_blocks(ax, ay, bx, by, p, axes, below_at, above_at, vertices):
-    """Whether segment a→b passes through the interior of polygon p: `Polygons.blocks` for one
-    segment and one polygon, the same arithmetic in the same order."""
+    """Whether segment a→b passes through the interior of polygon p: no separating axis
+    among the polygon's edge normals and the segment's own normal. Touching an edge or a
+    corner is not overlapping, so paths may run along inflated edges and bend at corners."""
     for k in range(axes.shape[1]):
         ux, uy = axes[p, k, 0], axes[p, k, 1]
         pa, pb = ax * ux + ay * uy, bx * ux + by * uy
@@ -291,7 +164,7 @@ def segment_blocks(ax, ay, bx, by, p, axes, below_at, above_at, vertices):
 @kernel
 def boxes_apart(lox, hix, loy, hiy, boxes, p):
     """Whether the box [lox, hix] × [loy, hiy] is more than _BOX from polygon p's box: then
-    nothing inside the one can meet the other (`blocking`'s first question)."""
+    nothing inside the one can meet the other."""
     return (
         lox > boxes[p, 2] + _BOX
         or hix < boxes[p, 0] - _BOX
@@ -302,7 +175,8 @@ def boxes_apart(lox, hix, loy, hiy, boxes, p):
 
 @kernel
 def point_inside(x, y, p, axes, below_at, above_at):
-    """Whether (x, y) lies strictly inside polygon p (`Polygons.inside` of its sides)."""
+    """Whether (x, y) lies strictly inside polygon p (on the inner side of every edge, by
+    more than _EPS)."""
     for k in range(axes.shape[1]):
         proj = x * axes[p, k, 0] + y * axes[p, k, 1]
         if proj <= below_at[p, k] or proj >= above_at[p, k]:
@@ -312,8 +186,9 @@ def point_inside(x, y, p, axes, below_at, above_at):
 
 @kernel
 def segment_clear(ax, ay, bx, by, obstacles, cores):
-    """`VisibilityGraph._clear`: whether segment a→b is free, an obstacle whose margin holds
-    an end blocking only with its core, one whose core holds an end not at all."""
+    """Whether segment a→b is free: an obstacle whose margin holds an end (a robot pushed
+    there, an object by a wall) blocks only with its core; one whose core holds an end (the
+    robot pressed against it) not at all, so the robot can always leave where it is."""
     axes, below_at, above_at, vertices, boxes = obstacles
     c_axes, c_below, c_above, c_vertices, _ = cores
     lox, hix = (ax, bx) if ax <= bx else (bx, ax)
@@ -340,7 +215,15 @@ def segment_clear(ax, ay, bx, by, obstacles, cores):
 
 @kernel
 def _cost_from(x, y, every, nodes, to_before, to_after, obstacles, cores):
-    """`VisibilityGraph._cost_from` for the point (x, y) [m]."""
+    """The straight-line distance from (x, y) to each corner it sees and meets tangentially,
+    inf for the others; to each corner it sees when `every` [m].
+
+    A corner whose two neighbours lie on opposite sides of the line of sight has its
+    polygon straight ahead: a shortest path among convex obstacles never bends there
+    (cutting the corner is shorter), so it is neither a path's first bend nor its last.
+    That leaves two corners of each polygon to test instead of all of them. Where inflated
+    obstacles overlap, the corner graph lacks the points where their edges cross and is not
+    exact anyway; docs/simulator.md says what this rule changes there."""
     axes, below_at, above_at, vertices, boxes = obstacles
     c_axes, c_below, c_above, c_vertices, _ = cores
     count = axes.shape[0]
@@ -369,7 +252,7 @@ def _cost_from(x, y, every, nodes, to_before, to_after, obstacles, cores):
         for p in range(count):
             if in_core[p]:
                 continue
-            # A polygon whose box is apart from the segment's cannot block it (`blocking`).
+            # A polygon whose box is apart from the segment's cannot block it.
             if boxes_apart(lox, hix, loy, hiy, boxes, p):
                 continue
             if in_margin[p]:
@@ -386,8 +269,8 @@ def _cost_from(x, y, every, nodes, to_before, to_after, obstacles, cores):
 
 @kernel
 def pairs_blocked(nodes, ii, jj, obstacles):
-    """`Polygons.blocks(nodes[ii], nodes[jj]).any(axis=1)`: whether each corner pair's segment
-    passes through an obstacle (polygons whose box is apart from it passed over)."""
+    """Whether each corner pair's segment nodes[ii[k]] → nodes[jj[k]] passes through an
+    obstacle (polygons whose box is apart from it passed over)."""
     axes, below_at, above_at, vertices, boxes = obstacles
     blocked = np.zeros(ii.shape[0], dtype=np.bool_)
     for k in range(ii.shape[0]):
@@ -405,7 +288,7 @@ def pairs_blocked(nodes, ii, jj, obstacles):
 
 @kernel
 def plan_corners(sx, sy, gx, gy, bounds, nodes, to_before, to_after, dist, hop, obstacles, cores):
-    """`VisibilityGraph.plan` from (sx, sy) to (gx, gy): [0] when the straight segment is
+    """The shortest path from (sx, sy) to (gx, gy): [0] when the straight segment is
     free, [1, the corners to pass in order…] for a path round obstacles, [2] when none."""
     memo = (np.full(2, np.nan), np.zeros(2, dtype=np.bool_), np.empty((2, nodes.shape[0])))
     return plan_corners_to(
@@ -501,23 +384,28 @@ class VisibilityGraph:
             & (corners[:, 1] >= bounds[1])
             & (corners[:, 1] <= bounds[3])
         )
-        corners = corners[inside_map]
-        free = np.array([not self.obstacles.contains(c).any() for c in corners], dtype=bool)
-        self.nodes = corners[free] if len(corners) else corners
-        keep = np.flatnonzero(inside_map)[free] if len(corners) else np.zeros(0, dtype=int)
+        axes, below_at, above_at, _, _ = self.obstacles.packed
+        free = np.array(
+            [
+                not any(point_inside(c[0], c[1], p, axes, below_at, above_at)
+                        for p in range(len(polygons)))
+                for c in corners.tolist()
+            ],
+            dtype=bool,
+        )  # fmt: skip
+        keep = np.flatnonzero(inside_map & free) if len(corners) else np.zeros(0, dtype=int)
+        self.nodes = corners[keep]
         self._to_before = _unit(before[keep] - self.nodes)
         self._to_after = _unit(after[keep] - self.nodes)
         n = len(self.nodes)
         ii, jj = np.triu_indices(n, k=1)
-        if COMPILED:
-            blocked = pairs_blocked(self.nodes, ii, jj, self.obstacles.packed)
-        else:
-            blocked = self.obstacles.blocks(self.nodes[ii], self.nodes[jj]).any(axis=1)
+        blocked = pairs_blocked(self.nodes, ii, jj, self.obstacles.packed)
         dist = np.full((n, n), np.inf)
-        lengths = np.linalg.norm(self.nodes[ii] - self.nodes[jj], axis=1)
+        lengths = _lengths(self.nodes[ii] - self.nodes[jj])
         dist[ii[~blocked], jj[~blocked]] = lengths[~blocked]
         dist[jj[~blocked], ii[~blocked]] = lengths[~blocked]
         np.fill_diagonal(dist, 0.0)
+        # Floyd–Warshall, vectorised (elementwise sums and comparisons: exact everywhere).
         # hop[i, j]: the corner after i on the shortest path i → j.
         hop = np.where(np.isfinite(dist), np.arange(n)[None, :], -1)
         for k in range(n):
@@ -525,9 +413,7 @@ class VisibilityGraph:
             better = through < dist
             dist = np.where(better, through, dist)
             hop = np.where(better, hop[:, k : k + 1], hop)
-        self.dist, self.hop = dist, hop
-        self._hop64 = hop.astype(np.int64)
-        self._bounds = np.array(self.bounds, dtype=float)
+        self.dist, self.hop = dist, hop.astype(np.int64)
         #: The route's goal's costs to the corners, once computed (`plan_corners_to`).
         self._goal_memo = (
             np.full(2, np.nan),
@@ -535,150 +421,16 @@ class VisibilityGraph:
             np.empty((2, len(self.nodes))),
         )
         self._kernel_args = (
-            self._bounds,
+            np.array(self.bounds, dtype=float),
             self.nodes,
             self._to_before,
             self._to_after,
             self.dist,
-            self._hop64,
+            self.hop,
             self.obstacles.packed,
             self.cores.packed,
             self._goal_memo,
         )
-        #: The corners' sides of every obstacle edge: every query tests segments to them.
-        self._sides_of_nodes: _Sides | None = None
-        # What a point sees, by point, the latest 128: every run plans to the same goal again,
-        # and tries several goals from the same spot.
-        self._seen_from: OrderedDict[tuple, np.ndarray] = OrderedDict()
-
-    def in_bounds(self, point: np.ndarray) -> bool:
-        x0, y0, x1, y1 = self.bounds
-        return x0 <= point[0] <= x1 and y0 <= point[1] <= y1
-
-    def _blocked(
-        self,
-        a: np.ndarray,
-        b: np.ndarray,
-        ends: list[tuple[np.ndarray, _Sides]],
-        sides_a: _Sides,
-        sides_b: _Sides,
-    ) -> np.ndarray:
-        """(S, P): segments a→b blocked by each obstacle. An obstacle whose margin holds one of
-        the `ends` (a robot pushed there, an object by a wall) blocks only with its core; one
-        whose core holds it (the robot pressed against it) does not block at all, so the
-        robot can always leave where it is. `ends` are (point, its sides) pairs; `sides_a`,
-        `sides_b` as for `Polygons.blocks`."""
-        blocked = self.obstacles.blocks(a, b, sides_a, sides_b)
-        in_margin = np.zeros(blocked.shape[1], dtype=bool)
-        for _, sides in ends:
-            in_margin |= Polygons.inside(sides)[0]
-        if in_margin.any():
-            in_core = np.zeros(blocked.shape[1], dtype=bool)
-            for end, _ in ends:
-                in_core |= self.cores.contains(end)
-            blocked[:, in_margin] = self.cores.blocks(a, b)[:, in_margin]
-            blocked[:, in_core] = False
-        return blocked
-
-    def _clear(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
-        """Whether the straight segment a→b is free (`_blocked` for one segment, with the
-        same margin-and-core rule, in plain floats): the first thing every plan asks, and
-        the usual answer for a short hop in open space."""
-        blocked = self.obstacles.blocking(a, b)
-        if not blocked:
-            return True
-        margin = self.obstacles.holding(a) | self.obstacles.holding(b)
-        if not margin:
-            return False
-        core_blocked = set(self.cores.blocking(a, b))
-        in_core = self.cores.holding(a) | self.cores.holding(b)
-        return not any(
-            (i in core_blocked if i in margin else True) and i not in in_core for i in blocked
-        )
-
-    def _cost_from(self, point: np.ndarray, sides: _Sides, every: bool) -> np.ndarray:
-        """The straight-line distance from `point` to each corner it sees and meets
-        tangentially, inf for the others; to each corner it sees when `every` [m].
-
-        A corner whose two neighbours lie on opposite sides of the line of sight has its
-        polygon straight ahead: a shortest path among convex obstacles never bends there
-        (cutting the corner is shorter), so it is neither a path's first bend nor its last.
-        That leaves two corners of each polygon to test instead of all of them. Where
-        inflated obstacles overlap, the corner graph lacks the points where their edges
-        cross and is not exact anyway; docs/simulator.md says what this rule changes there.
-        """
-        key = (float(point[0]), float(point[1]), every)
-        cost = self._seen_from.get(key)
-        if cost is not None:
-            self._seen_from.move_to_end(key)
-            return cost
-        away = self.nodes - point
-        distance = np.linalg.norm(away, axis=1)
-        if every:
-            candidate = np.arange(len(self.nodes))
-        else:
-            sin_before = away[:, 0] * self._to_before[:, 1] - away[:, 1] * self._to_before[:, 0]
-            sin_after = away[:, 0] * self._to_after[:, 1] - away[:, 1] * self._to_after[:, 0]
-            tolerance = _EPS * distance
-            opposite = ((sin_before > tolerance) & (sin_after < -tolerance)) | (
-                (sin_before < -tolerance) & (sin_after > tolerance)
-            )
-            candidate = np.flatnonzero(~opposite)
-        if self._sides_of_nodes is None:  # made when the numpy path first needs it
-            self._sides_of_nodes = self.obstacles.sides(self.nodes)
-        below, above = self._sides_of_nodes
-        blocked = self._blocked(
-            np.broadcast_to(point, (len(candidate), 2)),
-            self.nodes[candidate],
-            [(point, sides)],
-            sides,
-            (below[candidate], above[candidate]),
-        )
-        cost = np.full(len(self.nodes), np.inf)
-        seen = candidate[~blocked.any(axis=1)]
-        cost[seen] = distance[seen]
-        self._seen_from[key] = cost
-        if len(self._seen_from) > 128:
-            self._seen_from.popitem(last=False)
-        return cost
-
-    def plan(
-        self, start: Sequence[float], goal: Sequence[float]
-    ) -> list[tuple[float, float]] | None:
-        """The shortest path start → goal as a list of points, or None when there is none."""
-        if COMPILED:
-            return self._plan_compiled(start, goal)
-        s, g = np.asarray(start, float), np.asarray(goal, float)
-        if self._clear(tuple(start), tuple(goal)):
-            return [tuple(s), tuple(g)]
-        if len(self.nodes) == 0:
-            return None
-        below, above = self.obstacles.sides(np.stack([s, g]))
-        s_sides, g_sides = (below[:1], above[:1]), (below[1:], above[1:])
-        # Legs from an end in a margin may cross it, and an end off the map's corner graph
-        # (outside `bounds`) can need a corner the graph lacks: then every corner is tried.
-        every = not (self.in_bounds(s) and self.in_bounds(g)) or bool(
-            Polygons.inside((below, above)).any()
-        )
-        start_cost = self._cost_from(s, s_sides, every)
-        goal_cost = self._cost_from(g, g_sides, every)
-        # Over the corners each end sees (in order, so the first of equal totals is the one
-        # the whole matrix would give).
-        first = np.flatnonzero(start_cost < np.inf)
-        last = np.flatnonzero(goal_cost < np.inf)
-        if not len(first) or not len(last):
-            return None
-        total = start_cost[first, None] + self.dist[np.ix_(first, last)] + goal_cost[None, last]
-        best = int(np.argmin(total))
-        if not np.isfinite(total.flat[best]):
-            return None
-        i, j = int(first[best // len(last)]), int(last[best % len(last)])
-        path = [tuple(s), tuple(self.nodes[i])]
-        while i != j:
-            i = int(self.hop[i, j])
-            path.append(tuple(self.nodes[i]))
-        path.append(tuple(g))
-        return path
 
     def kernel_args(self) -> tuple:
         """What `plan_corners_to` reads of this graph after the two ends, in its order (the
@@ -691,8 +443,10 @@ class VisibilityGraph:
         ends = (float(start[0]), float(start[1]), float(goal[0]), float(goal[1]))
         return plan_corners(*ends, *self._kernel_args[:-1])
 
-    def _plan_compiled(self, start, goal) -> list[tuple[float, float]] | None:
-        """`plan` by the `plan_corners` kernel: the same path, bit for bit (a test holds it)."""
+    def plan(
+        self, start: Sequence[float], goal: Sequence[float]
+    ) -> list[tuple[float, float]] | None:
+        """The shortest path start → goal as a list of points, or None when there is none."""
         s = (float(start[0]), float(start[1]))
         g = (float(goal[0]), float(goal[1]))
         corners = self.corners(s, g)
@@ -708,4 +462,4 @@ class VisibilityGraph:
 def path_length(path: Sequence[Sequence[float]]) -> float:
     """Length of a polyline [m]."""
     points = np.asarray(path, float)
-    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+    return float(_lengths(np.diff(points, axis=0)).sum())

@@ -20,7 +20,8 @@ from trustcli.errors import InputError
 from trustcli.files.io import read_document
 from trustcli.files.load import scenario_from
 from trustcli.files.schemas import ScenarioFile
-from trustcli.sim.compiled import COMPILED, hypot, kernel
+from trustcli.sim.arith import exp, hypot
+from trustcli.sim.compiled import kernel
 from trustcli.sim.planner import PLANNERS, circle_polygon, rect_polygon
 
 #: The walls round the map are pymunk segments this thick (radius) [m].
@@ -55,13 +56,13 @@ class Obstacle:
 
     def distance(self, point: np.ndarray) -> float:
         """Distance from `point` to the obstacle's surface (0 inside) [m]."""
-        if self.rect is not None:
-            x0, y0, x1, y1 = self.rect
-            dx = max(x0 - point[0], 0.0, point[0] - x1)
-            dy = max(y0 - point[1], 0.0, point[1] - y1)
-            return math.hypot(dx, dy)
-        x, y, r = self.circle
-        return max(0.0, math.hypot(point[0] - x, point[1] - y) - r)
+        return obstacle_distance(float(point[0]), float(point[1]), np.array(self.packed))
+
+    @property
+    def packed(self) -> tuple[float, float, float, float, float]:
+        """As the kernels read it: (x0, y0, x1, y1, 0) for a rectangle, (x, y, r, 0, 1) for
+        a circle."""
+        return (*self.rect, 0.0) if self.rect is not None else (*self.circle, 0.0, 1.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -111,7 +112,7 @@ class Sensor:
         Motion blur halves the rate every blur_speed·ln 2 m/s, so a fast robot both spends
         less time near each object and sees it less well while it does.
         """
-        return self.detection_rate_per_s * visibility * math.exp(-speed / self.blur_speed_mps)
+        return self.detection_rate_per_s * visibility * exp(-speed / self.blur_speed_mps)
 
 
 @dataclass(frozen=True, slots=True)
@@ -130,8 +131,8 @@ class Classifier:
         The trace arrives as a Poisson stream whose rate falls off with distance, so the
         chance of seeing none in the scan time is exp(−rate · time).
         """
-        rate = self.trace_rate_per_s * trace * math.exp(-gap_m / self.trace_decay_m)
-        return math.exp(-rate * scan_time_s)
+        rate = self.trace_rate_per_s * trace * exp(-gap_m / self.trace_decay_m)
+        return exp(-rate * scan_time_s)
 
     def p_false_positive(self, scan_time_s: float, gap_m: float, clutter: float) -> float:
         """P(calling a harmless object dangerous): background taken for a trace.
@@ -142,8 +143,9 @@ class Classifier:
         p = (
             self.false_alarm_base
             * clutter
-            * (gap_m / self.false_alarm_distance_m) ** 2
-            * math.exp(-scan_time_s / self.false_alarm_time_s)
+            * (gap_m / self.false_alarm_distance_m)
+            * (gap_m / self.false_alarm_distance_m)
+            * exp(-scan_time_s / self.false_alarm_time_s)
         )
         return min(p, 0.95)
 
@@ -217,7 +219,6 @@ class Patrol:
     # Caches of what is made from the fields above: never copied (`dataclasses.replace`
     # makes new ones), never compared.
     _planners: dict = field(default_factory=dict, init=False, repr=False, compare=False)
-    _boxes: list = field(default_factory=list, init=False, repr=False, compare=False)
     _arrays: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def operator(self, name: str) -> OperatorModel:
@@ -295,10 +296,7 @@ class Patrol:
         shape (x0, y0, x1, y1, 0) for a rectangle or (x, y, r, 0, 1) for a circle, and its
         bounding box."""
         if "obstacles" not in self._arrays:
-            shapes = [
-                (*o.rect, 0.0) if o.rect is not None else (*o.circle, 0.0, 1.0)
-                for o in self.world.obstacles
-            ]
+            shapes = [o.packed for o in self.world.obstacles]
             self._arrays["obstacles"] = (
                 np.array(shapes, dtype=float).reshape(-1, 5),
                 np.array([o.box for o in self.world.obstacles], dtype=float).reshape(-1, 4),
@@ -309,20 +307,9 @@ class Patrol:
         """Whether some obstacle surface is nearer to `point` than `margin` [m] (or as near,
         when `inclusive`): `clearance(point) < margin` (`<=`), the same answer, at the cost
         of only the obstacles whose bounding box comes within the margin."""
+        shapes, boxes = self.obstacle_arrays()
         x, y = float(point[0]), float(point[1])
-        if COMPILED:
-            shapes, boxes = self.obstacle_arrays()
-            return nearer_than_kernel(x, y, margin, inclusive, shapes, boxes)
-        reach = margin + 1e-9  # beyond this, certainly further than margin
-        if not self._boxes:
-            self._boxes.extend((o, o.box) for o in self.world.obstacles)
-        for obstacle, (x0, y0, x1, y1) in self._boxes:
-            if x < x0 - reach or x > x1 + reach or y < y0 - reach or y > y1 + reach:
-                continue
-            d = obstacle.distance((x, y))
-            if d < margin or (inclusive and d == margin):
-                return True
-        return False
+        return nearer_than_kernel(x, y, margin, inclusive, shapes, boxes)
 
 
 @kernel
@@ -349,7 +336,8 @@ def _max3(a, b, c):
 
 @kernel
 def nearer_than_kernel(x, y, margin, inclusive, shapes, boxes):
-    """`Patrol.nearer_than` over the packed obstacles."""
+    """Whether some obstacle surface (`shapes`, `boxes` as `Patrol.obstacle_arrays` packs
+    them) is nearer to (x, y) than `margin` [m], or as near when `inclusive`."""
     reach = margin + 1e-9
     for k in range(shapes.shape[0]):
         if x < boxes[k, 0] - reach or x > boxes[k, 2] + reach:
@@ -496,7 +484,7 @@ def _check_world(patrol: Patrol, document) -> None:
     free = free_region_points(patrol, spacing=0.25)
     chosen: list[np.ndarray] = []
     for point in free:
-        if all(np.hypot(*(point - c)) >= world.separation_m for c in chosen):
+        if all(hypot(*(point - c)) >= world.separation_m for c in chosen):
             chosen.append(point)
             if len(chosen) == world.object_count:
                 return
@@ -512,40 +500,26 @@ def free_region_points(patrol: Patrol, spacing: float) -> np.ndarray:
     world = patrol.world
     largest = max(a.radius_m for a in world.appearances)
     points = []
-    rects, circles, _, _ = patrol.shape_arrays()
+    shapes, _ = patrol.obstacle_arrays()
     for _, (x0, y0, x1, y1) in world.regions:
         xs = np.arange(x0, x1 + 1e-9, spacing)
         ys = np.arange(y0, y1 + 1e-9, spacing)
-        if COMPILED:
-            keep = _clear_grid(xs, ys, rects, circles, world.clearance_m + largest)
-            points.extend(np.array([x, y]) for x, y in keep.tolist())
-            continue
-        for x in xs:
-            for y in ys:
-                p = np.array([x, y])
-                if patrol.clearance(p) >= world.clearance_m + largest:
-                    points.append(p)
+        keep = _clear_grid(xs, ys, shapes, world.clearance_m + largest)
+        points.extend(np.array([x, y]) for x, y in keep.tolist())
     return np.array(points).reshape(-1, 2)
 
 
 @kernel
-def _clear_grid(xs, ys, rects, circles, margin):
-    """The grid points (x, y) whose `Patrol.clearance` is at least `margin`, in the order of
-    `free_region_points`: `Obstacle.distance` in the same arithmetic, rectangles first as the
-    obstacles come (the minimum does not depend on the order)."""
+def _clear_grid(xs, ys, shapes, margin):
+    """The grid points (x, y) at least `margin` from every obstacle (`shapes` packed as
+    `Patrol.obstacle_arrays` packs them), x major."""
     out = np.empty((xs.shape[0] * ys.shape[0], 2))
     count = 0
     for x in xs:
         for y in ys:
             best = math.inf
-            for k in range(rects.shape[0]):
-                dx = max(rects[k, 0] - x, 0.0, x - rects[k, 2])
-                dy = max(rects[k, 1] - y, 0.0, y - rects[k, 3])
-                best = min(best, hypot(dx, dy))
-            for k in range(circles.shape[0]):
-                best = min(
-                    best, max(0.0, hypot(x - circles[k, 0], y - circles[k, 1]) - circles[k, 2])
-                )
+            for k in range(shapes.shape[0]):
+                best = min(best, obstacle_distance(x, y, shapes[k]))
             if best >= margin:
                 out[count, 0], out[count, 1] = x, y
                 count += 1

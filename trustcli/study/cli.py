@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import socket
+import sys
 from pathlib import Path
 from typing import Annotated
 
@@ -86,6 +87,10 @@ def serve(
     from trustcli.study.store import Store
 
     loaded = _study(study)
+    from trustcli.sim.engine import compile_kernels
+
+    # Before the first participant: else their first patrol waits for the compiler.
+    compile_kernels(note=lambda text: print(text, file=sys.stderr, flush=True))
     sock = bind(host, port)
     app = create_app(loaded, Store(data), token)
     bound = sock.getsockname()[1]
