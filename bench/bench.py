@@ -17,13 +17,11 @@ Figures:
                            trials of scenarios/paper.yaml in this process (its planners built
                            beforehand, as a long evaluation amortises them)
     run_ms_<part>          its breakdown by part, from a second pass with each part timed:
-                           plan (the kernel that plans a path: visibility-graph corners,
-                           displacement, detours round found objects, the path's numbers),
-                           controller_kernel (the compiled control periods and their camera),
-                           pymunk (stepping near contacts, its space built included) and
-                           pymunk_build (that build alone), camera (camera updates called from
-                           Python: after pymunk steps, during scans, after an event), placing
-                           (the objects), rest (Python: the mission, events, records, trust)
+                           run_kernel (the compiled run, `mission.execute`: planning, the
+                           controller, the camera, pymunk's steps, the operator, the log),
+                           pymunk_build (building a run's pymunk space), placing (the objects),
+                           rest (Python: building the run, its record, the trial's trust and
+                           adaptation)
     trial_cpu_ms           mean CPU milliseconds per trial of the same trials, one process: a
                            figure the machine's other load moves less than wall time
     kernels_compiled       1 when the kernels ran compiled (numba), 0 in plain Python
@@ -207,7 +205,7 @@ def bench_sim(figures: dict, runs: int) -> None:
 def bench_run(figures: dict, trials: int) -> None:
     from trustcli.evaluation.experiment import load_experiment
     from trustcli.evaluation.trials import run_trial
-    from trustcli.sim import compiled, engine, mission, motion, perception, physics
+    from trustcli.sim import compiled, engine, mission, physics
 
     experiment = load_experiment(ROOT / "scenarios" / "paper.yaml", trials=trials, repetitions=1)
     patrol = experiment.patrol
@@ -228,11 +226,8 @@ def bench_run(figures: dict, trials: int) -> None:
 
     spent: dict[str, float] = {}
     patches = [
-        (mission, "plan_path", "plan"),
-        (motion, "advance", "controller_kernel"),
-        (physics.Physics, "step_pymunk", "pymunk"),
+        (engine, "execute", "run_kernel"),
         (physics.Physics, "_build_space", "pymunk_build"),
-        (perception.Perception, "sense_from", "camera"),
         (engine, "place_objects", "placing"),
     ]
 
@@ -254,8 +249,7 @@ def bench_run(figures: dict, trials: int) -> None:
     finally:
         for owner, name, function in originals:
             setattr(owner, name, function)
-    # pymunk_build runs inside pymunk: the rest is what no part holds.
-    rest = timed_cpu - sum(v for k, v in spent.items() if k != "pymunk_build")
+    rest = timed_cpu - sum(spent.values())
     for part in [p for _, _, p in patches] + ["rest"]:
         share = (rest if part == "rest" else spent.get(part, 0.0)) / timed_cpu
         figures[f"run_ms_{part}"] = round(share * figures["run_ms"], 3)

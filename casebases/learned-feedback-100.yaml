@@ -1,290 +1,285 @@
 # Learned by `trust learn-feedback build/campaign-100-sessions.jsonl`
-# from 4786 pieces of feedback given to the agent.
+# from 4514 pieces of feedback given to the agent.
 kind: feedback-base
 schema_version: 1
 scenario: patrol
 components: [speed, padding, scan_time, scan_distance]
 relationships:
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>><>', count: 127}
-- {feedback: that was a threat!, category: false-negative, relationship: '><<>', count: 126}
+- {feedback: there was another object back there, category: missed-object, relationship: '><<>', count: 119}
 - {feedback: you missed one!, category: missed-object, relationship: '><<>', count: 117}
-- {feedback: there was another object back there, category: missed-object, relationship: '><<>', count: 115}
-- {feedback: that was a threat!, category: false-negative, relationship: '>><>', count: 111}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '><<>', count: 103}
-- {feedback: you missed one!, category: missed-object, relationship: '>><>', count: 100}
-- {feedback: there was another object back there, category: missed-object, relationship: '><<=', count: 97}
-- {feedback: you missed one!, category: missed-object, relationship: '><>>', count: 92}
-- {feedback: there was another object back there, category: missed-object, relationship: '>><>', count: 84}
-- {feedback: there was another object back there, category: missed-object, relationship: '><>>', count: 81}
-- {feedback: you missed one!, category: missed-object, relationship: '>>>>', count: 78}
-- {feedback: you missed one!, category: missed-object, relationship: '><<=', count: 74}
-- {feedback: there was another object back there, category: missed-object, relationship: '>><=', count: 73}
-- {feedback: there was another object back there, category: missed-object, relationship: '>>>>', count: 73}
-- {feedback: you missed one!, category: missed-object, relationship: '>><=', count: 68}
-- {feedback: there was another object back there, category: missed-object, relationship: '><<<', count: 63}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '><>>', count: 59}
-- {feedback: that was a threat!, category: false-negative, relationship: '<><>', count: 56}
-- {feedback: that was a threat!, category: false-negative, relationship: '><>>', count: 56}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<><>', count: 52}
-- {feedback: you missed one!, category: missed-object, relationship: '><<<', count: 51}
-- {feedback: there was another object back there, category: missed-object, relationship: '>>=>', count: 50}
-- {feedback: that one was harmless, category: false-positive, relationship: '>><>', count: 49}
-- {feedback: that was a threat!, category: false-negative, relationship: '<<<>', count: 49}
-- {feedback: there was another object back there, category: missed-object, relationship: '><>=', count: 48}
-- {feedback: you missed one!, category: missed-object, relationship: '>><<', count: 46}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '><<=', count: 45}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<<<>', count: 44}
-- {feedback: that one was harmless, category: false-positive, relationship: '><<>', count: 44}
-- {feedback: that was a threat!, category: false-negative, relationship: '><<=', count: 44}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '><<>', count: 43}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>><>', count: 42}
-- {feedback: that was a threat!, category: false-negative, relationship: '<<>>', count: 39}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>>>>', count: 38}
-- {feedback: you missed one!, category: missed-object, relationship: '>>=>', count: 38}
+- {feedback: you missed one!, category: missed-object, relationship: '><>>', count: 114}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '><<>', count: 113}
+- {feedback: there was another object back there, category: missed-object, relationship: '><>>', count: 109}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>><>', count: 89}
+- {feedback: that was a threat!, category: false-negative, relationship: '><<>', count: 89}
+- {feedback: there was another object back there, category: missed-object, relationship: '>><>', count: 89}
+- {feedback: there was another object back there, category: missed-object, relationship: '><>=', count: 76}
+- {feedback: you missed one!, category: missed-object, relationship: '>><>', count: 76}
+- {feedback: you missed one!, category: missed-object, relationship: '>>>>', count: 75}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<<<>', count: 73}
+- {feedback: that was a threat!, category: false-negative, relationship: '>><>', count: 72}
+- {feedback: there was another object back there, category: missed-object, relationship: '>>>>', count: 71}
+- {feedback: you missed one!, category: missed-object, relationship: '><>=', count: 71}
+- {feedback: that was a threat!, category: false-negative, relationship: '<<<>', count: 70}
+- {feedback: there was another object back there, category: missed-object, relationship: '>>>=', count: 54}
+- {feedback: there was another object back there, category: missed-object, relationship: '><<<', count: 53}
+- {feedback: you missed one!, category: missed-object, relationship: '>><=', count: 53}
+- {feedback: there was another object back there, category: missed-object, relationship: '><<=', count: 51}
+- {feedback: that was a threat!, category: false-negative, relationship: '><>>', count: 50}
+- {feedback: there was another object back there, category: missed-object, relationship: '>><=', count: 47}
+- {feedback: you missed one!, category: missed-object, relationship: '>>>=', count: 47}
+- {feedback: you missed one!, category: missed-object, relationship: '><<=', count: 46}
+- {feedback: that was a threat!, category: false-negative, relationship: '>><=', count: 44}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<><>', count: 43}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '><>>', count: 43}
+- {feedback: that was a threat!, category: false-negative, relationship: '>>>>', count: 43}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>><=', count: 42}
+- {feedback: that one was harmless, category: false-positive, relationship: '><<>', count: 41}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>><>', count: 41}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '><<=', count: 40}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<<<>', count: 39}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>>>>', count: 37}
+- {feedback: you missed one!, category: missed-object, relationship: '>><<', count: 37}
 - {feedback: there was another object back there, category: missed-object, relationship: '>><<', count: 36}
-- {feedback: that was a threat!, category: false-negative, relationship: '>>>>', count: 34}
-- {feedback: you missed one!, category: missed-object, relationship: '><>=', count: 34}
-- {feedback: that was a threat!, category: false-negative, relationship: '>=>>', count: 31}
-- {feedback: you missed one!, category: missed-object, relationship: '>>><', count: 29}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<<>>', count: 28}
-- {feedback: there was another object back there, category: missed-object, relationship: '>>><', count: 28}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>=>>', count: 26}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>><=', count: 25}
-- {feedback: that was a threat!, category: false-negative, relationship: '<<<=', count: 24}
-- {feedback: that was a threat!, category: false-negative, relationship: '>>=>', count: 24}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<<<>', count: 24}
-- {feedback: there was another object back there, category: missed-object, relationship: '><==', count: 24}
-- {feedback: you missed one!, category: missed-object, relationship: '><=>', count: 24}
+- {feedback: you missed one!, category: missed-object, relationship: '><<<', count: 36}
+- {feedback: you missed one!, category: missed-object, relationship: '><=>', count: 35}
+- {feedback: that was a threat!, category: false-negative, relationship: '><<=', count: 32}
+- {feedback: that one was harmless, category: false-positive, relationship: '<<<>', count: 31}
+- {feedback: that one was harmless, category: false-positive, relationship: '>><>', count: 31}
+- {feedback: that was a threat!, category: false-negative, relationship: '<><>', count: 30}
+- {feedback: that was a threat!, category: false-negative, relationship: '<>>>', count: 28}
+- {feedback: you missed one!, category: missed-object, relationship: '><><', count: 28}
+- {feedback: you missed one!, category: missed-object, relationship: '>>=<', count: 28}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<>>>', count: 27}
+- {feedback: there was another object back there, category: missed-object, relationship: '>>=>', count: 27}
+- {feedback: that was a threat!, category: false-negative, relationship: '>>=>', count: 26}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '><<>', count: 26}
+- {feedback: there was another object back there, category: missed-object, relationship: '><=>', count: 24}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<<<=', count: 23}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<<>>', count: 23}
 - {feedback: that one was dangerous!, category: false-negative, relationship: '>>=>', count: 23}
-- {feedback: that was a threat!, category: false-negative, relationship: '>><=', count: 23}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '=><>', count: 21}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>=<>', count: 21}
-- {feedback: that one was harmless, category: false-positive, relationship: '><>>', count: 21}
-- {feedback: that was a threat!, category: false-negative, relationship: '=><>', count: 21}
-- {feedback: there was another object back there, category: missed-object, relationship: '>>>=', count: 20}
-- {feedback: that one was harmless, category: false-positive, relationship: '<<<>', count: 19}
-- {feedback: that one was harmless, category: false-positive, relationship: '<><>', count: 19}
-- {feedback: that was a threat!, category: false-negative, relationship: '<<<<', count: 19}
-- {feedback: you missed one!, category: missed-object, relationship: '><==', count: 19}
-- {feedback: speed up, category: speed, relationship: '<<>>', count: 18}
-- {feedback: that was a threat!, category: false-negative, relationship: '<>=>', count: 18}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>>>>', count: 18}
-- {feedback: you missed one!, category: missed-object, relationship: '>>>=', count: 18}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<>=>', count: 17}
-- {feedback: that was a threat!, category: false-negative, relationship: '<>>>', count: 17}
-- {feedback: that was a threat!, category: false-negative, relationship: '>=<>', count: 17}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<><>', count: 17}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<<<=', count: 16}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '><>>', count: 16}
-- {feedback: you missed one!, category: missed-object, relationship: '>=>>', count: 16}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<<<<', count: 15}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '=<<>', count: 15}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '><=>', count: 15}
-- {feedback: that was a threat!, category: false-negative, relationship: '><=>', count: 15}
-- {feedback: there was another object back there, category: missed-object, relationship: '><=>', count: 15}
-- {feedback: hurry up, category: speed, relationship: '<<>>', count: 13}
-- {feedback: that one was harmless, category: false-positive, relationship: '<<>>', count: 13}
-- {feedback: that one was harmless, category: false-positive, relationship: '>>>>', count: 13}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<>>>', count: 12}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>><<', count: 12}
+- {feedback: that was a threat!, category: false-negative, relationship: '<<>>', count: 23}
+- {feedback: that was a threat!, category: false-negative, relationship: '<><=', count: 22}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '><<<', count: 21}
+- {feedback: that was a threat!, category: false-negative, relationship: '>><<', count: 21}
+- {feedback: there was another object back there, category: missed-object, relationship: '>>=<', count: 20}
+- {feedback: that was a threat!, category: false-negative, relationship: '<<<=', count: 19}
+- {feedback: that was a threat!, category: false-negative, relationship: '><<<', count: 19}
+- {feedback: you missed one!, category: missed-object, relationship: '><=<', count: 19}
+- {feedback: hurry up, category: speed, relationship: '<<>>', count: 18}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '><>>', count: 18}
+- {feedback: you missed one!, category: missed-object, relationship: '>>=>', count: 18}
+- {feedback: speed up, category: speed, relationship: '<<>=', count: 17}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<><=', count: 17}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>><<', count: 17}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>>>>', count: 17}
+- {feedback: that one was harmless, category: false-positive, relationship: '<><>', count: 16}
+- {feedback: that was a threat!, category: false-negative, relationship: '<<<<', count: 16}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<><>', count: 15}
+- {feedback: there was another object back there, category: missed-object, relationship: '><=<', count: 15}
+- {feedback: there was another object back there, category: missed-object, relationship: '><><', count: 15}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=<<>', count: 14}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=><>', count: 13}
+- {feedback: hurry up, category: speed, relationship: '<<<<', count: 12}
+- {feedback: that one was harmless, category: false-positive, relationship: '<<>>', count: 12}
+- {feedback: that one was harmless, category: false-positive, relationship: '<>>>', count: 12}
+- {feedback: that one was harmless, category: false-positive, relationship: '>><=', count: 12}
+- {feedback: that one was harmless, category: false-positive, relationship: '>>>>', count: 12}
 - {feedback: that was a threat!, category: false-negative, relationship: '=<<>', count: 12}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<<<=', count: 12}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '><=>', count: 12}
-- {feedback: there was another object back there, category: missed-object, relationship: '>=>>', count: 12}
-- {feedback: mind the obstacles, category: safety, relationship: '><<>', count: 11}
-- {feedback: speed up, category: speed, relationship: '<><=', count: 11}
-- {feedback: speed up, category: speed, relationship: '<><>', count: 11}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<><=', count: 11}
-- {feedback: that one was harmless, category: false-positive, relationship: '><<=', count: 11}
-- {feedback: that was a threat!, category: false-negative, relationship: '<><=', count: 11}
-- {feedback: hurry up, category: speed, relationship: '<><>', count: 10}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '=><<', count: 10}
-- {feedback: that one was harmless, category: false-positive, relationship: '=><>', count: 10}
-- {feedback: that was a threat!, category: false-negative, relationship: '<<=>', count: 10}
-- {feedback: that was a threat!, category: false-negative, relationship: '>><<', count: 10}
-- {feedback: watch out for obstacles, category: safety, relationship: '><<>', count: 10}
-- {feedback: you missed one!, category: missed-object, relationship: '>=<=', count: 10}
+- {feedback: that was a threat!, category: false-negative, relationship: '><=>', count: 12}
+- {feedback: there was another object back there, category: missed-object, relationship: '>=<=', count: 12}
+- {feedback: there was another object back there, category: missed-object, relationship: '>=<>', count: 12}
+- {feedback: you missed one!, category: missed-object, relationship: '>>><', count: 12}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '><=>', count: 11}
+- {feedback: that one was harmless, category: false-positive, relationship: '><>>', count: 11}
+- {feedback: there was another object back there, category: missed-object, relationship: '>>><', count: 11}
+- {feedback: speed up, category: speed, relationship: '<<<<', count: 10}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<<<<', count: 10}
+- {feedback: that one was harmless, category: false-positive, relationship: '><=>', count: 10}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<>>>', count: 10}
+- {feedback: there was another object back there, category: missed-object, relationship: '><==', count: 10}
 - {feedback: you missed one!, category: missed-object, relationship: '>=<>', count: 10}
-- {feedback: hurry up, category: speed, relationship: '<<<<', count: 9}
-- {feedback: speed up, category: speed, relationship: '<>=>', count: 9}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '><<<', count: 9}
-- {feedback: that one was harmless, category: false-positive, relationship: '<>>>', count: 9}
-- {feedback: that one was harmless, category: false-positive, relationship: '>=<>', count: 9}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '><<=', count: 9}
-- {feedback: there was another object back there, category: missed-object, relationship: '>>==', count: 9}
-- {feedback: hurry up, category: speed, relationship: '<>>>', count: 8}
-- {feedback: mind the obstacles, category: safety, relationship: '><>>', count: 8}
-- {feedback: that one was harmless, category: false-positive, relationship: '>>=>', count: 8}
-- {feedback: that was a threat!, category: false-negative, relationship: '=<>>', count: 8}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<<>>', count: 8}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>><=', count: 8}
-- {feedback: there was another object back there, category: missed-object, relationship: '>>=<', count: 8}
-- {feedback: watch out for obstacles, category: safety, relationship: '><<=', count: 8}
-- {feedback: you missed one!, category: missed-object, relationship: '><><', count: 8}
-- {feedback: speed up, category: speed, relationship: '<<<<', count: 7}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '=<>>', count: 7}
-- {feedback: that one was harmless, category: false-positive, relationship: '=<<>', count: 7}
-- {feedback: that one was harmless, category: false-positive, relationship: '><=>', count: 7}
-- {feedback: that was a threat!, category: false-negative, relationship: '<><<', count: 7}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<>=>', count: 7}
-- {feedback: you missed one!, category: missed-object, relationship: '=><>', count: 7}
-- {feedback: you missed one!, category: missed-object, relationship: '>=<<', count: 7}
-- {feedback: you missed one!, category: missed-object, relationship: '>>=<', count: 7}
-- {feedback: mind the obstacles, category: safety, relationship: '><>=', count: 6}
-- {feedback: speed up, category: speed, relationship: '<<<>', count: 6}
-- {feedback: speed up, category: speed, relationship: '<<><', count: 6}
+- {feedback: hurry up, category: speed, relationship: '<<>=', count: 9}
+- {feedback: speed up, category: speed, relationship: '<<<>', count: 9}
+- {feedback: speed up, category: speed, relationship: '<<>>', count: 9}
+- {feedback: that was a threat!, category: false-negative, relationship: '>=<>', count: 9}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<<>>', count: 9}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>><=', count: 9}
+- {feedback: watch out for obstacles, category: safety, relationship: '><<>', count: 9}
+- {feedback: you missed one!, category: missed-object, relationship: '><==', count: 9}
+- {feedback: you missed one!, category: missed-object, relationship: '>=<=', count: 9}
+- {feedback: mind the obstacles, category: safety, relationship: '<<<<', count: 8}
+- {feedback: mind the obstacles, category: safety, relationship: '><<=', count: 8}
+- {feedback: speed up, category: speed, relationship: '<><>', count: 8}
+- {feedback: that was a threat!, category: false-negative, relationship: '><>=', count: 8}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '=<<>', count: 8}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '><<=', count: 8}
+- {feedback: there was another object back there, category: missed-object, relationship: '=>=>', count: 8}
+- {feedback: watch out for obstacles, category: safety, relationship: '><>>', count: 8}
+- {feedback: mind the obstacles, category: safety, relationship: '><>=', count: 7}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<=<>', count: 7}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>=<=', count: 7}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>=>>', count: 7}
+- {feedback: that was a threat!, category: false-negative, relationship: '=><<', count: 7}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<<<=', count: 7}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '><=>', count: 7}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>>=>', count: 7}
+- {feedback: you missed one!, category: missed-object, relationship: '=>=>', count: 7}
+- {feedback: you missed one!, category: missed-object, relationship: '>=>>', count: 7}
+- {feedback: mind the obstacles, category: safety, relationship: '<<>>', count: 6}
+- {feedback: mind the obstacles, category: safety, relationship: '><<>', count: 6}
+- {feedback: speed up, category: speed, relationship: '<><<', count: 6}
+- {feedback: speed up, category: speed, relationship: '<><=', count: 6}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '><>=', count: 6}
 - {feedback: that one was harmless, category: false-positive, relationship: '<<<=', count: 6}
-- {feedback: that one was harmless, category: false-positive, relationship: '>><=', count: 6}
-- {feedback: that was a threat!, category: false-negative, relationship: '=><<', count: 6}
-- {feedback: that was a threat!, category: false-negative, relationship: '><<<', count: 6}
-- {feedback: that was a threat!, category: false-negative, relationship: '><==', count: 6}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '=<>>', count: 6}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>=>>', count: 6}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>>=>', count: 6}
-- {feedback: there was another object back there, category: missed-object, relationship: '>=<>', count: 6}
-- {feedback: watch out for obstacles, category: safety, relationship: '>>>>', count: 6}
-- {feedback: you missed one!, category: missed-object, relationship: '>>==', count: 6}
-- {feedback: hurry up, category: speed, relationship: '<<<>', count: 5}
-- {feedback: hurry up, category: speed, relationship: '<=<<', count: 5}
-- {feedback: hurry up, category: speed, relationship: '<=<=', count: 5}
+- {feedback: that was a threat!, category: false-negative, relationship: '<>=>', count: 6}
+- {feedback: that was a threat!, category: false-negative, relationship: '=><>', count: 6}
+- {feedback: there was another object back there, category: missed-object, relationship: '<<>>', count: 6}
+- {feedback: there was another object back there, category: missed-object, relationship: '<><>', count: 6}
+- {feedback: there was another object back there, category: missed-object, relationship: '=><<', count: 6}
+- {feedback: there was another object back there, category: missed-object, relationship: '>=>>', count: 6}
+- {feedback: you missed one!, category: missed-object, relationship: '<<<>', count: 6}
+- {feedback: hurry up, category: speed, relationship: '<<=<', count: 5}
 - {feedback: hurry up, category: speed, relationship: '<><=', count: 5}
-- {feedback: mind the obstacles, category: safety, relationship: '<<<>', count: 5}
-- {feedback: speed up, category: speed, relationship: '<=<<', count: 5}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<<=>', count: 5}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '><==', count: 5}
-- {feedback: that one was harmless, category: false-positive, relationship: '<<=>', count: 5}
-- {feedback: that was a threat!, category: false-negative, relationship: '=><=', count: 5}
+- {feedback: hurry up, category: speed, relationship: '<><>', count: 5}
+- {feedback: mind the obstacles, category: safety, relationship: '><<<', count: 5}
+- {feedback: mind the obstacles, category: safety, relationship: '>><>', count: 5}
+- {feedback: mind the obstacles, category: safety, relationship: '>>>=', count: 5}
+- {feedback: speed up, category: speed, relationship: '<>>>', count: 5}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<>=>', count: 5}
+- {feedback: that one was harmless, category: false-positive, relationship: '><<=', count: 5}
+- {feedback: that one was harmless, category: false-positive, relationship: '>>=>', count: 5}
+- {feedback: that was a threat!, category: false-negative, relationship: '<==>', count: 5}
+- {feedback: that was a threat!, category: false-negative, relationship: '=>=>', count: 5}
 - {feedback: that was a threat!, category: false-negative, relationship: '>=<<', count: 5}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<<<<', count: 5}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<>>>', count: 5}
-- {feedback: there was another object back there, category: missed-object, relationship: '=><>', count: 5}
-- {feedback: there was another object back there, category: missed-object, relationship: '><><', count: 5}
-- {feedback: there was another object back there, category: missed-object, relationship: '>=<<', count: 5}
-- {feedback: watch out for obstacles, category: safety, relationship: '><>>', count: 5}
+- {feedback: watch out for obstacles, category: safety, relationship: '><>=', count: 5}
 - {feedback: watch out for obstacles, category: safety, relationship: '>><>', count: 5}
-- {feedback: you missed one!, category: missed-object, relationship: '>=><', count: 5}
-- {feedback: mind the obstacles, category: safety, relationship: '>><=', count: 4}
-- {feedback: speed up, category: speed, relationship: '<<<=', count: 4}
-- {feedback: speed up, category: speed, relationship: '<>==', count: 4}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '==<>', count: 4}
-- {feedback: that one was harmless, category: false-positive, relationship: '<<<<', count: 4}
-- {feedback: that one was harmless, category: false-positive, relationship: '<>=>', count: 4}
-- {feedback: that one was harmless, category: false-positive, relationship: '=<>>', count: 4}
-- {feedback: that was a threat!, category: false-negative, relationship: '<=<=', count: 4}
-- {feedback: that was a threat!, category: false-negative, relationship: '><>=', count: 4}
-- {feedback: that was a threat!, category: false-negative, relationship: '>==>', count: 4}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<><=', count: 4}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '=<<>', count: 4}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '=><>', count: 4}
-- {feedback: there was another object back there, category: missed-object, relationship: '>=><', count: 4}
+- {feedback: watch out for obstacles, category: safety, relationship: '>>>>', count: 5}
+- {feedback: you missed one!, category: missed-object, relationship: '<<>>', count: 5}
+- {feedback: you missed one!, category: missed-object, relationship: '>=<<', count: 5}
+- {feedback: hurry up, category: speed, relationship: '<><<', count: 4}
+- {feedback: hurry up, category: speed, relationship: '=<>=', count: 4}
+- {feedback: mind the obstacles, category: safety, relationship: '><>>', count: 4}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=><<', count: 4}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>=<<', count: 4}
+- {feedback: that one was harmless, category: false-positive, relationship: '=<<>', count: 4}
+- {feedback: that one was harmless, category: false-positive, relationship: '=>=>', count: 4}
+- {feedback: that one was harmless, category: false-positive, relationship: '>=<=', count: 4}
+- {feedback: that was a threat!, category: false-negative, relationship: '<=<>', count: 4}
+- {feedback: that was a threat!, category: false-negative, relationship: '=><=', count: 4}
+- {feedback: that was a threat!, category: false-negative, relationship: '>=<=', count: 4}
+- {feedback: that was a threat!, category: false-negative, relationship: '>=>>', count: 4}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '><<<', count: 4}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>=<>', count: 4}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>=>>', count: 4}
+- {feedback: there was another object back there, category: missed-object, relationship: '<<<>', count: 4}
+- {feedback: there was another object back there, category: missed-object, relationship: '=<<>', count: 4}
 - {feedback: watch out for obstacles, category: safety, relationship: '><<<', count: 4}
-- {feedback: watch out for obstacles, category: safety, relationship: '><=>', count: 4}
-- {feedback: you missed one!, category: missed-object, relationship: '=<<<', count: 4}
-- {feedback: hurry up, category: speed, relationship: '<<><', count: 3}
-- {feedback: hurry up, category: speed, relationship: '<=><', count: 3}
-- {feedback: hurry up, category: speed, relationship: '<=>>', count: 3}
-- {feedback: hurry up, category: speed, relationship: '<>=>', count: 3}
-- {feedback: mind the obstacles, category: safety, relationship: '><<=', count: 3}
-- {feedback: mind the obstacles, category: safety, relationship: '><==', count: 3}
-- {feedback: mind the obstacles, category: safety, relationship: '><><', count: 3}
-- {feedback: mind the obstacles, category: safety, relationship: '>><>', count: 3}
-- {feedback: mind the obstacles, category: safety, relationship: '>>>>', count: 3}
-- {feedback: speed up, category: speed, relationship: '<>>>', count: 3}
-- {feedback: speed up, category: speed, relationship: '=>>>', count: 3}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '=<==', count: 3}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>=<<', count: 3}
-- {feedback: that one was harmless, category: false-positive, relationship: '>=>>', count: 3}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>=<>', count: 3}
-- {feedback: there was another object back there, category: missed-object, relationship: '=<<<', count: 3}
-- {feedback: there was another object back there, category: missed-object, relationship: '>=<=', count: 3}
-- {feedback: there was another object back there, category: missed-object, relationship: '>=>=', count: 3}
-- {feedback: watch out for obstacles, category: safety, relationship: '<<<>', count: 3}
-- {feedback: watch out for obstacles, category: safety, relationship: '><==', count: 3}
-- {feedback: watch out for obstacles, category: safety, relationship: '>><=', count: 3}
-- {feedback: watch out for obstacles, category: safety, relationship: '>>=>', count: 3}
-- {feedback: you missed one!, category: missed-object, relationship: '<<>>', count: 3}
-- {feedback: you missed one!, category: missed-object, relationship: '><=<', count: 3}
-- {feedback: hurry up, category: speed, relationship: '<<<=', count: 2}
-- {feedback: mind the obstacles, category: safety, relationship: '<<<=', count: 2}
-- {feedback: mind the obstacles, category: safety, relationship: '><<<', count: 2}
-- {feedback: mind the obstacles, category: safety, relationship: '><=>', count: 2}
-- {feedback: mind the obstacles, category: safety, relationship: '>><<', count: 2}
-- {feedback: mind the obstacles, category: safety, relationship: '>>=>', count: 2}
-- {feedback: mind the obstacles, category: safety, relationship: '>>><', count: 2}
-- {feedback: speed up, category: speed, relationship: '<=><', count: 2}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<><<', count: 2}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>=<=', count: 2}
+- {feedback: you missed one!, category: missed-object, relationship: '>>==', count: 4}
+- {feedback: hurry up, category: speed, relationship: '<<<=', count: 3}
+- {feedback: hurry up, category: speed, relationship: '<=<=', count: 3}
+- {feedback: hurry up, category: speed, relationship: '<>>>', count: 3}
+- {feedback: mind the obstacles, category: safety, relationship: '>><<', count: 3}
+- {feedback: mind the obstacles, category: safety, relationship: '>>=<', count: 3}
+- {feedback: speed up, category: speed, relationship: '<<<=', count: 3}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<<=>', count: 3}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=><=', count: 3}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=>=>', count: 3}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>=<>', count: 3}
+- {feedback: that one was harmless, category: false-positive, relationship: '<<<<', count: 3}
+- {feedback: that one was harmless, category: false-positive, relationship: '><<<', count: 3}
+- {feedback: that one was harmless, category: false-positive, relationship: '>><<', count: 3}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<<<<', count: 3}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<=<>', count: 3}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<==>', count: 3}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '=><>', count: 3}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>>>=', count: 3}
+- {feedback: there was another object back there, category: missed-object, relationship: '>=<<', count: 3}
+- {feedback: there was another object back there, category: missed-object, relationship: '>>==', count: 3}
+- {feedback: watch out for obstacles, category: safety, relationship: '>><<', count: 3}
+- {feedback: you missed one!, category: missed-object, relationship: '<>>>', count: 3}
+- {feedback: you missed one!, category: missed-object, relationship: '=<<>', count: 3}
+- {feedback: hurry up, category: speed, relationship: '<<<>', count: 2}
+- {feedback: hurry up, category: speed, relationship: '<<=>', count: 2}
+- {feedback: mind the obstacles, category: safety, relationship: '<<<>', count: 2}
+- {feedback: mind the obstacles, category: safety, relationship: '=>=>', count: 2}
+- {feedback: mind the obstacles, category: safety, relationship: '>>>>', count: 2}
+- {feedback: speed up, category: speed, relationship: '<<=>', count: 2}
+- {feedback: speed up, category: speed, relationship: '<=<=', count: 2}
+- {feedback: speed up, category: speed, relationship: '<>=>', count: 2}
+- {feedback: speed up, category: speed, relationship: '=>>>', count: 2}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=<=>', count: 2}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=<>>', count: 2}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>===', count: 2}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>>=<', count: 2}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>>><', count: 2}
 - {feedback: that one was dangerous!, category: false-negative, relationship: '>>>=', count: 2}
-- {feedback: that one was harmless, category: false-positive, relationship: '<><=', count: 2}
-- {feedback: that one was harmless, category: false-positive, relationship: '=<==', count: 2}
-- {feedback: that one was harmless, category: false-positive, relationship: '><<<', count: 2}
-- {feedback: that was a threat!, category: false-negative, relationship: '<<==', count: 2}
-- {feedback: that was a threat!, category: false-negative, relationship: '>=<=', count: 2}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<<=>', count: 2}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '><<<', count: 2}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '><==', count: 2}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>=<<', count: 2}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>><<', count: 2}
-- {feedback: there was another object back there, category: missed-object, relationship: '<<<>', count: 2}
-- {feedback: watch out for obstacles, category: safety, relationship: '><><', count: 2}
-- {feedback: watch out for obstacles, category: safety, relationship: '><>=', count: 2}
-- {feedback: watch out for obstacles, category: safety, relationship: '>>><', count: 2}
-- {feedback: watch out for obstacles, category: safety, relationship: '>>>=', count: 2}
-- {feedback: you missed one!, category: missed-object, relationship: '<><>', count: 2}
-- {feedback: you missed one!, category: missed-object, relationship: '>=>=', count: 2}
-- {feedback: hurry up, category: speed, relationship: '<<==', count: 1}
-- {feedback: hurry up, category: speed, relationship: '<>==', count: 1}
-- {feedback: mind the obstacles, category: safety, relationship: '<><>', count: 1}
-- {feedback: mind the obstacles, category: safety, relationship: '<>=>', count: 1}
-- {feedback: mind the obstacles, category: safety, relationship: '=<<>', count: 1}
-- {feedback: mind the obstacles, category: safety, relationship: '=<==', count: 1}
-- {feedback: mind the obstacles, category: safety, relationship: '>===', count: 1}
-- {feedback: mind the obstacles, category: safety, relationship: '>>==', count: 1}
-- {feedback: speed up, category: speed, relationship: '<<==', count: 1}
-- {feedback: speed up, category: speed, relationship: '<=>>', count: 1}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<<==', count: 1}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<=<=', count: 1}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<=>>', count: 1}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '=<<<', count: 1}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '=><=', count: 1}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '=>>>', count: 1}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '><=<', count: 1}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '><>=', count: 1}
+- {feedback: that one was harmless, category: false-positive, relationship: '<=<>', count: 2}
+- {feedback: that one was harmless, category: false-positive, relationship: '=><>', count: 2}
+- {feedback: that one was harmless, category: false-positive, relationship: '><>=', count: 2}
+- {feedback: that one was harmless, category: false-positive, relationship: '>=<>', count: 2}
+- {feedback: that one was harmless, category: false-positive, relationship: '>>=<', count: 2}
+- {feedback: that one was harmless, category: false-positive, relationship: '>>>=', count: 2}
+- {feedback: that was a threat!, category: false-negative, relationship: '<<=>', count: 2}
+- {feedback: that was a threat!, category: false-negative, relationship: '=<=>', count: 2}
+- {feedback: that was a threat!, category: false-negative, relationship: '=<>>', count: 2}
+- {feedback: that was a threat!, category: false-negative, relationship: '>>=<', count: 2}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<><=', count: 2}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '><=<', count: 2}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>>==', count: 2}
+- {feedback: there was another object back there, category: missed-object, relationship: '<><=', count: 2}
+- {feedback: there was another object back there, category: missed-object, relationship: '=><>', count: 2}
+- {feedback: there was another object back there, category: missed-object, relationship: '>===', count: 2}
+- {feedback: watch out for obstacles, category: safety, relationship: '<<<<', count: 2}
+- {feedback: watch out for obstacles, category: safety, relationship: '<<>>', count: 2}
+- {feedback: watch out for obstacles, category: safety, relationship: '><<=', count: 2}
+- {feedback: watch out for obstacles, category: safety, relationship: '><=>', count: 2}
+- {feedback: watch out for obstacles, category: safety, relationship: '>><=', count: 2}
+- {feedback: you missed one!, category: missed-object, relationship: '<<<<', count: 2}
+- {feedback: you missed one!, category: missed-object, relationship: '=><<', count: 2}
+- {feedback: you missed one!, category: missed-object, relationship: '=><>', count: 2}
+- {feedback: you missed one!, category: missed-object, relationship: '>===', count: 2}
+- {feedback: hurry up, category: speed, relationship: '=>>>', count: 1}
+- {feedback: mind the obstacles, category: safety, relationship: '<>>>', count: 1}
+- {feedback: mind the obstacles, category: safety, relationship: '><=<', count: 1}
+- {feedback: mind the obstacles, category: safety, relationship: '><==', count: 1}
+- {feedback: mind the obstacles, category: safety, relationship: '><=>', count: 1}
+- {feedback: mind the obstacles, category: safety, relationship: '><><', count: 1}
+- {feedback: mind the obstacles, category: safety, relationship: '>=<>', count: 1}
+- {feedback: mind the obstacles, category: safety, relationship: '>=>>', count: 1}
+- {feedback: mind the obstacles, category: safety, relationship: '>><=', count: 1}
+- {feedback: speed up, category: speed, relationship: '<<=<', count: 1}
+- {feedback: speed up, category: speed, relationship: '=<>=', count: 1}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<==>', count: 1}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<><<', count: 1}
 - {feedback: that one was dangerous!, category: false-negative, relationship: '>>==', count: 1}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>>><', count: 1}
-- {feedback: that one was harmless, category: false-positive, relationship: '<<><', count: 1}
-- {feedback: that one was harmless, category: false-positive, relationship: '<><<', count: 1}
-- {feedback: that one was harmless, category: false-positive, relationship: '=<<<', count: 1}
-- {feedback: that one was harmless, category: false-positive, relationship: '>=<<', count: 1}
-- {feedback: that one was harmless, category: false-positive, relationship: '>=<=', count: 1}
-- {feedback: that one was harmless, category: false-positive, relationship: '>>>=', count: 1}
-- {feedback: that was a threat!, category: false-negative, relationship: '=<==', count: 1}
-- {feedback: that was a threat!, category: false-negative, relationship: '==<>', count: 1}
+- {feedback: that one was harmless, category: false-positive, relationship: '<><=', count: 1}
+- {feedback: that one was harmless, category: false-positive, relationship: '<>=>', count: 1}
+- {feedback: that one was harmless, category: false-positive, relationship: '=><=', count: 1}
+- {feedback: that one was harmless, category: false-positive, relationship: '>=>>', count: 1}
+- {feedback: that one was harmless, category: false-positive, relationship: '>>==', count: 1}
+- {feedback: that was a threat!, category: false-negative, relationship: '=>>>', count: 1}
+- {feedback: that was a threat!, category: false-negative, relationship: '>===', count: 1}
+- {feedback: that was a threat!, category: false-negative, relationship: '>>==', count: 1}
 - {feedback: that was a threat!, category: false-negative, relationship: '>>>=', count: 1}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<>=>', count: 1}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '=<=>', count: 1}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '=<>>', count: 1}
 - {feedback: that wasn't a threat, category: false-positive, relationship: '=><<', count: 1}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '=><=', count: 1}
 - {feedback: that wasn't a threat, category: false-positive, relationship: '=>>>', count: 1}
-- {feedback: there was another object back there, category: missed-object, relationship: '<><>', count: 1}
-- {feedback: there was another object back there, category: missed-object, relationship: '<>=>', count: 1}
-- {feedback: there was another object back there, category: missed-object, relationship: '=<<>', count: 1}
-- {feedback: there was another object back there, category: missed-object, relationship: '=<==', count: 1}
-- {feedback: there was another object back there, category: missed-object, relationship: '><=<', count: 1}
-- {feedback: there was another object back there, category: missed-object, relationship: '>===', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '<<<<', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '<<=>', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '<<>>', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '<><>', count: 1}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>=<=', count: 1}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>>><', count: 1}
+- {feedback: there was another object back there, category: missed-object, relationship: '<<<<', count: 1}
+- {feedback: there was another object back there, category: missed-object, relationship: '<>>>', count: 1}
+- {feedback: watch out for obstacles, category: safety, relationship: '<<<=', count: 1}
+- {feedback: watch out for obstacles, category: safety, relationship: '<<<>', count: 1}
+- {feedback: watch out for obstacles, category: safety, relationship: '<><=', count: 1}
 - {feedback: watch out for obstacles, category: safety, relationship: '<>>>', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '=<>>', count: 1}
+- {feedback: watch out for obstacles, category: safety, relationship: '=><<', count: 1}
+- {feedback: watch out for obstacles, category: safety, relationship: '=><>', count: 1}
+- {feedback: watch out for obstacles, category: safety, relationship: '><=<', count: 1}
+- {feedback: watch out for obstacles, category: safety, relationship: '><==', count: 1}
+- {feedback: watch out for obstacles, category: safety, relationship: '><><', count: 1}
 - {feedback: watch out for obstacles, category: safety, relationship: '>=<<', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '>=<=', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '>===', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '>=><', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '>=>>', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '>><<', count: 1}
-- {feedback: you missed one!, category: missed-object, relationship: '<<<>', count: 1}
-- {feedback: you missed one!, category: missed-object, relationship: '<>=>', count: 1}
-- {feedback: you missed one!, category: missed-object, relationship: '<>>>', count: 1}
-- {feedback: you missed one!, category: missed-object, relationship: '=<<>', count: 1}
-- {feedback: you missed one!, category: missed-object, relationship: '=<==', count: 1}
-- {feedback: you missed one!, category: missed-object, relationship: '>===', count: 1}
+- {feedback: watch out for obstacles, category: safety, relationship: '>>>=', count: 1}
+- {feedback: you missed one!, category: missed-object, relationship: '<><>', count: 1}

@@ -1,421 +1,415 @@
 # Learned by `trust learn-feedback build/campaign-400-sessions.jsonl`
-# from 18282 pieces of feedback given to the agent.
+# from 17986 pieces of feedback given to the agent.
 kind: feedback-base
 schema_version: 1
 scenario: patrol
 components: [speed, padding, scan_time, scan_distance]
 relationships:
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>><>', count: 437}
-- {feedback: there was another object back there, category: missed-object, relationship: '>><>', count: 409}
-- {feedback: that was a threat!, category: false-negative, relationship: '>><>', count: 393}
-- {feedback: you missed one!, category: missed-object, relationship: '>><>', count: 378}
-- {feedback: that was a threat!, category: false-negative, relationship: '><<>', count: 367}
-- {feedback: you missed one!, category: missed-object, relationship: '><<>', count: 365}
-- {feedback: there was another object back there, category: missed-object, relationship: '><<>', count: 358}
-- {feedback: you missed one!, category: missed-object, relationship: '>>>>', count: 356}
-- {feedback: there was another object back there, category: missed-object, relationship: '>>>>', count: 352}
-- {feedback: there was another object back there, category: missed-object, relationship: '><>>', count: 350}
-- {feedback: you missed one!, category: missed-object, relationship: '><>>', count: 330}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '><<>', count: 320}
-- {feedback: there was another object back there, category: missed-object, relationship: '><<=', count: 285}
-- {feedback: there was another object back there, category: missed-object, relationship: '>><=', count: 284}
-- {feedback: you missed one!, category: missed-object, relationship: '>><=', count: 274}
-- {feedback: you missed one!, category: missed-object, relationship: '><<=', count: 267}
-- {feedback: you missed one!, category: missed-object, relationship: '><<<', count: 252}
-- {feedback: there was another object back there, category: missed-object, relationship: '><<<', count: 234}
-- {feedback: that was a threat!, category: false-negative, relationship: '<><>', count: 233}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<><>', count: 221}
-- {feedback: there was another object back there, category: missed-object, relationship: '>><<', count: 215}
-- {feedback: you missed one!, category: missed-object, relationship: '>><<', count: 210}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>>>>', count: 199}
-- {feedback: that was a threat!, category: false-negative, relationship: '>>>>', count: 197}
-- {feedback: that was a threat!, category: false-negative, relationship: '<<<>', count: 196}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<<<>', count: 195}
-- {feedback: there was another object back there, category: missed-object, relationship: '>>>=', count: 170}
-- {feedback: you missed one!, category: missed-object, relationship: '>>>=', count: 168}
-- {feedback: that one was harmless, category: false-positive, relationship: '>><>', count: 158}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '><>>', count: 153}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>><>', count: 147}
-- {feedback: there was another object back there, category: missed-object, relationship: '><>=', count: 146}
-- {feedback: you missed one!, category: missed-object, relationship: '><>=', count: 138}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '><<=', count: 137}
-- {feedback: that one was harmless, category: false-positive, relationship: '><<>', count: 137}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '><<>', count: 137}
-- {feedback: that was a threat!, category: false-negative, relationship: '><<=', count: 136}
-- {feedback: that was a threat!, category: false-negative, relationship: '><>>', count: 132}
-- {feedback: that was a threat!, category: false-negative, relationship: '>><=', count: 127}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>><=', count: 125}
-- {feedback: you missed one!, category: missed-object, relationship: '>>=>', count: 105}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<<>>', count: 101}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>><<', count: 99}
-- {feedback: that was a threat!, category: false-negative, relationship: '>><<', count: 98}
-- {feedback: there was another object back there, category: missed-object, relationship: '>>=>', count: 98}
-- {feedback: that was a threat!, category: false-negative, relationship: '><<<', count: 96}
-- {feedback: that one was harmless, category: false-positive, relationship: '<><>', count: 91}
-- {feedback: that one was harmless, category: false-positive, relationship: '<<<>', count: 89}
-- {feedback: that was a threat!, category: false-negative, relationship: '>>=>', count: 86}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<><>', count: 85}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<<<>', count: 83}
-- {feedback: there was another object back there, category: missed-object, relationship: '><=>', count: 81}
-- {feedback: that one was harmless, category: false-positive, relationship: '>>>>', count: 78}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '><<<', count: 77}
-- {feedback: you missed one!, category: missed-object, relationship: '><=>', count: 77}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<<<=', count: 76}
-- {feedback: there was another object back there, category: missed-object, relationship: '><><', count: 76}
-- {feedback: that was a threat!, category: false-negative, relationship: '<<>>', count: 73}
-- {feedback: you missed one!, category: missed-object, relationship: '>>==', count: 73}
-- {feedback: there was another object back there, category: missed-object, relationship: '>>><', count: 70}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<><=', count: 69}
-- {feedback: that was a threat!, category: false-negative, relationship: '<<<=', count: 68}
-- {feedback: there was another object back there, category: missed-object, relationship: '>>==', count: 68}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<<<<', count: 65}
-- {feedback: you missed one!, category: missed-object, relationship: '><><', count: 65}
-- {feedback: that was a threat!, category: false-negative, relationship: '<><<', count: 63}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<>>>', count: 61}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>>=>', count: 61}
-- {feedback: that was a threat!, category: false-negative, relationship: '<<<<', count: 61}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>>>>', count: 60}
-- {feedback: that was a threat!, category: false-negative, relationship: '<><=', count: 59}
-- {feedback: that was a threat!, category: false-negative, relationship: '<>>>', count: 59}
-- {feedback: there was another object back there, category: missed-object, relationship: '>=<>', count: 59}
-- {feedback: that one was harmless, category: false-positive, relationship: '><>>', count: 56}
-- {feedback: you missed one!, category: missed-object, relationship: '>>><', count: 56}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<><<', count: 55}
-- {feedback: that was a threat!, category: false-negative, relationship: '=<<>', count: 54}
-- {feedback: you missed one!, category: missed-object, relationship: '>=<>', count: 53}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '><>>', count: 51}
-- {feedback: there was another object back there, category: missed-object, relationship: '><==', count: 51}
-- {feedback: there was another object back there, category: missed-object, relationship: '>>=<', count: 51}
-- {feedback: you missed one!, category: missed-object, relationship: '>>=<', count: 50}
-- {feedback: there was another object back there, category: missed-object, relationship: '>=>>', count: 47}
+- {feedback: there was another object back there, category: missed-object, relationship: '><<>', count: 445}
+- {feedback: you missed one!, category: missed-object, relationship: '><<>', count: 439}
+- {feedback: that was a threat!, category: false-negative, relationship: '><<>', count: 416}
+- {feedback: there was another object back there, category: missed-object, relationship: '>><>', count: 379}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '><<>', count: 377}
+- {feedback: that was a threat!, category: false-negative, relationship: '>><>', count: 376}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>><>', count: 373}
+- {feedback: you missed one!, category: missed-object, relationship: '>>>>', count: 373}
+- {feedback: you missed one!, category: missed-object, relationship: '>><>', count: 364}
+- {feedback: there was another object back there, category: missed-object, relationship: '>>>>', count: 323}
+- {feedback: there was another object back there, category: missed-object, relationship: '><>>', count: 315}
+- {feedback: you missed one!, category: missed-object, relationship: '><>>', count: 313}
+- {feedback: there was another object back there, category: missed-object, relationship: '><<<', count: 287}
+- {feedback: you missed one!, category: missed-object, relationship: '><<<', count: 285}
+- {feedback: you missed one!, category: missed-object, relationship: '>><=', count: 237}
+- {feedback: there was another object back there, category: missed-object, relationship: '>><=', count: 224}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<<<>', count: 221}
+- {feedback: that was a threat!, category: false-negative, relationship: '<<<>', count: 219}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<><>', count: 211}
+- {feedback: there was another object back there, category: missed-object, relationship: '>><<', count: 203}
+- {feedback: there was another object back there, category: missed-object, relationship: '>>>=', count: 203}
+- {feedback: there was another object back there, category: missed-object, relationship: '><<=', count: 197}
+- {feedback: you missed one!, category: missed-object, relationship: '><<=', count: 192}
+- {feedback: that was a threat!, category: false-negative, relationship: '<><>', count: 188}
+- {feedback: there was another object back there, category: missed-object, relationship: '><>=', count: 179}
+- {feedback: you missed one!, category: missed-object, relationship: '>>>=', count: 179}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '><<>', count: 172}
+- {feedback: you missed one!, category: missed-object, relationship: '>><<', count: 172}
+- {feedback: that one was harmless, category: false-positive, relationship: '><<>', count: 167}
+- {feedback: that was a threat!, category: false-negative, relationship: '>>>>', count: 166}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>>>>', count: 156}
+- {feedback: you missed one!, category: missed-object, relationship: '><>=', count: 151}
+- {feedback: that one was harmless, category: false-positive, relationship: '>><>', count: 147}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>><>', count: 132}
+- {feedback: that was a threat!, category: false-negative, relationship: '><<<', count: 123}
+- {feedback: that was a threat!, category: false-negative, relationship: '>><=', count: 122}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>><=', count: 121}
+- {feedback: that was a threat!, category: false-negative, relationship: '><<=', count: 121}
+- {feedback: you missed one!, category: missed-object, relationship: '>>=>', count: 121}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '><<=', count: 114}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '><<<', count: 112}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '><>>', count: 112}
+- {feedback: that was a threat!, category: false-negative, relationship: '><>>', count: 112}
+- {feedback: that was a threat!, category: false-negative, relationship: '<<<=', count: 110}
+- {feedback: you missed one!, category: missed-object, relationship: '><=>', count: 109}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<<<=', count: 103}
+- {feedback: there was another object back there, category: missed-object, relationship: '>>=>', count: 101}
+- {feedback: there was another object back there, category: missed-object, relationship: '><=>', count: 94}
+- {feedback: that one was harmless, category: false-positive, relationship: '<><>', count: 89}
+- {feedback: that one was harmless, category: false-positive, relationship: '<<<>', count: 84}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<><>', count: 84}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<<<<', count: 83}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<<<>', count: 78}
+- {feedback: there was another object back there, category: missed-object, relationship: '><=<', count: 75}
+- {feedback: that was a threat!, category: false-negative, relationship: '>><<', count: 73}
+- {feedback: that was a threat!, category: false-negative, relationship: '<<<<', count: 72}
+- {feedback: you missed one!, category: missed-object, relationship: '>>><', count: 71}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<<>>', count: 70}
+- {feedback: there was another object back there, category: missed-object, relationship: '>>><', count: 68}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>><<', count: 66}
+- {feedback: that was a threat!, category: false-negative, relationship: '<<>>', count: 66}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>>=>', count: 65}
+- {feedback: that was a threat!, category: false-negative, relationship: '<>>>', count: 64}
+- {feedback: you missed one!, category: missed-object, relationship: '><=<', count: 64}
+- {feedback: you missed one!, category: missed-object, relationship: '><==', count: 64}
+- {feedback: that was a threat!, category: false-negative, relationship: '<><=', count: 63}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>>>>', count: 63}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<>>>', count: 62}
+- {feedback: that was a threat!, category: false-negative, relationship: '>>=>', count: 62}
+- {feedback: there was another object back there, category: missed-object, relationship: '><==', count: 62}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<><=', count: 61}
+- {feedback: that one was harmless, category: false-positive, relationship: '>>>>', count: 58}
+- {feedback: there was another object back there, category: missed-object, relationship: '><><', count: 56}
+- {feedback: there was another object back there, category: missed-object, relationship: '>=<>', count: 55}
+- {feedback: you missed one!, category: missed-object, relationship: '><><', count: 54}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '><=>', count: 53}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '><>>', count: 53}
+- {feedback: that one was harmless, category: false-positive, relationship: '><>>', count: 46}
 - {feedback: that was a threat!, category: false-negative, relationship: '=><>', count: 46}
-- {feedback: you missed one!, category: missed-object, relationship: '><==', count: 45}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>=<>', count: 44}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '=><>', count: 41}
-- {feedback: there was another object back there, category: missed-object, relationship: '><=<', count: 41}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '><=>', count: 40}
-- {feedback: that one was harmless, category: false-positive, relationship: '><<=', count: 38}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '=<>>', count: 37}
-- {feedback: that was a threat!, category: false-negative, relationship: '>=<>', count: 37}
-- {feedback: you missed one!, category: missed-object, relationship: '>=>>', count: 37}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '=<<>', count: 36}
-- {feedback: mind the obstacles, category: safety, relationship: '><<>', count: 35}
-- {feedback: speed up, category: speed, relationship: '<><=', count: 35}
-- {feedback: mind the obstacles, category: safety, relationship: '><>>', count: 34}
-- {feedback: you missed one!, category: missed-object, relationship: '><=<', count: 34}
-- {feedback: hurry up, category: speed, relationship: '<><=', count: 32}
-- {feedback: hurry up, category: speed, relationship: '<><>', count: 32}
-- {feedback: speed up, category: speed, relationship: '<><>', count: 32}
-- {feedback: that was a threat!, category: false-negative, relationship: '=>>>', count: 32}
-- {feedback: that was a threat!, category: false-negative, relationship: '><=>', count: 32}
-- {feedback: watch out for obstacles, category: safety, relationship: '><>>', count: 32}
-- {feedback: that was a threat!, category: false-negative, relationship: '<>=>', count: 30}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<<<=', count: 30}
-- {feedback: speed up, category: speed, relationship: '<<>=', count: 28}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<>=>', count: 28}
-- {feedback: that one was harmless, category: false-positive, relationship: '<<<=', count: 28}
+- {feedback: that was a threat!, category: false-negative, relationship: '=<<>', count: 43}
+- {feedback: that was a threat!, category: false-negative, relationship: '><=>', count: 43}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '><<=', count: 43}
+- {feedback: hurry up, category: speed, relationship: '<<<<', count: 42}
+- {feedback: speed up, category: speed, relationship: '<>>>', count: 41}
+- {feedback: that was a threat!, category: false-negative, relationship: '>=<>', count: 41}
+- {feedback: speed up, category: speed, relationship: '<<>>', count: 40}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=><>', count: 39}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>=>>', count: 39}
+- {feedback: you missed one!, category: missed-object, relationship: '>=<>', count: 39}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=<<>', count: 38}
+- {feedback: mind the obstacles, category: safety, relationship: '><<>', count: 37}
+- {feedback: speed up, category: speed, relationship: '<<<<', count: 37}
+- {feedback: you missed one!, category: missed-object, relationship: '>>=<', count: 37}
+- {feedback: hurry up, category: speed, relationship: '<<>>', count: 36}
+- {feedback: that was a threat!, category: false-negative, relationship: '<<=>', count: 36}
+- {feedback: mind the obstacles, category: safety, relationship: '><<<', count: 35}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=><=', count: 35}
+- {feedback: speed up, category: speed, relationship: '<<<=', count: 34}
+- {feedback: that one was harmless, category: false-positive, relationship: '<<<=', count: 34}
+- {feedback: hurry up, category: speed, relationship: '<>>>', count: 33}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>><=', count: 32}
+- {feedback: watch out for obstacles, category: safety, relationship: '><<<', count: 32}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>=<>', count: 31}
+- {feedback: that one was harmless, category: false-positive, relationship: '><<=', count: 31}
+- {feedback: hurry up, category: speed, relationship: '<><<', count: 30}
+- {feedback: that was a threat!, category: false-negative, relationship: '<=<>', count: 30}
+- {feedback: that was a threat!, category: false-negative, relationship: '<><<', count: 30}
+- {feedback: that was a threat!, category: false-negative, relationship: '=<<=', count: 30}
+- {feedback: that was a threat!, category: false-negative, relationship: '=><=', count: 30}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<<<=', count: 29}
+- {feedback: there was another object back there, category: missed-object, relationship: '>=<=', count: 29}
+- {feedback: there was another object back there, category: missed-object, relationship: '>>=<', count: 29}
+- {feedback: watch out for obstacles, category: safety, relationship: '><<>', count: 29}
+- {feedback: watch out for obstacles, category: safety, relationship: '><>>', count: 29}
+- {feedback: hurry up, category: speed, relationship: '<<<=', count: 28}
+- {feedback: speed up, category: speed, relationship: '<><<', count: 28}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<><<', count: 28}
 - {feedback: that one was harmless, category: false-positive, relationship: '<<>>', count: 28}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<<>>', count: 28}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '><<=', count: 28}
-- {feedback: hurry up, category: speed, relationship: '<<<=', count: 27}
-- {feedback: hurry up, category: speed, relationship: '<<>>', count: 27}
-- {feedback: that one was harmless, category: false-positive, relationship: '>><=', count: 27}
-- {feedback: watch out for obstacles, category: safety, relationship: '>><>', count: 27}
+- {feedback: that one was harmless, category: false-positive, relationship: '><<<', count: 28}
+- {feedback: that one was harmless, category: false-positive, relationship: '>><=', count: 28}
+- {feedback: that was a threat!, category: false-negative, relationship: '=<>>', count: 28}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>><<', count: 28}
+- {feedback: mind the obstacles, category: safety, relationship: '><>>', count: 27}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<<=>', count: 27}
+- {feedback: that was a threat!, category: false-negative, relationship: '>=>>', count: 27}
 - {feedback: you missed one!, category: missed-object, relationship: '>=<<', count: 27}
-- {feedback: hurry up, category: speed, relationship: '<<<<', count: 26}
+- {feedback: hurry up, category: speed, relationship: '<><>', count: 26}
 - {feedback: speed up, category: speed, relationship: '<<<>', count: 26}
-- {feedback: speed up, category: speed, relationship: '<>>=', count: 26}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=<>>', count: 26}
+- {feedback: that one was harmless, category: false-positive, relationship: '<><=', count: 26}
 - {feedback: that one was harmless, category: false-positive, relationship: '>>=>', count: 26}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>><<', count: 26}
-- {feedback: hurry up, category: speed, relationship: '<><<', count: 25}
-- {feedback: speed up, category: speed, relationship: '<<<<', count: 25}
-- {feedback: speed up, category: speed, relationship: '<<<=', count: 25}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '=>>>', count: 25}
-- {feedback: that was a threat!, category: false-negative, relationship: '<<=>', count: 25}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '=><>', count: 25}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>><=', count: 25}
-- {feedback: watch out for obstacles, category: safety, relationship: '><<<', count: 25}
-- {feedback: watch out for obstacles, category: safety, relationship: '><<>', count: 25}
-- {feedback: hurry up, category: speed, relationship: '<<<>', count: 24}
-- {feedback: speed up, category: speed, relationship: '<<>>', count: 24}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<=<=', count: 24}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<=<>', count: 24}
-- {feedback: there was another object back there, category: missed-object, relationship: '>=<<', count: 24}
-- {feedback: mind the obstacles, category: safety, relationship: '>>>>', count: 23}
-- {feedback: hurry up, category: speed, relationship: '<>>=', count: 22}
-- {feedback: mind the obstacles, category: safety, relationship: '><<=', count: 22}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>=<<', count: 22}
-- {feedback: that was a threat!, category: false-negative, relationship: '=<>>', count: 22}
-- {feedback: that was a threat!, category: false-negative, relationship: '>=<<', count: 22}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '=<<>', count: 22}
-- {feedback: speed up, category: speed, relationship: '<>>>', count: 21}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<><=', count: 21}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>>=>', count: 21}
-- {feedback: that one was harmless, category: false-positive, relationship: '=><>', count: 20}
-- {feedback: that was a threat!, category: false-negative, relationship: '<=<>', count: 20}
-- {feedback: watch out for obstacles, category: safety, relationship: '>>>>', count: 20}
-- {feedback: hurry up, category: speed, relationship: '<>>>', count: 19}
-- {feedback: mind the obstacles, category: safety, relationship: '>><>', count: 19}
-- {feedback: watch out for obstacles, category: safety, relationship: '><<=', count: 19}
-- {feedback: watch out for obstacles, category: safety, relationship: '>><<', count: 19}
-- {feedback: speed up, category: speed, relationship: '<<><', count: 18}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>=<>', count: 18}
-- {feedback: watch out for obstacles, category: safety, relationship: '><>=', count: 18}
-- {feedback: speed up, category: speed, relationship: '<><<', count: 17}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '=><<', count: 17}
-- {feedback: that one was harmless, category: false-positive, relationship: '<><=', count: 17}
-- {feedback: that one was harmless, category: false-positive, relationship: '>><<', count: 17}
-- {feedback: that was a threat!, category: false-negative, relationship: '>=>>', count: 17}
-- {feedback: there was another object back there, category: missed-object, relationship: '>=<=', count: 17}
-- {feedback: watch out for obstacles, category: safety, relationship: '>><=', count: 17}
-- {feedback: you missed one!, category: missed-object, relationship: '>=>=', count: 17}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=<<=', count: 25}
+- {feedback: that one was harmless, category: false-positive, relationship: '<>>>', count: 25}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>>=>', count: 25}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '><<<', count: 24}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<>>>', count: 23}
+- {feedback: watch out for obstacles, category: safety, relationship: '>>>>', count: 23}
+- {feedback: speed up, category: speed, relationship: '<><>', count: 22}
+- {feedback: you missed one!, category: missed-object, relationship: '>=<=', count: 22}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<=<>', count: 21}
+- {feedback: that one was harmless, category: false-positive, relationship: '<<<<', count: 21}
+- {feedback: that one was harmless, category: false-positive, relationship: '=<<>', count: 21}
+- {feedback: there was another object back there, category: missed-object, relationship: '>=>>', count: 21}
+- {feedback: watch out for obstacles, category: safety, relationship: '><>=', count: 21}
+- {feedback: you missed one!, category: missed-object, relationship: '>>==', count: 21}
+- {feedback: mind the obstacles, category: safety, relationship: '>>>>', count: 20}
+- {feedback: that one was harmless, category: false-positive, relationship: '>><<', count: 20}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '=<<>', count: 20}
+- {feedback: that one was harmless, category: false-positive, relationship: '>=<>', count: 19}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<<<<', count: 19}
+- {feedback: there was another object back there, category: missed-object, relationship: '>>==', count: 19}
+- {feedback: watch out for obstacles, category: safety, relationship: '>><=', count: 19}
+- {feedback: watch out for obstacles, category: safety, relationship: '>><>', count: 18}
+- {feedback: mind the obstacles, category: safety, relationship: '>><>', count: 17}
+- {feedback: that was a threat!, category: false-negative, relationship: '=>=>', count: 17}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<<>>', count: 17}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '=><>', count: 17}
+- {feedback: there was another object back there, category: missed-object, relationship: '>=<<', count: 17}
+- {feedback: watch out for obstacles, category: safety, relationship: '><<=', count: 17}
+- {feedback: watch out for obstacles, category: safety, relationship: '>>>=', count: 17}
+- {feedback: you missed one!, category: missed-object, relationship: '>=>>', count: 17}
+- {feedback: hurry up, category: speed, relationship: '<<<>', count: 16}
 - {feedback: hurry up, category: speed, relationship: '<<>=', count: 16}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<<=>', count: 16}
-- {feedback: that one was harmless, category: false-positive, relationship: '<>>>', count: 16}
-- {feedback: that one was harmless, category: false-positive, relationship: '>=<>', count: 16}
-- {feedback: that was a threat!, category: false-negative, relationship: '<=<=', count: 16}
-- {feedback: you missed one!, category: missed-object, relationship: '=<<=', count: 16}
-- {feedback: mind the obstacles, category: safety, relationship: '><<<', count: 15}
-- {feedback: mind the obstacles, category: safety, relationship: '>><=', count: 15}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '=><=', count: 15}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '=<>>', count: 15}
-- {feedback: there was another object back there, category: missed-object, relationship: '<><=', count: 15}
-- {feedback: hurry up, category: speed, relationship: '<>=>', count: 14}
-- {feedback: mind the obstacles, category: safety, relationship: '><>=', count: 14}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '=<<=', count: 14}
-- {feedback: that one was harmless, category: false-positive, relationship: '=<>>', count: 14}
+- {feedback: speed up, category: speed, relationship: '<<>=', count: 16}
+- {feedback: speed up, category: speed, relationship: '<><=', count: 16}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=>>>', count: 16}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>=<=', count: 16}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '=<<=', count: 16}
+- {feedback: speed up, category: speed, relationship: '<<==', count: 15}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '><>=', count: 15}
+- {feedback: that one was harmless, category: false-positive, relationship: '><=>', count: 15}
+- {feedback: that was a threat!, category: false-negative, relationship: '=>>>', count: 15}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<><=', count: 15}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '><=>', count: 15}
+- {feedback: hurry up, category: speed, relationship: '<<==', count: 14}
+- {feedback: hurry up, category: speed, relationship: '<><=', count: 14}
+- {feedback: mind the obstacles, category: safety, relationship: '>><<', count: 14}
+- {feedback: mind the obstacles, category: safety, relationship: '>><=', count: 14}
+- {feedback: that one was harmless, category: false-positive, relationship: '=><>', count: 14}
 - {feedback: that was a threat!, category: false-negative, relationship: '=><<', count: 14}
-- {feedback: you missed one!, category: missed-object, relationship: '>=><', count: 14}
-- {feedback: mind the obstacles, category: safety, relationship: '>>>=', count: 13}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>>==', count: 13}
-- {feedback: that one was harmless, category: false-positive, relationship: '=<<>', count: 13}
-- {feedback: that was a threat!, category: false-negative, relationship: '=<<=', count: 13}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<<<<', count: 13}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<>>>', count: 13}
-- {feedback: there was another object back there, category: missed-object, relationship: '<><>', count: 13}
-- {feedback: there was another object back there, category: missed-object, relationship: '>=>=', count: 13}
-- {feedback: mind the obstacles, category: safety, relationship: '>><<', count: 12}
-- {feedback: that one was harmless, category: false-positive, relationship: '=<<=', count: 12}
-- {feedback: that was a threat!, category: false-negative, relationship: '=><=', count: 12}
-- {feedback: that was a threat!, category: false-negative, relationship: '>>>=', count: 12}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<=<>', count: 12}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<><<', count: 12}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '><<<', count: 12}
-- {feedback: there was another object back there, category: missed-object, relationship: '>==>', count: 12}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<>>=', count: 11}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>=>>', count: 11}
-- {feedback: that one was harmless, category: false-positive, relationship: '<<<<', count: 11}
-- {feedback: that one was harmless, category: false-positive, relationship: '><<<', count: 11}
-- {feedback: watch out for obstacles, category: safety, relationship: '>>>=', count: 11}
-- {feedback: mind the obstacles, category: safety, relationship: '>>=>', count: 10}
-- {feedback: that one was harmless, category: false-positive, relationship: '><=>', count: 10}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<>=>', count: 10}
-- {feedback: there was another object back there, category: missed-object, relationship: '=<<=', count: 10}
-- {feedback: you missed one!, category: missed-object, relationship: '<><>', count: 10}
-- {feedback: you missed one!, category: missed-object, relationship: '>==>', count: 10}
-- {feedback: speed up, category: speed, relationship: '<>=>', count: 9}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>>>=', count: 9}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>>>=', count: 9}
-- {feedback: there was another object back there, category: missed-object, relationship: '=<<>', count: 9}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>=>>', count: 14}
+- {feedback: there was another object back there, category: missed-object, relationship: '=<<<', count: 14}
+- {feedback: watch out for obstacles, category: safety, relationship: '>><<', count: 14}
+- {feedback: that was a threat!, category: false-negative, relationship: '<>=>', count: 13}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<<=>', count: 13}
+- {feedback: you missed one!, category: missed-object, relationship: '>==>', count: 13}
+- {feedback: mind the obstacles, category: safety, relationship: '><<=', count: 12}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=<<<', count: 12}
+- {feedback: you missed one!, category: missed-object, relationship: '>=><', count: 12}
+- {feedback: mind the obstacles, category: safety, relationship: '><>=', count: 11}
+- {feedback: mind the obstacles, category: safety, relationship: '>>>=', count: 11}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<>=>', count: 11}
+- {feedback: that one was harmless, category: false-positive, relationship: '<=<>', count: 11}
+- {feedback: there was another object back there, category: missed-object, relationship: '<<<>', count: 11}
+- {feedback: you missed one!, category: missed-object, relationship: '=<<>', count: 11}
+- {feedback: you missed one!, category: missed-object, relationship: '=<>>', count: 11}
+- {feedback: speed up, category: speed, relationship: '<>>=', count: 10}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<=<<', count: 10}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=<=>', count: 10}
+- {feedback: that one was harmless, category: false-positive, relationship: '>=>>', count: 10}
+- {feedback: that was a threat!, category: false-negative, relationship: '<=<<', count: 10}
+- {feedback: that was a threat!, category: false-negative, relationship: '><>=', count: 10}
+- {feedback: that was a threat!, category: false-negative, relationship: '>=<<', count: 10}
+- {feedback: that was a threat!, category: false-negative, relationship: '>=<=', count: 10}
+- {feedback: there was another object back there, category: missed-object, relationship: '>==>', count: 10}
+- {feedback: you missed one!, category: missed-object, relationship: '<<<=', count: 10}
+- {feedback: mind the obstacles, category: safety, relationship: '<<<=', count: 9}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=><<', count: 9}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=>=>', count: 9}
+- {feedback: that one was harmless, category: false-positive, relationship: '<><<', count: 9}
 - {feedback: there was another object back there, category: missed-object, relationship: '>=><', count: 9}
-- {feedback: watch out for obstacles, category: safety, relationship: '>>=>', count: 9}
-- {feedback: hurry up, category: speed, relationship: '<<=>', count: 8}
-- {feedback: hurry up, category: speed, relationship: '<<><', count: 8}
-- {feedback: mind the obstacles, category: safety, relationship: '><==', count: 8}
-- {feedback: mind the obstacles, category: safety, relationship: '><><', count: 8}
-- {feedback: mind the obstacles, category: safety, relationship: '>>><', count: 8}
-- {feedback: that was a threat!, category: false-negative, relationship: '>=<=', count: 8}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '=<<=', count: 8}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '><=>', count: 8}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>>==', count: 8}
-- {feedback: there was another object back there, category: missed-object, relationship: '<<<>', count: 8}
-- {feedback: speed up, category: speed, relationship: '<>==', count: 7}
-- {feedback: speed up, category: speed, relationship: '<>><', count: 7}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '><>=', count: 7}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>=<=', count: 7}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>==>', count: 7}
-- {feedback: that one was harmless, category: false-positive, relationship: '<=<=', count: 7}
-- {feedback: that one was harmless, category: false-positive, relationship: '<=<>', count: 7}
-- {feedback: that one was harmless, category: false-positive, relationship: '<>=>', count: 7}
+- {feedback: watch out for obstacles, category: safety, relationship: '><=>', count: 9}
+- {feedback: hurry up, category: speed, relationship: '<>=>', count: 8}
+- {feedback: mind the obstacles, category: safety, relationship: '<<<>', count: 8}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>>>=', count: 8}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>=<>', count: 8}
+- {feedback: there was another object back there, category: missed-object, relationship: '=<>>', count: 8}
+- {feedback: mind the obstacles, category: safety, relationship: '><==', count: 7}
+- {feedback: speed up, category: speed, relationship: '=>>=', count: 7}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<>>=', count: 7}
+- {feedback: that one was harmless, category: false-positive, relationship: '=><<', count: 7}
+- {feedback: that one was harmless, category: false-positive, relationship: '=>>>', count: 7}
 - {feedback: that one was harmless, category: false-positive, relationship: '><>=', count: 7}
-- {feedback: that was a threat!, category: false-negative, relationship: '>>==', count: 7}
-- {feedback: watch out for obstacles, category: safety, relationship: '><=>', count: 7}
+- {feedback: that was a threat!, category: false-negative, relationship: '=<=>', count: 7}
+- {feedback: that was a threat!, category: false-negative, relationship: '>>>=', count: 7}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '=<>>', count: 7}
+- {feedback: there was another object back there, category: missed-object, relationship: '<<>>', count: 7}
+- {feedback: watch out for obstacles, category: safety, relationship: '><==', count: 7}
 - {feedback: you missed one!, category: missed-object, relationship: '<<<>', count: 7}
-- {feedback: you missed one!, category: missed-object, relationship: '<<>>', count: 7}
-- {feedback: you missed one!, category: missed-object, relationship: '<><=', count: 7}
-- {feedback: you missed one!, category: missed-object, relationship: '=><>', count: 7}
-- {feedback: you missed one!, category: missed-object, relationship: '>=<=', count: 7}
-- {feedback: hurry up, category: speed, relationship: '<=<>', count: 6}
-- {feedback: mind the obstacles, category: safety, relationship: '<<<=', count: 6}
-- {feedback: mind the obstacles, category: safety, relationship: '<<>>', count: 6}
-- {feedback: speed up, category: speed, relationship: '<<==', count: 6}
-- {feedback: speed up, category: speed, relationship: '<=<>', count: 6}
-- {feedback: speed up, category: speed, relationship: '<=>>', count: 6}
-- {feedback: that one was harmless, category: false-positive, relationship: '>>>=', count: 6}
-- {feedback: that was a threat!, category: false-negative, relationship: '<===', count: 6}
-- {feedback: that was a threat!, category: false-negative, relationship: '<=>>', count: 6}
-- {feedback: that was a threat!, category: false-negative, relationship: '><==', count: 6}
-- {feedback: that was a threat!, category: false-negative, relationship: '>==>', count: 6}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<<=>', count: 6}
+- {feedback: hurry up, category: speed, relationship: '<>><', count: 6}
+- {feedback: mind the obstacles, category: safety, relationship: '>=<>', count: 6}
+- {feedback: speed up, category: speed, relationship: '<<=>', count: 6}
+- {feedback: that one was harmless, category: false-positive, relationship: '<>=>', count: 6}
+- {feedback: that one was harmless, category: false-positive, relationship: '=><=', count: 6}
+- {feedback: that one was harmless, category: false-positive, relationship: '><==', count: 6}
+- {feedback: that was a threat!, category: false-negative, relationship: '=<<<', count: 6}
+- {feedback: that was a threat!, category: false-negative, relationship: '==<>', count: 6}
+- {feedback: that was a threat!, category: false-negative, relationship: '>>><', count: 6}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<=<>', count: 6}
 - {feedback: that wasn't a threat, category: false-positive, relationship: '=>>>', count: 6}
-- {feedback: there was another object back there, category: missed-object, relationship: '<>>>', count: 6}
-- {feedback: watch out for obstacles, category: safety, relationship: '<<<>', count: 6}
-- {feedback: watch out for obstacles, category: safety, relationship: '<<>>', count: 6}
-- {feedback: watch out for obstacles, category: safety, relationship: '<><=', count: 6}
-- {feedback: watch out for obstacles, category: safety, relationship: '>>=<', count: 6}
-- {feedback: you missed one!, category: missed-object, relationship: '<<<=', count: 6}
-- {feedback: hurry up, category: speed, relationship: '<<==', count: 5}
-- {feedback: hurry up, category: speed, relationship: '<>==', count: 5}
-- {feedback: hurry up, category: speed, relationship: '=>>>', count: 5}
-- {feedback: mind the obstacles, category: safety, relationship: '<><>', count: 5}
-- {feedback: mind the obstacles, category: safety, relationship: '=<<=', count: 5}
-- {feedback: mind the obstacles, category: safety, relationship: '>>=<', count: 5}
-- {feedback: mind the obstacles, category: safety, relationship: '>>==', count: 5}
-- {feedback: speed up, category: speed, relationship: '<<=>', count: 5}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<=>>', count: 5}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '==<=', count: 5}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '==<>', count: 5}
-- {feedback: that one was harmless, category: false-positive, relationship: '<><<', count: 5}
-- {feedback: that one was harmless, category: false-positive, relationship: '==<>', count: 5}
-- {feedback: that was a threat!, category: false-negative, relationship: '<>>=', count: 5}
-- {feedback: that was a threat!, category: false-negative, relationship: '==<=', count: 5}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<=<=', count: 5}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '=><<', count: 5}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>=>>', count: 5}
-- {feedback: there was another object back there, category: missed-object, relationship: '<<>>', count: 5}
-- {feedback: there was another object back there, category: missed-object, relationship: '=><>', count: 5}
-- {feedback: watch out for obstacles, category: safety, relationship: '><><', count: 5}
-- {feedback: hurry up, category: speed, relationship: '<=><', count: 4}
-- {feedback: hurry up, category: speed, relationship: '<=>>', count: 4}
-- {feedback: hurry up, category: speed, relationship: '<>><', count: 4}
-- {feedback: mind the obstacles, category: safety, relationship: '<<<>', count: 4}
-- {feedback: mind the obstacles, category: safety, relationship: '=<<>', count: 4}
-- {feedback: mind the obstacles, category: safety, relationship: '=><>', count: 4}
-- {feedback: speed up, category: speed, relationship: '<==>', count: 4}
-- {feedback: speed up, category: speed, relationship: '=<><', count: 4}
-- {feedback: speed up, category: speed, relationship: '=<>=', count: 4}
-- {feedback: speed up, category: speed, relationship: '=>>>', count: 4}
-- {feedback: that one was harmless, category: false-positive, relationship: '<<=>', count: 4}
-- {feedback: that one was harmless, category: false-positive, relationship: '=>>>', count: 4}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>>>=', count: 6}
+- {feedback: there was another object back there, category: missed-object, relationship: '<><>', count: 6}
+- {feedback: there was another object back there, category: missed-object, relationship: '>===', count: 6}
+- {feedback: watch out for obstacles, category: safety, relationship: '>>><', count: 6}
+- {feedback: you missed one!, category: missed-object, relationship: '=<<<', count: 6}
+- {feedback: you missed one!, category: missed-object, relationship: '=><>', count: 6}
+- {feedback: hurry up, category: speed, relationship: '<>=<', count: 5}
+- {feedback: hurry up, category: speed, relationship: '<>>=', count: 5}
+- {feedback: mind the obstacles, category: safety, relationship: '=<<<', count: 5}
+- {feedback: mind the obstacles, category: safety, relationship: '>=<<', count: 5}
+- {feedback: speed up, category: speed, relationship: '<=<>', count: 5}
+- {feedback: speed up, category: speed, relationship: '<>=<', count: 5}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '><==', count: 5}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>=<<', count: 5}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>==>', count: 5}
+- {feedback: that one was harmless, category: false-positive, relationship: '<<=>', count: 5}
+- {feedback: that one was harmless, category: false-positive, relationship: '=<>>', count: 5}
+- {feedback: that was a threat!, category: false-negative, relationship: '==<<', count: 5}
+- {feedback: that was a threat!, category: false-negative, relationship: '>==>', count: 5}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<>=>', count: 5}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '><>=', count: 5}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>>><', count: 5}
+- {feedback: there was another object back there, category: missed-object, relationship: '<<=>', count: 5}
+- {feedback: there was another object back there, category: missed-object, relationship: '=<<>', count: 5}
+- {feedback: you missed one!, category: missed-object, relationship: '<><>', count: 5}
+- {feedback: hurry up, category: speed, relationship: '<<=>', count: 4}
+- {feedback: hurry up, category: speed, relationship: '<<><', count: 4}
+- {feedback: mind the obstacles, category: safety, relationship: '><=<', count: 4}
+- {feedback: mind the obstacles, category: safety, relationship: '><=>', count: 4}
+- {feedback: mind the obstacles, category: safety, relationship: '><><', count: 4}
+- {feedback: mind the obstacles, category: safety, relationship: '>=<=', count: 4}
+- {feedback: speed up, category: speed, relationship: '<>=>', count: 4}
+- {feedback: speed up, category: speed, relationship: '<>><', count: 4}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>>==', count: 4}
+- {feedback: that one was harmless, category: false-positive, relationship: '=<<=', count: 4}
+- {feedback: that one was harmless, category: false-positive, relationship: '>=<=', count: 4}
 - {feedback: that one was harmless, category: false-positive, relationship: '>>=<', count: 4}
-- {feedback: that one was harmless, category: false-positive, relationship: '>>==', count: 4}
-- {feedback: that was a threat!, category: false-negative, relationship: '==<>', count: 4}
-- {feedback: that was a threat!, category: false-negative, relationship: '><>=', count: 4}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '><>=', count: 4}
-- {feedback: there was another object back there, category: missed-object, relationship: '=<>>', count: 4}
-- {feedback: watch out for obstacles, category: safety, relationship: '<<<=', count: 4}
-- {feedback: watch out for obstacles, category: safety, relationship: '<><>', count: 4}
-- {feedback: watch out for obstacles, category: safety, relationship: '=<<=', count: 4}
-- {feedback: watch out for obstacles, category: safety, relationship: '=><>', count: 4}
-- {feedback: watch out for obstacles, category: safety, relationship: '>>><', count: 4}
-- {feedback: you missed one!, category: missed-object, relationship: '=<<>', count: 4}
-- {feedback: you missed one!, category: missed-object, relationship: '=<>>', count: 4}
-- {feedback: you missed one!, category: missed-object, relationship: '=>>>', count: 4}
-- {feedback: you missed one!, category: missed-object, relationship: '>==<', count: 4}
-- {feedback: hurry up, category: speed, relationship: '<=<=', count: 3}
-- {feedback: mind the obstacles, category: safety, relationship: '>=<>', count: 3}
-- {feedback: mind the obstacles, category: safety, relationship: '>=>>', count: 3}
-- {feedback: speed up, category: speed, relationship: '<=<=', count: 3}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<<>=', count: 3}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '><==', count: 3}
-- {feedback: that one was harmless, category: false-positive, relationship: '<===', count: 3}
-- {feedback: that one was harmless, category: false-positive, relationship: '>=<<', count: 3}
-- {feedback: that one was harmless, category: false-positive, relationship: '>=>>', count: 3}
-- {feedback: that was a threat!, category: false-negative, relationship: '<<>=', count: 3}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<===', count: 3}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<>>=', count: 3}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '=><=', count: 3}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>=<<', count: 3}
-- {feedback: there was another object back there, category: missed-object, relationship: '<<<=', count: 3}
+- {feedback: that was a threat!, category: false-negative, relationship: '<>>=', count: 4}
+- {feedback: there was another object back there, category: missed-object, relationship: '<<<=', count: 4}
+- {feedback: there was another object back there, category: missed-object, relationship: '==<>', count: 4}
+- {feedback: there was another object back there, category: missed-object, relationship: '=><>', count: 4}
+- {feedback: watch out for obstacles, category: safety, relationship: '><=<', count: 4}
+- {feedback: watch out for obstacles, category: safety, relationship: '><><', count: 4}
+- {feedback: watch out for obstacles, category: safety, relationship: '>=<>', count: 4}
+- {feedback: you missed one!, category: missed-object, relationship: '<<<<', count: 4}
+- {feedback: you missed one!, category: missed-object, relationship: '<<=>', count: 4}
+- {feedback: you missed one!, category: missed-object, relationship: '>===', count: 4}
+- {feedback: you missed one!, category: missed-object, relationship: '>=>=', count: 4}
+- {feedback: hurry up, category: speed, relationship: '<<=<', count: 3}
+- {feedback: hurry up, category: speed, relationship: '<=>=', count: 3}
+- {feedback: hurry up, category: speed, relationship: '=>>>', count: 3}
+- {feedback: mind the obstacles, category: safety, relationship: '=<<>', count: 3}
+- {feedback: mind the obstacles, category: safety, relationship: '>>><', count: 3}
+- {feedback: speed up, category: speed, relationship: '<>==', count: 3}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '==<=', count: 3}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '==<>', count: 3}
+- {feedback: that one was harmless, category: false-positive, relationship: '>>>=', count: 3}
+- {feedback: that was a threat!, category: false-negative, relationship: '><=<', count: 3}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<><<', count: 3}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '=<=>', count: 3}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '==<>', count: 3}
+- {feedback: there was another object back there, category: missed-object, relationship: '=<==', count: 3}
+- {feedback: there was another object back there, category: missed-object, relationship: '=<=>', count: 3}
 - {feedback: there was another object back there, category: missed-object, relationship: '=><=', count: 3}
-- {feedback: there was another object back there, category: missed-object, relationship: '>==<', count: 3}
-- {feedback: watch out for obstacles, category: safety, relationship: '>>==', count: 3}
-- {feedback: you missed one!, category: missed-object, relationship: '==<=', count: 3}
-- {feedback: hurry up, category: speed, relationship: '<<=<', count: 2}
-- {feedback: hurry up, category: speed, relationship: '<=<<', count: 2}
-- {feedback: hurry up, category: speed, relationship: '<==>', count: 2}
-- {feedback: hurry up, category: speed, relationship: '=<><', count: 2}
-- {feedback: hurry up, category: speed, relationship: '=<>=', count: 2}
-- {feedback: mind the obstacles, category: safety, relationship: '=<>>', count: 2}
-- {feedback: mind the obstacles, category: safety, relationship: '><=>', count: 2}
-- {feedback: mind the obstacles, category: safety, relationship: '>=<<', count: 2}
-- {feedback: mind the obstacles, category: safety, relationship: '>=>=', count: 2}
-- {feedback: speed up, category: speed, relationship: '<=<<', count: 2}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<<><', count: 2}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<===', count: 2}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '=>=>', count: 2}
-- {feedback: that one was harmless, category: false-positive, relationship: '<<==', count: 2}
-- {feedback: that one was harmless, category: false-positive, relationship: '<<>=', count: 2}
-- {feedback: that one was harmless, category: false-positive, relationship: '<>>=', count: 2}
+- {feedback: watch out for obstacles, category: safety, relationship: '<<<>', count: 3}
+- {feedback: watch out for obstacles, category: safety, relationship: '<<=>', count: 3}
+- {feedback: watch out for obstacles, category: safety, relationship: '<<>>', count: 3}
+- {feedback: watch out for obstacles, category: safety, relationship: '=><>', count: 3}
+- {feedback: watch out for obstacles, category: safety, relationship: '=>=>', count: 3}
+- {feedback: watch out for obstacles, category: safety, relationship: '>=<<', count: 3}
+- {feedback: watch out for obstacles, category: safety, relationship: '>=>>', count: 3}
+- {feedback: you missed one!, category: missed-object, relationship: '=>=>', count: 3}
+- {feedback: hurry up, category: speed, relationship: '<>==', count: 2}
+- {feedback: hurry up, category: speed, relationship: '=>>=', count: 2}
+- {feedback: mind the obstacles, category: safety, relationship: '<<<<', count: 2}
+- {feedback: mind the obstacles, category: safety, relationship: '<<>>', count: 2}
+- {feedback: mind the obstacles, category: safety, relationship: '<><>', count: 2}
+- {feedback: mind the obstacles, category: safety, relationship: '=><>', count: 2}
+- {feedback: mind the obstacles, category: safety, relationship: '>==>', count: 2}
+- {feedback: mind the obstacles, category: safety, relationship: '>>=<', count: 2}
+- {feedback: mind the obstacles, category: safety, relationship: '>>=>', count: 2}
+- {feedback: speed up, category: speed, relationship: '<<><', count: 2}
+- {feedback: speed up, category: speed, relationship: '<=>=', count: 2}
+- {feedback: speed up, category: speed, relationship: '=>>>', count: 2}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '==<<', count: 2}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>===', count: 2}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>>><', count: 2}
+- {feedback: that one was harmless, category: false-positive, relationship: '=<<<', count: 2}
 - {feedback: that one was harmless, category: false-positive, relationship: '=<=>', count: 2}
-- {feedback: that one was harmless, category: false-positive, relationship: '=<><', count: 2}
-- {feedback: that one was harmless, category: false-positive, relationship: '==<=', count: 2}
-- {feedback: that one was harmless, category: false-positive, relationship: '=><<', count: 2}
-- {feedback: that one was harmless, category: false-positive, relationship: '><==', count: 2}
+- {feedback: that one was harmless, category: false-positive, relationship: '==<>', count: 2}
+- {feedback: that one was harmless, category: false-positive, relationship: '=>=>', count: 2}
+- {feedback: that one was harmless, category: false-positive, relationship: '><=<', count: 2}
+- {feedback: that one was harmless, category: false-positive, relationship: '>===', count: 2}
+- {feedback: that one was harmless, category: false-positive, relationship: '>>><', count: 2}
 - {feedback: that was a threat!, category: false-negative, relationship: '<<==', count: 2}
-- {feedback: that was a threat!, category: false-negative, relationship: '=<=>', count: 2}
-- {feedback: that was a threat!, category: false-negative, relationship: '=>=>', count: 2}
-- {feedback: that was a threat!, category: false-negative, relationship: '><=<', count: 2}
+- {feedback: that was a threat!, category: false-negative, relationship: '><==', count: 2}
 - {feedback: that was a threat!, category: false-negative, relationship: '><><', count: 2}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<<>=', count: 2}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<>>=', count: 2}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '=<<<', count: 2}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '><==', count: 2}
 - {feedback: that wasn't a threat, category: false-positive, relationship: '><><', count: 2}
 - {feedback: that wasn't a threat, category: false-positive, relationship: '>=<=', count: 2}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>===', count: 2}
 - {feedback: that wasn't a threat, category: false-positive, relationship: '>==>', count: 2}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>>=<', count: 2}
-- {feedback: there was another object back there, category: missed-object, relationship: '<<>=', count: 2}
-- {feedback: there was another object back there, category: missed-object, relationship: '<=<=', count: 2}
+- {feedback: there was another object back there, category: missed-object, relationship: '<<<<', count: 2}
+- {feedback: there was another object back there, category: missed-object, relationship: '<><=', count: 2}
+- {feedback: there was another object back there, category: missed-object, relationship: '=<>=', count: 2}
 - {feedback: there was another object back there, category: missed-object, relationship: '=>=>', count: 2}
-- {feedback: there was another object back there, category: missed-object, relationship: '>===', count: 2}
+- {feedback: there was another object back there, category: missed-object, relationship: '>=>=', count: 2}
+- {feedback: watch out for obstacles, category: safety, relationship: '<<=<', count: 2}
+- {feedback: watch out for obstacles, category: safety, relationship: '=<<<', count: 2}
 - {feedback: watch out for obstacles, category: safety, relationship: '=<>>', count: 2}
-- {feedback: watch out for obstacles, category: safety, relationship: '><=<', count: 2}
-- {feedback: watch out for obstacles, category: safety, relationship: '><==', count: 2}
-- {feedback: watch out for obstacles, category: safety, relationship: '>=<>', count: 2}
-- {feedback: watch out for obstacles, category: safety, relationship: '>=><', count: 2}
-- {feedback: watch out for obstacles, category: safety, relationship: '>=>>', count: 2}
-- {feedback: you missed one!, category: missed-object, relationship: '<<<<', count: 2}
+- {feedback: watch out for obstacles, category: safety, relationship: '>>==', count: 2}
+- {feedback: you missed one!, category: missed-object, relationship: '<<>>', count: 2}
 - {feedback: you missed one!, category: missed-object, relationship: '<>=>', count: 2}
 - {feedback: you missed one!, category: missed-object, relationship: '<>>>', count: 2}
-- {feedback: you missed one!, category: missed-object, relationship: '>===', count: 2}
-- {feedback: hurry up, category: speed, relationship: '<===', count: 1}
-- {feedback: hurry up, category: speed, relationship: '=><>', count: 1}
-- {feedback: hurry up, category: speed, relationship: '><<<', count: 1}
-- {feedback: mind the obstacles, category: safety, relationship: '<<=<', count: 1}
-- {feedback: mind the obstacles, category: safety, relationship: '<<=>', count: 1}
-- {feedback: mind the obstacles, category: safety, relationship: '<=<<', count: 1}
-- {feedback: mind the obstacles, category: safety, relationship: '<=>>', count: 1}
-- {feedback: mind the obstacles, category: safety, relationship: '<><=', count: 1}
-- {feedback: mind the obstacles, category: safety, relationship: '<>=>', count: 1}
-- {feedback: mind the obstacles, category: safety, relationship: '<>>=', count: 1}
+- {feedback: you missed one!, category: missed-object, relationship: '=<==', count: 2}
+- {feedback: you missed one!, category: missed-object, relationship: '=<>=', count: 2}
+- {feedback: you missed one!, category: missed-object, relationship: '==<>', count: 2}
+- {feedback: you missed one!, category: missed-object, relationship: '=><=', count: 2}
+- {feedback: you missed one!, category: missed-object, relationship: '=>>>', count: 2}
+- {feedback: hurry up, category: speed, relationship: '=<<>', count: 1}
+- {feedback: mind the obstacles, category: safety, relationship: '<<>=', count: 1}
+- {feedback: mind the obstacles, category: safety, relationship: '<><<', count: 1}
 - {feedback: mind the obstacles, category: safety, relationship: '<>>>', count: 1}
-- {feedback: mind the obstacles, category: safety, relationship: '>=<=', count: 1}
+- {feedback: mind the obstacles, category: safety, relationship: '=<<=', count: 1}
+- {feedback: mind the obstacles, category: safety, relationship: '=<=>', count: 1}
+- {feedback: mind the obstacles, category: safety, relationship: '==<>', count: 1}
+- {feedback: mind the obstacles, category: safety, relationship: '=><=', count: 1}
+- {feedback: mind the obstacles, category: safety, relationship: '>===', count: 1}
 - {feedback: mind the obstacles, category: safety, relationship: '>=><', count: 1}
-- {feedback: speed up, category: speed, relationship: '<<=<', count: 1}
-- {feedback: speed up, category: speed, relationship: '<===', count: 1}
-- {feedback: speed up, category: speed, relationship: '<=><', count: 1}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<>==', count: 1}
+- {feedback: mind the obstacles, category: safety, relationship: '>=>>', count: 1}
+- {feedback: mind the obstacles, category: safety, relationship: '>>==', count: 1}
+- {feedback: speed up, category: speed, relationship: '=<<=', count: 1}
+- {feedback: speed up, category: speed, relationship: '><>>', count: 1}
+- {feedback: speed up, category: speed, relationship: '>><<', count: 1}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<<==', count: 1}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<<>=', count: 1}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=<==', count: 1}
 - {feedback: that one was dangerous!, category: false-negative, relationship: '><=<', count: 1}
 - {feedback: that one was dangerous!, category: false-negative, relationship: '><><', count: 1}
-- {feedback: that one was harmless, category: false-positive, relationship: '<=>>', count: 1}
-- {feedback: that was a threat!, category: false-negative, relationship: '<>==', count: 1}
+- {feedback: that one was harmless, category: false-positive, relationship: '<<==', count: 1}
+- {feedback: that one was harmless, category: false-positive, relationship: '<=<<', count: 1}
+- {feedback: that one was harmless, category: false-positive, relationship: '<>>=', count: 1}
+- {feedback: that one was harmless, category: false-positive, relationship: '=>>=', count: 1}
+- {feedback: that one was harmless, category: false-positive, relationship: '>=<<', count: 1}
+- {feedback: that one was harmless, category: false-positive, relationship: '>==>', count: 1}
+- {feedback: that one was harmless, category: false-positive, relationship: '>>==', count: 1}
+- {feedback: that was a threat!, category: false-negative, relationship: '<<>=', count: 1}
+- {feedback: that was a threat!, category: false-negative, relationship: '==<=', count: 1}
 - {feedback: that wasn't a threat, category: false-positive, relationship: '<<==', count: 1}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<=>>', count: 1}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '=<=>', count: 1}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '==<>', count: 1}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '==<=', count: 1}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '=><<', count: 1}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '=><=', count: 1}
 - {feedback: that wasn't a threat, category: false-positive, relationship: '=>=>', count: 1}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '><==', count: 1}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>=>=', count: 1}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>=<<', count: 1}
 - {feedback: there was another object back there, category: missed-object, relationship: '<=<>', count: 1}
-- {feedback: there was another object back there, category: missed-object, relationship: '==<=', count: 1}
-- {feedback: there was another object back there, category: missed-object, relationship: '==<>', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '<<=<', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '<><<', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '<>>>', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '=<<>', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '=>>>', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '>=<<', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '>=>=', count: 1}
-- {feedback: you missed one!, category: missed-object, relationship: '<<>=', count: 1}
-- {feedback: you missed one!, category: missed-object, relationship: '<=<>', count: 1}
-- {feedback: you missed one!, category: missed-object, relationship: '==<>', count: 1}
-- {feedback: you missed one!, category: missed-object, relationship: '=><<', count: 1}
-- {feedback: you missed one!, category: missed-object, relationship: '=><=', count: 1}
+- {feedback: there was another object back there, category: missed-object, relationship: '<>=>', count: 1}
+- {feedback: there was another object back there, category: missed-object, relationship: '=>>>', count: 1}
+- {feedback: watch out for obstacles, category: safety, relationship: '<<<<', count: 1}
+- {feedback: watch out for obstacles, category: safety, relationship: '<><>', count: 1}
+- {feedback: watch out for obstacles, category: safety, relationship: '=<=>', count: 1}
+- {feedback: watch out for obstacles, category: safety, relationship: '=><<', count: 1}
+- {feedback: watch out for obstacles, category: safety, relationship: '>=><', count: 1}
+- {feedback: watch out for obstacles, category: safety, relationship: '>>=>', count: 1}
+- {feedback: you missed one!, category: missed-object, relationship: '<<==', count: 1}
+- {feedback: you missed one!, category: missed-object, relationship: '<><<', count: 1}
+- {feedback: you missed one!, category: missed-object, relationship: '=<<=', count: 1}

@@ -1,151 +1,149 @@
 # Learned by `trust learn-feedback build/patrol-random-sessions.jsonl`
-# from 939 pieces of feedback given to the agent.
+# from 850 pieces of feedback given to the agent.
 kind: feedback-base
 schema_version: 1
 scenario: patrol
 components: [speed, padding, scan_time, scan_distance]
 relationships:
-- {feedback: you missed one!, category: missed-object, relationship: '><<>', count: 43}
-- {feedback: there was another object back there, category: missed-object, relationship: '><<>', count: 40}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '><<>', count: 39}
-- {feedback: that was a threat!, category: false-negative, relationship: '><<>', count: 38}
-- {feedback: you missed one!, category: missed-object, relationship: '><<<', count: 28}
-- {feedback: there was another object back there, category: missed-object, relationship: '><<<', count: 25}
-- {feedback: there was another object back there, category: missed-object, relationship: '>><>', count: 25}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>><>', count: 19}
-- {feedback: that was a threat!, category: false-negative, relationship: '>><>', count: 18}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<<<>', count: 17}
-- {feedback: there was another object back there, category: missed-object, relationship: '><<=', count: 16}
-- {feedback: you missed one!, category: missed-object, relationship: '>><>', count: 16}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<><>', count: 14}
-- {feedback: that one was harmless, category: false-positive, relationship: '><<>', count: 13}
-- {feedback: that was a threat!, category: false-negative, relationship: '<><>', count: 13}
-- {feedback: that was a threat!, category: false-negative, relationship: '><<=', count: 13}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '><<>', count: 13}
-- {feedback: there was another object back there, category: missed-object, relationship: '>><=', count: 12}
-- {feedback: you missed one!, category: missed-object, relationship: '><>=', count: 12}
-- {feedback: you missed one!, category: missed-object, relationship: '><>>', count: 12}
-- {feedback: that one was harmless, category: false-positive, relationship: '<<<>', count: 11}
-- {feedback: that was a threat!, category: false-negative, relationship: '<<<>', count: 11}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>><>', count: 11}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '><<=', count: 10}
-- {feedback: you missed one!, category: missed-object, relationship: '><<=', count: 10}
-- {feedback: that one was harmless, category: false-positive, relationship: '>><>', count: 9}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<<<>', count: 9}
-- {feedback: there was another object back there, category: missed-object, relationship: '>>>>', count: 9}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<<=>', count: 8}
-- {feedback: that was a threat!, category: false-negative, relationship: '=><=', count: 8}
-- {feedback: there was another object back there, category: missed-object, relationship: '><=<', count: 8}
-- {feedback: there was another object back there, category: missed-object, relationship: '><>>', count: 8}
-- {feedback: there was another object back there, category: missed-object, relationship: '>>>=', count: 8}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '=<<=', count: 7}
+- {feedback: there was another object back there, category: missed-object, relationship: '><>>', count: 29}
+- {feedback: you missed one!, category: missed-object, relationship: '><>>', count: 27}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>><>', count: 25}
+- {feedback: that was a threat!, category: false-negative, relationship: '<><>', count: 24}
+- {feedback: you missed one!, category: missed-object, relationship: '>><>', count: 24}
+- {feedback: that was a threat!, category: false-negative, relationship: '>><>', count: 22}
+- {feedback: there was another object back there, category: missed-object, relationship: '>><>', count: 20}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<><>', count: 18}
+- {feedback: that was a threat!, category: false-negative, relationship: '><<>', count: 18}
+- {feedback: there was another object back there, category: missed-object, relationship: '>>>=', count: 14}
+- {feedback: you missed one!, category: missed-object, relationship: '>>>=', count: 13}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '><<>', count: 12}
+- {feedback: that was a threat!, category: false-negative, relationship: '><>>', count: 12}
+- {feedback: you missed one!, category: missed-object, relationship: '><<>', count: 11}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<<<>', count: 10}
+- {feedback: that one was harmless, category: false-positive, relationship: '<<<>', count: 10}
+- {feedback: that one was harmless, category: false-positive, relationship: '>><>', count: 10}
+- {feedback: that was a threat!, category: false-negative, relationship: '<>>>', count: 10}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<><>', count: 10}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<>>>', count: 9}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '><>>', count: 9}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>>>>', count: 9}
+- {feedback: that one was harmless, category: false-positive, relationship: '><>>', count: 9}
+- {feedback: that was a threat!, category: false-negative, relationship: '<<>>', count: 9}
+- {feedback: you missed one!, category: missed-object, relationship: '><<=', count: 9}
+- {feedback: you missed one!, category: missed-object, relationship: '><==', count: 9}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>><=', count: 8}
+- {feedback: that one was harmless, category: false-positive, relationship: '<><>', count: 8}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>><>', count: 8}
+- {feedback: there was another object back there, category: missed-object, relationship: '><<>', count: 8}
+- {feedback: there was another object back there, category: missed-object, relationship: '>>>>', count: 8}
 - {feedback: that one was dangerous!, category: false-negative, relationship: '><<<', count: 7}
-- {feedback: you missed one!, category: missed-object, relationship: '>>>=', count: 7}
-- {feedback: hurry up, category: speed, relationship: '<><>', count: 6}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>>>>', count: 6}
-- {feedback: that one was harmless, category: false-positive, relationship: '<><>', count: 6}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '><<=', count: 6}
-- {feedback: there was another object back there, category: missed-object, relationship: '><=>', count: 6}
+- {feedback: that was a threat!, category: false-negative, relationship: '<<<>', count: 7}
+- {feedback: there was another object back there, category: missed-object, relationship: '>><=', count: 7}
+- {feedback: you missed one!, category: missed-object, relationship: '><>=', count: 7}
+- {feedback: you missed one!, category: missed-object, relationship: '>>>>', count: 7}
+- {feedback: hurry up, category: speed, relationship: '<<>>', count: 6}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '==<=', count: 6}
+- {feedback: that was a threat!, category: false-negative, relationship: '><<<', count: 6}
+- {feedback: there was another object back there, category: missed-object, relationship: '><==', count: 6}
+- {feedback: there was another object back there, category: missed-object, relationship: '><><', count: 6}
 - {feedback: there was another object back there, category: missed-object, relationship: '><>=', count: 6}
+- {feedback: there was another object back there, category: missed-object, relationship: '>><<', count: 6}
+- {feedback: there was another object back there, category: missed-object, relationship: '>>==', count: 6}
+- {feedback: you missed one!, category: missed-object, relationship: '><><', count: 6}
+- {feedback: you missed one!, category: missed-object, relationship: '>==<', count: 6}
 - {feedback: you missed one!, category: missed-object, relationship: '>><=', count: 6}
-- {feedback: you missed one!, category: missed-object, relationship: '>>>>', count: 6}
-- {feedback: hurry up, category: speed, relationship: '<>>>', count: 5}
-- {feedback: speed up, category: speed, relationship: '<<<<', count: 5}
-- {feedback: speed up, category: speed, relationship: '<<<=', count: 5}
-- {feedback: speed up, category: speed, relationship: '<<<>', count: 5}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<<<=', count: 5}
-- {feedback: that was a threat!, category: false-negative, relationship: '><<<', count: 5}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<><>', count: 5}
-- {feedback: there was another object back there, category: missed-object, relationship: '>><<', count: 5}
-- {feedback: you missed one!, category: missed-object, relationship: '<<<>', count: 5}
-- {feedback: you missed one!, category: missed-object, relationship: '><=>', count: 5}
-- {feedback: hurry up, category: speed, relationship: '<<<=', count: 4}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<>>>', count: 4}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '=><=', count: 4}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>>=>', count: 4}
-- {feedback: that one was harmless, category: false-positive, relationship: '><<=', count: 4}
-- {feedback: that was a threat!, category: false-negative, relationship: '=<<=', count: 4}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '=><=', count: 4}
-- {feedback: there was another object back there, category: missed-object, relationship: '><><', count: 4}
-- {feedback: there was another object back there, category: missed-object, relationship: '>==>', count: 4}
-- {feedback: there was another object back there, category: missed-object, relationship: '>>=>', count: 4}
-- {feedback: watch out for obstacles, category: safety, relationship: '>><>', count: 4}
+- {feedback: that one was harmless, category: false-positive, relationship: '><<>', count: 5}
+- {feedback: that was a threat!, category: false-negative, relationship: '=<<>', count: 5}
+- {feedback: that was a threat!, category: false-negative, relationship: '>><=', count: 5}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<<<>', count: 5}
+- {feedback: there was another object back there, category: missed-object, relationship: '<><>', count: 5}
+- {feedback: you missed one!, category: missed-object, relationship: '>=><', count: 5}
+- {feedback: you missed one!, category: missed-object, relationship: '>>==', count: 5}
+- {feedback: that one was harmless, category: false-positive, relationship: '<>>>', count: 4}
+- {feedback: that was a threat!, category: false-negative, relationship: '<=<>', count: 4}
+- {feedback: that was a threat!, category: false-negative, relationship: '><=>', count: 4}
+- {feedback: that was a threat!, category: false-negative, relationship: '>><<', count: 4}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '<>>>', count: 4}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '><>>', count: 4}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>><=', count: 4}
+- {feedback: there was another object back there, category: missed-object, relationship: '>>><', count: 4}
+- {feedback: watch out for obstacles, category: safety, relationship: '><><', count: 4}
+- {feedback: watch out for obstacles, category: safety, relationship: '><>>', count: 4}
+- {feedback: you missed one!, category: missed-object, relationship: '><<<', count: 4}
+- {feedback: you missed one!, category: missed-object, relationship: '><=<', count: 4}
 - {feedback: you missed one!, category: missed-object, relationship: '>><<', count: 4}
-- {feedback: hurry up, category: speed, relationship: '<<==', count: 3}
-- {feedback: hurry up, category: speed, relationship: '<><=', count: 3}
-- {feedback: mind the obstacles, category: safety, relationship: '><<>', count: 3}
-- {feedback: mind the obstacles, category: safety, relationship: '><=>', count: 3}
-- {feedback: mind the obstacles, category: safety, relationship: '><>=', count: 3}
-- {feedback: speed up, category: speed, relationship: '<<=<', count: 3}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<<<<', count: 3}
-- {feedback: that one was harmless, category: false-positive, relationship: '><<<', count: 3}
-- {feedback: that one was harmless, category: false-positive, relationship: '>>=>', count: 3}
-- {feedback: that was a threat!, category: false-negative, relationship: '<<<<', count: 3}
-- {feedback: that was a threat!, category: false-negative, relationship: '<<<=', count: 3}
-- {feedback: that was a threat!, category: false-negative, relationship: '>>=>', count: 3}
-- {feedback: that was a threat!, category: false-negative, relationship: '>>>>', count: 3}
-- {feedback: there was another object back there, category: missed-object, relationship: '>>=<', count: 3}
-- {feedback: there was another object back there, category: missed-object, relationship: '>>==', count: 3}
-- {feedback: there was another object back there, category: missed-object, relationship: '>>><', count: 3}
-- {feedback: watch out for obstacles, category: safety, relationship: '><=>', count: 3}
-- {feedback: you missed one!, category: missed-object, relationship: '=><=', count: 3}
-- {feedback: you missed one!, category: missed-object, relationship: '>=<>', count: 3}
-- {feedback: hurry up, category: speed, relationship: '<<<>', count: 2}
-- {feedback: hurry up, category: speed, relationship: '<<=<', count: 2}
-- {feedback: mind the obstacles, category: safety, relationship: '><<<', count: 2}
-- {feedback: mind the obstacles, category: safety, relationship: '><<=', count: 2}
-- {feedback: speed up, category: speed, relationship: '<<==', count: 2}
-- {feedback: speed up, category: speed, relationship: '<><=', count: 2}
-- {feedback: speed up, category: speed, relationship: '<><>', count: 2}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '<><<', count: 2}
-- {feedback: that one was harmless, category: false-positive, relationship: '>><=', count: 2}
-- {feedback: that was a threat!, category: false-negative, relationship: '<<=>', count: 2}
-- {feedback: that was a threat!, category: false-negative, relationship: '<><<', count: 2}
-- {feedback: that was a threat!, category: false-negative, relationship: '<>>>', count: 2}
-- {feedback: that was a threat!, category: false-negative, relationship: '><>>', count: 2}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<<=>', count: 2}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '><>>', count: 2}
-- {feedback: there was another object back there, category: missed-object, relationship: '=><=', count: 2}
-- {feedback: watch out for obstacles, category: safety, relationship: '><<>', count: 2}
-- {feedback: watch out for obstacles, category: safety, relationship: '>>>>', count: 2}
-- {feedback: you missed one!, category: missed-object, relationship: '><=<', count: 2}
-- {feedback: you missed one!, category: missed-object, relationship: '>==>', count: 2}
-- {feedback: you missed one!, category: missed-object, relationship: '>>=<', count: 2}
-- {feedback: you missed one!, category: missed-object, relationship: '>>><', count: 2}
-- {feedback: mind the obstacles, category: safety, relationship: '<<<<', count: 1}
-- {feedback: mind the obstacles, category: safety, relationship: '><>>', count: 1}
-- {feedback: mind the obstacles, category: safety, relationship: '>><<', count: 1}
-- {feedback: mind the obstacles, category: safety, relationship: '>>>>', count: 1}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '><=>', count: 1}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '><>>', count: 1}
-- {feedback: that one was dangerous!, category: false-negative, relationship: '>><=', count: 1}
-- {feedback: that one was harmless, category: false-positive, relationship: '<<<=', count: 1}
-- {feedback: that one was harmless, category: false-positive, relationship: '<<=>', count: 1}
-- {feedback: that one was harmless, category: false-positive, relationship: '<>>>', count: 1}
-- {feedback: that one was harmless, category: false-positive, relationship: '=><=', count: 1}
+- {feedback: hurry up, category: speed, relationship: '<<>=', count: 3}
+- {feedback: mind the obstacles, category: safety, relationship: '<<<>', count: 3}
+- {feedback: speed up, category: speed, relationship: '<<<>', count: 3}
+- {feedback: speed up, category: speed, relationship: '<<>>', count: 3}
+- {feedback: speed up, category: speed, relationship: '<>>>', count: 3}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<<>>', count: 3}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=<<>', count: 3}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '><=>', count: 3}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>><<', count: 3}
+- {feedback: that was a threat!, category: false-negative, relationship: '==<=', count: 3}
+- {feedback: that was a threat!, category: false-negative, relationship: '><<=', count: 3}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '><<>', count: 3}
+- {feedback: there was another object back there, category: missed-object, relationship: '><=>', count: 3}
+- {feedback: there was another object back there, category: missed-object, relationship: '>==<', count: 3}
+- {feedback: watch out for obstacles, category: safety, relationship: '><==', count: 3}
+- {feedback: you missed one!, category: missed-object, relationship: '>>><', count: 3}
+- {feedback: hurry up, category: speed, relationship: '<<<=', count: 2}
+- {feedback: hurry up, category: speed, relationship: '<>>>', count: 2}
+- {feedback: mind the obstacles, category: safety, relationship: '><><', count: 2}
+- {feedback: mind the obstacles, category: safety, relationship: '><>=', count: 2}
+- {feedback: mind the obstacles, category: safety, relationship: '><>>', count: 2}
+- {feedback: mind the obstacles, category: safety, relationship: '>><>', count: 2}
+- {feedback: speed up, category: speed, relationship: '<<>=', count: 2}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<<<=', count: 2}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '=>>>', count: 2}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '><<=', count: 2}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '><==', count: 2}
+- {feedback: that one was harmless, category: false-positive, relationship: '<<>>', count: 2}
+- {feedback: that one was harmless, category: false-positive, relationship: '=<<>', count: 2}
+- {feedback: that one was harmless, category: false-positive, relationship: '>>>>', count: 2}
+- {feedback: that was a threat!, category: false-negative, relationship: '>=<>', count: 2}
+- {feedback: that was a threat!, category: false-negative, relationship: '>>=>', count: 2}
+- {feedback: that was a threat!, category: false-negative, relationship: '>>>>', count: 2}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>>>>', count: 2}
+- {feedback: there was another object back there, category: missed-object, relationship: '=<<>', count: 2}
+- {feedback: there was another object back there, category: missed-object, relationship: '><<<', count: 2}
+- {feedback: there was another object back there, category: missed-object, relationship: '><<=', count: 2}
+- {feedback: there was another object back there, category: missed-object, relationship: '>=<>', count: 2}
+- {feedback: there was another object back there, category: missed-object, relationship: '>=><', count: 2}
+- {feedback: there was another object back there, category: missed-object, relationship: '>>=>', count: 2}
+- {feedback: you missed one!, category: missed-object, relationship: '<><>', count: 2}
+- {feedback: you missed one!, category: missed-object, relationship: '><=>', count: 2}
+- {feedback: hurry up, category: speed, relationship: '<<<>', count: 1}
+- {feedback: hurry up, category: speed, relationship: '<><>', count: 1}
+- {feedback: mind the obstacles, category: safety, relationship: '>==<', count: 1}
+- {feedback: mind the obstacles, category: safety, relationship: '>>>=', count: 1}
+- {feedback: speed up, category: speed, relationship: '<><>', count: 1}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '<=<>', count: 1}
+- {feedback: that one was dangerous!, category: false-negative, relationship: '>=<=', count: 1}
+- {feedback: that one was harmless, category: false-positive, relationship: '==<=', count: 1}
+- {feedback: that one was harmless, category: false-positive, relationship: '><<=', count: 1}
+- {feedback: that one was harmless, category: false-positive, relationship: '><==', count: 1}
 - {feedback: that one was harmless, category: false-positive, relationship: '><=>', count: 1}
-- {feedback: that one was harmless, category: false-positive, relationship: '><>>', count: 1}
-- {feedback: that one was harmless, category: false-positive, relationship: '>>>>', count: 1}
-- {feedback: that was a threat!, category: false-negative, relationship: '><=>', count: 1}
-- {feedback: that was a threat!, category: false-negative, relationship: '>=<>', count: 1}
-- {feedback: that was a threat!, category: false-negative, relationship: '>><=', count: 1}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<<<=', count: 1}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<<==', count: 1}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '<>>>', count: 1}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '=<<=', count: 1}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>=<>', count: 1}
-- {feedback: that wasn't a threat, category: false-positive, relationship: '>>=>', count: 1}
-- {feedback: there was another object back there, category: missed-object, relationship: '<><<', count: 1}
-- {feedback: there was another object back there, category: missed-object, relationship: '<><>', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '<<<<', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '<<<=', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '=><=', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '><<<', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '><><', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '>>=<', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '>>==', count: 1}
-- {feedback: watch out for obstacles, category: safety, relationship: '>>><', count: 1}
-- {feedback: you missed one!, category: missed-object, relationship: '<><>', count: 1}
-- {feedback: you missed one!, category: missed-object, relationship: '><><', count: 1}
-- {feedback: you missed one!, category: missed-object, relationship: '>>==', count: 1}
+- {feedback: that one was harmless, category: false-positive, relationship: '>><=', count: 1}
+- {feedback: that was a threat!, category: false-negative, relationship: '<<<=', count: 1}
+- {feedback: that was a threat!, category: false-negative, relationship: '=>>>', count: 1}
+- {feedback: that was a threat!, category: false-negative, relationship: '><==', count: 1}
+- {feedback: that was a threat!, category: false-negative, relationship: '>=<=', count: 1}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '=<<>', count: 1}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '><==', count: 1}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '><=>', count: 1}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>=<=', count: 1}
+- {feedback: that wasn't a threat, category: false-positive, relationship: '>><<', count: 1}
+- {feedback: there was another object back there, category: missed-object, relationship: '=>>>', count: 1}
+- {feedback: there was another object back there, category: missed-object, relationship: '><=<', count: 1}
+- {feedback: there was another object back there, category: missed-object, relationship: '>=<=', count: 1}
+- {feedback: watch out for obstacles, category: safety, relationship: '><<=', count: 1}
+- {feedback: watch out for obstacles, category: safety, relationship: '><=>', count: 1}
+- {feedback: watch out for obstacles, category: safety, relationship: '>=><', count: 1}
+- {feedback: watch out for obstacles, category: safety, relationship: '>><>', count: 1}
+- {feedback: you missed one!, category: missed-object, relationship: '<<<>', count: 1}
+- {feedback: you missed one!, category: missed-object, relationship: '=>>>', count: 1}
+- {feedback: you missed one!, category: missed-object, relationship: '>=<=', count: 1}
+- {feedback: you missed one!, category: missed-object, relationship: '>=<>', count: 1}
 - {feedback: you missed one!, category: missed-object, relationship: '>>=>', count: 1}

@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import time
 from pathlib import Path
 
@@ -132,7 +133,7 @@ FILES = [
     ("e.yaml", GOOD_PAIRS.replace("speed: 9.0", "sped: 9.0"), adapt_evaluated, "sped"),
     (
         "cb.yaml",
-        CASES.read_text().replace("time_s: 32.738", "time_s: .inf", 1),
+        re.sub(r"time_s: [0-9.]+", "time_s: .inf", CASES.read_text(), count=1),
         lambda f: ["adapt", "-c", f, "-e", EVALUATED],
         "time_s",
     ),

@@ -103,7 +103,7 @@ def test_the_feedback_cases_teach_the_shipped_learned_base(patrol):
 
     cases = read_session_logs([ROOT / "casebases" / "patrol-random-feedback.jsonl"], patrol)
     learned = FeedbackBase.from_counts(patrol.space.names, patrol.vocabulary, learn_feedback(cases))
-    assert len(cases) == 939
+    assert len(cases) == 850
     assert learned == load_feedback_base(ROOT / "casebases" / "learned-feedback.yaml", patrol)
 
 

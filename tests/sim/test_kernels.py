@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from trustcli.sim import compiled, draws, mission, motion
+from trustcli.sim import compiled, draws, mission
 from trustcli.sim.engine import run_generator, simulate_run
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -118,23 +118,6 @@ def test_the_draws_are_numpys_stream_whatever_the_chunks():
     u = np.random.default_rng(6).random(4)
     assert pairs.normals() == draws.normal_pair(u[0], u[1])
     assert draws.choose(0.0, 6) == 0 and draws.choose(1 - 2**-53, 6) == 5
-
-
-def test_the_controller_kernel_does_most_periods(world, monkeypatch):
-    """Not a timing: a check that the kernel is used (most calls run several periods)."""
-    calls = [0]
-    kernel = motion.advance
-
-    def counted(*args):
-        calls[0] += 1
-        return kernel(*args)
-
-    monkeypatch.setattr(motion, "advance", counted)
-    b = world.scenario.space.parse_inline("speed=2.0,padding=0.5,scan_time=3.0,scan_distance=0.5")
-    for run in range(5):
-        result = simulate_run(world, b, world.operator("detection-focused"), run_generator(3, run))
-        assert result.duration_s > 20
-    assert calls[0] < 5 * 60  # a run has hundreds of control periods
 
 
 def test_detours_go_round_the_objects_and_clear_of_the_statics(world):

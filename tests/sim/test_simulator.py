@@ -14,7 +14,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from trustcli.sim import physics
+from trustcli.sim import engine, physics
 from trustcli.sim.campaign import simulate
 from trustcli.sim.engine import run_generator, simulate_run
 
@@ -63,29 +63,13 @@ def test_free_motion_off_pymunk_is_pymunk_bit_for_bit(world, monkeypatch):
     behaviors += [space.random_behavior(rng) for _ in range(5)]
     model = passive(world)
 
-    steps = [0]
-
-    class Counted:
-        """Chipmunk's calls as `physics` makes them, its steps counted."""
-
-        def __getattr__(self, name):
-            return getattr(physics.pymunk._chipmunk.lib, name)
-
-        def cpSpaceStep(self, space, dt):
-            steps[0] += 1
-            physics.pymunk._chipmunk.lib.cpSpaceStep(space, dt)
-
-    monkeypatch.setattr(physics, "_cp", Counted())
-
     def records():
-        steps[0] = 0
-        return [
-            json.dumps(
-                simulate_run(world, b, model, run_generator(21, r), record_path=True).record()
-            )
+        results = [
+            simulate_run(world, b, model, run_generator(21, r), record_path=True)
             for b in behaviors
             for r in range(4)
-        ], steps[0]
+        ]
+        return [json.dumps(r.record()) for r in results], sum(r.pymunk_steps for r in results)
 
     free, free_steps = records()
     # Every manoeuvring period stepped by pymunk: as if a contact were always still cached.
@@ -234,17 +218,17 @@ def test_the_lent_static_shapes_step_as_new_ones(world):
 
     # A run that raises once pymunk has stepped it gives them back too.
     touching = next(r for r in range(4) if '"contact"' in first[r])
-    original = _Run.step_pymunk
+    original = engine.execute
 
-    def failing(self, *args):
-        original(self, *args)
+    def failing(*args):
+        original(*args)
         raise KeyboardInterrupt
 
-    _Run.step_pymunk = failing
+    engine.execute = failing
     try:
         with pytest.raises(KeyboardInterrupt):
             simulate_run(world, b, model, run_generator(21, touching))
     finally:
-        _Run.step_pymunk = original
+        engine.execute = original
     assert world._arrays[key].lent is False
     assert [record(r) for r in range(4)] == first

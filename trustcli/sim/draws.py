@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from trustcli.sim.arith import normal_pair
+from trustcli.sim.compiled import kernel
 
 #: Uniforms drawn at a time [count].
 CHUNK = 256
@@ -63,6 +64,8 @@ class Draws:
         return choose(self.uniform(), count)
 
 
-def choose(u: float, count: int) -> int:
+@kernel
+def choose(u, count):
     """The index below `count` that the uniform `u` in [0, 1) falls on."""
-    return min(int(u * count), count - 1)
+    k = int(u * count)
+    return k if k < count else count - 1

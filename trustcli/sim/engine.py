@@ -17,19 +17,28 @@ from __future__ import annotations
 
 import functools
 import hashlib
-import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from trustcli.core.behavior import Behavior
+from trustcli.sim import physics
+from trustcli.sim import state as st
 from trustcli.sim.draws import Draws
-from trustcli.sim.mission import Mission, SuspiciousObject, place_objects
-from trustcli.sim.motion import BRAKE_SHARE, Motion
-from trustcli.sim.operator import COMPLETED, FAILED, INTERRUPTED, Interruption, Watching
-from trustcli.sim.perception import Perception
-from trustcli.sim.physics import Physics
+from trustcli.sim.mission import DETOUR_MARGIN_M, SuspiciousObject, execute, place_objects
+from trustcli.sim.motion import BRAKE_SHARE
+from trustcli.sim.operator import (
+    COMPLETED,
+    END_FAILED,
+    END_INTERRUPTED,
+    FAILED,
+    INTERRUPTED,
+    Interruption,
+    event_lines,
+    operator_array,
+)
+from trustcli.sim.physics import Physics, contact_kinds
 from trustcli.sim.world import OperatorModel, Patrol
 
 __all__ = [
@@ -61,16 +70,24 @@ class RunResult:
     classified: int
     interruption: Interruption | None
     failure: str | None
-    #: What `Watching.event` logged: (t [s], type, x, y [m], data) each.
-    logged: list[tuple]
+    #: The compiled run's log (`operator.log`): its rows, and how to read them.
+    log: tuple = field(repr=False)
     objects: tuple[SuspiciousObject, ...]
     said: dict[int, str]
     path: np.ndarray
     stepped_s: float
+    #: pymunk steps the run took (the rest of its stepped time was integrated here).
+    pymunk_steps: int = 0
 
     @property
     def completed(self) -> bool:
         return self.outcome == COMPLETED
+
+    @functools.cached_property
+    def logged(self) -> list[tuple]:
+        """The log's lines: (t [s], type, x, y [m], data) each, made when first read (a trial
+        of an evaluation never reads them)."""
+        return event_lines(*self.log)
 
     @functools.cached_property
     def events(self) -> list[dict[str, Any]]:
@@ -118,8 +135,9 @@ class RunResult:
         return record
 
 
-class _Run(Mission, Motion, Perception, Watching, Physics):
-    """The state of one run. Positions are (x, y) tuples of floats [m]."""
+class _Run(Physics):
+    """One run: what Python builds for the compiled run (`mission.execute`), and what it
+    reads back. Positions are (x, y) tuples of floats [m]."""
 
     def __init__(
         self,
@@ -140,69 +158,164 @@ class _Run(Mission, Motion, Perception, Watching, Physics):
         self.scan_distance = values["scan_distance"]
         self.robot, self.sensor, self.timing = patrol.robot, patrol.sensor, patrol.timing
         self.planner = patrol.planner_for(self.padding)
+        if not hasattr(self.planner, "kernel_args"):
+            raise TypeError(f"planner {type(self.planner).__name__} has no kernel_args()")
         self.brake = BRAKE_SHARE * self.robot.max_acceleration_mps2
         #: The run's random numbers: every draw of the run, in order (`draws.Draws`).
         self.draws = Draws(rng)
-        #: What the controller kernel reads of the run, packed by the first `follow`.
-        self.constants: np.ndarray | None = None
-
         self.objects = place_objects(patrol, self.draws)
-        self.object_xy = np.array(
-            [(*o.position, o.appearance.visibility) for o in self.objects], dtype=float
-        ).reshape(-1, 3)
-        #: Per object, as kernels read it: 0 unnoticed, 1 unnoticed in range, 2 detected or missed.
-        self.sensing = np.zeros(len(self.objects), dtype=np.int64)
-        self.detected: set[int] = set()
-        self.missed: set[int] = set()
-        self.classified: dict[int, str] = {}
-        self.queue: list[int] = []
-        #: Where the robot believes each detected object is (its camera's estimate).
-        self.sensed: dict[int, tuple[float, float]] = {}
-        self.refined: set[int] = set()
-        #: Where the camera last looked at every object, how far the robot may move from
-        #: there before any unnoticed object can come into range, and the slack of an update
-        #: under way [m] (see `perception.camera`).
-        self.sense_slack = (0.0, 0.0, -math.inf, math.inf)
-
-        self.t = 0.0
-        self.stepped_s = 0.0
-        #: The log as `Watching.event` keeps it (see `RunResult.events`).
-        self.events: list[tuple] = []
-        self.path_log: list[tuple[float, float, float]] = []
-        self.contacts = 0
-        self.false_positives = 0
-        self.false_negatives = 0
-        self.late_checked = False
-        self.end: tuple[str, Interruption | None, str | None] | None = None
         self._init_physics()
 
-    def position(self) -> tuple[float, float]:
-        return self.x, self.y
+    def _constants(self) -> tuple[np.ndarray, np.ndarray]:
+        """What the kernels read of the run: the controller's constants (`motion.advance`)
+        and the rest (`state`'s M)."""
+        robot, timing, sensor, world = self.robot, self.timing, self.sensor, self.patrol.world
+        classifier = self.patrol.classifier
+        control = timing.control_period_s
+        substeps = max(1, round(control / timing.time_step_s))
+        controller = np.array(
+            [
+                robot.max_acceleration_mps2, robot.mass_kg, robot.response_time_s,
+                robot.lookahead_s, robot.lookahead_min_m, self.brake, self.cap,
+                timing.stuck_after_s, control, control / substeps, substeps,
+                1.0 / robot.mass_kg, robot.radius_m, 0.0, 0.0, 0.0, 0.0, robot.actuation_noise,
+                sensor.range_m, self.operator.time_limit_s, timing.time_cap_s,
+                sensor.detection_rate_per_s, sensor.blur_speed_mps,
+            ],
+            dtype=float,
+        )  # fmt: skip
+        constants = np.zeros(st.M_SIZE)
+        for index, value in (
+            (st.SIGMA, robot.position_error_m + robot.position_error_s * self.cap),
+            (st.RADIUS, robot.radius_m), (st.CORNER_SPEED, robot.corner_speed_mps),
+            (st.GOAL_TOLERANCE, robot.goal_tolerance_m), (st.SCAN_TIME, self.scan_time),
+            (st.SCAN_DISTANCE, self.scan_distance),
+            (st.LOCATE_NOISE, sensor.localisation_noise_m), (st.RANGE, sensor.range_m),
+            (st.GOAL_X, world.goal[0]), (st.GOAL_Y, world.goal[1]),
+            (st.TIME_LIMIT, self.operator.time_limit_s), (st.TIME_CAP, timing.time_cap_s),
+            (st.CONTROL, control), (st.SUBSTEPS, substeps), (st.SUBSTEP, control / substeps),
+            (st.RECORD, float(self.record_path)), (st.CAP, self.cap),
+            (st.TRACE_RATE, classifier.trace_rate_per_s),
+            (st.TRACE_DECAY, classifier.trace_decay_m),
+            (st.FALSE_ALARM_BASE, classifier.false_alarm_base),
+            (st.FALSE_ALARM_DISTANCE, classifier.false_alarm_distance_m),
+            (st.FALSE_ALARM_TIME, classifier.false_alarm_time_s),
+            (st.DETECTION_RATE, sensor.detection_rate_per_s),
+            (st.BLUR_SPEED, sensor.blur_speed_mps),
+            (st.START_X, world.start[0]), (st.START_Y, world.start[1]),
+            (st.PERSISTENCE, physics.PERSISTENCE),
+        ):  # fmt: skip
+            constants[index] = value
+        return controller, constants
 
-    def result(self) -> RunResult:
+    def execute(self) -> RunResult:
+        """The run, by the compiled `mission.execute`: run again from the start, with what
+        it asked for, when it stopped short (its space, more draws, more room in the log);
+        a run is a function of its draws, so it comes out as it would have at once."""
+        patrol = self.patrol
+        key = ("run inputs", id(self.operator), physics.PERSISTENCE, self.cap, self.padding,
+               self.scan_time, self.scan_distance, self.record_path)  # fmt: skip
+        made = patrol._arrays.get(key)
+        if made is None:  # the same for every run of this behavior and operator
+            controller, constants = self._constants()
+            operator = operator_array(self.operator, patrol.scenario.vocabulary)
+            statics = patrol.planner_for(DETOUR_MARGIN_M).obstacles.packed
+            made = patrol._arrays[key] = (controller, constants, operator, statics)
+        controller, constants, operator, statics = made
+        objects = np.array(
+            [
+                (*o.position, o.appearance.visibility, o.appearance.radius_m, o.dangerous,
+                 o.appearance.trace, o.appearance.clutter)
+                for o in self.objects
+            ],
+            dtype=float,
+        ).reshape(-1, 7)  # fmt: skip
+        world = (self.ground, self.rects, self.circles, self.walls)
+        run = (controller, constants, world, self.planner.kernel_args(), statics,
+               patrol.obstacle_arrays(), operator, objects)  # fmt: skip
+        # Whether the last run of this behavior needed pymunk: then its space is built
+        # first, not after a run that stops short for it (either way, the same run).
+        needed = patrol._arrays.setdefault("needed a space", {})
+        if needed.get(key[3:]):
+            self._build_space()
+        draws = self.draws
+        draws.reserve(_DRAWS)
+        start = int(draws.at[0])
+        log_rows, path_rows = 64, 1
+        if self.record_path:
+            path_rows = int(self.timing.time_cap_s / self.timing.control_period_s) + 64
+        while True:
+            S, N, marks, sensed, order, queue = st.fresh(len(self.objects))
+            log_i, log_f = np.zeros((log_rows, 4), dtype=np.int64), np.zeros((log_rows, 4))
+            path_log = np.zeros((path_rows, 3))
+            mut = (S, N, marks, sensed, order, queue, log_i, log_f, path_log)
+            self.contacts[:] = 0
+            draws.at[0] = start
+            execute(run, mut, (self.handles, self.view, self.contacts), draws.u, draws.at)
+            needs = N[st.NEEDS]
+            if needs == 0:
+                needed[key[3:]] = self.space is not None and N[st.STEPS] > 0
+                break
+            if needs == st.NEEDS_SPACE:
+                self.release_space()
+                self._build_space()
+            elif needs == st.NEEDS_DRAWS:
+                draws.at[0] = start
+                draws.reserve(2 * (draws.u.shape[0] - start))
+                start = int(draws.at[0])
+            else:
+                log_rows *= 4
+                path_rows *= 2
         self.release_space()
-        outcome, interruption, failure = self.end
-        path = np.array(self.path_log) if self.record_path else np.zeros((0, 3))
+        return self.result(S, N, marks, log_i, log_f, path_log)
+
+    def result(self, S, N, marks, log_i, log_f, path_log) -> RunResult:
+        from trustcli.sim.operator import ENDS, FAILURES, phrases
+        from trustcli.sim.world import REASONS
+
+        vocabulary = self.patrol.scenario.vocabulary
+        interruption = failure = None
+        if N[st.END] == END_INTERRUPTED:
+            reason = REASONS[N[st.REASON]]
+            category = vocabulary.category(self.operator.feedback[reason]).name
+            phrase = phrases(self.operator, vocabulary, reason)[N[st.PHRASE]]
+            interruption = Interruption(reason, float(S[st.INTERRUPTED_AT]), category, phrase)
+        elif N[st.END] == END_FAILED:
+            failure = FAILURES[N[st.FAILURE]]
+        said = {
+            i: _SAID[s] for i, s in enumerate(marks[:, st.SAID].tolist()) if s >= 0
+        }
+        log = (log_i, log_f, int(N[st.EVENTS]), self.operator, vocabulary,
+               contact_kinds(self.patrol), _SAID)  # fmt: skip
+        path = path_log[: N[st.PATH]].copy() if self.record_path else np.zeros((0, 3))
         return RunResult(
             run=self.run_index,
             seed=self.seed,
             behavior=self.behavior,
             operator=self.operator.name,
-            outcome=outcome,
-            duration_s=self.t,
-            contacts=self.contacts,
-            missed=len(self.missed),
-            false_positives=self.false_positives,
-            false_negatives=self.false_negatives,
-            classified=len(self.classified),
+            outcome=ENDS[int(N[st.END])],
+            duration_s=float(S[st.T]),
+            contacts=int(N[st.CONTACTS]),
+            missed=int(marks[:, st.MISSED].sum()),
+            false_positives=int(N[st.FALSE_POSITIVES]),
+            false_negatives=int(N[st.FALSE_NEGATIVES]),
+            classified=len(said),
             interruption=interruption,
             failure=failure,
-            logged=self.events,
+            log=log,
             objects=self.objects,
-            said=dict(self.classified),
+            said=said,
             path=path,
-            stepped_s=self.stepped_s,
+            stepped_s=float(S[st.STEPPED]),
+            pymunk_steps=int(N[st.STEPS]),
         )
+
+
+#: What the log calls the classifier's two answers (`state.SAID`).
+_SAID = ("harmless", "dangerous")
+#: Uniforms drawn for a run before it starts (enough for most; one that needs more runs
+#: again with more).
+_DRAWS = 1024
 
 
 def simulate_run(

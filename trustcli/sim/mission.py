@@ -10,36 +10,68 @@ robot has found added here.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
 
+from trustcli.sim import state as st
 from trustcli.sim.arith import atan2, cos, hypot, normal_pair, sin
 from trustcli.sim.compiled import kernel
-from trustcli.sim.draws import Draws
-from trustcli.sim.motion import ARRIVE_M, _Path, path_arrays
-from trustcli.sim.operator import COMPLETED
+from trustcli.sim.draws import Draws, choose
+from trustcli.sim.motion import (
+    ARRIVE_M,
+    FOLLOW_ARRIVED,
+    FOLLOW_ENDED,
+    FOLLOW_REFINE,
+    follow,
+    path_arrays,
+)
+from trustcli.sim.operator import (
+    E_APPROACH,
+    E_CLASSIFIED,
+    E_GOAL,
+    E_MISSED,
+    E_SCAN,
+    E_START,
+    E_UNREACHABLE,
+    END_COMPLETED,
+    LEFT_WRONG,
+    NO_PATH,
+    REASON_FALSE_NEGATIVE,
+    REASON_FALSE_POSITIVE,
+    REASON_MISSED,
+    check_clock,
+    draw,
+    fail,
+    log,
+    watch,
+)
+from trustcli.sim.perception import locate, sense_from
 from trustcli.sim.physics import _point_segment
 from trustcli.sim.planner import (
     _BOX,
     _EPS,
     COS_PI_8,
     OCTAGON_DIRECTIONS,
-    VisibilityGraph,
     boxes_apart,
     plan_corners_to,
     point_inside,
     segment_blocks,
 )
-from trustcli.sim.world import Appearance, Patrol, nearer_than_kernel
+from trustcli.sim.world import (
+    Appearance,
+    Patrol,
+    nearer_than_kernel,
+    p_false_negative,
+    p_false_positive,
+)
 
 #: The least room a detour round a found object keeps, beyond the robot's radius [m].
 DETOUR_MARGIN_M = 0.15
 #: The sides of an object tried in turn to scan it from, relative to the robot's side, in
 #: eighths of a half turn: 0, +1, −1, +2, −2, …, +8 (π/8 each) [rad].
-APPROACH_TURNS = tuple(
-    sign * k * math.pi / 8 for k in range(9) for sign in ((1,) if k in (0, 8) else (1, -1))
+APPROACH_TURNS = np.array(
+    [sign * k * math.pi / 8 for k in range(9) for sign in ((1,) if k in (0, 8) else (1, -1))]
 )
 #: Tries of the rejection sampling of one object's place, at most.
 _PLACE_TRIES = 10_000
@@ -64,217 +96,250 @@ def place_objects(patrol: Patrol, draws: Draws) -> tuple[SuspiciousObject, ...]:
         rects = np.array([r for _, r in world.regions], dtype=float)
         areas = (rects[:, 2] - rects[:, 0]) * (rects[:, 3] - rects[:, 1])
         cdf = np.cumsum(areas) / float(np.cumsum(areas)[-1])
-        patrol._arrays["regions"] = (rects, cdf)
-    rects, cdf = patrol._arrays["regions"]
-    objects: list[SuspiciousObject] = []
-    placed = np.empty((world.object_count, 2))
+        radii = np.array([a.radius_m for a in world.appearances])
+        patrol._arrays["regions"] = (rects, cdf, radii)
+    rects, cdf, radii = patrol._arrays["regions"]
     shapes, boxes = patrol.obstacle_arrays()
-    for index in range(world.object_count):
-        appearance = world.appearances[draws.index(len(world.appearances))]
-        dangerous = draws.uniform() < world.p_dangerous
-        margin = world.clearance_m + appearance.radius_m
-        while True:
-            status, x, y = _place(
-                draws.u, draws.at, cdf, rects, margin, world.separation_m, placed[:index],
-                shapes, boxes,
-            )  # fmt: skip
-            if status != 1:
-                break
-            draws.more()
-        if status == 2:  # pragma: no cover - the scenario check guarantees room
-            raise RuntimeError("no room for the objects")
-        placed[index] = x, y
-        objects.append(SuspiciousObject(index, (x, y), appearance, dangerous))
-    return tuple(objects)
+    draws.reserve(64)
+    start = int(draws.at[0])
+    while True:
+        status, kinds, dangerous, placed = _place(
+            draws.u, draws.at, world.object_count, radii, world.p_dangerous, world.clearance_m,
+            world.separation_m, cdf, rects, shapes, boxes,
+        )  # fmt: skip
+        if status != 1:
+            break
+        draws.at[0] = start
+        draws.more()
+        start = int(draws.at[0])
+    if status == 2:  # pragma: no cover - the scenario check guarantees room
+        raise RuntimeError("no room for the objects")
+    return tuple(
+        SuspiciousObject(i, (x, y), world.appearances[k], bool(d))
+        for i, (k, d, (x, y)) in enumerate(zip(kinds.tolist(), dangerous.tolist(), placed.tolist()))
+    )
 
 
 @kernel
-def _place(u, at, cdf, rects, margin, separation, placed, shapes, boxes):
-    """One object's place by rejection sampling, three uniforms from `u` at `at` a try: a
-    region by `cdf` (the regions' cumulative share of the area), a point uniformly in it,
-    kept when it is `margin` clear of every obstacle and `separation` from every `placed`
-    one [m]. Returns (0, x, y) when placed; (1, 0, 0) when the draws ran out (nothing used:
-    call again with more); (2, 0, 0) when _PLACE_TRIES tries found no room."""
+def _place(u, at, count, radii, p_dangerous, clearance, separation, cdf, rects, shapes, boxes):
+    """The run's `count` objects, from the uniforms `u` at `at`: for each, its appearance (an
+    index into `radii`, their radii [m]), whether it is dangerous, then its place by
+    rejection sampling, three uniforms a try: a region by `cdf` (the regions' cumulative
+    share of the area), a point uniformly in it, kept when it is clearance plus its radius
+    clear of every obstacle and `separation` from every one placed before [m]. Returns
+    (status, appearances, dangerous, places): status 0 placed; 1 the draws ran out (none
+    used: call again with more); 2 _PLACE_TRIES tries found no room."""
+    kinds = np.zeros(count, dtype=np.int64)
+    dangerous = np.zeros(count, dtype=np.bool_)
+    placed = np.zeros((count, 2))
     k = at[0]
-    for _ in range(_PLACE_TRIES):
-        if k + 3 > u.shape[0]:
-            return 1, 0.0, 0.0
-        r = 0
-        while r < cdf.shape[0] - 1 and cdf[r] <= u[k]:
-            r += 1
-        x0, y0, x1, y1 = rects[r, 0], rects[r, 1], rects[r, 2], rects[r, 3]
-        x = x0 + (x1 - x0) * u[k + 1]
-        y = y0 + (y1 - y0) * u[k + 2]
-        k += 3
-        if nearer_than_kernel(x, y, margin, False, shapes, boxes):
-            continue
-        clear = True
-        for j in range(placed.shape[0]):
-            if hypot(x - placed[j, 0], y - placed[j, 1]) < separation:
-                clear = False
-                break
-        if clear:
-            at[0] = k
-            return 0, x, y
-    at[0] = k
-    return 2, 0.0, 0.0
-
-
-class Mission:
-    """What the robot sets out to do (a mixin of `_Run`)."""
-
-    def execute(self):
-        """The command, start to end; the run's result."""
-        goal = self.patrol.world.goal
-        self.event("start")
-        if self.record_path:
-            self.path_log.append((0.0, *self.patrol.world.start))
-        while self.end is None:
-            if self.queue:
-                i = min(self.queue, key=self.distance_to)
-                self.queue.remove(i)
-                self.event("approach", object=i)
-                if self.approach(i) == "arrived":
-                    self.scan(i)
+    for index in range(count):
+        if k + 2 > u.shape[0]:
+            return 1, kinds, dangerous, placed
+        kinds[index] = choose(u[k], radii.shape[0])
+        dangerous[index] = u[k + 1] < p_dangerous
+        k += 2
+        margin = clearance + radii[kinds[index]]
+        done = False
+        for _ in range(_PLACE_TRIES):
+            if k + 3 > u.shape[0]:
+                return 1, kinds, dangerous, placed
+            r = 0
+            while r < cdf.shape[0] - 1 and cdf[r] <= u[k]:
+                r += 1
+            x0, y0, x1, y1 = rects[r, 0], rects[r, 1], rects[r, 2], rects[r, 3]
+            x = x0 + (x1 - x0) * u[k + 1]
+            y = y0 + (y1 - y0) * u[k + 2]
+            k += 3
+            if nearer_than_kernel(x, y, margin, False, shapes, boxes):
                 continue
-            path = self.plan(goal, "route")
-            if path is None:
-                self.fail("no path")
+            clear = True
+            for j in range(index):
+                if hypot(x - placed[j, 0], y - placed[j, 1]) < separation:
+                    clear = False
+                    break
+            if clear:
+                placed[index, 0], placed[index, 1] = x, y
+                done = True
                 break
-            if self.follow(path) == "arrived":
-                self.event("goal")
-                self.at_goal()
-        return self.result()
+        if not done:
+            return 2, kinds, dangerous, placed
+    at[0] = k
+    return 0, kinds, dangerous, placed
 
-    def distance_to(self, i: int) -> float:
-        """How far object i is from the robot, as the robot believes [m]."""
-        sx, sy = self.sensed[i]
-        return hypot(self.x - sx, self.y - sy)
 
-    def plan(self, goal, kind: str, target: int | None = None) -> _Path | None:
-        """A path from here to `goal`: to the route's end ("route") or to an object ("object"),
-        around the objects the robot has found (all but the `target` it is going to scan).
+@kernel
+def plan(gx, gy, to_object, target, run, mut, u, at):
+    """A path from where the robot is to (gx, gy): to the route's end, or `to_object`; round
+    the objects the robot has located (all but the `target` it is going to scan). Returns
+    (found, the path as `path_arrays` gives it).
 
-        The robot's estimate of where it is on the map is off, the more so the faster it
-        goes; it drives the planned path displaced by that error, while what it sees
-        (objects, and the spot to scan one from) it places relative to itself (`route`)."""
-        x, y = self.position()
-        gx, gy = float(goal[0]), float(goal[1])
-        robot = self.robot
-        sigma = robot.position_error_m + robot.position_error_s * self.cap
-        known = [i for i in self.sensed if i != target]
-        found = np.array([self.sensed[i] for i in known], dtype=float).reshape(-1, 2)
-        radii = np.array([self.objects[i].appearance.radius_m + robot.radius_m for i in known])
-        statics = self.patrol.planner_for(DETOUR_MARGIN_M).obstacles.packed
-        tolerance = robot.goal_tolerance_m if kind == "route" else ARRIVE_M
-        draws = self.draws
-        draws.reserve(2)
-        to_object = kind == "object"
-        if type(self.planner) is VisibilityGraph:
-            planned, *path = plan_path(
-                x, y, gx, gy, self.planner.kernel_args(), draws.u, draws.at, sigma, to_object,
-                found, radii, statics, self.cap, robot.corner_speed_mps,
-            )  # fmt: skip
-            if not planned:
-                return None
-        else:  # a planner of the user's own (`PLANNERS`): its points, then the same kernels
-            points = self.planner.plan((x, y), (gx, gy))
-            if points is None:
-                return None
-            path = route(
-                np.array(points, dtype=float).reshape(-1, 2), draws.u, draws.at, sigma,
-                to_object, found, radii, statics, self.cap, robot.corner_speed_mps,
-            )  # fmt: skip
-        return _Path(*path, kind, tolerance)
+    The robot's estimate of where it is on the map is off, the more so the faster it goes;
+    it drives the planned path displaced by that error, while what it sees (objects, and the
+    spot to scan one from) it places relative to itself (`route`)."""
+    M, graph, statics, objects = run[1], run[3], run[4], run[7]
+    S, N, sensed, order = mut[0], mut[1], mut[3], mut[4]
+    count = 0
+    for k in range(N[st.NUM_LOCATED]):
+        if order[k] != target:
+            count += 1
+    found, radii = np.empty((count, 2)), np.empty(count)
+    count = 0
+    for k in range(N[st.NUM_LOCATED]):
+        i = order[k]
+        if i != target:
+            found[count, 0], found[count, 1] = sensed[i, 0], sensed[i, 1]
+            radii[count] = objects[i, st.OBJ_RADIUS] + M[st.RADIUS]
+            count += 1
+    if at[0] + 2 > u.shape[0]:
+        N[st.NEEDS] = st.NEEDS_DRAWS
+        return False, np.zeros((2, 2)), np.zeros((1, 5)), np.zeros(2), np.zeros(1)
+    return plan_path(
+        S[st.X], S[st.Y], gx, gy, graph, u, at, M[st.SIGMA], to_object, found, radii, statics,
+        M[st.CAP], M[st.CORNER_SPEED],
+    )  # fmt: skip
 
-    def approach_points(self, i: int) -> Iterator[tuple[float, float]]:
-        """Where the robot may stand to scan object i: scan_distance from its surface as the
-        camera places it; first on the side the robot comes from, then ever further round,
-        skipping spots too close to an obstacle for the robot to stand on."""
-        sx, sy = self.sensed[i]
-        x, y = self.position()
-        facing = atan2(y - sy, x - sx)
-        reach = self.objects[i].appearance.radius_m + self.scan_distance + self.robot.radius_m
+
+@kernel
+def approach(i, run, mut, pym, u, at):
+    """Drive to a spot to scan object i from: scan distance from its surface as the camera
+    places it, first on the side the robot comes from, then ever further round, skipping
+    spots too close to an obstacle for the robot to stand on. Why it stopped (as `follow`
+    says), or -1: no spot can be reached."""
+    M, obstacles, objects = run[1], run[5], run[7]
+    S, N, sensed, log_i, log_f = mut[0], mut[1], mut[3], mut[6], mut[7]
+    shapes, boxes = obstacles
+    reach = objects[i, st.OBJ_RADIUS] + M[st.SCAN_DISTANCE] + M[st.RADIUS]
+    why = FOLLOW_REFINE
+    while why == FOLLOW_REFINE:
+        sx, sy = sensed[i, 0], sensed[i, 1]
+        facing = atan2(S[st.Y] - sy, S[st.X] - sx)
+        found = False
+        path = (np.zeros((2, 2)), np.zeros((1, 5)), np.zeros(2), np.zeros(1))
         for turn in APPROACH_TURNS:
             angle = facing + turn
-            point = (sx + reach * cos(angle), sy + reach * sin(angle))
-            if not self.patrol.nearer_than(
-                point, self.robot.radius_m + DETOUR_MARGIN_M, inclusive=True
-            ):
-                yield point
+            px, py = sx + reach * cos(angle), sy + reach * sin(angle)
+            if nearer_than_kernel(px, py, M[st.RADIUS] + DETOUR_MARGIN_M, True, shapes, boxes):
+                continue
+            found, p0, p1, p2, p3 = plan(px, py, True, i, run, mut, u, at)
+            path = (p0, p1, p2, p3)
+            if N[st.NEEDS] != 0:
+                return FOLLOW_ENDED
+            if found:
+                break
+        if not found:
+            log(S, N, log_i, log_f, E_UNREACHABLE, i, 0, 0, 0.0)
+            return -1
+        why = follow(path, False, i, ARRIVE_M, run, mut, pym, u, at)
+    return why
 
-    def approach(self, i: int) -> str:
-        """Drive to a spot to scan object i from; why it stopped, as `follow` says, or
-        "unreachable"."""
-        why = "refine"
-        while why == "refine":
-            path = next(
-                filter(
-                    None,
-                    (self.plan(point, "object", target=i) for point in self.approach_points(i)),
-                ),
-                None,
-            )
-            if path is None:
-                self.event("unreachable", object=i)
-                return "unreachable"
-            why = self.follow(path, target=i)
-        return why
 
-    def scan(self, i: int) -> None:
-        """Stand at object i for the scan time, classify it, and let the operator judge."""
-        o = self.objects[i]
-        self.event("scan", object=i, scan_time_s=self.scan_time)
-        finish = self.t + self.scan_time
-        if not self.late_checked and self.operator.time_limit_s < finish:
-            self.t = self.operator.time_limit_s
-            self.check_clock()
-            if self.end is not None:
-                return
-        x, y = self.position()
-        # The camera keeps looking while the robot stands.
-        self.sense(x, y, 0.0, finish - self.t)
-        self.t = finish
-        if self.end is not None:
+@kernel
+def scan(i, run, mut, u, at):
+    """Stand at object i for the scan time, classify it, and let the operator judge."""
+    M, operator, objects = run[1], run[6], run[7]
+    S, N, marks, log_i, log_f = mut[0], mut[1], mut[2], mut[6], mut[7]
+    scan_time = M[st.SCAN_TIME]
+    log(S, N, log_i, log_f, E_SCAN, i, 0, 0, scan_time)
+    finish = S[st.T] + scan_time
+    if N[st.LATE_CHECKED] == 0 and M[st.TIME_LIMIT] < finish:
+        S[st.T] = M[st.TIME_LIMIT]
+        check_clock(M[st.TIME_LIMIT], M[st.TIME_CAP], operator, u, at, S, N, log_i, log_f)
+        if N[st.END] != 0:
             return
-        ox, oy = o.position
-        gap = max(0.0, hypot(x - ox, y - oy) - self.robot.radius_m - o.appearance.radius_m)
-        classifier = self.patrol.classifier
-        if o.dangerous:
-            p_wrong = classifier.p_false_negative(self.scan_time, gap, o.appearance.trace)
-        else:
-            p_wrong = classifier.p_false_positive(self.scan_time, gap, o.appearance.clutter)
-        wrong = self.draws.uniform() < p_wrong
-        said = "harmless" if o.dangerous == wrong else "dangerous"
-        self.classified[i] = said
-        self.event("classified", object=i, said=said, gap_m=round(gap, 3), correct=not wrong)
-        self.locate(i)  # standing at it, the camera locates it again, for the way round it
-        if wrong:
-            if o.dangerous:
-                self.false_negatives += 1
-            else:
-                self.false_positives += 1
-            if self.watch("false_negative" if o.dangerous else "false_positive"):
-                return
-        self.check_clock()
-
-    def at_goal(self) -> None:
-        """At the goal the operator checks every object: one never scanned was missed."""
-        for i in range(len(self.objects)):
-            if i not in self.classified and i not in self.missed:
-                self.missed.add(i)
-                self.sensing[i] = 2
-                self.event("missed", object=i)
-                if self.watch("missed"):
-                    return
-        correct = all(
-            self.classified.get(o.index) == ("dangerous" if o.dangerous else "harmless")
-            for o in self.objects
+    x, y = S[st.X], S[st.Y]
+    # The camera keeps looking while the robot stands.
+    sense_from(0, x, y, 0.0, finish - S[st.T], run, mut, u, at)
+    S[st.T] = finish
+    if N[st.END] != 0 or N[st.NEEDS] != 0:
+        return
+    ox, oy, radius = objects[i, st.OBJ_X], objects[i, st.OBJ_Y], objects[i, st.OBJ_RADIUS]
+    gap = max(0.0, hypot(x - ox, y - oy) - M[st.RADIUS] - radius)
+    dangerous = objects[i, st.OBJ_DANGEROUS] != 0.0
+    if dangerous:
+        p_wrong = p_false_negative(
+            M[st.TRACE_RATE], M[st.TRACE_DECAY], scan_time, gap, objects[i, st.OBJ_TRACE]
         )
-        if correct:
-            self.end = (COMPLETED, None, None)
+    else:
+        p_wrong = p_false_positive(
+            M[st.FALSE_ALARM_BASE], M[st.FALSE_ALARM_DISTANCE], M[st.FALSE_ALARM_TIME],
+            scan_time, gap, objects[i, st.OBJ_CLUTTER],
+        )  # fmt: skip
+    wrong = draw(u, at, N) < p_wrong
+    said = 0 if dangerous == wrong else 1  # harmless, dangerous
+    marks[i, st.SAID] = said
+    log(S, N, log_i, log_f, E_CLASSIFIED, i, said, 0 if wrong else 1, gap)
+    locate(i, run, mut, u, at)  # standing at it, the camera locates it again, for the way round
+    if wrong:
+        if dangerous:
+            N[st.FALSE_NEGATIVES] += 1
         else:
-            self.fail("objects left unclassified or misclassified")
+            N[st.FALSE_POSITIVES] += 1
+        reason = REASON_FALSE_NEGATIVE if dangerous else REASON_FALSE_POSITIVE
+        if watch(reason, operator, u, at, S, N, log_i, log_f):
+            return
+    check_clock(M[st.TIME_LIMIT], M[st.TIME_CAP], operator, u, at, S, N, log_i, log_f)
+
+
+@kernel
+def at_goal(run, mut, u, at):
+    """At the goal the operator checks every object: one never scanned was missed."""
+    operator, objects = run[6], run[7]
+    S, N, marks, log_i, log_f = mut[0], mut[1], mut[2], mut[6], mut[7]
+    for i in range(objects.shape[0]):
+        if marks[i, st.SAID] < 0 and marks[i, st.MISSED] == 0:
+            marks[i, st.MISSED] = 1
+            marks[i, st.SENSING] = 2
+            log(S, N, log_i, log_f, E_MISSED, i, 0, 0, 0.0)
+            if watch(REASON_MISSED, operator, u, at, S, N, log_i, log_f):
+                return
+    for i in range(objects.shape[0]):
+        if marks[i, st.SAID] != int(objects[i, st.OBJ_DANGEROUS]):
+            fail(LEFT_WRONG, S, N, log_i, log_f)
+            return
+    N[st.END] = END_COMPLETED
+
+
+@kernel
+def execute(run, mut, pym, u, at):
+    """The command, start to end (paper §5.2): drive the route to the goal; go and scan each
+    object found on the way, the nearest first; at the goal the operator checks them all.
+    Stops short when the run needs what only Python can give (`state.NEEDS`)."""
+    M = run[1]
+    S, N, queue, log_i, log_f, path_log = mut[0], mut[1], mut[5], mut[6], mut[7], mut[8]
+    S[st.X], S[st.Y] = M[st.START_X], M[st.START_Y]
+    log(S, N, log_i, log_f, E_START, -1, 0, 0, 0.0)
+    if M[st.RECORD] != 0.0:
+        path_log[0, 0], path_log[0, 1], path_log[0, 2] = 0.0, M[st.START_X], M[st.START_Y]
+        N[st.PATH] = 1
+    sensed = mut[3]
+    while N[st.END] == 0 and N[st.NEEDS] == 0:
+        if N[st.NUM_QUEUED] > 0:
+            # The nearest object waiting, as the robot believes (the first of equals).
+            best, nearest = 0, math.inf
+            for k in range(N[st.NUM_QUEUED]):
+                j = queue[k]
+                d = hypot(S[st.X] - sensed[j, 0], S[st.Y] - sensed[j, 1])
+                if d < nearest:
+                    best, nearest = k, d
+            i = queue[best]
+            for k in range(best, N[st.NUM_QUEUED] - 1):
+                queue[k] = queue[k + 1]
+            N[st.NUM_QUEUED] -= 1
+            log(S, N, log_i, log_f, E_APPROACH, i, 0, 0, 0.0)
+            if approach(i, run, mut, pym, u, at) == FOLLOW_ARRIVED:
+                scan(i, run, mut, u, at)
+            continue
+        found, p0, p1, p2, p3 = plan(M[st.GOAL_X], M[st.GOAL_Y], False, -1, run, mut, u, at)
+        path = (p0, p1, p2, p3)
+        if N[st.NEEDS] != 0:
+            break
+        if not found:
+            fail(NO_PATH, S, N, log_i, log_f)
+            break
+        if follow(path, True, -1, M[st.GOAL_TOLERANCE], run, mut, pym, u, at) == FOLLOW_ARRIVED:
+            log(S, N, log_i, log_f, E_GOAL, -1, 0, 0, 0.0)
+            at_goal(run, mut, u, at)
 
 
 #: The octagon's corner directions, as `circle_polygon` computes them.

@@ -9,8 +9,8 @@ nothing can be hit (a sweep checks), so it is moved in closed form to the next p
 anything changes: an object coming into sensor range, braking for a bend, a change of
 ground, the operator's time limit.
 
-The controller is one kernel, `advance`; `Motion.follow` calls it and does what needs Python:
-pymunk's steps, the camera's events, the clock and the log.
+The controller is one kernel, `advance`; `follow` drives a path with it, and steps pymunk,
+tells the camera's findings and checks the clock between its calls.
 """
 
 from __future__ import annotations
@@ -19,15 +19,20 @@ import math
 
 import numpy as np
 
+from trustcli.sim import state as st
 from trustcli.sim.arith import cos, hypot, normal_pair, sin
 from trustcli.sim.compiled import kernel
-from trustcli.sim.perception import camera
+from trustcli.sim.operator import STUCK as FAILED_STUCK
+from trustcli.sim.operator import check_clock, fail
+from trustcli.sim.perception import camera, locate, seen, sense_from
 from trustcli.sim.physics import (
     _DISC_SLACK,
     FREE_MARGIN_M,
     FREE_QUERY_M,
     clear_disc,
     nearest_distance,
+    register_contacts,
+    step_pymunk,
     sweep,
 )
 
@@ -49,156 +54,11 @@ ARRIVED, STUCK, CHECK, NEED_DRAWS = 1, 2, 3, 4
 #: The most uniforms one control period takes: two for the actuation noise's normals, then
 #: one per object for the camera (`advance` stops before a period when fewer are left).
 PERIOD_DRAWS = 2
-#: `advance`'s `refine_at` when there is no target to locate again.
-_NO_TARGET = np.zeros(3)
-_NO_TARGET.flags.writeable = False
-
-
-class _Path:
-    """A polyline as the controller reads it (`path_arrays`): its points, per segment k the
-    start (ax, ay), unit direction (ux, uy) and length, the arc length at each point, and
-    the speed allowed through each later point; what kind of path it is, how near its end
-    counts as there, and which segment the robot is on."""
-
-    __slots__ = ("cumulative", "end", "end_speeds", "kind", "points", "segment", "segments",
-                 "tolerance", "total")  # fmt: skip
-
-    def __init__(self, points, segments, cumulative, end_speeds, kind: str, tolerance: float):
-        self.points, self.segments = points, segments
-        self.cumulative, self.end_speeds = cumulative, end_speeds
-        self.kind, self.tolerance = kind, tolerance
-        self.total = float(cumulative[-1])
-        self.end = (float(points[-1, 0]), float(points[-1, 1]))
-        self.segment = 0
-
-    @classmethod
-    def through(cls, points: np.ndarray, cap: float, corner: float, kind: str, tolerance: float):
-        """The path through `points` (n, 2) at the speed cap `cap` and corner speed `corner`
-        [m/s]."""
-        return cls(*path_arrays(points, cap, corner), kind, tolerance)
-
-
-class Motion:
-    """Driving (a mixin of `_Run`): follow a path."""
-
-    def follow(self, path: _Path, target: int | None = None) -> str:
-        """Drive along `path`. Returns why it stopped: "arrived" at its end, "ended" (the run
-        ended on the way), "detected" (an object found while on the route), or "refine" (on the
-        way to the `target` object: close enough to locate it again, or another object found,
-        so the rest of the way is planned again)."""
-        if self.constants is None:
-            self.constants = self._constants()
-        control, substeps, dt = self.control
-        known = len(self.sensed)
-        # The run's constants, with this path's tolerance, end and length.
-        constants = self.constants.copy()
-        constants[13:17] = (path.tolerance, *path.end, path.total)
-        arrays = (path.segments, path.cumulative, path.end_speeds)
-        if target is not None and target not in self.refined:
-            refine_at = np.array([*self.objects[target].position, 1.0])
-        else:
-            refine_at = _NO_TARGET
-        # A recorded path has every control period's end: one period a call.
-        limit = 1 if self.record_path else 1 << 40
-        draws = self.draws
-        last = np.array([self.t, -math.inf])  # the last progress: when [s], where [m]
-        while True:
-            draws.reserve(PERIOD_DRAWS + len(self.objects))
-            drift_ok = not (self.touching or self.pymunk_steps - self.parted_at <= self.persistence)
-            state = np.array(
-                [self.x, self.y, self.vx, self.vy, self.t, self.stepped_s, last[0], last[1],
-                 path.segment, *self.free, *self.sense_slack, self.late_checked, drift_ok],
-                dtype=float,
-            )  # fmt: skip
-            stop, stop_kind, distance, speed, period, pymunk, fx, fy, ending = advance(
-                arrays, constants, self.kernel_world, state, self.object_xy, self.sensing,
-                refine_at, draws.u, draws.at, limit,
-            )  # fmt: skip
-            self.x, self.y, self.vx, self.vy, self.t, self.stepped_s = state[:6].tolist()
-            last[0], last[1] = state[6], state[7]
-            path.segment = int(state[8])
-            self.free = tuple(state[9:12].tolist())
-            self.sense_slack = tuple(state[12:16].tolist())
-            if ending == ARRIVED:
-                self.vx, self.vy = 0.0, 0.0
-                return "arrived"
-            if ending == STUCK:
-                self.fail("stuck")
-                return "ended"
-            if ending == NEED_DRAWS:
-                continue
-            if stop >= 0:
-                # The camera update stopped at an object that needs the log and the queue.
-                if self.seen(stop, stop_kind, distance):
-                    return "ended"
-                self.sense_from(stop + 1, self.x, self.y, speed, period)
-                if self.end is not None:
-                    return "ended"
-            elif pymunk:
-                # The period needs pymunk (the robot is near something or touching it): the
-                # force is the kernel's, the steps pymunk's.
-                x, y, vx, vy = self.step_pymunk(
-                    self.x, self.y, self.vx, self.vy, (fx, fy), dt, substeps
-                )
-                if self.moved(x, y, vx, vy, control):
-                    return "ended"
-            elif ending != CHECK:
-                continue
-            why = self.after_period(path, target, known)
-            if why is not None:
-                return why
-
-    def _constants(self) -> np.ndarray:
-        """What the `advance` kernel reads of the run, packed once a run."""
-        robot, timing = self.robot, self.timing
-        control = timing.control_period_s
-        substeps = max(1, round(control / timing.time_step_s))
-        self.control = (control, substeps, control / substeps)
-        self.kernel_world = (self.ground, self.rects, self.circles, self.walls)
-        return np.array(
-            [
-                robot.max_acceleration_mps2, robot.mass_kg, robot.response_time_s,
-                robot.lookahead_s, robot.lookahead_min_m, self.brake, self.cap,
-                timing.stuck_after_s, control, control / substeps, substeps, self.inverse_mass,
-                robot.radius_m, 0.0, 0.0, 0.0, 0.0, robot.actuation_noise, self.sensor.range_m,
-                self.operator.time_limit_s, timing.time_cap_s,
-                self.sensor.detection_rate_per_s, self.sensor.blur_speed_mps,
-            ],
-            dtype=float,
-        )  # fmt: skip
-
-    def moved(self, x: float, y: float, vx: float, vy: float, control: float) -> bool:
-        """A pymunk-stepped control period's end: the robot at (x, y) moving at (vx, vy), the
-        contacts it made told, the camera updated. Whether the run ended."""
-        self.x, self.y, self.vx, self.vy = x, y, vx, vy
-        self.t += control
-        self.stepped_s += control
-        if self.pending_contacts:
-            self.register_contacts()
-            if self.end is not None:
-                return True
-        self.sense(x, y, hypot(vx, vy), control)
-        return self.end is not None
-
-    def after_period(self, path: _Path, target: int | None, known: int) -> str | None:
-        """What ends a control period of `follow`: why it stops now, or None to go on."""
-        if self.record_path:
-            self.path_log.append((self.t, self.x, self.y))
-        if self.end is None:
-            self.check_clock()
-        if self.end is not None:
-            return "ended"
-        if self.queue and path.kind == "route":
-            return "detected"
-        if len(self.sensed) > known:
-            return "refine"  # another object found on the way to this one: plan round it
-        if target is not None and target not in self.refined:
-            tx, ty = self.objects[target].position
-            if hypot(self.x - tx, self.y - ty) < REFINE_M:
-                self.refined.add(target)
-                self.locate(target)
-                return "refine"
-        return None
+#: Why `follow` stopped: at the path's end, the run ended (or stopped short, `state.NEEDS`),
+#: an object found on the route, or the way to the target is to be planned again.
+FOLLOW_ARRIVED, FOLLOW_ENDED, FOLLOW_DETECTED, FOLLOW_REFINE = 0, 1, 2, 3
+#: `follow`'s calls of `advance` at most, for a path recorded period by period, or not.
+_ONE, _ALL = 1, 1 << 40
 
 
 @kernel
@@ -583,3 +443,127 @@ def advance(path, robot, world, state, objects, sensing, refine_at, u, at, limit
     state[8] = segment
     state[9], state[10], state[11] = fcx, fcy, fr
     return stop, stop_kind, stop_distance, sense_speed, sense_dt, pymunk, pfx, pfy, ending
+
+
+@kernel
+def moved(x, y, vx, vy, run, mut, pym, u, at):
+    """A pymunk-stepped control period's end: the robot at (x, y) moving at (vx, vy), the
+    contacts it made told, the camera updated. Whether the run ended."""
+    M, operator = run[1], run[6]
+    S, N, log_i, log_f = mut[0], mut[1], mut[6], mut[7]
+    contacts = pym[2]
+    S[st.X], S[st.Y], S[st.VX], S[st.VY] = x, y, vx, vy
+    S[st.T] += M[st.CONTROL]
+    S[st.STEPPED] += M[st.CONTROL]
+    if contacts[2] > 0:
+        register_contacts(contacts, operator, u, at, S, N, log_i, log_f)
+        if N[st.END] != 0:
+            return True
+    sense_from(0, x, y, hypot(vx, vy), M[st.CONTROL], run, mut, u, at)
+    return N[st.END] != 0 or N[st.NEEDS] != 0
+
+
+@kernel
+def after_period(route, target, known, run, mut, u, at):
+    """What ends a control period of `follow`: why it stops now, or -1 to go on."""
+    M, operator, objects = run[1], run[6], run[7]
+    S, N, marks, log_i, log_f, path_log = mut[0], mut[1], mut[2], mut[6], mut[7], mut[8]
+    if M[st.RECORD] != 0.0:
+        n = N[st.PATH]
+        if n >= path_log.shape[0]:
+            N[st.NEEDS] = st.NEEDS_ROOM
+            return FOLLOW_ENDED
+        path_log[n, 0], path_log[n, 1], path_log[n, 2] = S[st.T], S[st.X], S[st.Y]
+        N[st.PATH] = n + 1
+    if N[st.END] == 0:
+        check_clock(M[st.TIME_LIMIT], M[st.TIME_CAP], operator, u, at, S, N, log_i, log_f)
+    if N[st.END] != 0 or N[st.NEEDS] != 0:
+        return FOLLOW_ENDED
+    if N[st.NUM_QUEUED] > 0 and route:
+        return FOLLOW_DETECTED
+    if N[st.NUM_LOCATED] > known:
+        return FOLLOW_REFINE  # another object found on the way to this one: plan round it
+    if target >= 0 and marks[target, st.REFINED] == 0:
+        tx, ty = objects[target, st.OBJ_X], objects[target, st.OBJ_Y]
+        if hypot(S[st.X] - tx, S[st.Y] - ty) < REFINE_M:
+            marks[target, st.REFINED] = 1
+            locate(target, run, mut, u, at)
+            return FOLLOW_REFINE
+    return -1
+
+
+@kernel
+def follow(path, route, target, tolerance, run, mut, pym, u, at):
+    """Drive along `path` (`path_arrays`' points, segments, cumulative, end speeds): to the
+    route's end when `route`, else towards the `target` object. Returns why it stopped
+    (FOLLOW_ARRIVED, FOLLOW_ENDED, FOLLOW_DETECTED: an object found while on the route,
+    FOLLOW_REFINE: on the way to the target, close enough to locate it again, or another
+    object found, so the rest of the way is planned again)."""
+    C, M, world, objects = run[0], run[1], run[2], run[7]
+    S, N, marks = mut[0], mut[1], mut[2]
+    handles, view, contacts = pym
+    points, segments, cumulative, end_speeds = path
+    known = N[st.NUM_LOCATED]
+    # The run's constants, with this path's tolerance, end and length.
+    constants = C.copy()
+    constants[13], constants[14] = tolerance, points[points.shape[0] - 1, 0]
+    constants[15], constants[16] = points[points.shape[0] - 1, 1], cumulative[-1]
+    refine_at = np.zeros(3)
+    if target >= 0 and marks[target, st.REFINED] == 0:
+        refine_at[0], refine_at[1] = objects[target, st.OBJ_X], objects[target, st.OBJ_Y]
+        refine_at[2] = 1.0
+    limit = _ONE if M[st.RECORD] != 0.0 else _ALL
+    substeps, dt = int(M[st.SUBSTEPS]), M[st.SUBSTEP]
+    sensing = marks[:, st.SENSING]
+    state = np.empty(18)
+    last_t, last_s, segment = S[st.T], -math.inf, 0
+    while True:
+        drift_ok = not (contacts[0] != 0 or N[st.STEPS] - N[st.PARTED_AT] <= M[st.PERSISTENCE])
+        state[0], state[1], state[2], state[3] = S[st.X], S[st.Y], S[st.VX], S[st.VY]
+        state[4], state[5], state[6], state[7] = S[st.T], S[st.STEPPED], last_t, last_s
+        state[8] = segment
+        state[9], state[10], state[11] = S[st.FREE_X], S[st.FREE_Y], S[st.FREE_R]
+        state[12], state[13] = S[st.SLACK_X], S[st.SLACK_Y]
+        state[14], state[15] = S[st.SLACK], S[st.SLACK_RUNNING]
+        state[16] = N[st.LATE_CHECKED]
+        state[17] = 1.0 if drift_ok else 0.0
+        stop, stop_kind, distance, speed, period, pymunk, fx, fy, ending = advance(
+            (segments, cumulative, end_speeds), constants, world, state, objects, sensing,
+            refine_at, u, at, limit,
+        )  # fmt: skip
+        S[st.X], S[st.Y], S[st.VX], S[st.VY] = state[0], state[1], state[2], state[3]
+        S[st.T], S[st.STEPPED] = state[4], state[5]
+        last_t, last_s, segment = state[6], state[7], int(state[8])
+        S[st.FREE_X], S[st.FREE_Y], S[st.FREE_R] = state[9], state[10], state[11]
+        S[st.SLACK_X], S[st.SLACK_Y] = state[12], state[13]
+        S[st.SLACK], S[st.SLACK_RUNNING] = state[14], state[15]
+        if ending == ARRIVED:
+            S[st.VX], S[st.VY] = 0.0, 0.0
+            return FOLLOW_ARRIVED
+        if ending == STUCK:
+            fail(FAILED_STUCK, S, N, mut[6], mut[7])
+            return FOLLOW_ENDED
+        if ending == NEED_DRAWS:
+            N[st.NEEDS] = st.NEEDS_DRAWS
+            return FOLLOW_ENDED
+        if stop >= 0:
+            # The camera update stopped at an object that needs the log and the queue.
+            if seen(stop, stop_kind, distance, run, mut, u, at):
+                return FOLLOW_ENDED
+            sense_from(stop + 1, S[st.X], S[st.Y], speed, period, run, mut, u, at)
+            if N[st.END] != 0 or N[st.NEEDS] != 0:
+                return FOLLOW_ENDED
+        elif pymunk:
+            # The period needs pymunk (the robot is near something or touching it): the
+            # force is the kernel's, the steps pymunk's.
+            if handles[0] == 0:
+                N[st.NEEDS] = st.NEEDS_SPACE
+                return FOLLOW_ENDED
+            x, y, vx, vy = step_pymunk(handles, view, contacts, fx, fy, dt, substeps, S, N)
+            if moved(x, y, vx, vy, run, mut, pym, u, at):
+                return FOLLOW_ENDED
+        elif ending != CHECK:
+            continue
+        why = after_period(route, target, known, run, mut, u, at)
+        if why >= 0:
+            return why

@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
-from trustcli.sim.arith import exp, hypot
+from trustcli.sim import state as st
+from trustcli.sim.arith import exp, hypot, normal_pair
 from trustcli.sim.compiled import kernel
+from trustcli.sim.operator import E_DETECTED, E_MISSED, REASON_MISSED, draw, log, watch
 
 #: What a camera update stops at an object for (`camera`).
 DETECTED, PASSED = 1, 2
@@ -74,47 +74,57 @@ def camera(objects, sensing, slack, x, y, speed, dt, first, range_m, rate_per_s,
     return -1, 0, 0.0
 
 
-class Perception:
-    """Sensing (a mixin of `_Run`)."""
+@kernel
+def locate(i, run, mut, u, at):
+    """The camera's estimate of object i's position: off by a normal error whose size grows
+    with the distance, the sensor's localisation noise at its full range [m]."""
+    M, objects = run[1], run[7]
+    S, N, marks, sensed, order = mut[0], mut[1], mut[2], mut[3], mut[4]
+    ox, oy = objects[i, st.OBJ_X], objects[i, st.OBJ_Y]
+    sigma = M[st.LOCATE_NOISE] * hypot(S[st.X] - ox, S[st.Y] - oy) / M[st.RANGE]
+    zx, zy = normal_pair(draw(u, at, N), draw(u, at, N))
+    if marks[i, st.LOCATED] == 0:
+        marks[i, st.LOCATED] = 1
+        order[N[st.NUM_LOCATED]] = i
+        N[st.NUM_LOCATED] += 1
+    sensed[i, 0], sensed[i, 1] = ox + sigma * zx, oy + sigma * zy
 
-    def sense(self, x: float, y: float, speed: float, dt: float) -> None:
-        """One camera update over the last `dt` seconds, at (x, y) moving at `speed`."""
-        self.sense_from(0, x, y, speed, dt)
 
-    def sense_from(self, first: int, x: float, y: float, speed: float, dt: float) -> None:
-        """A camera update from object `first` on (`camera`), its events logged."""
-        sensor = self.sensor
-        while self.end is None:
-            self.draws.reserve(len(self.objects))
-            slack = np.array(self.sense_slack)
-            stop, kind, distance = camera(
-                self.object_xy, self.sensing, slack, x, y, speed, dt, first, sensor.range_m,
-                sensor.detection_rate_per_s, sensor.blur_speed_mps, self.draws.u, self.draws.at,
-            )  # fmt: skip
-            self.sense_slack = tuple(slack.tolist())
-            if stop < 0 or self.seen(stop, kind, distance):
-                return
-            first = stop + 1
+@kernel
+def seen(i, kind, distance, run, mut, u, at):
+    """What follows the camera's finding object i (`kind`, at `distance` [m]): a detected
+    one is located and queued to scan; one passed by was missed, and the operator may
+    interrupt. Whether the run ended."""
+    operator = run[6]
+    S, N, marks, queue, log_i, log_f = mut[0], mut[1], mut[2], mut[5], mut[6], mut[7]
+    if kind == DETECTED:
+        marks[i, st.DETECTED] = 1
+        queue[N[st.NUM_QUEUED]] = i
+        N[st.NUM_QUEUED] += 1
+        locate(i, run, mut, u, at)
+        log(S, N, log_i, log_f, E_DETECTED, i, 0, 0, distance)
+        return False
+    marks[i, st.MISSED] = 1
+    log(S, N, log_i, log_f, E_MISSED, i, 0, 0, 0.0)
+    return watch(REASON_MISSED, operator, u, at, S, N, log_i, log_f)
 
-    def seen(self, i: int, kind: int, distance: float) -> bool:
-        """What follows the camera's finding object i (`kind`, at `distance` [m]): a detected
-        one is located and queued to scan; one passed by was missed, and the operator may
-        interrupt. Whether the run ended."""
-        if kind == DETECTED:
-            self.detected.add(i)
-            self.queue.append(i)
-            self.locate(i)
-            self.event("detected", object=i, distance_m=round(distance, 3))
-            return False
-        self.missed.add(i)
-        self.event("missed", object=i)
-        return self.watch("missed")
 
-    def locate(self, i: int) -> None:
-        """The camera's estimate of object i's position: off by a normal error whose size
-        grows with the distance, localisation_noise_m at the sensor's full range."""
-        ox, oy = self.objects[i].position
-        sensor = self.sensor
-        sigma = sensor.localisation_noise_m * hypot(self.x - ox, self.y - oy) / sensor.range_m
-        zx, zy = self.draws.normals()
-        self.sensed[i] = (ox + sigma * zx, oy + sigma * zy)
+@kernel
+def sense_from(first, x, y, speed, dt, run, mut, u, at):
+    """A camera update over the last `dt` [s] at (x, y) [m] moving at `speed` [m/s], from
+    object `first` on (`camera`), what it found told (`seen`)."""
+    M, objects = run[1], run[7]
+    S, N, marks = mut[0], mut[1], mut[2]
+    sensing = marks[:, st.SENSING]
+    while N[st.END] == 0:
+        if at[0] + objects.shape[0] > u.shape[0]:
+            N[st.NEEDS] = st.NEEDS_DRAWS
+            return
+        slack = S[st.SLACK_X : st.SLACK_RUNNING + 1]
+        stop, kind, distance = camera(
+            objects, sensing, slack, x, y, speed, dt, first, M[st.RANGE],
+            M[st.DETECTION_RATE], M[st.BLUR_SPEED], u, at,
+        )  # fmt: skip
+        if stop < 0 or seen(stop, kind, distance, run, mut, u, at):
+            return
+        first = stop + 1

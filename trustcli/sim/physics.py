@@ -24,9 +24,12 @@ import threading
 
 import numpy as np
 import pymunk
+from pymunk._chipmunk import ffi as _ffi
 from pymunk._chipmunk import lib as _cp
 
-from trustcli.sim.compiled import kernel
+from trustcli.sim import state as st
+from trustcli.sim.compiled import PURE_PYTHON, kernel
+from trustcli.sim.operator import E_CONTACT, REASON_CONTACT, log, watch
 from trustcli.sim.world import WALL_RADIUS_M
 
 ROBOT, OBSTACLE, OBJECT = 1, 2, 3
@@ -42,6 +45,79 @@ FREE_QUERY_M = 4.0
 _SWEEP_BAND = 1e-6
 #: What `clear_disc` leaves off the true distance, so its disc never reaches a shape [m].
 _DISC_SLACK = 1e-9
+
+# Chipmunk, below pymunk's API (docs/simulator.md, "pymunk"): the compiled run calls these
+# four functions itself, by name, and reads the robot's position and velocity from its
+# cpBody, as float64 numbers 8–9 (p) and 10–11 (v) of the struct (Chipmunk 7's layout, as
+# pymunk 7.x builds it; pinned in pyproject.toml, and tests/sim/test_physics.py fails when
+# it changes). A cpVect argument is two doubles, passed as two double arguments are on
+# x86-64 and AArch64.
+BODY_P, BODY_V = 8, 10
+_BODY_DOUBLES = 12
+_CALLS = ("cpSpaceStep", "cpBodySetPosition", "cpBodySetVelocity", "cpBodySetForce")
+
+
+def address(pointer) -> int:
+    """A cffi pointer as the integer the kernels take."""
+    return int(_ffi.cast("uintptr_t", pointer))
+
+
+def body_view(body: pymunk.Body) -> np.ndarray:
+    """The first numbers of the robot's cpBody, in Chipmunk's own memory (read-only)."""
+    raw = _ffi.buffer(_ffi.cast("char *", body._body), 8 * _BODY_DOUBLES)
+    view = np.frombuffer(raw, dtype=np.float64)
+    view.flags.writeable = False
+    return view
+
+
+if PURE_PYTHON:  # pragma: no cover - exercised with TRUST_PURE_PYTHON=1
+
+    def space_step(space, dt):
+        _cp.cpSpaceStep(_ffi.cast("cpSpace *", space), dt)
+
+    def body_set_position(body, x, y):
+        _cp.cpBodySetPosition(_ffi.cast("cpBody *", body), (x, y))
+
+    def body_set_velocity(body, x, y):
+        _cp.cpBodySetVelocity(_ffi.cast("cpBody *", body), (x, y))
+
+    def body_set_force(body, x, y):
+        _cp.cpBodySetForce(_ffi.cast("cpBody *", body), (x, y))
+
+else:
+    import llvmlite.binding
+    from numba import types
+
+    # Named symbols, unlike addresses held in the code, can be cached: they are registered
+    # again in every process before a cached kernel is loaded.
+    for _name in _CALLS:
+        llvmlite.binding.add_symbol(f"trust_{_name}", address(_ffi.addressof(_cp, _name)))
+    _vector = types.void(types.uint64, types.float64, types.float64)
+    space_step = types.ExternalFunction(
+        "trust_cpSpaceStep", types.void(types.uint64, types.float64)
+    )
+    body_set_position = types.ExternalFunction("trust_cpBodySetPosition", _vector)
+    body_set_velocity = types.ExternalFunction("trust_cpBodySetVelocity", _vector)
+    body_set_force = types.ExternalFunction("trust_cpBodySetForce", _vector)
+
+
+@kernel
+def step_pymunk(handles, view, contacts, fx, fy, dt, substeps, S, N):
+    """`substeps` pymunk steps of `dt` [s] under the force (fx, fy) [N] from the robot's
+    position and velocity in `S`, contacts and all: Chipmunk's own calls, as `Body.position
+    = …` and `Space.step` make them (`handles`: the space, the robot's body). Returns the new
+    position and velocity; `contacts` holds what the collision callbacks saw (`Physics`)."""
+    space, body = handles[1], handles[2]
+    body_set_position(body, S[st.X], S[st.Y])
+    body_set_velocity(body, S[st.VX], S[st.VY])
+    for _ in range(substeps):
+        body_set_force(body, fx, fy)
+        space_step(space, dt)
+        if contacts[1] != 0:  # a contact parted in this step
+            N[st.PARTED_AT] = N[st.STEPS]
+            contacts[1] = 0
+        N[st.STEPS] += 1
+    return view[BODY_P], view[BODY_P + 1], view[BODY_V], view[BODY_V + 1]
 
 
 @kernel
@@ -186,11 +262,17 @@ def sweep(ax, ay, bx, by, radius, rects, circles, walls):
     return False
 
 
+#: Room for contacts begun within one control period (they are told after it).
+CONTACT_ROOM = 64
+
+
 class Physics:
-    """The pymunk side of a run (a mixin of `_Run`): shapes, contacts, stepping."""
+    """The pymunk side of a run (a mixin of `_Run`): its space, built only when the run first
+    needs it, and the collision callbacks, which tell the compiled run through `contacts`:
+    [shapes touching, a contact parted in the last step, contacts begun, then (kind, object)
+    per contact begun]."""
 
     def _init_physics(self) -> None:
-        world = self.patrol.world
         self.rects, static_circles, self.walls, self.ground = self.patrol.shape_arrays()
         objects = np.array(
             [(*o.position, o.appearance.radius_m) for o in self.objects], dtype=float
@@ -198,16 +280,10 @@ class Physics:
         self.circles = np.concatenate((static_circles, objects))
         self.space = None
         self.lent = None
-        #: The robot's position and velocity [m, m/s]. The pymunk body is brought up to them
-        #: only before pymunk steps it: nothing else asks pymunk where the robot is.
-        self.x, self.y = map(float, world.start)
-        self.vx, self.vy = 0.0, 0.0
-        self.inverse_mass = 1.0 / self.robot.mass_kg  # as Chipmunk keeps it
-        self.persistence = PERSISTENCE
-        #: Pymunk steps taken, how many shapes touch the robot, the step they last parted.
-        self.pymunk_steps, self.touching, self.parted_at = 0, 0, -1_000_000_000
-        self.free = (0.0, 0.0, 0.0)  # no clear disc yet
-        self.pending_contacts: list[tuple[str, int | None]] = []
+        #: [has a space, its cpSpace, the robot's cpBody], for the kernels.
+        self.handles = np.zeros(3, dtype=np.int64)
+        self.view = np.zeros(_BODY_DOUBLES)
+        self.contacts = np.zeros(3 + 2 * CONTACT_ROOM, dtype=np.int64)
 
     def _build_space(self) -> None:
         """A fresh pymunk space, shapes added in a fixed order (pymunk caches contact state,
@@ -223,8 +299,7 @@ class Physics:
         space = pymunk.Space()
         space.damping = 1.0
         self.lent = lent = _StaticShapes.lend(self.patrol, len(self.objects))
-        #: What each shape the robot may touch is: (kind, object index or None), by id.
-        self.touchable = lent.touchable
+        touchable = lent.touchable
         for circle, o in zip(lent.objects, self.objects):
             circle.unsafe_set_radius(o.appearance.radius_m)
             circle.unsafe_set_offset(o.position)
@@ -241,23 +316,26 @@ class Physics:
             _cp.cpSpaceAddShape(cp_space, lent_shape._shape)
         _cp.cpSpaceAddShape(cp_space, shape._shape)
         self.robot_shape = shape
-
-        def contact(arbiter, space, data):
-            first, second = arbiter.shapes
-            other = second if first.collision_type == ROBOT else first
-            self.pending_contacts.append(self.touchable[id(other)])
-
-        def parted(arbiter, space, data):
-            self.touching -= 1
-            self.parted_at = self.pymunk_steps
+        contacts = self.contacts
 
         def touched(arbiter, space, data):
-            self.touching += 1
-            contact(arbiter, space, data)
+            first, second = arbiter.shapes
+            other = second if first.collision_type == ROBOT else first
+            contacts[0] += 1
+            n = contacts[2]
+            if n < CONTACT_ROOM:
+                contacts[3 + 2 * n], contacts[4 + 2 * n] = touchable[id(other)]
+                contacts[2] = n + 1
+
+        def parted(arbiter, space, data):
+            contacts[0] -= 1
+            contacts[1] = 1
 
         space.on_collision(ROBOT, OBSTACLE, begin=touched, separate=parted)
         space.on_collision(ROBOT, OBJECT, begin=touched, separate=parted)
         self.space, self.body = space, body
+        self.handles[:] = (1, address(cp_space), address(body._body))
+        self.view = body_view(body)
 
     def release_space(self) -> None:
         """Give back the lent shapes at the end of the run (the space goes with the run; it
@@ -270,25 +348,7 @@ class Physics:
             self.lent.lent = False
             self.lent = None
             self.space = None  # a step after this would build a space of its own
-
-    def step_pymunk(self, x, y, vx, vy, force, dt, substeps):
-        """`substeps` pymunk steps of `dt` [s] under `force` [N] from (x, y) at (vx, vy),
-        contacts and all; the new position and velocity.
-
-        Chipmunk's own calls, as `Body.position = …` and `Space.step` make them, without
-        their Python wrappers (a third of a step's cost): the space is never changed from
-        inside a step here, which is all `Space.step`'s own bookkeeping is for."""
-        if self.space is None:
-            self._build_space()
-        body, space = self.body._body, self.space._space
-        _cp.cpBodySetPosition(body, (x, y))
-        _cp.cpBodySetVelocity(body, (vx, vy))
-        for _ in range(substeps):
-            _cp.cpBodySetForce(body, force)
-            _cp.cpSpaceStep(space, dt)
-            self.pymunk_steps += 1
-        position, velocity = _cp.cpBodyGetPosition(body), _cp.cpBodyGetVelocity(body)
-        return position.x, position.y, velocity.x, velocity.y
+            self.handles[:] = 0
 
 
 class _StaticShapes:
@@ -298,15 +358,17 @@ class _StaticShapes:
     (two runs interleaved in one thread) gets a set of its own.
 
     `shapes` lists them in the order they are added (obstacles, walls, objects); `touchable`
-    says what each is, by id: (kind, object index or None)."""
+    says what each is, by id: (its kind's number in `contact_kinds(patrol)`, object index or
+    -1)."""
 
     def __init__(self, patrol, objects: int):
         self.body = pymunk.Body(body_type=pymunk.Body.STATIC)
         self.shapes, self.touchable = [], {}
+        kinds = contact_kinds(patrol)
 
-        def add(shape, collision_type, kind, index=None):
+        def add(shape, collision_type, kind, index=-1):
             shape.collision_type, shape.friction = collision_type, 0.6
-            self.touchable[id(shape)] = (kind, index)
+            self.touchable[id(shape)] = (kinds.index(kind), index)
             self.shapes.append(shape)
 
         for obstacle in patrol.world.obstacles:
@@ -338,6 +400,25 @@ class _StaticShapes:
             return cls(patrol, objects)
         shapes.lent = True
         return shapes
+
+
+def contact_kinds(patrol) -> tuple[str, ...]:
+    """What the robot can touch, by number (as the log's contact events hold it)."""
+    kinds = dict.fromkeys(o.kind for o in patrol.world.obstacles)
+    return (*kinds, "wall", "object")
+
+
+@kernel
+def register_contacts(contacts, operator, u, at, S, N, log_i, log_f):
+    """Tell the contacts the last steps began: each is counted and logged, and the operator
+    may interrupt for it."""
+    for k in range(contacts[2]):
+        kind, obj = contacts[3 + 2 * k], contacts[4 + 2 * k]
+        N[st.CONTACTS] += 1
+        log(S, N, log_i, log_f, E_CONTACT, obj, kind, 0, 0.0)
+        if N[st.END] == 0:
+            watch(REASON_CONTACT, operator, u, at, S, N, log_i, log_f)
+    contacts[2] = 0
 
 
 def _wall_ends(w: float, h: float):

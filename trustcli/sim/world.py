@@ -131,8 +131,9 @@ class Classifier:
         The trace arrives as a Poisson stream whose rate falls off with distance, so the
         chance of seeing none in the scan time is exp(−rate · time).
         """
-        rate = self.trace_rate_per_s * trace * exp(-gap_m / self.trace_decay_m)
-        return exp(-rate * scan_time_s)
+        return p_false_negative(
+            self.trace_rate_per_s, self.trace_decay_m, scan_time_s, gap_m, trace
+        )
 
     def p_false_positive(self, scan_time_s: float, gap_m: float, clutter: float) -> float:
         """P(calling a harmless object dangerous): background taken for a trace.
@@ -140,14 +141,10 @@ class Classifier:
         The background in view grows with the square of the distance; a longer scan averages
         it away.
         """
-        p = (
-            self.false_alarm_base
-            * clutter
-            * (gap_m / self.false_alarm_distance_m)
-            * (gap_m / self.false_alarm_distance_m)
-            * exp(-scan_time_s / self.false_alarm_time_s)
-        )
-        return min(p, 0.95)
+        return p_false_positive(
+            self.false_alarm_base, self.false_alarm_distance_m, self.false_alarm_time_s,
+            scan_time_s, gap_m, clutter,
+        )  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)
@@ -310,6 +307,20 @@ class Patrol:
         shapes, boxes = self.obstacle_arrays()
         x, y = float(point[0]), float(point[1])
         return nearer_than_kernel(x, y, margin, inclusive, shapes, boxes)
+
+
+@kernel
+def p_false_negative(trace_rate, trace_decay, scan_time, gap, trace):
+    """`Classifier.p_false_negative` [probability]: rates in 1/s, lengths in m, time in s."""
+    rate = trace_rate * trace * exp(-gap / trace_decay)
+    return exp(-rate * scan_time)
+
+
+@kernel
+def p_false_positive(base, distance, time, scan_time, gap, clutter):
+    """`Classifier.p_false_positive` [probability], at most 0.95."""
+    p = base * clutter * (gap / distance) * (gap / distance) * exp(-scan_time / time)
+    return min(p, 0.95)
 
 
 @kernel

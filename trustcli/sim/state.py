@@ -1,0 +1,69 @@
+"""The state of one run, as the compiled run keeps it: named places in a few arrays.
+
+A run (`engine.simulate_run`) is one kernel call over these arrays (`mission.execute`);
+Python builds them and reads them afterwards. Floats are in `S`, integers in `N`, one row per
+object in the object arrays, and the log in two arrays of events (`operator.log`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+# S, float64: the robot [m, m/s], the clock [s], the clear disc [m], the camera's slack [m].
+X, Y, VX, VY, T, STEPPED = 0, 1, 2, 3, 4, 5
+FREE_X, FREE_Y, FREE_R = 6, 7, 8
+SLACK_X, SLACK_Y, SLACK, SLACK_RUNNING = 9, 10, 11, 12
+#: When the run was interrupted [s].
+INTERRUPTED_AT = 13
+S_SIZE = 14
+
+# N, int64.
+#: How the run ended: 0 not yet, or COMPLETED, INTERRUPTED, FAILED (`operator`).
+END = 0
+LATE_CHECKED = 1
+CONTACTS, FALSE_POSITIVES, FALSE_NEGATIVES = 2, 3, 4
+#: pymunk steps taken, the step a contact last parted at.
+STEPS, PARTED_AT = 5, 6
+#: Events logged, path points recorded.
+EVENTS, PATH = 7, 8
+#: The interruption's reason (`operator.REASON_*`) and its phrase's index; the failure's code.
+REASON, PHRASE, FAILURE = 9, 10, 11
+#: Objects waiting to be approached (`queue`'s length), objects located (`order`'s length).
+NUM_QUEUED, NUM_LOCATED = 12, 13
+#: Why the run stopped short, if it did: it needs pymunk's space (Python builds it and runs
+#: it again), more draws, or more room in the log (`engine`).
+NEEDS = 14
+I_SIZE = 15
+
+NEEDS_SPACE, NEEDS_DRAWS, NEEDS_ROOM = 1, 2, 3
+
+# Per object (rows of `objects`): (x, y, visibility, radius, dangerous, trace, clutter).
+OBJ_X, OBJ_Y, OBJ_VISIBILITY, OBJ_RADIUS, OBJ_DANGEROUS, OBJ_TRACE, OBJ_CLUTTER = range(7)
+# Per object (rows of `marks`, int64): what the camera saw (0 unnoticed, 1 unnoticed in range,
+# 2 detected or missed), whether detected, missed, located again on the way (refined), what
+# it was called (-1 not yet, 0 harmless, 1 dangerous), whether located at all.
+SENSING, DETECTED, MISSED, REFINED, SAID, LOCATED = range(6)
+MARKS = 6
+
+
+def fresh(objects: int) -> tuple[np.ndarray, ...]:
+    """New state arrays for a run with `objects` objects: S, N, marks (objects, MARKS),
+    sensed (objects, 2): where the robot believes each located object is, order (objects,):
+    the objects in the order they were first located, queue (objects,)."""
+    s = np.zeros(S_SIZE)
+    s[SLACK] = -np.inf
+    s[SLACK_RUNNING] = np.inf
+    i = np.zeros(I_SIZE, dtype=np.int64)
+    i[PARTED_AT] = -1_000_000_000
+    marks = np.zeros((objects, MARKS), dtype=np.int64)
+    marks[:, SAID] = -1
+    return s, i, marks, np.zeros((objects, 2)), np.zeros(objects, dtype=np.int64), np.zeros(
+        objects, dtype=np.int64
+    )
+
+# M, float64: the run's constants besides the controller's (`motion.advance` reads those).
+(SIGMA, RADIUS, CORNER_SPEED, GOAL_TOLERANCE, SCAN_TIME, SCAN_DISTANCE, LOCATE_NOISE, RANGE,
+ GOAL_X, GOAL_Y, TIME_LIMIT, TIME_CAP, CONTROL, SUBSTEPS, SUBSTEP, RECORD, CAP, TRACE_RATE,
+ TRACE_DECAY, FALSE_ALARM_BASE, FALSE_ALARM_DISTANCE, FALSE_ALARM_TIME, DETECTION_RATE,
+ BLUR_SPEED, START_X, START_Y, PERSISTENCE) = range(27)  # fmt: skip
+M_SIZE = 27
