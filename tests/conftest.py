@@ -30,6 +30,17 @@ EXPERT = ROOT / "casebases" / "expert-feedback.yaml"
 NOISY = ROOT / "examples" / "noisy-feedback.yaml"
 
 
+
+def pytest_configure(config):
+    """Compile the simulator's kernels once, in the controlling process, before
+    pytest-xdist starts its workers: they then load the machine code from the cache instead
+    of each compiling it (about a minute on a cold cache)."""
+    if hasattr(config, "workerinput"):
+        return
+    from trustcli.sim.engine import compile_kernels
+
+    compile_kernels()
+
 @pytest.fixture(scope="session")
 def patrol() -> Scenario:
     return load_scenario(PATROL)

@@ -87,7 +87,12 @@ KERNELS: dict[str, object] = {}
 def kernel(function):
     """`function` compiled in nopython mode (no fastmath, cached on disk in `CACHE`), or
     `function` itself in plain-Python mode. The plain function stays reachable as
-    `.py_func` either way."""
+    `.py_func` either way.
+
+    numpy's error model: a division is compiled without a check for zero (Python's model
+    adds one to every division, and the code to raise ZeroDivisionError, which makes the
+    kernels slower to compile). No kernel divides by zero; plain-Python mode would raise if
+    one did, and the tests hold the two modes to the same records."""
     if PURE_PYTHON:
         function.py_func = function
         KERNELS[f"{function.__module__}.{function.__name__}"] = function
@@ -97,8 +102,20 @@ def kernel(function):
     # they were.
     saved, numba.config.CACHE_DIR = numba.config.CACHE_DIR, str(CACHE)
     try:
-        compiled = numba.njit(cache=True, fastmath=False, error_model="python")(function)
+        compiled = numba.njit(cache=True, fastmath=False, error_model="numpy")(function)
     finally:
         numba.config.CACHE_DIR = saved
+    # A kernel called from another with a constant (an event's type, a flag) would be
+    # compiled once per constant's value (numba types a constant as its literal): typed by
+    # the constants' types instead, it is compiled once.
+    template = compiled.get_call_template
+
+    def get_call_template(args, kws):
+        return template(
+            tuple(numba.core.types.unliteral(a) for a in args),
+            {k: numba.core.types.unliteral(v) for k, v in kws.items()},
+        )
+
+    compiled.get_call_template = get_call_template
     KERNELS[f"{function.__module__}.{function.__name__}"] = compiled
     return compiled

@@ -20,8 +20,8 @@ import numpy as np
 from trustcli.sim.arith import normal_pair
 from trustcli.sim.compiled import kernel
 
-#: Uniforms drawn at a time [count].
-CHUNK = 256
+#: Uniforms drawn at a time [count]: the first draw covers 99 % of the paper's runs.
+CHUNK = 2048
 
 
 class Draws:

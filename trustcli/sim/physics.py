@@ -283,6 +283,7 @@ class Physics:
         #: [has a space, its cpSpace, the robot's cpBody], for the kernels.
         self.handles = np.zeros(3, dtype=np.int64)
         self.view = np.zeros(_BODY_DOUBLES)
+        self.view.flags.writeable = False  # as `body_view`'s: one type for the kernels
         self.contacts = np.zeros(3 + 2 * CONTACT_ROOM, dtype=np.int64)
 
     def _build_space(self) -> None:
@@ -404,8 +405,10 @@ class _StaticShapes:
 
 def contact_kinds(patrol) -> tuple[str, ...]:
     """What the robot can touch, by number (as the log's contact events hold it)."""
-    kinds = dict.fromkeys(o.kind for o in patrol.world.obstacles)
-    return (*kinds, "wall", "object")
+    if "contact kinds" not in patrol._arrays:
+        kinds = dict.fromkeys(o.kind for o in patrol.world.obstacles)
+        patrol._arrays["contact kinds"] = (*kinds, "wall", "object")
+    return patrol._arrays["contact kinds"]
 
 
 @kernel

@@ -1,0 +1,279 @@
+"""Portable arithmetic: `trust evaluate` gives byte-identical results whatever the CPU path.
+
+A run uses IEEE + − × ÷ and sqrt and the project's own exp/log/sin/cos (trustcli/sim/arith.py)
+only: no BLAS, no libm transcendental, no SIMD numpy ufunc in a result's path
+(docs/simulator.md, "Portable arithmetic"). So a reduced paper protocol
+(tests/data/portable.yaml: every feedback base, selector, fallback, the context-aware
+explanation, the comparators and the baseline, on 2 × 24 trials) is run once as it runs here
+(the reference: compiled for this CPU, none of the variables below set), then again in a
+subprocess under each of:
+
+- `NPY_DISABLE_CPU_FEATURES`: numpy's dispatched SIMD paths off. Only the features of the
+  issue's list (X86_V3 X86_V4 AVX512_ICL AVX512_SPR) that this numpy dispatches and this CPU
+  has are listed (disabling one it lacks changes nothing); skipped when there are none;
+- `OPENBLAS_CORETYPE=Prescott`: OpenBLAS's oldest x86-64 kernels;
+- `GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA,-AVX512F`: libm's (and libc's) non-FMA,
+  non-AVX2 variants;
+- all of these and `NUMBA_CPU_NAME=generic` (the kernels compiled for a generic x86-64);
+- `TRUST_PURE_PYTHON=1`: the kernels' source run uncompiled by CPython (~3-4× the reference).
+
+Each must write a results.json byte-identical to the reference's, and the same repetition
+files (every trial's record, with more digits than results.json's rounded metrics).
+
+`NUMBA_CPU_NAME=generic` runs only within the combined case, not alone: its kernels are a
+numba cache entry of their own, compiled by the first run that needs them (2-3 minutes on
+2 cores with the current sources; a few seconds to load afterwards), and two cases needing
+them at once under pytest-xdist would both compile. The three cheap single variables (~10 s
+each) stay, so a difference in the combined case alone points at numba's generic target
+(rerun it with that variable alone to be sure). With a warm cache the module takes ~1.5
+minutes on one core; a cold cache adds the compiles (this CPU's kernels, which the rest of
+the suite needs anyway, then the generic ones). Each pytest-xdist worker that gets one of
+these cases runs its own reference (~10 s).
+
+Before running, a probe in the same environment checks that the variables do change what
+they should here (numpy's active features, OpenBLAS's core, glibc's active AVX2/FMA bits,
+numba's target CPU, plain-Python mode): a case whose variables this machine ignores is
+skipped, never passed vacuously. When a run differs, the message says whether the input
+files (their digests in results.json) or trustcli's sources changed meanwhile, and the
+reference is run once more: if the two references differ too, something changed while the
+module ran (or runs are not reproducible). Every run uses `--workers 1` (the suite runs under
+pytest-xdist).
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import itertools
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tests.conftest import ROOT, trust_executable
+
+EXPERIMENT = ROOT / "tests" / "data" / "portable.yaml"
+COMPARE = ROOT / "tools" / "compare_results.py"
+
+#: The issue's list of numpy features to disable.
+NPY_FEATURES = ("X86_V3", "X86_V4", "AVX512_ICL", "AVX512_SPR")
+
+
+def _disabled_numpy_features() -> str:
+    """The issue's features that this numpy dispatches and this CPU has, space-separated."""
+    from numpy._core import _multiarray_umath as umath
+
+    dispatched = set(getattr(umath, "__cpu_dispatch__", ()))
+    present = {name for name, on in umath.__cpu_features__.items() if on}
+    return " ".join(f for f in NPY_FEATURES if f in dispatched and f in present)
+
+
+NPY_DISABLE = _disabled_numpy_features()
+OPENBLAS = {"OPENBLAS_CORETYPE": "Prescott"}
+GLIBC = {"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA,-AVX512F"}
+NUMBA = {"NUMBA_CPU_NAME": "generic"}
+NUMPY = {"NPY_DISABLE_CPU_FEATURES": NPY_DISABLE} if NPY_DISABLE else {}
+PURE = {"TRUST_PURE_PYTHON": "1"}
+
+#: Every variable a case sets, removed from the reference run's environment.
+VARIABLES = (
+    "NPY_DISABLE_CPU_FEATURES", "OPENBLAS_CORETYPE", "GLIBC_TUNABLES", "NUMBA_CPU_NAME",
+    "NUMBA_CPU_FEATURES", "TRUST_PURE_PYTHON",
+)  # fmt: skip
+
+#: What each variable changes, as reported by PROBE (its keys).
+EFFECT = {
+    "NPY_DISABLE_CPU_FEATURES": "numpy",
+    "OPENBLAS_CORETYPE": "openblas",
+    "GLIBC_TUNABLES": "glibc",
+    "NUMBA_CPU_NAME": "numba",
+    "TRUST_PURE_PYTHON": "pure",
+}
+
+#: Run in the case's environment: what the variables act on, as this process sees it (None
+#: where it cannot be read here: no bundled OpenBLAS, a glibc before 2.33, not x86).
+PROBE = r"""
+import ctypes, glob, json, os
+import numpy as np
+from numpy._core._multiarray_umath import __cpu_features__
+out = {"numpy": sorted(k for k, v in __cpu_features__.items() if v), "openblas": None,
+       "glibc": None}
+for path in glob.glob(os.path.dirname(np.__file__) + ".libs/lib*openblas*.so*"):
+    lib = ctypes.CDLL(path)
+    for name in ("scipy_openblas_get_corename64_", "scipy_openblas_get_corename",
+                 "openblas_get_corename64_", "openblas_get_corename"):
+        corename = getattr(lib, name, None)
+        if corename is not None:
+            corename.restype = ctypes.c_char_p
+            out["openblas"] = corename().decode()
+            break
+# glibc >= 2.33 (<sys/platform/x86.h>): leaf 0 is CPUID 1, leaf 1 is CPUID 7; each is
+# cpuid[eax, ebx, ecx, edx] then active[eax, ebx, ecx, edx].
+leaf = getattr(ctypes.CDLL(None), "__x86_get_cpuid_feature_leaf", None)
+if leaf is not None:
+    leaf.restype, leaf.argtypes = ctypes.POINTER(ctypes.c_uint * 8), [ctypes.c_uint]
+    one, seven = leaf(0).contents, leaf(1).contents
+    out["glibc"] = {"FMA": one[6] >> 12 & 1, "AVX2": seven[5] >> 5 & 1,
+                    "AVX512F": seven[5] >> 16 & 1}
+from numba.core.registry import cpu_target
+out["numba"] = cpu_target.target_context.codegen().magic_tuple()[1]
+from trustcli.sim import compiled
+out["pure"] = compiled.PURE_PYTHON
+print(json.dumps(out))
+"""
+
+CASES = {
+    "numpy-features": NUMPY,
+    "openblas-prescott": OPENBLAS,
+    "glibc-no-avx2-fma": GLIBC,
+    "all-and-numba-generic": {**NUMPY, **OPENBLAS, **GLIBC, **NUMBA},
+    "pure-python": PURE,
+}
+
+
+def _environment(extra: dict[str, str]) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k not in VARIABLES}
+    return {**env, **extra}
+
+
+def _sources() -> str:
+    """A digest of trustcli's sources: the lead may edit them while this module runs."""
+    digest = hashlib.sha256()
+    for source in sorted((ROOT / "trustcli").rglob("*.py")):
+        digest.update(str(source.relative_to(ROOT)).encode() + b"\0" + source.read_bytes())
+    return digest.hexdigest()
+
+
+def _probe(env: dict[str, str]) -> dict:
+    done = subprocess.run(
+        [sys.executable, "-c", PROBE], capture_output=True, text=True, env=env, cwd=ROOT,
+        timeout=120,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout.splitlines()[-1])
+
+
+def _evaluate(out: Path, env: dict[str, str]) -> Path:
+    done = subprocess.run(
+        [*trust_executable(), "evaluate", str(EXPERIMENT), "--out", str(out), "--workers", "1"],
+        capture_output=True, text=True, env=env, cwd=ROOT, timeout=900,
+    )  # fmt: skip
+    assert done.returncode == 0, f"exit {done.returncode}\n{done.stderr[-3000:]}"
+    return out
+
+
+def _first_difference(got: bytes, expected: bytes) -> str:
+    """The first line where two texts differ, with its neighbours (a unified diff's head)."""
+    diff = difflib.unified_diff(
+        expected.decode(errors="replace").splitlines(),
+        got.decode(errors="replace").splitlines(),
+        "reference", "this run", n=2, lineterm="",
+    )  # fmt: skip
+    return "\n".join(line[:300] for line in itertools.islice(diff, 14))
+
+
+def _first_trial_difference(got: bytes, expected: bytes) -> str:
+    """The first trial record (a repetition file is one JSON line) that differs."""
+    try:
+        ours, theirs = json.loads(got), json.loads(expected)
+    except ValueError:
+        return _first_difference(got, expected)
+    for a, b in zip(ours.get("trials", []), theirs.get("trials", [])):
+        if a != b:
+            return f"reference: {json.dumps(b)[:1500]}\nthis run:  {json.dumps(a)[:1500]}"
+    keys = [k for k in theirs if ours.get(k) != theirs[k]]
+    return f"differing keys: {keys}"
+
+
+def _outputs(folder: Path) -> dict[str, bytes]:
+    """results.json and the repetition files, by name."""
+    files = [folder / "results.json", *sorted((folder / "repetitions").glob("*.json"))]
+    return {str(f.relative_to(folder)): f.read_bytes() for f in files}
+
+
+def _difference(got: dict[str, bytes], expected: dict[str, bytes]) -> tuple[str, str] | None:
+    """The first output that differs, and where: None when all are byte-identical."""
+    if sorted(got) != sorted(expected):
+        return "the output files", f"reference {sorted(expected)}, this run {sorted(got)}"
+    for name, theirs in expected.items():
+        if got[name] != theirs:
+            if name == "results.json":
+                return name, _first_difference(got[name], theirs)
+            return name, _first_trial_difference(got[name], theirs)
+    return None
+
+
+def _changed_inputs(got: Path, expected: Path) -> list[str]:
+    """The inputs (their SHA-256 in results.json) that differ between two runs."""
+    try:
+        ours, theirs = (json.loads(f.read_bytes()).get("inputs", {}) for f in (got, expected))
+    except (OSError, ValueError):
+        return []
+    return sorted(k for k in {*ours, *theirs} if ours.get(k) != theirs.get(k))
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The default run: compiled for this CPU, none of the variables set."""
+    env = _environment({})
+    sources = _sources()
+    out = _evaluate(tmp_path_factory.mktemp("portable") / "reference", env)
+    return out, _probe(env), sources
+
+
+@pytest.mark.parametrize("extra", list(CASES.values()), ids=list(CASES))
+def test_results_are_byte_identical(extra, reference, tmp_path):
+    if not extra:
+        pytest.skip(
+            f"numpy dispatches none of {' '.join(NPY_FEATURES)} on this CPU"
+            f" (numpy {np.__version__}): nothing to disable"
+        )
+    expected, baseline, sources = reference
+    env = _environment(extra)
+    probed = _probe(env)
+    # A variable this machine ignores proves nothing; one the probe cannot read (None) runs.
+    acting = [
+        v for v in extra if probed[EFFECT[v]] is None or probed[EFFECT[v]] != baseline[EFFECT[v]]
+    ]
+    if not acting:
+        shown = {v: probed[EFFECT[v]] for v in extra}
+        pytest.skip(f"{' '.join(extra)} change nothing on this machine: {shown}")
+
+    before = _sources()
+    got = _evaluate(tmp_path / "run", env)
+    found = _difference(_outputs(got), _outputs(expected))
+    if found is None:
+        return
+
+    name, where = found
+    setting = " ".join(f"{k}={v!r}" for k, v in extra.items())
+    notes = []
+    if not sources == before == _sources():
+        notes.append("trustcli's sources changed while this module ran: rerun first.")
+    inputs = _changed_inputs(got / "results.json", expected / "results.json")
+    if inputs:
+        notes.append(f"input files changed between the runs (results.json inputs: {inputs}).")
+    again = _evaluate(tmp_path / "reference-again", _environment({}))
+    if _difference(_outputs(again), _outputs(expected)) is not None:
+        notes.append(
+            "the reference, run again now, differs from the first reference too: trustcli"
+            " changed during the module, or runs are not reproducible."
+        )
+    compared = ""
+    if name == "results.json":
+        done = subprocess.run(
+            [sys.executable, str(COMPARE), str(got / name), str(expected / name),
+             "--limit", "10"],
+            capture_output=True, text=True, cwd=ROOT, timeout=60,
+        )  # fmt: skip
+        compared = f"\ntools/compare_results.py RESULTS REFERENCE:\n{done.stdout}{done.stderr}"
+    pytest.fail(
+        f"{name} differs under {setting}\n"
+        + "".join(f"NOTE: {note}\n" for note in notes)
+        + f"{where}{compared}",
+        pytrace=False,
+    )
