@@ -107,6 +107,23 @@ def test_a_recorded_path_changes_nothing_else(world):
     assert np.all(np.diff(result.path[:, 0]) >= 0)  # time goes forward
 
 
+def test_a_run_stopped_short_comes_out_as_it_would_have_at_once(world, monkeypatch):
+    """A run that runs out of draws or of room in its log stops and is run again from its
+    start, with more (and with a fresh pymunk space: one it stepped keeps contacts cached):
+    with a few draws and log rows at a time, every run restarts many times, and each comes
+    out byte for byte as with plenty, contacts included."""
+    from trustcli.sim import draws as draws_module
+    from trustcli.sim import engine
+
+    cases = _cases(world, 6, 3, seed=13)
+    plenty = _records(world, cases)
+    monkeypatch.setattr(draws_module, "CHUNK", 8)
+    monkeypatch.setattr(engine, "_DRAWS", 8)
+    monkeypatch.setattr(engine, "_LOG_ROWS", 2)
+    assert _records(world, cases) == plenty
+    assert any('"contact"' in r for r in plenty)
+
+
 def test_the_draws_are_numpys_stream_whatever_the_chunks():
     """The run's uniforms are `Generator.random`'s doubles in order, however they are drawn."""
     ours = draws.Draws(np.random.default_rng(5))

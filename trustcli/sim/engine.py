@@ -241,7 +241,7 @@ class _Run(Physics):
         draws = self.draws
         draws.reserve(_DRAWS)
         start = int(draws.at[0])
-        log_rows, path_rows = 64, 1
+        log_rows, path_rows = _LOG_ROWS, 1
         if self.record_path:
             path_rows = int(self.timing.time_cap_s / self.timing.control_period_s) + 64
         while True:
@@ -256,14 +256,15 @@ class _Run(Physics):
             if needs == 0:
                 needed[key[3:]] = self.space is not None and N[st.STEPS] > 0
                 break
-            if needs == st.NEEDS_SPACE:
+            if needs == st.NEEDS_SPACE or N[st.STEPS] > 0:
+                # A fresh space: one the stopped run has stepped keeps its contacts cached.
                 self.release_space()
                 self._build_space()
-            elif needs == st.NEEDS_DRAWS:
+            if needs == st.NEEDS_DRAWS:
                 draws.at[0] = start
                 draws.reserve(2 * (draws.u.shape[0] - start))
                 start = int(draws.at[0])
-            else:
+            elif needs == st.NEEDS_ROOM:
                 log_rows *= 4
                 path_rows *= 2
         self.release_space()
@@ -313,9 +314,9 @@ class _Run(Physics):
 
 #: What the log calls the classifier's two answers (`state.SAID`).
 _SAID = ("harmless", "dangerous")
-#: Uniforms drawn for a run before it starts (enough for most; one that needs more runs
-#: again with more).
-_DRAWS = 1024
+#: Uniforms drawn for a run before it starts, and rows of its log (enough for most; a run
+#: that needs more runs again with more).
+_DRAWS, _LOG_ROWS = 1024, 64
 
 
 def simulate_run(
