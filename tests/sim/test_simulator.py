@@ -232,3 +232,17 @@ def test_the_lent_static_shapes_step_as_new_ones(world):
         engine.execute = original
     assert world._arrays[key].lent is False
     assert [record(r) for r in range(4)] == first
+
+
+def test_a_remade_operator_model_is_never_taken_for_an_old_one(world):
+    """What a run reads of its operator is kept between runs, by the model's fields: a model
+    made anew (CPython may give it a freed one's id) gets its own probabilities."""
+    b = behavior(world, speed=8.0, padding=0.1)
+    base = world.operator("speed-focused")
+    records = []
+    for p in (1.0, 0.0, 1.0, 0.0):
+        model = replace(base, p_late=p, p_missed=p, p_misclassified=p, p_contact=p)
+        records.append(json.dumps(simulate_run(world, b, model, run_generator(3, 1)).record()))
+        del model
+    assert records[0] == records[2] and records[1] == records[3]
+    assert records[0] != records[1]

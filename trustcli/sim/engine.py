@@ -213,7 +213,9 @@ class _Run(Physics):
         it asked for, when it stopped short (its space, more draws, more room in the log);
         a run is a function of its draws, so it comes out as it would have at once."""
         patrol = self.patrol
-        key = ("run inputs", id(self.operator), physics.PERSISTENCE, self.cap, self.padding,
+        # By the operator's fields, not its id: a model made anew (a `dataclasses.replace`)
+        # may get a freed one's id.
+        key = ("run inputs", repr(self.operator), physics.PERSISTENCE, self.cap, self.padding,
                self.scan_time, self.scan_distance, self.record_path)  # fmt: skip
         made = patrol._arrays.get(key)
         if made is None:  # the same for every run of this behavior and operator
