@@ -6,11 +6,14 @@ A run is assembled from its parts, each in its own module with the kernels that 
 log) and `physics` (pymunk near contacts, and the geometry that keeps it away otherwise).
 docs/simulator.md describes the model.
 
+A run is one call of the compiled `mission.execute` over the arrays of `state`; `_Run`
+builds them and `RunResult` reads them (docs/simulator.md, "The engine: one compiled run").
 Time is stepped only when something can happen that needs it (`motion`); while the robot
 stands and scans, time jumps by the scan time.
 
-Every random draw comes from the run's generator, in a fixed order, so a run is a function of
-(scenario, behavior, operator, seed).
+Every random draw comes from the run's stream of uniforms (`draws`), drawn from its
+generator in a fixed order, so a run is a function of (scenario, behavior, operator, seed),
+the same on every machine.
 """
 
 from __future__ import annotations
