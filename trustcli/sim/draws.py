@@ -59,10 +59,6 @@ class Draws:
         self.at[0] = at + 2
         return normal_pair(float(self.u[at]), float(self.u[at + 1]))
 
-    def index(self, count: int) -> int:
-        """A uniformly random index below `count`."""
-        return choose(self.uniform(), count)
-
 
 @kernel
 def choose(u, count):

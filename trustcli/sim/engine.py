@@ -167,6 +167,15 @@ class _Run(Physics):
         #: The run's random numbers: every draw of the run, in order (`draws.Draws`).
         self.draws = Draws(rng)
         self.objects = place_objects(patrol, self.draws)
+        #: The objects as the kernels read them (`state.OBJ_*`).
+        self.object_rows = np.array(
+            [
+                (*o.position, o.appearance.visibility, o.appearance.radius_m, o.dangerous,
+                 o.appearance.trace, o.appearance.clutter)
+                for o in self.objects
+            ],
+            dtype=float,
+        ).reshape(-1, 7)  # fmt: skip
         self._init_physics()
 
     def _constants(self) -> tuple[np.ndarray, np.ndarray]:
@@ -227,14 +236,7 @@ class _Run(Physics):
             statics = patrol.planner_for(DETOUR_MARGIN_M).obstacles.packed
             made = patrol._arrays[key] = (controller, constants, operator, statics)
         controller, constants, operator, statics = made
-        objects = np.array(
-            [
-                (*o.position, o.appearance.visibility, o.appearance.radius_m, o.dangerous,
-                 o.appearance.trace, o.appearance.clutter)
-                for o in self.objects
-            ],
-            dtype=float,
-        ).reshape(-1, 7)  # fmt: skip
+        objects = self.object_rows
         world = (self.ground, self.rects, self.circles, self.walls)
         run = (controller, constants, world, self.planner.kernel_args(), statics,
                patrol.obstacle_arrays(), operator, objects)  # fmt: skip

@@ -14,17 +14,10 @@ from trustcli.sim import state as st
 from trustcli.sim.arith import exp, hypot, normal_pair
 from trustcli.sim.compiled import kernel
 from trustcli.sim.operator import E_DETECTED, E_MISSED, REASON_MISSED, draw, log, watch
+from trustcli.sim.world import detection_rate
 
 #: What a camera update stops at an object for (`camera`).
 DETECTED, PASSED = 1, 2
-
-
-@kernel
-def detection_rate(rate_per_s, visibility, speed, blur_speed):
-    """λ [1/s]: the hazard of detecting an object of `visibility` in range while moving at
-    `speed` [m/s]. Motion blur halves the rate every blur_speed·ln 2 m/s, so a fast robot
-    both spends less time near each object and sees it less well while it does."""
-    return rate_per_s * visibility * exp(-speed / blur_speed)
 
 
 @kernel
@@ -98,7 +91,6 @@ def seen(i, kind, distance, run, mut, u, at):
     operator = run[6]
     S, N, marks, queue, log_i, log_f = mut[0], mut[1], mut[2], mut[5], mut[6], mut[7]
     if kind == DETECTED:
-        marks[i, st.DETECTED] = 1
         queue[N[st.NUM_QUEUED]] = i
         N[st.NUM_QUEUED] += 1
         locate(i, run, mut, u, at)

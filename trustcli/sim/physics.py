@@ -274,10 +274,10 @@ class Physics:
 
     def _init_physics(self) -> None:
         self.rects, static_circles, self.walls, self.ground = self.patrol.shape_arrays()
-        objects = np.array(
-            [(*o.position, o.appearance.radius_m) for o in self.objects], dtype=float
-        ).reshape(-1, 3)
-        self.circles = np.concatenate((static_circles, objects))
+        rows = self.object_rows
+        self.circles = np.concatenate(
+            (static_circles, rows[:, [st.OBJ_X, st.OBJ_Y, st.OBJ_RADIUS]])
+        )
         self.space = None
         self.lent = None
         #: [has a space, its cpSpace, the robot's cpBody], for the kernels.
@@ -316,6 +316,7 @@ class Physics:
         for lent_shape in lent.shapes:
             _cp.cpSpaceAddShape(cp_space, lent_shape._shape)
         _cp.cpSpaceAddShape(cp_space, shape._shape)
+        # Kept: added by Chipmunk's call, the space holds no Python reference to it.
         self.robot_shape = shape
         contacts = self.contacts
 

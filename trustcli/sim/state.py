@@ -40,10 +40,10 @@ NEEDS_SPACE, NEEDS_DRAWS, NEEDS_ROOM = 1, 2, 3
 # Per object (rows of `objects`): (x, y, visibility, radius, dangerous, trace, clutter).
 OBJ_X, OBJ_Y, OBJ_VISIBILITY, OBJ_RADIUS, OBJ_DANGEROUS, OBJ_TRACE, OBJ_CLUTTER = range(7)
 # Per object (rows of `marks`, int64): what the camera saw (0 unnoticed, 1 unnoticed in range,
-# 2 detected or missed), whether detected, missed, located again on the way (refined), what
-# it was called (-1 not yet, 0 harmless, 1 dangerous), whether located at all.
-SENSING, DETECTED, MISSED, REFINED, SAID, LOCATED = range(6)
-MARKS = 6
+# 2 detected or missed), whether missed, located again on the way (refined), what it was
+# called (-1 not yet, 0 harmless, 1 dangerous), whether located at all.
+SENSING, MISSED, REFINED, SAID, LOCATED = range(5)
+MARKS = 5
 
 
 def fresh(objects: int) -> tuple[np.ndarray, ...]:

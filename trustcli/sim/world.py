@@ -112,7 +112,7 @@ class Sensor:
         Motion blur halves the rate every blur_speed·ln 2 m/s, so a fast robot both spends
         less time near each object and sees it less well while it does.
         """
-        return self.detection_rate_per_s * visibility * exp(-speed / self.blur_speed_mps)
+        return detection_rate(self.detection_rate_per_s, visibility, speed, self.blur_speed_mps)
 
 
 @dataclass(frozen=True, slots=True)
@@ -307,6 +307,12 @@ class Patrol:
         shapes, boxes = self.obstacle_arrays()
         x, y = float(point[0]), float(point[1])
         return nearer_than_kernel(x, y, margin, inclusive, shapes, boxes)
+
+
+@kernel
+def detection_rate(rate_per_s, visibility, speed, blur_speed):
+    """`Sensor.detection_rate` [1/s] of an object of `visibility` at `speed` [m/s]."""
+    return rate_per_s * visibility * exp(-speed / blur_speed)
 
 
 @kernel
