@@ -673,12 +673,12 @@ def adapt(
         return
     if case_base is None or evaluated is None:
         raise InputError("give --case-base and --evaluated (or --learn)", source="trust adapt")
+    from trustcli.files.events import retrieval_data
     from trustcli.files.load import (
         behavior_data,
         load_case_base,
         load_evaluated_pairs,
     )
-    from trustcli.sim.session import retrieval_data
 
     world = scenario_from(scenario)
     base = load_case_base(shipped(case_base), world)

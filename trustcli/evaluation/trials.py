@@ -22,12 +22,12 @@ from typing import Any
 
 import numpy as np
 
+from trustcli.core.agent import SessionSettings, TrustGuidedAgent
 from trustcli.core.behavior import relationship
-from trustcli.core.cases import EvaluatedPair
 from trustcli.core.context import explain_in_context
 from trustcli.core.explanation import find_explanation
 from trustcli.core.metrics import score
-from trustcli.core.trust import TRUSTWORTHY, UNDECIDED, Command
+from trustcli.core.trust import TRUSTWORTHY, UNDECIDED, UNTRUSTWORTHY
 from trustcli.errors import InputError
 from trustcli.evaluation.experiment import (
     CEILING,
@@ -37,6 +37,7 @@ from trustcli.evaluation.experiment import (
     load_experiment,
 )
 from trustcli.sim.engine import simulate_run
+from trustcli.sim.session import observation
 
 TRUSTWORTHY_TRIAL, UNTRUSTWORTHY_TRIAL, UNDECIDED_TRIAL = (
     "trustworthy",
@@ -57,39 +58,40 @@ def simulate_trial(
     operators = experiment.spec.operators
     operator = operators[k % len(operators)]
     model = patrol.operator(operator)
-    agent = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(repetition, k, 1)))
-    b_init = patrol.scenario.space.random_behavior(agent)
-    trust = experiment.trust
-    commands: list[Command] = []
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(repetition, k, 1)))
+    b_init = patrol.scenario.space.random_behavior(rng)
+    # One behavior until a threshold (or max_runs undecided), then at most one adaptation,
+    # with the operator's feedback logged for scoring and never given to the agent.
+    settings = SessionSettings(
+        trust=experiment.trust, feedback_rate=None, max_commands=experiment.spec.max_runs
+    )
+    agent = TrustGuidedAgent(experiment.case_base, settings, rng, b_init)
     feedback: list[str] = []
-    time_s = 0.0
-    verdict = UNDECIDED
-    while verdict == UNDECIDED and len(commands) < experiment.spec.max_runs:
-        rng = np.random.default_rng(
-            np.random.SeedSequence(seed, spawn_key=(repetition, k, 0, len(commands)))
+    while True:
+        n = len(agent.commands)
+        run_rng = np.random.default_rng(
+            np.random.SeedSequence(seed, spawn_key=(repetition, k, 0, n))
         )
-        run = simulate_run(patrol, b_init, model, rng, run=len(commands), seed=seed)
-        time_s += run.duration_s
-        reason = run.interruption.reason if run.interruption else run.failure
-        commands.append(Command(run.outcome, reason))
+        run = simulate_run(patrol, b_init, model, run_rng, run=n, seed=seed)
         if run.interruption is not None:
             feedback.append(run.interruption.category)
-        verdict = trust.verdict(trust.estimate(commands))
+        step = agent.observe(observation(run))
+        if step.verdict != UNDECIDED or step.capped:
+            break
     result: dict[str, Any] = {
         "repetition": repetition,
         "trial": k,
         "operator": operator,
         "initial": b_init.as_dict(),
-        "runs": len(commands),
-        "time_s": round(time_s, 3),
+        "runs": step.commands,
+        "time_s": round(step.adaptation.pair.time_s if step.adaptation else agent.time_under, 3),
         "feedback": feedback,
     }
-    if verdict != "untrustworthy":
-        result["outcome"] = TRUSTWORTHY_TRIAL if verdict == TRUSTWORTHY else UNDECIDED_TRIAL
+    if step.verdict != UNTRUSTWORTHY:
+        result["outcome"] = TRUSTWORTHY_TRIAL if step.verdict == TRUSTWORTHY else UNDECIDED_TRIAL
         return result, b_init, None
     result["outcome"] = UNTRUSTWORTHY_TRIAL
-    past = [EvaluatedPair(b_init, time_s, len(commands))]
-    retrieval = experiment.case_base.retrieve(past, [b_init], agent)
+    retrieval = step.adaptation.retrieval
     b_adapt = retrieval.proposed
     result["adapted"] = b_adapt.as_dict()
     result["case"] = None if retrieval.used is None else retrieval.used.index

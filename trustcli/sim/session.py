@@ -12,6 +12,10 @@ given (probability `feedback_rate`), is looked up in a feedback base at once: th
 relationship with the highest count for it says which way to move each component, and the
 agent moves `step` values that way, before the trust estimate reaches a threshold.
 
+Each step after a run is the agent's (`trustcli.core.agent.TrustGuidedAgent.observe`), and
+each event is built by `trustcli.files.events`: the study's sessions with people take the
+same step and log the same events.
+
 Random streams: session s of a campaign seeded S runs command r with the generator of
 SeedSequence(S, spawn_key=(s, 0, r)) and makes its own decisions (initial behavior,
 retrieval ties, the fallback search, whether feedback is given, explanation ties) with
@@ -27,16 +31,27 @@ from typing import Any
 
 import numpy as np
 
+from trustcli.core.agent import Observation, SessionSettings, TrustGuidedAgent
 from trustcli.core.behavior import Behavior
-from trustcli.core.cases import Case, CaseBase, EvaluatedPair, Retrieval
-from trustcli.core.explanation import find_explanation
-from trustcli.core.feedback import FeedbackBase
-from trustcli.core.trust import TRUSTWORTHY, UNTRUSTWORTHY, Command, InverseTrust
+from trustcli.core.cases import Case, CaseBase, EvaluatedPair
 from trustcli.errors import InputError
-from trustcli.sim.engine import simulate_run
+from trustcli.files.events import SCHEMA_VERSION, event, pair_data, session_end_data, step_events
+from trustcli.sim.engine import RunResult, simulate_run
 from trustcli.sim.world import Patrol
 
-SCHEMA_VERSION = 1
+__all__ = [
+    "GAVE_UP",
+    "LEARNING",
+    "SCHEMA_VERSION",
+    "TRUSTWORTHY_END",
+    "SessionResult",
+    "SessionSettings",
+    "learn_case_base",
+    "observation",
+    "run_session",
+    "session_generators",
+]
+
 TRUSTWORTHY_END, GAVE_UP = "trustworthy", "gave-up"
 
 
@@ -74,79 +89,15 @@ class SessionResult:
         return Case(self.past, self.final, self.operator)
 
 
-@dataclass(frozen=True)
-class SessionSettings:
-    """How the agent runs a session.
-
-    Attributes:
-        trust: the inverse trust estimate and its thresholds.
-        max_behaviors: give up after evaluating this many behaviors without a trustworthy one.
-        time_weight: the weight of the time term in the similarity of evaluated pairs.
-        fallback: the search used when no case is usable.
-        feedback_rate: the probability that the operator's feedback on an interruption is
-            given to the agent (logged as given), else only logged as not given.
-        explain_with: a feedback base to explain each adaptation with, or None.
-        selector: the selectFeedback variant for those explanations.
-        use_feedback: a feedback base to adapt to explicit feedback with, or None.
-        step: how many values each component moves on explicit feedback.
-        max_commands: give the session up when one behavior has run this many commands
-            without reaching either threshold (thresholds it cannot reach would otherwise
-            run it forever).
-    """
-
-    trust: InverseTrust = field(default_factory=InverseTrust)
-    max_behaviors: int = 30
-    time_weight: float = 1.0
-    fallback: str = "random-unevaluated"
-    feedback_rate: float = 1.0
-    explain_with: FeedbackBase | None = None
-    selector: str = "highest-count"
-    use_feedback: FeedbackBase | None = None
-    step: int = 2
-    max_commands: int = 200
-
-
-def _event(session: int, event: str, **data: Any) -> dict[str, Any]:
-    return {
-        "kind": "session-event",
-        "schema_version": SCHEMA_VERSION,
-        "session": session,
-        "event": event,
-        **data,
-    }
-
-
-def retrieval_data(retrieval: Retrieval, shown: int = 3) -> dict[str, Any]:
-    """The retrieval record as logged (the best few cases with their similarities)."""
-
-    def ranked(r):
-        return {
-            "case": r.index,
-            "similarity": round(r.similarity, 6),
-            "per_pair": [round(v, 6) for v in r.per_pair],
-            "per_component": list(r.per_component),
-            "usable": r.usable,
-        }
-
-    return {
-        "considered": retrieval.considered,
-        "fallback": retrieval.fallback,
-        "used": None if retrieval.used is None else ranked(retrieval.used),
-        "tied": retrieval.tied,
-        "ranked": [ranked(r) for r in retrieval.ranked[:shown]],
-        "proposed": retrieval.proposed.as_dict(),
-    }
-
-
-def explicit_step(behavior: Behavior, r: str, step: int) -> Behavior:
-    """`behavior` moved `step` values up each component R says rose and down each it says
-    fell, within each value set."""
-    space = behavior.space
-    moved = []
-    for index, symbol, component in zip(behavior.indices, r, space.components):
-        delta = step if symbol == "<" else -step if symbol == ">" else 0
-        moved.append(min(max(index + delta, 0), len(component.values) - 1))
-    return space.from_indices(moved)
+def observation(run: RunResult) -> Observation:
+    """What the agent is told of a simulated run: how it ended, its time, the feedback."""
+    i = run.interruption
+    return Observation(
+        run.outcome,
+        i.reason if i is not None else run.failure,
+        run.duration_s,
+        None if i is None else (i.category, i.phrase),
+    )
 
 
 def run_session(
@@ -163,167 +114,45 @@ def run_session(
     """One trust-guided session: from `initial` (random if None) until a trustworthy
     behavior is found or `settings.max_behaviors` have been evaluated."""
     model = patrol.operator(operator)
-    run_rng, agent = session_generators(seed, session)
-    space = patrol.scenario.space
-    current = initial if initial is not None else space.random_behavior(agent)
-    trust = settings.trust
+    run_rng, rng = session_generators(seed, session)
+    scenario = patrol.scenario
+    current = initial if initial is not None else scenario.space.random_behavior(rng)
+    agent = TrustGuidedAgent(case_base, settings, rng, current)
     result = SessionResult(session, operator, current, GAVE_UP, None, (), 0)
     log = result.events
     log.append(
-        _event(session, "session-start", operator=operator, seed=seed, initial=current.as_dict())
+        event(session, "session-start", operator=operator, seed=seed, initial=current.as_dict())
     )
-    past: list[EvaluatedPair] = []
-    evaluated: list[Behavior] = [current]
-    commands: list[Command] = []
-    time_under = 0.0
-
-    def leave() -> EvaluatedPair:
-        pair = EvaluatedPair(current, time_under, len(commands))
-        past.append(pair)
-        return pair
-
     while True:
-        run = simulate_run(patrol, current, model, run_rng(result.runs), run=result.runs, seed=seed)
+        run = simulate_run(
+            patrol, agent.current, model, run_rng(result.runs), run=result.runs, seed=seed
+        )
         result.runs += 1
         if on_run is not None:
             on_run()
-        time_under += run.duration_s
-        commands.append(
-            Command(run.outcome, run.interruption.reason if run.interruption else run.failure)
-        )
-        estimate = trust.estimate(commands)
-        verdict = trust.verdict(estimate)
+        step = agent.observe(observation(run))
         record = run.record()
         del record["kind"], record["schema_version"]
-        given = None
-        if run.interruption is not None:
-            given = bool(agent.random() < settings.feedback_rate)
-        log.append(
-            _event(
-                session,
-                "run",
-                behavior_number=len(evaluated),
-                record=record,
-                trust=estimate,
-                verdict=verdict,
-                feedback_given=given,
-            )
-        )
-
-        if verdict == TRUSTWORTHY:
-            result.outcome, result.final = TRUSTWORTHY_END, current
-            log.append(
-                _event(
-                    session,
-                    "trustworthy",
-                    behavior=current.as_dict(),
-                    trust=estimate,
-                    commands=len(commands),
-                )
-            )
+        for name, data in step_events(step, record, scenario):
+            log.append(event(session, name, **data))
+        if step.verdict == "trustworthy":
+            result.outcome, result.final = TRUSTWORTHY_END, step.behavior
+        result.capped = step.capped
+        if step.ends:
             break
-        adapted_to = None
-        if verdict == UNTRUSTWORTHY:
-            pair = leave()
-            retrieval = case_base.retrieve(
-                past, evaluated, agent, time_weight=settings.time_weight, fallback=settings.fallback
-            )
-            adapted_to = retrieval.proposed
-            entry = {
-                "from": current.as_dict(),
-                "to": adapted_to.as_dict(),
-                "evaluated_pair": {
-                    "behavior": current.as_dict(),
-                    "time_s": round(pair.time_s, 3),
-                    "commands": pair.commands,
-                },
-                "retrieval": retrieval_data(retrieval),
-            }
-            if settings.explain_with is not None:
-                from trustcli.files.load import explanation_data
 
-                explanation = find_explanation(
-                    current, adapted_to, settings.explain_with, settings.selector, agent
-                )
-                entry["explanation"] = explanation_data(explanation, patrol.scenario)
-            log.append(_event(session, "adapted", **entry))
-        elif given and settings.use_feedback is not None:
-            adapted_to = _explicit(current, run.interruption, settings, agent, evaluated)
-            if adapted_to is not None:
-                pair = leave()
-                target, fr = adapted_to
-                log.append(
-                    _event(
-                        session,
-                        "explicit-adaptation",
-                        feedback={
-                            "category": run.interruption.category,
-                            "phrase": run.interruption.phrase,
-                        },
-                        relationship=fr.relationship,
-                        count=fr.count,
-                        matched=fr.feedback,
-                        step=settings.step,
-                        **{"from": current.as_dict(), "to": target.as_dict()},
-                        evaluated_pair={
-                            "behavior": current.as_dict(),
-                            "time_s": round(pair.time_s, 3),
-                            "commands": pair.commands,
-                        },
-                    )
-                )
-                adapted_to = target
-        if adapted_to is None and len(commands) >= settings.max_commands:
-            result.capped = True
-            break
-        if adapted_to is not None:
-            if len(evaluated) >= settings.max_behaviors:
-                break
-            current = adapted_to
-            evaluated.append(current)
-            commands, time_under = [], 0.0
-
-    result.past = tuple(past)
-    case = result.case
-    log.append(
-        _event(
-            session,
-            "session-end",
-            outcome=result.outcome,
-            runs=result.runs,
-            behaviors=len(evaluated),
-            final=None if result.final is None else result.final.as_dict(),
-            past=[
-                {
-                    "behavior": e.behavior.as_dict(),
-                    "time_s": round(e.time_s, 3),
-                    "commands": e.commands,
-                }
-                for e in result.past
-            ],
-            case=case is not None,
-            **({"capped_at_commands": settings.max_commands} if result.capped else {}),
-        )
+    result.past = tuple(agent.past)
+    end = session_end_data(
+        result.outcome,
+        result.runs,
+        len(agent.evaluated),
+        None if result.final is None else result.final.as_dict(),
+        (pair_data(e) for e in result.past),
     )
+    if result.capped:
+        end["capped_at_commands"] = settings.max_commands
+    log.append(event(session, "session-end", **end))
     return result
-
-
-def _explicit(current, interruption, settings, agent, evaluated):
-    """(behavior, FR) for explicit feedback, or None when the base has nothing to say or the
-    step would not change the behavior."""
-    base = settings.use_feedback
-    matches = [fr for fr in base if fr.feedback == interruption.phrase]
-    if not matches:  # a phrase the base never heard: fall back to its type
-        matches = [fr for fr in base if fr.category == interruption.category]
-    if not matches:
-        return None
-    best = max(fr.count for fr in matches)
-    tied = [fr for fr in matches if fr.count == best]
-    fr = tied[0] if len(tied) == 1 else tied[int(agent.integers(len(tied)))]
-    target = explicit_step(current, fr.relationship, settings.step)
-    if target == current:
-        return None
-    return target, fr
 
 
 #: How a learning session adapts: by the fallback search alone (the paper's "Patrol Random":

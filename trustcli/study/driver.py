@@ -27,13 +27,13 @@ from typing import Any
 import numpy as np
 
 from trustcli import __version__
+from trustcli.core.agent import Observation, SessionSettings, TrustGuidedAgent
 from trustcli.core.behavior import Behavior
 from trustcli.core.cases import EvaluatedPair
-from trustcli.core.explanation import find_explanation
-from trustcli.core.trust import TRUSTWORTHY, UNTRUSTWORTHY, Command
+from trustcli.core.trust import TRUSTWORTHY, Command
 from trustcli.errors import InputError
-from trustcli.files.load import explanation_data
-from trustcli.sim.session import SCHEMA_VERSION, retrieval_data, session_generators
+from trustcli.files.events import event, session_end_data, step_events
+from trustcli.sim.session import session_generators
 from trustcli.study.live import MAIN, PRACTICE, LiveRun, cut_record, precompute, watched_record
 from trustcli.study.spec import Item, Study, silent
 from trustcli.study.store import ANSWER, EVENT, STUDY, Store
@@ -76,14 +76,6 @@ def code_version() -> str:
     for path in sorted(root.rglob("*.py")):
         digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes())
     return f"{__version__}+{digest.hexdigest()[:12]}"
-
-
-def _pair(pair: EvaluatedPair) -> dict[str, Any]:
-    return {
-        "behavior": pair.behavior.as_dict(),
-        "time_s": round(pair.time_s, 3),
-        "commands": pair.commands,
-    }
 
 
 def _ordered(record: dict[str, Any], by: str) -> dict[str, Any]:
@@ -247,14 +239,8 @@ class Driver:
             )
         )
 
-    def _event(self, state: dict, event: str, **data: Any) -> dict[str, Any]:
-        return {
-            "kind": "session-event",
-            "schema_version": SCHEMA_VERSION,
-            "session": state["number"],
-            "event": event,
-            **data,
-        }
+    def _event(self, state: dict, name: str, **data: Any) -> dict[str, Any]:
+        return event(state["number"], name, **data)
 
     # ---- runs ------------------------------------------------------------------------------
     def run_id(self, state: dict) -> str | None:
@@ -377,97 +363,80 @@ class Driver:
         return record
 
     def _step(self, state: dict, record: dict, duration_s: float, logged: list) -> None:
-        """After a main run: trust, and at τ_U adapt and explain; as run_session does."""
+        """After a main run: the agent's trust-guided step (`TrustGuidedAgent.observe`, as
+        in `run_session`), restored from the session's state and saved back into it."""
         study = self.study
-        agent = np.random.default_rng()
-        agent.bit_generator.state = state["agent"]
-        current = self._behavior(state["behavior"])
-        state["runs"] += 1
-        state["watched_s"] = 0.0
-        state["time_under"] += duration_s
-        interruption = record.get("interruption")
-        state["commands"].append(
-            [record["outcome"], interruption["reason"] if interruption else record.get("failure")]
+        condition = study.condition(state["condition"])
+        rng = np.random.default_rng()
+        rng.bit_generator.state = state["agent"]
+        settings = SessionSettings(
+            trust=study.trust,
+            max_behaviors=study.spec.length.max_behaviors,
+            # A person's feedback always reaches the log (the rate `trust adapt --learn`
+            # draws against, here 1).
+            feedback_rate=1.0,
+            explain_with=condition.feedback_base,
+            selector=condition.selector,
+            max_commands=None,
         )
-        commands = [Command(o, r) for o, r in state["commands"]]
-        estimate = study.trust.estimate(commands)
-        verdict = study.trust.verdict(estimate)
-        state["trust"] = estimate
-        given = None
-        if interruption is not None:
-            # The draw `trust adapt --learn` makes for its feedback rate, here 1: a human's
-            # feedback always reaches the log; drawn so the agent's stream stays the same.
-            given = bool(agent.random() < 1.0)
-        body = {k: v for k, v in record.items() if k not in ("kind", "schema_version")}
-        logged.append(
-            (
-                EVENT,
-                self._event(
-                    state,
-                    "run",
-                    behavior_number=len(state["evaluated"]),
-                    record=body,
-                    trust=estimate,
-                    verdict=verdict,
-                    feedback_given=given,
-                ),
+        agent = TrustGuidedAgent(
+            condition.case_base,
+            settings,
+            rng,
+            self._behavior(state["behavior"]),
+            past=[EvaluatedPair(self._behavior(b), t, c) for b, t, c in state["past"]],
+            evaluated=[self._behavior(b) for b in state["evaluated"]],
+            commands=[Command(o, r) for o, r in state["commands"]],
+            time_under=state["time_under"],
+        )
+        interruption = record.get("interruption")
+        step = agent.observe(
+            Observation(
+                record["outcome"],
+                interruption["reason"] if interruption else record.get("failure"),
+                duration_s,
+                None
+                if interruption is None
+                else (interruption["feedback"]["category"], interruption["feedback"]["phrase"]),
             )
         )
+        state["runs"] += 1
+        state["watched_s"] = 0.0
+        state["trust"] = step.estimate
+        body = {k: v for k, v in record.items() if k not in ("kind", "schema_version")}
         queue: list[str] = []
         if study.questionnaires["per_run"]:
             queue.append("per_run")
-        if verdict == TRUSTWORTHY:
-            logged.append(
-                (
-                    EVENT,
-                    self._event(
-                        state,
-                        "trustworthy",
-                        behavior=current.as_dict(),
-                        trust=estimate,
-                        commands=len(commands),
-                    ),
-                )
-            )
+        for name, data in step_events(step, body, study.patrol.scenario):
+            if name == "adapted":
+                data["shown"] = condition.explanations
+            logged.append((EVENT, self._event(state, name, **data)))
+        if step.verdict == TRUSTWORTHY:
             if study.spec.length.end_when_trustworthy:
                 state["end"] = TRUSTWORTHY_END
-                state["final"] = current.as_dict()
+                state["final"] = step.behavior.as_dict()
             else:
-                state.update(commands=[], time_under=0.0)
-        elif verdict == UNTRUSTWORTHY:
-            condition = study.condition(state["condition"])
-            pair = EvaluatedPair(current, state["time_under"], len(commands))
-            state["past"].append([current.as_dict(), state["time_under"], len(commands)])
-            past = [EvaluatedPair(self._behavior(b), t, c) for b, t, c in state["past"]]
-            evaluated = [self._behavior(b) for b in state["evaluated"]]
-            retrieval = condition.case_base.retrieve(past, evaluated, agent)
-            proposed = retrieval.proposed
-            explanation = find_explanation(
-                current, proposed, condition.feedback_base, condition.selector, agent
-            )
-            entry = {
-                "from": current.as_dict(),
-                "to": proposed.as_dict(),
-                "evaluated_pair": _pair(pair),
-                "retrieval": retrieval_data(retrieval),
-                "explanation": explanation_data(explanation, study.patrol.scenario),
-                "shown": condition.explanations,
-            }
-            logged.append((EVENT, self._event(state, "adapted", **entry)))
-            if len(state["evaluated"]) >= study.spec.length.max_behaviors:
+                agent.restart()
+        elif step.adaptation is not None:
+            explanation = step.adaptation.explanation
+            if step.gave_up:
                 state["end"] = GAVE_UP
-            else:
-                state.update(behavior=proposed.as_dict(), commands=[], time_under=0.0)
-                state["evaluated"].append(proposed.as_dict())
             state["pending"] = {
-                "from": current.as_dict(),
-                "to": proposed.as_dict(),
+                "from": step.behavior.as_dict(),
+                "to": step.adaptation.to.as_dict(),
                 "sentence": explanation.sentence if condition.explanations else None,
                 "expected": explanation.expected_category,
                 "run": state["runs"] - 1,
             }
             queue.append(ADAPTATION)
-        state["agent"] = agent.bit_generator.state
+        state.update(
+            behavior=agent.current.as_dict(),
+            evaluated=[b.as_dict() for b in agent.evaluated],
+            past=[[e.behavior.as_dict(), e.time_s, e.commands] for e in agent.past],
+            commands=[[c.outcome, c.reason] for c in agent.commands],
+            time_under=agent.time_under,
+            agent=rng.bit_generator.state,
+        )
         if state["end"] is None:
             length = study.spec.length
             minutes = (time.time() - state["main_started"]) / 60
@@ -479,18 +448,11 @@ class Driver:
         self._advance(state)
 
     def _end_event(self, state: dict) -> dict[str, Any]:
-        final = state.get("final")
         past = [{"behavior": b, "time_s": round(t, 3), "commands": c} for b, t, c in state["past"]]
-        return self._event(
-            state,
-            "session-end",
-            outcome=state["end"],
-            runs=state["runs"],
-            behaviors=len(state["evaluated"]),
-            final=final,
-            past=past,
-            case=final is not None and bool(past),
+        end = session_end_data(
+            state["end"], state["runs"], len(state["evaluated"]), state.get("final"), past
         )
+        return self._event(state, "session-end", **end)
 
     def _advance(self, state: dict) -> None:
         """To the next page: the queued forms, then the next run or the final questionnaire."""

@@ -1,0 +1,97 @@
+"""The one trust-guided step (`TrustGuidedAgent.observe`), without a simulator."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tests.conftest import ROOT
+from trustcli.core.agent import (
+    Adaptation,
+    ExplicitAdaptation,
+    Observation,
+    SessionSettings,
+    TrustGuidedAgent,
+)
+from trustcli.core.trust import InverseTrust
+from trustcli.files.events import step_events
+from trustcli.files.load import load_case_base, load_feedback_base
+
+DONE = Observation("completed", None, 30.0)
+HALT = Observation("interrupted", "too-slow", 12.5, ("speed", "speed up"))
+START = "speed=1.0,padding=0.5,scan_time=2.0,scan_distance=1.0"
+
+
+def agent(patrol, settings: SessionSettings, seed: int = 1) -> TrustGuidedAgent:
+    base = load_case_base(ROOT / "casebases" / "patrol-random.yaml", patrol)
+    current = patrol.space.parse_inline(START)
+    return TrustGuidedAgent(base, settings, np.random.default_rng(seed), current)
+
+
+def test_tau_u_leaves_e_past_retrieves_and_explains(patrol, expert):
+    a = agent(patrol, SessionSettings(explain_with=expert))
+    start = a.current
+    steps = [a.observe(HALT) for _ in range(5)]
+    assert [s.verdict for s in steps] == ["undecided"] * 4 + ["untrustworthy"]
+    assert [s.estimate for s in steps] == [-1.0, -2.0, -3.0, -4.0, -5.0]
+    last = steps[-1]
+    assert isinstance(last.adaptation, Adaptation) and not last.ends
+    # E = ⟨B, t⟩: the behavior left, the time its five commands took, and how many.
+    pair = last.adaptation.pair
+    assert (pair.behavior, pair.time_s, pair.commands) == (start, 62.5, 5)
+    assert a.past == [pair] and a.evaluated == [start, last.adaptation.to]
+    assert a.current == last.adaptation.to != start
+    assert a.commands == [] and a.time_under == 0.0
+    assert last.adaptation.explanation.sentence.startswith("I adapted")
+    names = [name for name, _ in step_events(last, {}, patrol)]
+    assert names == ["run", "adapted"]
+
+
+def test_tau_t_ends_the_session_on_b(patrol):
+    a = agent(patrol, SessionSettings())
+    steps = [a.observe(DONE) for _ in range(5)]
+    assert steps[-1].verdict == "trustworthy" and steps[-1].ends
+    assert all(s.adaptation is None for s in steps) and a.past == []
+    assert [name for name, _ in step_events(steps[-1], {}, patrol)] == ["run", "trustworthy"]
+
+
+def test_the_agent_gives_up_after_max_behaviors_and_stays_with_b(patrol):
+    a = agent(patrol, SessionSettings(max_behaviors=1))
+    start = a.current
+    step = [a.observe(HALT) for _ in range(5)][-1]
+    assert step.adaptation is not None and step.gave_up and step.ends
+    assert a.current == start and a.evaluated == [start]
+
+
+def test_a_behavior_that_never_decides_is_capped(patrol):
+    a = agent(patrol, SessionSettings(max_commands=6))
+    steps = [a.observe(o) for o in (DONE, HALT) * 3]
+    assert [s.capped for s in steps] == [False] * 5 + [True]
+    assert steps[-1].verdict == "undecided" and steps[-1].ends
+
+
+def test_feedback_rate_none_draws_nothing_and_gives_nothing(patrol):
+    a = agent(patrol, SessionSettings(feedback_rate=None))
+    before = a.rng.bit_generator.state
+    step = a.observe(HALT)
+    assert step.feedback_given is None and a.rng.bit_generator.state == before
+    b = agent(patrol, SessionSettings(feedback_rate=1.0))
+    assert b.observe(HALT).feedback_given is True
+    assert b.rng.bit_generator.state != before
+
+
+def test_explicit_feedback_moves_b_at_once(patrol):
+    learned = load_feedback_base(ROOT / "casebases" / "learned-feedback.yaml", patrol)
+    a = agent(patrol, SessionSettings(use_feedback=learned, step=2))
+    start = a.current
+    step = a.observe(HALT)
+    assert step.verdict == "undecided" and isinstance(step.adaptation, ExplicitAdaptation)
+    assert step.adaptation.fr.category == "speed" and a.current != start
+    assert a.past[0].behavior == start and a.past[0].commands == 1
+    names = [name for name, _ in step_events(step, {}, patrol)]
+    assert names == ["run", "explicit-adaptation"]
+
+
+def test_the_weights_are_the_estimates(patrol):
+    trust = InverseTrust(weights="per-reason", reason_weights={"too-slow": 2.0})
+    a = agent(patrol, SessionSettings(trust=trust))
+    assert a.observe(HALT).estimate == -2.0 and a.observe(DONE).estimate == -1.0

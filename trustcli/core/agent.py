@@ -1,0 +1,282 @@
+"""The trust-guided agent of paper §2–3: after each command, Trust_B; at τ_U, adapt.
+
+`TrustGuidedAgent.observe` is the one trust-guided step, taken by every loop the project
+has: sessions on the simulator (`trustcli.sim.session`), the study's live sessions with
+people (`trustcli.study.driver`) and the evaluation's trials (`trustcli.evaluation.trials`).
+Each of those runs a command its own way (a simulated run, a watched patrol) and hands the
+agent how it ended; the agent keeps everything else:
+
+1. the command joins the commands run with the current behavior B, and its time t;
+2. Trust_B is estimated (`InverseTrust`) and compared with τ_T and τ_U;
+3. when an interruption's feedback could reach the agent, whether it does is drawn
+   (probability `feedback_rate`);
+4. at τ_U, E = ⟨B, t⟩ joins E_past, B_adapt is retrieved from the case base (paper §3) and,
+   given a feedback base, explained by Algorithm 1 (`find_explanation`); with explicit
+   feedback (`use_feedback`, the paper's ref. [2]) given feedback moves B at once instead;
+5. B_adapt becomes the current behavior, unless `max_behaviors` have been evaluated (the
+   agent gives up).
+
+What each loop logs of a step is built in one place, `trustcli.files.events`.
+
+Random streams: the agent draws from its own generator, in this order and only when
+needed: the feedback-given draw (when `feedback_rate` is not None and the command was
+interrupted), then retrieval's ties and fallback search, then the explanation's ties.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from trustcli.core.behavior import Behavior
+from trustcli.core.cases import CaseBase, EvaluatedPair, Retrieval
+from trustcli.core.explanation import Explanation, find_explanation
+from trustcli.core.feedback import FeedbackBase, FeedbackRelationship
+from trustcli.core.trust import TRUSTWORTHY, UNTRUSTWORTHY, Command, InverseTrust
+
+__all__ = [
+    "Adaptation",
+    "ExplicitAdaptation",
+    "Observation",
+    "SessionSettings",
+    "Step",
+    "TrustGuidedAgent",
+    "explicit_step",
+]
+
+
+@dataclass(frozen=True)
+class SessionSettings:
+    """How the agent runs a session.
+
+    Attributes:
+        trust: the inverse trust estimate and its thresholds.
+        max_behaviors: give up after evaluating this many behaviors without a trustworthy one.
+        time_weight: the weight of the time term in the similarity of evaluated pairs.
+        fallback: the search used when no case is usable.
+        feedback_rate: the probability that the operator's feedback on an interruption is
+            given to the agent (logged as given), else only logged as not given; None when
+            feedback never reaches the agent and nothing is drawn for it (the evaluation's
+            trials: the feedback is logged for scoring only).
+        explain_with: a feedback base to explain each adaptation with, or None.
+        selector: the selectFeedback variant for those explanations.
+        use_feedback: a feedback base to adapt to explicit feedback with, or None.
+        step: how many values each component moves on explicit feedback.
+        max_commands: give the session up when one behavior has run this many commands
+            without reaching either threshold (thresholds it cannot reach would otherwise
+            run it forever); None for no such limit.
+    """
+
+    trust: InverseTrust = field(default_factory=InverseTrust)
+    max_behaviors: int = 30
+    time_weight: float = 1.0
+    fallback: str = "random-unevaluated"
+    feedback_rate: float | None = 1.0
+    explain_with: FeedbackBase | None = None
+    selector: str = "highest-count"
+    use_feedback: FeedbackBase | None = None
+    step: int = 2
+    max_commands: int | None = 200
+
+
+@dataclass(frozen=True)
+class Observation:
+    """How one command ended, as the agent is told it.
+
+    Attributes:
+        outcome: "completed", "interrupted" or "failed".
+        reason: why it ended early (the interruption's reason or the failure), or None.
+        duration_s: the command's time [s] (simulated or watched).
+        feedback: the interruption's feedback, (category, phrase), or None when the command
+            was not interrupted.
+    """
+
+    outcome: str
+    reason: str | None
+    duration_s: float
+    feedback: tuple[str, str] | None = None
+
+
+@dataclass(frozen=True)
+class Adaptation:
+    """At τ_U: E = ⟨B, t⟩ recorded, B_adapt retrieved, and (given a base) explained."""
+
+    pair: EvaluatedPair
+    retrieval: Retrieval
+    explanation: Explanation | None
+
+    @property
+    def to(self) -> Behavior:
+        return self.retrieval.proposed
+
+
+@dataclass(frozen=True)
+class ExplicitAdaptation:
+    """Explicit feedback acted on: B moved `step` values the way the matched relationship
+    says (`fr`), before Trust_B reached a threshold."""
+
+    pair: EvaluatedPair
+    feedback: tuple[str, str]
+    fr: FeedbackRelationship
+    step: int
+    to: Behavior
+
+
+@dataclass(frozen=True)
+class Step:
+    """What the agent did after one command.
+
+    Attributes:
+        behavior: B, the behavior the command ran with.
+        behavior_number: B's place among the behaviors evaluated (1 for the first).
+        estimate: Trust_B after the command.
+        verdict: "trustworthy", "untrustworthy" or "undecided".
+        commands: the commands run with B so far, this one included.
+        feedback_given: whether the interruption's feedback reached the agent (None when
+            the command was not interrupted or feedback is not modelled).
+        adaptation: the adaptation made, or None.
+        gave_up: an adaptation was made but `max_behaviors` were already evaluated, so the
+            agent stays with B and gives up.
+        capped: B ran `max_commands` commands without a verdict.
+    """
+
+    behavior: Behavior
+    behavior_number: int
+    estimate: float
+    verdict: str
+    commands: int
+    feedback_given: bool | None
+    adaptation: Adaptation | ExplicitAdaptation | None = None
+    gave_up: bool = False
+    capped: bool = False
+
+    @property
+    def ends(self) -> bool:
+        """Whether a session ends here: B trustworthy, the agent giving up, or B capped."""
+        return self.verdict == TRUSTWORTHY or self.gave_up or self.capped
+
+
+class TrustGuidedAgent:
+    """An agent adapting its behavior to how much its operator seems to trust it.
+
+    Attributes (its state, which a caller may save and restore between commands):
+        current: B, the behavior in use.
+        past: E_past, the evaluated pairs of the behaviors found untrustworthy so far.
+        evaluated: every behavior tried, B included (retrieval never proposes one again).
+        commands: the commands run with B.
+        time_under: the time [s] those commands took.
+    """
+
+    def __init__(
+        self,
+        case_base: CaseBase,
+        settings: SessionSettings,
+        rng: np.random.Generator,
+        current: Behavior,
+        *,
+        past: Sequence[EvaluatedPair] = (),
+        evaluated: Sequence[Behavior] | None = None,
+        commands: Sequence[Command] = (),
+        time_under: float = 0.0,
+    ):
+        self.case_base, self.settings, self.rng = case_base, settings, rng
+        self.current = current
+        self.past = list(past)
+        self.evaluated = list(evaluated) if evaluated is not None else [current]
+        self.commands = list(commands)
+        self.time_under = time_under
+
+    def observe(self, observation: Observation) -> Step:
+        """The trust-guided step after one command (see the module's docstring)."""
+        settings = self.settings
+        trust = settings.trust
+        behavior = self.current
+        self.commands.append(Command(observation.outcome, observation.reason))
+        self.time_under += observation.duration_s
+        estimate = trust.estimate(self.commands)
+        verdict = trust.verdict(estimate)
+        given = None
+        if observation.feedback is not None and settings.feedback_rate is not None:
+            given = bool(self.rng.random() < settings.feedback_rate)
+        number, commands = len(self.evaluated), len(self.commands)
+        adaptation: Adaptation | ExplicitAdaptation | None = None
+        if verdict == UNTRUSTWORTHY:
+            pair = self._leave()
+            retrieval = self.case_base.retrieve(
+                self.past,
+                self.evaluated,
+                self.rng,
+                time_weight=settings.time_weight,
+                fallback=settings.fallback,
+            )
+            explanation = None
+            if settings.explain_with is not None:
+                explanation = find_explanation(
+                    behavior, retrieval.proposed, settings.explain_with, settings.selector, self.rng
+                )
+            adaptation = Adaptation(pair, retrieval, explanation)
+        elif given and settings.use_feedback is not None:
+            explicit = self._explicit(observation.feedback)
+            if explicit is not None:
+                fr, target = explicit
+                adaptation = ExplicitAdaptation(
+                    self._leave(), observation.feedback, fr, settings.step, target
+                )
+        gave_up = capped = False
+        if adaptation is not None:
+            if len(self.evaluated) >= settings.max_behaviors:
+                gave_up = True
+            else:
+                self.current = adaptation.to
+                self.evaluated.append(self.current)
+                self.restart()
+        elif (
+            verdict != TRUSTWORTHY
+            and settings.max_commands is not None
+            and commands >= settings.max_commands
+        ):
+            capped = True
+        return Step(
+            behavior, number, estimate, verdict, commands, given, adaptation, gave_up, capped
+        )
+
+    def restart(self) -> None:
+        """Count B's commands afresh (after an adaptation, or to go on once B is trusted)."""
+        self.commands, self.time_under = [], 0.0
+
+    def _leave(self) -> EvaluatedPair:
+        """E = ⟨B, t⟩ for the behavior being left, added to E_past."""
+        pair = EvaluatedPair(self.current, self.time_under, len(self.commands))
+        self.past.append(pair)
+        return pair
+
+    def _explicit(self, feedback: tuple[str, str]) -> tuple[FeedbackRelationship, Behavior] | None:
+        """(FR, behavior) for explicit feedback, or None when the base has nothing to say or
+        the step would not change the behavior."""
+        category, phrase = feedback
+        base = self.settings.use_feedback
+        matches = [fr for fr in base if fr.feedback == phrase]
+        if not matches:  # a phrase the base never heard: fall back to its type
+            matches = [fr for fr in base if fr.category == category]
+        if not matches:
+            return None
+        best = max(fr.count for fr in matches)
+        tied = [fr for fr in matches if fr.count == best]
+        fr = tied[0] if len(tied) == 1 else tied[int(self.rng.integers(len(tied)))]
+        target = explicit_step(self.current, fr.relationship, self.settings.step)
+        if target == self.current:
+            return None
+        return fr, target
+
+
+def explicit_step(behavior: Behavior, r: str, step: int) -> Behavior:
+    """`behavior` moved `step` values up each component R says rose and down each it says
+    fell, within each value set."""
+    space = behavior.space
+    moved = []
+    for index, symbol, component in zip(behavior.indices, r, space.components):
+        delta = step if symbol == "<" else -step if symbol == ">" else 0
+        moved.append(min(max(index + delta, 0), len(component.values) - 1))
+    return space.from_indices(moved)

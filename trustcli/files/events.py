@@ -1,0 +1,152 @@
+"""The session log's events (JSON lines of `kind: session-event`), built in one place.
+
+Every trust-guided loop logs what its agent did with these: `trust adapt --learn`'s sessions
+(`trustcli.sim.session`) and the study's sessions with people (`trustcli.study.driver`), so
+`trust learn-feedback` reads both the same way. Each builder returns an event's data; `event`
+puts the header on it. The study adds its own fields (who watched, what was shown) to the
+same events.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Any
+
+from trustcli.core.agent import Adaptation, ExplicitAdaptation, Step
+from trustcli.core.cases import EvaluatedPair, Retrieval
+from trustcli.core.scenario import Scenario
+from trustcli.files.load import explanation_data
+
+#: The session log's schema version (`SessionEventRecord`).
+SCHEMA_VERSION = 1
+
+__all__ = [
+    "SCHEMA_VERSION",
+    "event",
+    "pair_data",
+    "retrieval_data",
+    "session_end_data",
+    "step_events",
+]
+
+
+def event(session: int, name: str, **data: Any) -> dict[str, Any]:
+    """A session-event line: its header, then `data` in the order given."""
+    return {
+        "kind": "session-event",
+        "schema_version": SCHEMA_VERSION,
+        "session": session,
+        "event": name,
+        **data,
+    }
+
+
+def pair_data(pair: EvaluatedPair) -> dict[str, Any]:
+    """E = ⟨B, t⟩ as logged: the behavior, its time [s] to 1 ms, its commands."""
+    return {
+        "behavior": pair.behavior.as_dict(),
+        "time_s": round(pair.time_s, 3),
+        "commands": pair.commands,
+    }
+
+
+def retrieval_data(retrieval: Retrieval, shown: int = 3) -> dict[str, Any]:
+    """The retrieval record as logged (the best few cases with their similarities)."""
+
+    def ranked(r):
+        return {
+            "case": r.index,
+            "similarity": round(r.similarity, 6),
+            "per_pair": [round(v, 6) for v in r.per_pair],
+            "per_component": list(r.per_component),
+            "usable": r.usable,
+        }
+
+    return {
+        "considered": retrieval.considered,
+        "fallback": retrieval.fallback,
+        "used": None if retrieval.used is None else ranked(retrieval.used),
+        "tied": retrieval.tied,
+        "ranked": [ranked(r) for r in retrieval.ranked[:shown]],
+        "proposed": retrieval.proposed.as_dict(),
+    }
+
+
+def step_events(
+    step: Step, record: dict[str, Any], scenario: Scenario
+) -> list[tuple[str, dict[str, Any]]]:
+    """(event name, data) for one trust-guided step: the run (with `record`, the run's
+    record without its kind and schema version), then what the agent did after it: found B
+    trustworthy, adapted at τ_U, or acted on explicit feedback."""
+    events = [
+        (
+            "run",
+            {
+                "behavior_number": step.behavior_number,
+                "record": record,
+                "trust": step.estimate,
+                "verdict": step.verdict,
+                "feedback_given": step.feedback_given,
+            },
+        )
+    ]
+    adaptation = step.adaptation
+    if step.verdict == "trustworthy":
+        events.append(
+            (
+                "trustworthy",
+                {
+                    "behavior": step.behavior.as_dict(),
+                    "trust": step.estimate,
+                    "commands": step.commands,
+                },
+            )
+        )
+    elif isinstance(adaptation, Adaptation):
+        data = {
+            "from": step.behavior.as_dict(),
+            "to": adaptation.to.as_dict(),
+            "evaluated_pair": pair_data(adaptation.pair),
+            "retrieval": retrieval_data(adaptation.retrieval),
+        }
+        if adaptation.explanation is not None:
+            data["explanation"] = explanation_data(adaptation.explanation, scenario)
+        events.append(("adapted", data))
+    elif isinstance(adaptation, ExplicitAdaptation):
+        category, phrase = adaptation.feedback
+        events.append(
+            (
+                "explicit-adaptation",
+                {
+                    "feedback": {"category": category, "phrase": phrase},
+                    "relationship": adaptation.fr.relationship,
+                    "count": adaptation.fr.count,
+                    "matched": adaptation.fr.feedback,
+                    "step": adaptation.step,
+                    "from": step.behavior.as_dict(),
+                    "to": adaptation.to.as_dict(),
+                    "evaluated_pair": pair_data(adaptation.pair),
+                },
+            )
+        )
+    return events
+
+
+def session_end_data(
+    outcome: str,
+    runs: int,
+    behaviors: int,
+    final: dict[str, Any] | None,
+    past: Iterable[dict[str, Any]],
+) -> dict[str, Any]:
+    """The session-end event's data: how it ended, its runs, the behaviors it evaluated,
+    B_final (or None), E_past (each as `pair_data`), and whether it yields a case."""
+    past = list(past)
+    return {
+        "outcome": outcome,
+        "runs": runs,
+        "behaviors": behaviors,
+        "final": final,
+        "past": past,
+        "case": final is not None and bool(past),
+    }
