@@ -43,6 +43,7 @@ __all__ = [
     "SessionSettings",
     "Step",
     "TrustGuidedAgent",
+    "adapt",
     "explicit_step",
 ]
 
@@ -97,6 +98,11 @@ class Observation:
     reason: str | None
     duration_s: float
     feedback: tuple[str, str] | None = None
+
+    @property
+    def command(self) -> Command:
+        """The command's implicit feedback, as Trust_B counts it."""
+        return Command(self.outcome, self.reason)
 
 
 @dataclass(frozen=True)
@@ -193,7 +199,7 @@ class TrustGuidedAgent:
         settings = self.settings
         trust = settings.trust
         behavior = self.current
-        self.commands.append(Command(observation.outcome, observation.reason))
+        self.commands.append(observation.command)
         self.time_under += observation.duration_s
         estimate = trust.estimate(self.commands)
         verdict = trust.verdict(estimate)
@@ -203,20 +209,8 @@ class TrustGuidedAgent:
         number, commands = len(self.evaluated), len(self.commands)
         adaptation: Adaptation | ExplicitAdaptation | None = None
         if verdict == UNTRUSTWORTHY:
-            pair = self._leave()
-            retrieval = self.case_base.retrieve(
-                self.past,
-                self.evaluated,
-                self.rng,
-                time_weight=settings.time_weight,
-                fallback=settings.fallback,
-            )
-            explanation = None
-            if settings.explain_with is not None:
-                explanation = find_explanation(
-                    behavior, retrieval.proposed, settings.explain_with, settings.selector, self.rng
-                )
-            adaptation = Adaptation(pair, retrieval, explanation)
+            self._leave()
+            adaptation = adapt(self.case_base, self.past, self.evaluated, self.rng, settings)
         elif given and settings.use_feedback is not None:
             explicit = self._explicit(observation.feedback)
             if explicit is not None:
@@ -269,6 +263,28 @@ class TrustGuidedAgent:
         if target == self.current:
             return None
         return fr, target
+
+
+def adapt(
+    case_base: CaseBase,
+    past: Sequence[EvaluatedPair],
+    evaluated: Sequence[Behavior],
+    rng: np.random.Generator,
+    settings: SessionSettings,
+) -> Adaptation:
+    """Case-based adaptation (paper §3) from E_past, whose last pair is the behavior left:
+    B_adapt retrieved (never one of `evaluated`) and, given `settings.explain_with`,
+    explained by Algorithm 1 with `settings.selector`."""
+    left = past[-1]
+    retrieval = case_base.retrieve(
+        past, evaluated, rng, time_weight=settings.time_weight, fallback=settings.fallback
+    )
+    explanation = None
+    if settings.explain_with is not None:
+        explanation = find_explanation(
+            left.behavior, retrieval.proposed, settings.explain_with, settings.selector, rng
+        )
+    return Adaptation(left, retrieval, explanation)
 
 
 def explicit_step(behavior: Behavior, r: str, step: int) -> Behavior:

@@ -127,6 +127,10 @@ class InverseTrust:
         w = WEIGHTS.get(self.weights)(commands, self)
         return float(sum(wi * cmd.influence for wi, cmd in zip(w, commands)))
 
+    def estimates(self, commands: Sequence[Command]) -> list[float]:
+        """Trust_B after each of `commands` in turn (the first k of them for the k-th)."""
+        return [self.estimate(commands[: k + 1]) for k in range(len(commands))]
+
     def verdict(self, estimate: float) -> str:
         """trustworthy (≥ τ_T), untrustworthy (≤ τ_U) or undecided (in between)."""
         if estimate >= self.trustworthy:

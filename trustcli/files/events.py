@@ -22,6 +22,7 @@ SCHEMA_VERSION = 1
 
 __all__ = [
     "SCHEMA_VERSION",
+    "adaptation_record",
     "event",
     "pair_data",
     "retrieval_data",
@@ -70,6 +71,20 @@ def retrieval_data(retrieval: Retrieval, shown: int = 3) -> dict[str, Any]:
         "ranked": [ranked(r) for r in retrieval.ranked[:shown]],
         "proposed": retrieval.proposed.as_dict(),
     }
+
+
+def adaptation_record(adaptation: Adaptation, scenario: Scenario) -> dict[str, Any]:
+    """The kind: adaptation record `trust adapt --json` prints: the behavior left, the
+    retrieval (its best ten cases) and, when explained, the explanation."""
+    record: dict[str, Any] = {
+        "kind": "adaptation",
+        "schema_version": SCHEMA_VERSION,
+        "from": adaptation.pair.behavior.as_dict(),
+        "retrieval": retrieval_data(adaptation.retrieval, shown=10),
+    }
+    if adaptation.explanation is not None:
+        record["explanation"] = explanation_data(adaptation.explanation, scenario)
+    return record
 
 
 def step_events(

@@ -101,41 +101,10 @@ class RunResult:
         ]
 
     def record(self) -> dict[str, Any]:
-        record: dict[str, Any] = {
-            "kind": "run",
-            "schema_version": 1,
-            "run": self.run,
-            "seed": self.seed,
-            "behavior": self.behavior.as_dict(),
-            "operator": self.operator,
-            "outcome": self.outcome,
-            "duration_s": round(self.duration_s, 3),
-            "contacts": self.contacts,
-            "missed": self.missed,
-            "false_positives": self.false_positives,
-            "false_negatives": self.false_negatives,
-            "classified": self.classified,
-        }
-        if self.interruption is not None:
-            i = self.interruption
-            record["interruption"] = {
-                "reason": i.reason,
-                "at_s": round(i.at_s, 3),
-                "feedback": {"category": i.category, "phrase": i.phrase},
-            }
-        if self.failure is not None:
-            record["failure"] = self.failure
-        record["objects"] = [
-            {
-                "position": [round(o.position[0], 3), round(o.position[1], 3)],
-                "appearance": o.appearance.name,
-                "dangerous": o.dangerous,
-                "said": self.said.get(o.index),
-            }
-            for o in self.objects
-        ]
-        record["events"] = self.events
-        return record
+        """Its record, kind: run (`trustcli.files.records.run_record`)."""
+        from trustcli.files.records import run_record
+
+        return run_record(self)
 
 
 class _Run(Physics):

@@ -33,6 +33,7 @@ from trustcli.core.cases import EvaluatedPair
 from trustcli.core.trust import TRUSTWORTHY, Command
 from trustcli.errors import InputError
 from trustcli.files.events import event, session_end_data, step_events
+from trustcli.files.records import ordered
 from trustcli.sim.session import session_generators
 from trustcli.study.live import MAIN, PRACTICE, LiveRun, cut_record, precompute, watched_record
 from trustcli.study.spec import Item, Study, silent
@@ -76,32 +77,6 @@ def code_version() -> str:
     for path in sorted(root.rglob("*.py")):
         digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes())
     return f"{__version__}+{digest.hexdigest()[:12]}"
-
-
-def _ordered(record: dict[str, Any], by: str) -> dict[str, Any]:
-    """A run record with `by` after `operator` and the keys in the simulator's order."""
-    keys = (
-        "kind",
-        "schema_version",
-        "run",
-        "seed",
-        "behavior",
-        "operator",
-        "by",
-        "outcome",
-        "duration_s",
-        "contacts",
-        "missed",
-        "false_positives",
-        "false_negatives",
-        "classified",
-        "interruption",
-        "failure",
-        "objects",
-        "events",
-    )
-    record = {**record, "by": by}
-    return {k: record[k] for k in keys if k in record}
 
 
 def _one_at_a_time(step):
@@ -332,7 +307,7 @@ class Driver:
             )
         except InputError as error:
             raise StepError(error.problem, 422) from None
-        return self._outcome(token, state, _ordered(record, state["by"]), t_s)
+        return self._outcome(token, state, ordered(record, by=state["by"]), t_s)
 
     @_one_at_a_time
     def watched(self, token: str, run: str) -> dict[str, Any]:
@@ -341,7 +316,7 @@ class Driver:
         self._expect(state, PRACTICE_RUN, RUN)
         self._same_run(state, run)
         live = self.live(token, state)
-        record = _ordered(watched_record(live, operator=state["operator"]), state["by"])
+        record = ordered(watched_record(live, operator=state["operator"]), by=state["by"])
         return self._outcome(token, state, record, live.duration_s)
 
     def _same_run(self, state: dict, run: str) -> None:

@@ -16,7 +16,8 @@ from typing import Any
 
 from trustcli.errors import InputError
 from trustcli.files.io import read_text
-from trustcli.study.driver import LENGTH, RUN, Driver, _ordered
+from trustcli.files.records import ordered
+from trustcli.study.driver import LENGTH, RUN, Driver
 from trustcli.study.live import cut_record, watched_record
 from trustcli.study.spec import Study
 from trustcli.study.store import Store
@@ -121,7 +122,7 @@ def _rerun(driver: Driver, start: dict, log: list[dict]) -> list[dict]:
             duration = click["click_s"]
         else:
             cut, duration = watched_record(live, operator=state["operator"]), live.duration_s
-        driver._step(state, _ordered(cut, state["by"]), duration, logged)
+        driver._step(state, ordered(cut, by=state["by"]), duration, logged)
         state["queue"] = []
         if state["end"] is None:
             state["phase"] = RUN

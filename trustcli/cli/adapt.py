@@ -1,0 +1,322 @@
+"""`trust adapt`: case-based adaptation from E_past; with --learn, a case base learned."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from trustcli.cli.options import (
+    DEFAULT_SCENARIO,
+    FILES,
+    MAX_CASES,
+    MAX_RUNS,
+    OUTPUT,
+    RUN,
+    JsonOption,
+    Learning,
+    MethodOption,
+    OperatorOption,
+    ReasonWeightsOption,
+    ScenarioOption,
+    SeedOption,
+    TauTOption,
+    TauUOption,
+    WeightsOption,
+    check_mode,
+    check_selector,
+    operator_names,
+    rng_from,
+    scenario_from,
+    trust_options,
+)
+from trustcli.core.agent import SessionSettings
+from trustcli.errors import InputError
+from trustcli.files import load_feedback_base, shipped, write_atomic, write_document
+from trustcli.files.io import check_writable, refuse_overwriting_inputs
+
+#: The options that only `--learn` reads, and those only plain retrieval reads.
+ONLY_LEARN = (
+    "operator",
+    "cases",
+    "feedback_rate",
+    "use_feedback",
+    "step",
+    "adapt_with",
+    "max_behaviors",
+    "max_commands",
+    "tau_t",
+    "tau_u",
+    "weights",
+    "reason_weights",
+    "log",
+)
+ONLY_RETRIEVE = ("case_base", "evaluated")
+
+
+def adapt(
+    context: typer.Context,
+    case_base: Annotated[
+        Path | None,
+        typer.Option(
+            "--case-base",
+            "-c",
+            metavar="FILE",
+            help="Adaptation case base (kind: adaptation-case-base) to retrieve from.",
+            rich_help_panel=FILES,
+        ),
+    ] = None,
+    evaluated: Annotated[
+        Path | None,
+        typer.Option(
+            "--evaluated",
+            "-e",
+            metavar="FILE",
+            help="E_past (kind: evaluated-pairs); the last"
+            " pair's behavior is the one adapted from.",
+            rich_help_panel=FILES,
+        ),
+    ] = None,
+    feedback_base: Annotated[
+        Path | None,
+        typer.Option(
+            "--feedback-base",
+            "-f",
+            metavar="FILE",
+            help="Feedback base (kind: feedback-base) to explain each adaptation with.",
+            rich_help_panel=FILES,
+        ),
+    ] = None,
+    use_feedback: Annotated[
+        Path | None,
+        typer.Option(
+            "--use-feedback",
+            metavar="FILE",
+            help="With --learn: adapt at once to explicit feedback,"
+            " looked up in this feedback base.",
+            rich_help_panel=FILES,
+        ),
+    ] = None,
+    method: MethodOption = "highest-count",
+    learn: Annotated[
+        bool,
+        typer.Option(
+            "--learn", help="Learn a case base from trust-guided sessions.", rich_help_panel=RUN
+        ),
+    ] = False,
+    operator: OperatorOption = None,
+    cases: Annotated[
+        int,
+        typer.Option(
+            "--cases",
+            help="With --learn: stop when this many cases are stored.",
+            rich_help_panel=RUN,
+        ),
+    ] = 25,
+    feedback_rate: Annotated[
+        float,
+        typer.Option(
+            "--feedback-rate",
+            help="With --learn: probability that the"
+            " operator's feedback on an interruption reaches the agent.",
+            rich_help_panel=RUN,
+        ),
+    ] = 1.0,
+    step: Annotated[
+        int,
+        typer.Option(
+            "--step",
+            help="With --learn: values each component moves on explicit feedback.",
+            rich_help_panel=RUN,
+        ),
+    ] = 2,
+    adapt_with: Annotated[
+        Learning,
+        typer.Option(
+            "--adapt-with",
+            help="With --learn: 'search' (no cases: the paper's"
+            " Patrol Random) or 'case-base' (the cases learned so far).",
+            rich_help_panel=RUN,
+        ),
+    ] = "search",
+    max_behaviors: Annotated[
+        int,
+        typer.Option(
+            "--max-behaviors",
+            help="With --learn: give a session up after this many behaviors.",
+            rich_help_panel=RUN,
+        ),
+    ] = 30,
+    max_commands: Annotated[
+        int,
+        typer.Option(
+            "--max-commands",
+            help="With --learn: give a session up when one behavior has run this many"
+            " commands without reaching a threshold.",
+            rich_help_panel=RUN,
+        ),
+    ] = 200,
+    tau_t: TauTOption = 5.0,
+    tau_u: TauUOption = -5.0,
+    weights: WeightsOption = "uniform",
+    reason_weights: ReasonWeightsOption = None,
+    scenario: ScenarioOption = DEFAULT_SCENARIO,
+    seed: SeedOption = 0,
+    as_json: JsonOption = False,
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            "--out",
+            "-o",
+            help="The next behavior (kind: behavior); with --learn, the case base.",
+            rich_help_panel=OUTPUT,
+        ),
+    ] = None,
+    log: Annotated[
+        Path | None,
+        typer.Option(
+            "--log",
+            help="With --learn: the session log, JSON Lines (.jsonl), one event a line.",
+            rich_help_panel=OUTPUT,
+        ),
+    ] = None,
+) -> None:
+    """Adapt a behavior by case-based reasoning; or, with --learn, learn a case base."""
+    check_selector(method)
+    check_mode(
+        context,
+        "--learn" if learn else None,
+        only_learn=ONLY_LEARN,
+        only_retrieve=ONLY_RETRIEVE,
+    )
+    rng = rng_from(seed)
+    for path in (out, log):
+        if path is not None:
+            check_writable(path)
+    refuse_overwriting_inputs(
+        {"--out": out, "--log": log},
+        [shipped(p) for p in (case_base, evaluated, feedback_base, use_feedback, scenario) if p],
+    )
+    if not learn:
+        _retrieve(case_base, evaluated, feedback_base, method, scenario, rng, as_json, out)
+        return
+    trust = trust_options(tau_t, tau_u, weights, reason_weights)
+    if out is None:
+        raise InputError("--learn needs --out CASEBASE", source="trust adapt")
+    operators = operator_names(operator)
+    for value, low, high, option in (
+        (cases, 1, MAX_CASES, "--cases"),
+        (max_commands, 1, MAX_RUNS, "--max-commands"),
+    ):
+        if not low <= value <= high:
+            raise InputError(f"must be in 1 … {high:,}, not {value}", source=option)
+    if not 0.0 <= feedback_rate <= 1.0:
+        raise InputError(
+            f"must be a probability in [0, 1], not {feedback_rate}", source="--feedback-rate"
+        )
+    if step < 1:
+        raise InputError(f"must be at least 1, not {step}", source="--step")
+    if max_behaviors < 2:
+        raise InputError(f"must be at least 2, not {max_behaviors}", source="--max-behaviors")
+    from trustcli.sim.world import load_patrol
+
+    patrol = load_patrol(shipped(scenario))
+    for name in operators:
+        patrol.operator(name)
+    world = patrol.scenario
+    settings = SessionSettings(
+        trust=trust,
+        max_behaviors=max_behaviors,
+        feedback_rate=feedback_rate,
+        explain_with=None
+        if feedback_base is None
+        else load_feedback_base(shipped(feedback_base), world),
+        selector=method,
+        use_feedback=None
+        if use_feedback is None
+        else load_feedback_base(shipped(use_feedback), world),
+        step=step,
+        max_commands=max_commands,
+    )
+    _learn(patrol, operators, cases, settings, str(adapt_with), seed, out, log, as_json)
+
+
+def _retrieve(case_base, evaluated, feedback_base, method, scenario, rng, as_json, out) -> None:
+    """`trust adapt`: B_adapt from E_past (the last pair's behavior is the one left)."""
+    if case_base is None or evaluated is None:
+        raise InputError("give --case-base and --evaluated (or --learn)", source="trust adapt")
+    from trustcli.core.agent import adapt as adapt_from
+    from trustcli.files.events import adaptation_record
+    from trustcli.files.load import behavior_data, load_case_base, load_evaluated_pairs
+
+    world = scenario_from(scenario)
+    base = load_case_base(shipped(case_base), world)
+    past = load_evaluated_pairs(shipped(evaluated), world)
+    explain_with = (
+        None if feedback_base is None else load_feedback_base(shipped(feedback_base), world)
+    )
+    settings = SessionSettings(explain_with=explain_with, selector=method)
+    adaptation = adapt_from(base, past, [e.behavior for e in past], rng, settings)
+    if out is not None:
+        write_document(out, behavior_data(adaptation.to, world))
+    if as_json:
+        print(json.dumps(adaptation_record(adaptation, world), indent=2, ensure_ascii=False))
+        return
+    from trustcli.report import print_adaptation
+
+    print_adaptation(adaptation.retrieval, past, base, adaptation.explanation)
+    if out is not None:
+        print(f"→ {out}")
+
+
+def _learn(patrol, operators, cases, settings, adapt_with, seed, out, log, as_json) -> None:
+    """`trust adapt --learn`: sessions until `cases` cases; the case base and the log."""
+    from trustcli.files.load import case_base_data
+    from trustcli.report import learning_progress
+    from trustcli.sim.engine import compile_kernels
+    from trustcli.sim.session import learn_case_base
+
+    compile_kernels(note=lambda text: print(text, file=sys.stderr))
+    lines: list[str] = []
+    sessions = []
+    with learning_progress(cases, quiet=as_json) as progress:
+        for result, base in learn_case_base(
+            patrol, operators, cases, settings, seed, adapt_with=adapt_with, on_run=progress.run
+        ):
+            lines.extend(json.dumps(e, ensure_ascii=False) + "\n" for e in result.events)
+            sessions.append(result)
+            progress.session(len(base))
+    header = (
+        f"Learned by `trust adapt --learn --operator {','.join(operators)} --cases {cases}"
+        f" --seed {seed} --adapt-with {adapt_with}`\n"
+        f"({len(sessions)} sessions, {sum(s.runs for s in sessions)} commands)."
+    )
+    write_document(out, case_base_data(base, patrol.scenario), header)
+    if log is not None:
+        write_atomic(log, "".join(lines))
+    capped = sum(s.capped for s in sessions)
+    if len(base) < cases or capped:
+        print(
+            f"note: {capped} of {len(sessions)} sessions gave up after --max-commands"
+            f" {settings.max_commands} commands of one behavior;"
+            f" {len(base)} of {cases} cases learned"
+            + ("" if len(base) == cases else f" (sessions are capped at {50 * cases:,})"),
+            file=sys.stderr,
+        )
+    if as_json:
+        print(
+            json.dumps(
+                {
+                    "sessions": len(sessions),
+                    "cases": len(base),
+                    "runs": sum(s.runs for s in sessions),
+                }
+            )
+        )
+        return
+    from trustcli.report import print_learning
+
+    print_learning(sessions, base, out)

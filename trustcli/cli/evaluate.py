@@ -1,0 +1,151 @@
+"""`trust evaluate`: the paper's evaluation (§5) of an experiment file."""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from trustcli.cli.options import OUTPUT, RUN, FigureFormat, JsonOption
+from trustcli.errors import InputError
+from trustcli.files import shipped, write_atomic
+
+
+def evaluate(
+    experiment: Annotated[
+        Path,
+        typer.Argument(
+            metavar="EXPERIMENT",
+            help="Experiment file (kind: experiment); the shipped ones are"
+            " scenarios/quick.yaml and scenarios/paper.yaml.",
+        ),
+    ] = Path("scenarios/quick.yaml"),
+    trials: Annotated[
+        int | None,
+        typer.Option(
+            "--trials",
+            help="Trials per repetition (default: the experiment file's).",
+            rich_help_panel=RUN,
+        ),
+    ] = None,
+    repetitions: Annotated[
+        int | None,
+        typer.Option(
+            "--repetitions",
+            help="Repetitions (default: the experiment file's).",
+            rich_help_panel=RUN,
+        ),
+    ] = None,
+    workers: Annotated[
+        int | None,
+        typer.Option(
+            "--workers", "-w", help="Worker processes (default: every core).", rich_help_panel=RUN
+        ),
+    ] = None,
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            "--scheduler",
+            help="Run on the Dask cluster at tcp://HOST:PORT (extra trustcli\\[distributed]).",
+            rich_help_panel=RUN,
+        ),
+    ] = None,
+    seed: Annotated[
+        int | None,
+        typer.Option("--seed", help="Override the experiment's seed.", rich_help_panel=RUN),
+    ] = None,
+    out: Annotated[
+        Path,
+        typer.Option(
+            "--out",
+            "-o",
+            help="Folder for results.json, report.md, the figures and the repetitions.",
+            rich_help_panel=OUTPUT,
+        ),
+    ] = Path("evaluation"),
+    resume: Annotated[
+        bool,
+        typer.Option(
+            "--resume",
+            help="Keep the repetitions already in --out that were computed from exactly these"
+            " inputs.",
+            rich_help_panel=RUN,
+        ),
+    ] = False,
+    figure_format: Annotated[
+        FigureFormat,
+        typer.Option(
+            "--format",
+            help="Format of fig1 and fig2: png (300 dpi), svg or pdf.",
+            rich_help_panel=OUTPUT,
+        ),
+    ] = FigureFormat.png,
+    as_json: JsonOption = False,
+) -> None:
+    """Reproduce the paper's evaluation (§5): do the explanations match the operator?"""
+    import signal
+
+    from trustcli.evaluation.experiment import load_experiment
+    from trustcli.evaluation.run import (
+        EvaluationStopped,
+        Terminated,
+        check_scheduler,
+        run_experiment,
+    )
+    from trustcli.files.io import check_folder_writable
+
+    if out.exists() and not out.is_dir():
+        raise InputError("is a file, not a folder", source=str(out))
+    if not out.parent.is_dir():
+        raise InputError(f"cannot be written: no folder '{out.parent}'", source=str(out))
+    check_folder_writable(out if out.is_dir() else out.parent, str(out))
+    count = workers if workers is not None else (os.cpu_count() or 1)
+    if not 1 <= count <= 1024:
+        raise InputError(f"must be in 1 … 1024, not {count}", source="--workers")
+    if scheduler is not None:
+        check_scheduler(scheduler)
+    loaded = load_experiment(shipped(experiment), trials=trials, repetitions=repetitions, seed=seed)
+    from trustcli.report import progress_bar
+    from trustcli.sim.engine import compile_kernels
+
+    # Once per install, here in the parent: the workers then load the kernels' machine code.
+    compile_kernels(note=lambda text: print(text, file=sys.stderr))
+
+    def terminated(signum, frame):
+        raise Terminated()
+
+    previous = signal.signal(signal.SIGTERM, terminated)
+    total = loaded.trials * loaded.repetitions
+    try:
+        with progress_bar("trials", total, quiet=as_json) as advance:
+            results = run_experiment(
+                loaded,
+                out,
+                (trials, repetitions, seed),
+                workers=count,
+                scheduler=scheduler,
+                resume=resume,
+                progress=advance,
+                note=lambda text: print(text, file=sys.stderr),
+            )
+    except EvaluationStopped as stop:
+        from trustcli.cli.app import fail
+
+        fail(str(stop), stop.code)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    from trustcli.render import render_evaluation
+    from trustcli.report import evaluation_markdown
+
+    render_evaluation(results, out, figure_format.value)
+    write_atomic(out / "report.md", evaluation_markdown(results, figure_format.value))
+    if as_json:
+        print(json.dumps(results, indent=1))
+        return
+    from trustcli.report import print_evaluation
+
+    print_evaluation(results, out)

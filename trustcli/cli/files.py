@@ -1,0 +1,80 @@
+"""`trust schema` and `trust init`: the file kinds' schemas; the shipped files copied out."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from trustcli.cli.options import SHIPPED, OutOption
+from trustcli.errors import InputError
+from trustcli.files import KINDS, write_atomic
+from trustcli.files.io import check_writable, shipped_root
+
+
+def schema(
+    kind: Annotated[
+        str | None,
+        typer.Argument(help=f"File kind: {', '.join(KINDS)}. Without one, list the kinds."),
+    ] = None,
+    out: OutOption = None,
+) -> None:
+    """Print the JSON Schema of a file kind."""
+    if kind is None:
+        if out is not None:
+            raise InputError("name the KIND whose schema to write", source="--out")
+        for name, model in KINDS.items():
+            print(f"{name:21} {(model.__doc__ or '').strip().splitlines()[0]}")
+        return
+    if kind not in KINDS:
+        raise InputError(f"unknown file kind '{kind}' (known: {', '.join(KINDS)})", source="KIND")
+    text = json.dumps(KINDS[kind].model_json_schema(by_alias=True), indent=2) + "\n"
+    if out is not None:
+        check_writable(out)
+        write_atomic(out, text)
+    else:
+        sys.stdout.write(text)
+
+
+def init(
+    folder: Annotated[
+        Path, typer.Argument(metavar="DIR", help="A new or empty folder to copy them into.")
+    ],
+) -> None:
+    """Copy the shipped scenarios, case bases and examples into DIR, to edit and run."""
+    import shutil
+
+    if folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
+        raise InputError(
+            "is not an empty folder: name a new or empty one"
+            if folder.is_dir()
+            else "is a file, not a folder",
+            source=str(folder),
+        )
+    if not folder.parent.is_dir():
+        raise InputError(f"cannot be written: no folder '{folder.parent}'", source=str(folder))
+    from trustcli.files.io import check_folder_writable
+
+    check_folder_writable(folder if folder.is_dir() else folder.parent, str(folder))
+    root = shipped_root()
+    staging = folder.parent / f".{folder.name}.init.tmp"
+    shutil.rmtree(staging, ignore_errors=True)
+    copied = []
+    try:
+        for part in SHIPPED:
+            (staging / part).mkdir(parents=True)
+            sources = (p for pattern in ("*.yaml", "*.jsonl") for p in (root / part).glob(pattern))
+            for source in sorted(sources):
+                shutil.copyfile(source, staging / part / source.name)
+                copied.append(f"{part}/{source.name}")
+        if folder.exists():
+            folder.rmdir()
+        staging.rename(folder)  # all of it or nothing
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    print(f"{len(copied)} files → {folder}: {', '.join(f'{p}/' for p in SHIPPED)}")
+    print(f"Try: cd {folder} && trust evaluate scenarios/quick.yaml")

@@ -1,0 +1,214 @@
+"""What the commands share: option types, their panels, and the checks of their values."""
+
+from __future__ import annotations
+
+from enum import StrEnum
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+
+from trustcli.core.explanation import SELECTORS
+from trustcli.core.scenario import Scenario
+from trustcli.core.trust import InverseTrust
+from trustcli.errors import InputError
+from trustcli.files import load_scenario, shipped
+
+DEFAULT_SCENARIO = Path("scenarios/patrol.yaml")
+#: The shipped folders, copied out by `trust init`.
+SHIPPED = ("scenarios", "casebases", "examples")
+#: Upper bounds of the counts a command takes: far above any study, low enough that a typo
+#: (an extra zero or three) is an error and not a week of computing or exhausted memory.
+MAX_RUNS = 100_000
+MAX_CASES = 10_000
+
+
+class Learning(StrEnum):
+    """How a learning session adapts (trustcli.sim.session.LEARNING)."""
+
+    search = "search"
+    case_base = "case-base"
+
+
+class FigureFormat(StrEnum):
+    png = "png"
+    svg = "svg"
+    pdf = "pdf"
+
+
+FILES = "Files"
+RUN = "Run"
+OUTPUT = "Output"
+
+
+def _complete_selectors(incomplete: str) -> list[str]:
+    return [n for n in SELECTORS.names() if n.startswith(incomplete)]
+
+
+def _complete_weights(incomplete: str) -> list[str]:
+    from trustcli.core.trust import WEIGHTS
+
+    return [n for n in WEIGHTS.names() if n.startswith(incomplete)]
+
+
+def _complete_operators(incomplete: str) -> list[str]:
+    return [n for n in ("speed-focused", "detection-focused") if n.startswith(incomplete)]
+
+
+ScenarioOption = Annotated[
+    Path,
+    typer.Option(
+        "--scenario",
+        "-s",
+        metavar="FILE",
+        help="Scenario file (kind: scenario). A relative path is looked up in the current"
+        " folder, then among the shipped files (`trust init` copies them out).",
+        rich_help_panel=FILES,
+    ),
+]
+MethodOption = Annotated[
+    str,
+    typer.Option(
+        "--method",
+        "-m",
+        metavar="SELECTOR",
+        help="selectFeedback variant: "
+        + ", ".join(n for n in SELECTORS.names())
+        + ", or module:callable for one of your own.",
+        autocompletion=_complete_selectors,
+        rich_help_panel=RUN,
+    ),
+]
+OperatorOption = Annotated[
+    str | None,
+    typer.Option(
+        "--operator",
+        metavar="OPERATOR[,OPERATOR…]",
+        help="Simulated operators of the scenario (speed-focused, detection-focused), or"
+        " module:callable; comma-separated where a command takes several.",
+        autocompletion=_complete_operators,
+        rich_help_panel=RUN,
+    ),
+]
+SeedOption = Annotated[
+    int, typer.Option("--seed", help="Seed of every random draw.", rich_help_panel=RUN)
+]
+JsonOption = Annotated[
+    bool,
+    typer.Option(
+        "--json", help="Print the result as JSON instead of tables.", rich_help_panel=OUTPUT
+    ),
+]
+TauTOption = Annotated[
+    float, typer.Option("--tau-t", help="τ_T, the trustworthy threshold.", rich_help_panel=RUN)
+]
+TauUOption = Annotated[
+    float,
+    typer.Option("--tau-u", help="τ_U, the untrustworthy threshold.", rich_help_panel=RUN),
+]
+WeightsOption = Annotated[
+    str,
+    typer.Option(
+        "--weights",
+        metavar="WEIGHTING",
+        help="Trust weighting: uniform, recency, per-reason, or module:callable.",
+        autocompletion=_complete_weights,
+        rich_help_panel=RUN,
+    ),
+]
+ReasonWeightsOption = Annotated[
+    str | None,
+    typer.Option(
+        "--reason-weights",
+        help="With --weights per-reason: w by how a command ended,"
+        " e.g. 'contact=3,missed=2' (1 elsewhere).",
+        rich_help_panel=RUN,
+    ),
+]
+OutOption = Annotated[
+    Path | None,
+    typer.Option("--out", "-o", help="Write the result to this file.", rich_help_panel=OUTPUT),
+]
+
+
+def scenario_from(path: str | Path) -> Scenario:
+    return load_scenario(shipped(path))
+
+
+def check_selector(method: str) -> None:
+    try:
+        SELECTORS.get(method)
+    except InputError as error:
+        raise error.within(source="--method") from None
+
+
+def operator_names(operator: str | None) -> list[str]:
+    """The names of --operator (comma-separated); InputError when none is given."""
+    names = [name.strip() for name in (operator or "").split(",") if name.strip()]
+    if not names:
+        raise InputError("name a simulated operator: --operator NAME[,NAME…]", source="--operator")
+    return names
+
+
+def rng_from(seed: int) -> np.random.Generator:
+    if not 0 <= seed < 2**63:
+        raise InputError(f"must be a whole number in 0 … 2^63 − 1, not {seed}", source="--seed")
+    return np.random.default_rng(seed)
+
+
+def trust_options(
+    threshold_t: float, threshold_u: float, weights: str, reason_weights: str | None
+) -> InverseTrust:
+    """The InverseTrust of the command line's --tau-t, --tau-u, --weights, --reason-weights."""
+    table: dict[str, float] = {}
+    for item in filter(None, (part.strip() for part in (reason_weights or "").split(","))):
+        reason, sep, value = item.partition("=")
+        try:
+            table[reason.strip()] = float(value)
+        except ValueError:
+            raise InputError(
+                f"'{item}' is not of the form reason=weight", source="--reason-weights"
+            ) from None
+        if not sep or not reason.strip():
+            raise InputError(
+                f"'{item}' is not of the form reason=weight", source="--reason-weights"
+            )
+    if table and weights != "per-reason":
+        raise InputError("goes with --weights per-reason", source="--reason-weights")
+    from trustcli.sim.world import WEIGHT_KEYS
+
+    try:
+        trust = InverseTrust(threshold_t, threshold_u, weights, reason_weights=table)
+    except InputError as error:
+        where = (
+            "--reason-weights"
+            if error.loc
+            else "--tau-t/--tau-u"
+            if "threshold" in error.problem
+            else "--weights"
+        )
+        raise InputError(error.problem, source=where) from None
+    try:
+        trust.check_reasons(WEIGHT_KEYS)
+    except InputError as error:
+        raise InputError(error.problem, source="--reason-weights") from None
+    return trust
+
+
+def check_mode(context, mode: str | None, *, only_learn, only_retrieve) -> None:
+    """InputError for an option given on the command line that the chosen mode ignores."""
+    # typer's own option parser (typer._click), which says where each value came from
+    from typer._click.core import ParameterSource
+
+    given = {
+        p.name: max(p.opts, key=len)
+        for p in context.command.params
+        if context.get_parameter_source(p.name) == ParameterSource.COMMANDLINE
+    }
+    unused = [given[n] for n in (only_retrieve if mode else only_learn) if n in given]
+    if unused:
+        raise InputError(
+            f"{', '.join(unused)} only applies " + ("without --learn" if mode else "with --learn"),
+            source="trust adapt",
+        )

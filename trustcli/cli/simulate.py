@@ -1,0 +1,173 @@
+"""`trust simulate`: the patrol command N times with one behavior and one operator."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from trustcli.cli.options import (
+    DEFAULT_SCENARIO,
+    FILES,
+    MAX_RUNS,
+    OUTPUT,
+    RUN,
+    OperatorOption,
+    ReasonWeightsOption,
+    ScenarioOption,
+    SeedOption,
+    TauTOption,
+    TauUOption,
+    WeightsOption,
+    operator_names,
+    rng_from,
+    trust_options,
+)
+from trustcli.errors import InputError
+from trustcli.files import load_behavior, shipped, write_atomic
+from trustcli.files.io import check_writable, refuse_overwriting_inputs
+
+
+def simulate(
+    behavior: Annotated[
+        str,
+        typer.Option(
+            "--behavior",
+            "-b",
+            help="A behavior file, or inline 'speed=1.0,…'.",
+            rich_help_panel=FILES,
+        ),
+    ],
+    operator: OperatorOption = None,
+    scenario: ScenarioOption = DEFAULT_SCENARIO,
+    runs: Annotated[
+        int, typer.Option("--runs", "-n", help="How many commands to run.", rich_help_panel=RUN)
+    ] = 1,
+    seed: SeedOption = 0,
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            "--out",
+            "-o",
+            help="Write the runs here as JSON Lines (.jsonl), one kind: run record a line.",
+            rich_help_panel=OUTPUT,
+        ),
+    ] = None,
+    render: Annotated[
+        Path | None,
+        typer.Option(
+            "--render",
+            help="Draw the first run over the map (.png, .svg or .pdf).",
+            rich_help_panel=OUTPUT,
+        ),
+    ] = None,
+    as_json: Annotated[
+        bool,
+        typer.Option(
+            "--json",
+            help="Print the runs as JSON Lines instead of the summary.",
+            rich_help_panel=OUTPUT,
+        ),
+    ] = False,
+    show_trust: Annotated[
+        bool,
+        typer.Option(
+            "--trust",
+            help="Add the running inverse trust estimate: to the summary, and as `trust` and"
+            " `verdict` in each run record.",
+            rich_help_panel=OUTPUT,
+        ),
+    ] = False,
+    render_trust: Annotated[
+        Path | None,
+        typer.Option(
+            "--render-trust",
+            help="Plot the trust estimate over the runs (.png, .svg or .pdf).",
+            rich_help_panel=OUTPUT,
+        ),
+    ] = None,
+    tau_t: TauTOption = 5.0,
+    tau_u: TauUOption = -5.0,
+    weights: WeightsOption = "uniform",
+    reason_weights: ReasonWeightsOption = None,
+) -> None:
+    """Run the patrol command N times with one behavior, watched by one simulated operator."""
+    from trustcli.files.records import run_record
+    from trustcli.report import print_simulation, print_trust, progress_bar
+    from trustcli.sim.campaign import Summary
+    from trustcli.sim.campaign import simulate as run_campaign
+    from trustcli.sim.engine import compile_kernels
+    from trustcli.sim.session import observation
+    from trustcli.sim.world import load_patrol
+
+    if not 1 <= runs <= MAX_RUNS:
+        raise InputError(f"must be in 1 … {MAX_RUNS:,}, not {runs}", source="--runs")
+    operators = operator_names(operator)
+    if len(operators) != 1:
+        raise InputError("simulate watches with one operator: name one", source="--operator")
+    (operator,) = operators
+    rng_from(seed)
+    trust = trust_options(tau_t, tau_u, weights, reason_weights)
+    for path, suffixes in (
+        (out, (".jsonl", ".json")),
+        (render, (".png", ".svg", ".pdf")),
+        (render_trust, (".png", ".svg", ".pdf")),
+    ):
+        if path is not None:
+            check_writable(path)
+            if path.suffix.lower() not in suffixes:
+                raise InputError(f"name it {' or '.join(suffixes)}", source=str(path))
+    refuse_overwriting_inputs(
+        {"--out": out, "--render": render, "--render-trust": render_trust},
+        [shipped(scenario), None if "=" in behavior else shipped(behavior)],
+    )
+    patrol = load_patrol(shipped(scenario))
+    patrol.operator(operator)
+    chosen = load_behavior(behavior, patrol.scenario, "--behavior")
+    compile_kernels(note=lambda text: print(text, file=sys.stderr))
+
+    with progress_bar("runs", runs, quiet=as_json) as advance:
+        results = list(
+            run_campaign(
+                patrol,
+                chosen,
+                operator,
+                runs,
+                seed,
+                record_paths=render is not None,
+                progress=advance,
+            )
+        )
+    estimates = trust.estimates([observation(r).command for r in results])
+    records = [
+        run_record(r, trust=e, verdict=trust.verdict(e)) if show_trust else run_record(r)
+        for r, e in zip(results, estimates)
+    ]
+    lines = "".join(json.dumps(r, ensure_ascii=False) + "\n" for r in records)
+    if out is not None:
+        write_atomic(out, lines)
+    if render is not None:
+        from trustcli.render import render_run
+
+        render_run(patrol, results[0], render)
+    if render_trust is not None:
+        from trustcli.render import render_trust_estimate
+
+        render_trust_estimate(
+            estimates,
+            trust,
+            render_trust,
+            title=f"{chosen} with the {operator} operator (seed {seed})",
+        )
+    if as_json:
+        sys.stdout.write(lines)
+        return
+    print_simulation(Summary.of(results), chosen, patrol.operator(operator), seed)
+    if show_trust:
+        print_trust(estimates, trust)
+    written = [str(p) for p in (out, render, render_trust) if p is not None]
+    if written:
+        print(f"→ {', '.join(written)}")
