@@ -4,6 +4,14 @@ Nothing in this package imports the command line, rich, the simulator or matplot
 stage can be called, tested or replaced from Python on its own.
 """
 
+from trustcli.core.agent import (
+    Adaptation,
+    Observation,
+    SessionSettings,
+    Step,
+    TrustGuidedAgent,
+    adapt,
+)
 from trustcli.core.behavior import (
     Behavior,
     BehaviorSpace,
@@ -11,6 +19,7 @@ from trustcli.core.behavior import (
     mirror,
     relationship,
 )
+from trustcli.core.cases import Case, CaseBase, EvaluatedPair, Retrieval
 from trustcli.core.explanation import (
     SELECTORS,
     SENTENCE,
@@ -27,22 +36,35 @@ from trustcli.core.feedback import (
 )
 from trustcli.core.registry import Registry
 from trustcli.core.scenario import Scenario
+from trustcli.core.trust import Command, InverseTrust
 
 __all__ = [
     "SELECTORS",
     "SENTENCE",
+    "Adaptation",
     "Behavior",
     "BehaviorSpace",
+    "Case",
+    "CaseBase",
+    "Command",
+    "EvaluatedPair",
     "Explanation",
     "FeedbackBase",
     "FeedbackCategory",
     "FeedbackRelationship",
     "FeedbackVocabulary",
     "GroupScore",
+    "InverseTrust",
     "ModifiableComponent",
+    "Observation",
     "Registry",
+    "Retrieval",
     "Scenario",
     "Selection",
+    "SessionSettings",
+    "Step",
+    "TrustGuidedAgent",
+    "adapt",
     "find_explanation",
     "mirror",
     "relationship",

@@ -178,6 +178,8 @@ def feedback_base_data(base: FeedbackBase, scenario: Scenario) -> dict[str, Any]
 def write_feedback_base(
     path: str | Path, base: FeedbackBase, scenario: Scenario, header: str | None = None
 ) -> None:
+    """Write `base` to `path` as a kind: feedback-base file (YAML or JSON by its suffix,
+    atomically), with `header` as its leading comment."""
     write_document(path, feedback_base_data(base, scenario), header)
 
 

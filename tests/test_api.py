@@ -1,0 +1,78 @@
+"""The public library API: the names `trustcli` exports, their docs, and what they import."""
+
+from __future__ import annotations
+
+import inspect
+import json
+import re
+import subprocess
+import sys
+
+import pytest
+
+import trustcli
+from tests.conftest import ROOT
+from tests.sim.test_session import SESSION_LOG
+
+API_DOC = ROOT / "docs" / "api.md"
+
+
+@pytest.mark.parametrize("name", [n for n in trustcli.__all__ if n != "__version__"])
+def test_each_public_name_imports_and_says_what_it_is(name):
+    value = getattr(trustcli, name)
+    doc = inspect.getdoc(value)
+    assert doc and doc.strip(), f"{name} has no docstring"
+    module = inspect.getmodule(value) or inspect.getmodule(type(value))
+    assert module.__name__.startswith("trustcli."), name
+
+
+def test_docs_api_lists_exactly_the_public_names():
+    documented = set(re.findall(r"^### `([A-Za-z_]+)`", API_DOC.read_text(), re.M))
+    assert documented == set(trustcli.__all__) - {"__version__"}
+
+
+def test_an_unknown_name_is_an_attribute_error():
+    with pytest.raises(AttributeError, match="no attribute 'simulate'"):
+        trustcli.simulate  # noqa: B018
+
+
+def test_the_package_is_typed():
+    assert (ROOT / "trustcli" / "py.typed").is_file()
+
+
+CHECK = """
+import sys
+from trustcli.cli import main
+try:
+    main({args!r})
+except SystemExit as done:
+    code = done.code
+print({{"code": code, "heavy": sorted(m for m in ("numba", "pymunk", "matplotlib") if m in sys.modules)}})
+"""
+
+
+def _imports(args: list[str]) -> dict:
+    done = subprocess.run(
+        [sys.executable, "-c", CHECK.format(args=args)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        check=True,
+    )
+    return eval(done.stdout.strip().splitlines()[-1])  # a dict literal we printed
+
+
+def test_adapt_explain_and_learn_feedback_import_neither_numba_nor_pymunk(tmp_path):
+    log = tmp_path / "log.jsonl"
+    log.write_text("".join(json.dumps(e) + "\n" for e in SESSION_LOG))
+    commands = [
+        ["explain", "-f", "casebases/expert-feedback.yaml", "--from",
+         "speed=1.0,padding=0.5,scan_time=2.0,scan_distance=1.0", "--to",
+         "speed=3.0,padding=0.5,scan_time=2.0,scan_distance=1.0", "--json"],
+        ["adapt", "-c", "casebases/patrol-random.yaml", "-e", "examples/evaluated.yaml",
+         "-f", "casebases/expert-feedback.yaml", "--json"],
+        ["learn-feedback", str(log), "--out", str(tmp_path / "fb.yaml"), "--json"],
+    ]  # fmt: skip
+    for args in commands:
+        seen = _imports(args)
+        assert seen == {"code": 0, "heavy": []}, (args, seen)
