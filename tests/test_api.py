@@ -26,6 +26,10 @@ def test_each_public_name_imports_and_says_what_it_is(name):
     assert module.__name__.startswith("trustcli."), name
 
 
+def test_all_is_every_name_with_a_home():
+    assert set(trustcli.__all__) == {"__version__", *trustcli._HOMES}
+
+
 def test_docs_api_lists_exactly_the_public_names():
     documented = set(re.findall(r"^### `([A-Za-z_]+)`", API_DOC.read_text(), re.M))
     assert documented == set(trustcli.__all__) - {"__version__"}
@@ -47,7 +51,8 @@ try:
     main({args!r})
 except SystemExit as done:
     code = done.code
-print({{"code": code, "heavy": sorted(m for m in ("numba", "pymunk", "matplotlib") if m in sys.modules)}})
+heavy = sorted(m for m in ("numba", "pymunk", "matplotlib") if m in sys.modules)
+print({{"code": code, "heavy": heavy}})
 """
 
 
