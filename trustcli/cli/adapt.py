@@ -57,108 +57,136 @@ ONLY_LEARN = (
 ONLY_RETRIEVE = ("case_base", "evaluated")
 
 
+CaseBaseOption = Annotated[
+    Path | None,
+    typer.Option(
+        "--case-base",
+        "-c",
+        metavar="FILE",
+        help="Adaptation case base (kind: adaptation-case-base) to retrieve from.",
+        rich_help_panel=FILES,
+    ),
+]
+EvaluatedOption = Annotated[
+    Path | None,
+    typer.Option(
+        "--evaluated",
+        "-e",
+        metavar="FILE",
+        help="E_past (kind: evaluated-pairs); the last pair's behavior is the one adapted from.",
+        rich_help_panel=FILES,
+    ),
+]
+FeedbackBaseOption = Annotated[
+    Path | None,
+    typer.Option(
+        "--feedback-base",
+        "-f",
+        metavar="FILE",
+        help="Feedback base (kind: feedback-base) to explain each adaptation with.",
+        rich_help_panel=FILES,
+    ),
+]
+UseFeedbackOption = Annotated[
+    Path | None,
+    typer.Option(
+        "--use-feedback",
+        metavar="FILE",
+        help="With --learn: adapt at once to explicit feedback, looked up in this feedback base.",
+        rich_help_panel=FILES,
+    ),
+]
+LearnOption = Annotated[
+    bool,
+    typer.Option(
+        "--learn", help="Learn a case base from trust-guided sessions.", rich_help_panel=RUN
+    ),
+]
+CasesOption = Annotated[
+    int,
+    typer.Option(
+        "--cases",
+        help="With --learn: stop when this many cases are stored.",
+        rich_help_panel=RUN,
+    ),
+]
+FeedbackRateOption = Annotated[
+    float,
+    typer.Option(
+        "--feedback-rate",
+        help="With --learn: probability that the"
+        " operator's feedback on an interruption reaches the agent.",
+        rich_help_panel=RUN,
+    ),
+]
+StepOption = Annotated[
+    int,
+    typer.Option(
+        "--step",
+        help="With --learn: values each component moves on explicit feedback.",
+        rich_help_panel=RUN,
+    ),
+]
+AdaptWithOption = Annotated[
+    Learning,
+    typer.Option(
+        "--adapt-with",
+        help="With --learn: 'search' (no cases: the paper's"
+        " Patrol Random) or 'case-base' (the cases learned so far).",
+        rich_help_panel=RUN,
+    ),
+]
+MaxBehaviorsOption = Annotated[
+    int,
+    typer.Option(
+        "--max-behaviors",
+        help="With --learn: give a session up after this many behaviors.",
+        rich_help_panel=RUN,
+    ),
+]
+MaxCommandsOption = Annotated[
+    int,
+    typer.Option(
+        "--max-commands",
+        help="With --learn: give a session up when one behavior has run this many"
+        " commands without reaching a threshold.",
+        rich_help_panel=RUN,
+    ),
+]
+AdaptOutOption = Annotated[
+    Path | None,
+    typer.Option(
+        "--out",
+        "-o",
+        help="The next behavior (kind: behavior); with --learn, the case base.",
+        rich_help_panel=OUTPUT,
+    ),
+]
+LogOption = Annotated[
+    Path | None,
+    typer.Option(
+        "--log",
+        help="With --learn: the session log, JSON Lines (.jsonl), one event a line.",
+        rich_help_panel=OUTPUT,
+    ),
+]
+
+
 def adapt(
     context: typer.Context,
-    case_base: Annotated[
-        Path | None,
-        typer.Option(
-            "--case-base",
-            "-c",
-            metavar="FILE",
-            help="Adaptation case base (kind: adaptation-case-base) to retrieve from.",
-            rich_help_panel=FILES,
-        ),
-    ] = None,
-    evaluated: Annotated[
-        Path | None,
-        typer.Option(
-            "--evaluated",
-            "-e",
-            metavar="FILE",
-            help="E_past (kind: evaluated-pairs); the last"
-            " pair's behavior is the one adapted from.",
-            rich_help_panel=FILES,
-        ),
-    ] = None,
-    feedback_base: Annotated[
-        Path | None,
-        typer.Option(
-            "--feedback-base",
-            "-f",
-            metavar="FILE",
-            help="Feedback base (kind: feedback-base) to explain each adaptation with.",
-            rich_help_panel=FILES,
-        ),
-    ] = None,
-    use_feedback: Annotated[
-        Path | None,
-        typer.Option(
-            "--use-feedback",
-            metavar="FILE",
-            help="With --learn: adapt at once to explicit feedback,"
-            " looked up in this feedback base.",
-            rich_help_panel=FILES,
-        ),
-    ] = None,
+    case_base: CaseBaseOption = None,
+    evaluated: EvaluatedOption = None,
+    feedback_base: FeedbackBaseOption = None,
+    use_feedback: UseFeedbackOption = None,
     method: MethodOption = "highest-count",
-    learn: Annotated[
-        bool,
-        typer.Option(
-            "--learn", help="Learn a case base from trust-guided sessions.", rich_help_panel=RUN
-        ),
-    ] = False,
+    learn: LearnOption = False,
     operator: OperatorOption = None,
-    cases: Annotated[
-        int,
-        typer.Option(
-            "--cases",
-            help="With --learn: stop when this many cases are stored.",
-            rich_help_panel=RUN,
-        ),
-    ] = 25,
-    feedback_rate: Annotated[
-        float,
-        typer.Option(
-            "--feedback-rate",
-            help="With --learn: probability that the"
-            " operator's feedback on an interruption reaches the agent.",
-            rich_help_panel=RUN,
-        ),
-    ] = 1.0,
-    step: Annotated[
-        int,
-        typer.Option(
-            "--step",
-            help="With --learn: values each component moves on explicit feedback.",
-            rich_help_panel=RUN,
-        ),
-    ] = 2,
-    adapt_with: Annotated[
-        Learning,
-        typer.Option(
-            "--adapt-with",
-            help="With --learn: 'search' (no cases: the paper's"
-            " Patrol Random) or 'case-base' (the cases learned so far).",
-            rich_help_panel=RUN,
-        ),
-    ] = "search",
-    max_behaviors: Annotated[
-        int,
-        typer.Option(
-            "--max-behaviors",
-            help="With --learn: give a session up after this many behaviors.",
-            rich_help_panel=RUN,
-        ),
-    ] = 30,
-    max_commands: Annotated[
-        int,
-        typer.Option(
-            "--max-commands",
-            help="With --learn: give a session up when one behavior has run this many"
-            " commands without reaching a threshold.",
-            rich_help_panel=RUN,
-        ),
-    ] = 200,
+    cases: CasesOption = 25,
+    feedback_rate: FeedbackRateOption = 1.0,
+    step: StepOption = 2,
+    adapt_with: AdaptWithOption = "search",
+    max_behaviors: MaxBehaviorsOption = 30,
+    max_commands: MaxCommandsOption = 200,
     tau_t: TauTOption = 5.0,
     tau_u: TauUOption = -5.0,
     weights: WeightsOption = "uniform",
@@ -166,23 +194,8 @@ def adapt(
     scenario: ScenarioOption = DEFAULT_SCENARIO,
     seed: SeedOption = 0,
     as_json: JsonOption = False,
-    out: Annotated[
-        Path | None,
-        typer.Option(
-            "--out",
-            "-o",
-            help="The next behavior (kind: behavior); with --learn, the case base.",
-            rich_help_panel=OUTPUT,
-        ),
-    ] = None,
-    log: Annotated[
-        Path | None,
-        typer.Option(
-            "--log",
-            help="With --learn: the session log, JSON Lines (.jsonl), one event a line.",
-            rich_help_panel=OUTPUT,
-        ),
-    ] = None,
+    out: AdaptOutOption = None,
+    log: LogOption = None,
 ) -> None:
     """Adapt a behavior by case-based reasoning; or, with --learn, learn a case base."""
     check_selector(method)
