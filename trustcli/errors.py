@@ -61,3 +61,29 @@ def format_loc(loc: tuple[str | int, ...]) -> str:
     for item in loc:
         text += f"[{item}]" if isinstance(item, int) else f".{item}" if text else str(item)
     return text
+
+
+def one_line(text: str) -> str:
+    r"""`text` safe to print as one terminal line: every character that could end the line,
+    move the cursor or restyle the terminal (C0 and C1 controls, ESC, U+2028/U+2029, the
+    format characters such as bidirectional overrides) written as its escape, so a string a
+    user gave (an option, a file name, a value quoted back) can never forge a second line.
+
+    Examples:
+        >>> one_line("speed=1.0\nerror: forged")
+        'speed=1.0\\nerror: forged'
+        >>> one_line("\x1b[31mred\u2028")
+        '\\x1b[31mred\\u2028'
+    """
+    if text.isprintable():  # the common case: nothing to escape
+        return text
+    out = []
+    for ch in text:
+        if ch.isprintable() or ch == " ":
+            out.append(ch)
+        elif ch in "\n\t\r":
+            out.append(repr(ch)[1:-1])
+        else:
+            code = ord(ch)
+            out.append(f"\\x{code:02x}" if code < 0x100 else f"\\u{code:04x}")
+    return "".join(out)

@@ -28,7 +28,7 @@ from trustcli.cli.files import init, schema
 from trustcli.cli.learn_feedback import learn_feedback
 from trustcli.cli.simulate import simulate
 from trustcli.cli.study import study_app
-from trustcli.errors import InputError
+from trustcli.errors import InputError, one_line
 
 app = typer.Typer(
     name="trust",
@@ -66,8 +66,9 @@ def _root(
 
 
 def fail(message: str, code: int) -> None:
-    """One line on stderr (red on a terminal), then exit."""
-    line = f"error: {message}"
+    """One line on stderr (red on a terminal), then exit. Whatever the message quotes is
+    escaped (`one_line`): a user's string cannot add a line or colour the terminal."""
+    line = f"error: {one_line(message)}"
     if sys.stderr.isatty() and not os.environ.get("NO_COLOR"):  # https://no-color.org
         line = f"\x1b[31m{line}\x1b[0m"
     print(line, file=sys.stderr)
