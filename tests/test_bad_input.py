@@ -217,9 +217,9 @@ def test_only_regular_files_are_read(capsys, tmp_path, special):
 
 
 def test_a_file_too_large_is_refused_before_reading(capsys, tmp_path, monkeypatch):
-    import trustcli.files.io as io
+    import trustcli.files.read as read
 
-    monkeypatch.setattr(io, "MAX_FILE_BYTES", 1000)
+    monkeypatch.setattr(read, "MAX_FILE_BYTES", 1000)
     path = tmp_path / "fb.yaml"
     path.write_text("kind: feedback-base\n" + "#" * 2000 + "\n")
     code, _, err = run(capsys, *explain(path))
@@ -390,7 +390,7 @@ def test_an_output_in_a_folder_that_takes_no_files_is_refused_first(capsys, tmp_
 
 
 def test_replacing_a_file_keeps_its_mode_and_clears_our_leftovers(capsys, tmp_path):
-    from trustcli.files.io import write_atomic
+    from trustcli.files.write import write_atomic
 
     out = tmp_path / "explained.json"
     out.write_text("old")

@@ -18,7 +18,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from trustcli.files.io import write_atomic  # noqa: E402
+from trustcli.files.write import write_atomic  # noqa: E402
 
 
 def trimmed(lines):

@@ -33,7 +33,8 @@ from trustcli.files import (
     load_scenario,
     write_atomic,
 )
-from trustcli.files.io import check_writable, refuse_overwriting_inputs, shipped, shipped_root
+from trustcli.files.preconditions import check_writable, refuse_overwriting_inputs
+from trustcli.files.shipped_files import shipped, shipped_root
 
 DEFAULT_SCENARIO = Path("scenarios/patrol.yaml")
 #: The shipped folders, copied out by `trust init`.
@@ -986,7 +987,7 @@ def evaluate(
         check_scheduler,
         run_experiment,
     )
-    from trustcli.files.io import check_folder_writable
+    from trustcli.files.preconditions import check_folder_writable
 
     if out.exists() and not out.is_dir():
         raise InputError("is a file, not a folder", source=str(out))
@@ -1080,7 +1081,7 @@ def init(
         )
     if not folder.parent.is_dir():
         raise InputError(f"cannot be written: no folder '{folder.parent}'", source=str(folder))
-    from trustcli.files.io import check_folder_writable
+    from trustcli.files.preconditions import check_folder_writable
 
     check_folder_writable(folder if folder.is_dir() else folder.parent, str(folder))
     root = shipped_root()

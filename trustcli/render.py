@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Rectangle
 
-from trustcli.files.io import write_bytes_atomic
+from trustcli.files.write import write_bytes_atomic
 
 OBSTACLE_COLOURS = {
     "building": "#8d8d8d",

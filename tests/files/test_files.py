@@ -20,7 +20,7 @@ from trustcli.files import (
     write_atomic,
     write_document,
 )
-from trustcli.files.io import dump_text
+from trustcli.files.write import dump_text
 
 SCENARIO_TEXT = PATROL.read_text()
 
@@ -146,7 +146,7 @@ def test_atomic_write_refuses_a_folder(tmp_path):
 
 def test_relationships_are_quoted_so_yaml_keys_do_not_swallow_them():
     text = dump_text(
-        {"r": __import__("trustcli.files.io", fromlist=["Quoted"]).Quoted("<<")}, "yaml"
+        {"r": __import__("trustcli.files.write", fromlist=["Quoted"]).Quoted("<<")}, "yaml"
     )
     assert text == "r: '<<'\n"
 

@@ -13,8 +13,8 @@ from trustcli.core.explanation import FALLBACKS, SELECTORS
 from trustcli.core.feedback import FeedbackBase
 from trustcli.core.trust import InverseTrust
 from trustcli.errors import InputError
-from trustcli.files.io import read_document
 from trustcli.files.load import load_case_base, load_feedback_base, read_session_logs
+from trustcli.files.read import read_document
 from trustcli.files.schemas import MAX_REPETITIONS, MAX_TRIALS, ExperimentFile
 from trustcli.sim.world import WEIGHT_KEYS, Patrol, load_patrol
 

@@ -20,7 +20,7 @@ from typing import Any
 from trustcli.evaluation.experiment import BASELINE, Experiment
 from trustcli.evaluation.stats import interval, paired_p
 from trustcli.evaluation.trials import UNTRUSTWORTHY_TRIAL, fit_chunk, fit_for, run_chunk
-from trustcli.files.io import write_atomic
+from trustcli.files.write import write_atomic
 
 METRICS = ("most_common", "most_common_strict", "matched_one", "mean_rank")
 #: The range of each metric, to which its intervals are clipped: Most Common and Matched One

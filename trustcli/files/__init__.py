@@ -1,6 +1,5 @@
 """The file boundary: schemas, parsing with located errors, atomic writes, core conversion."""
 
-from trustcli.files.io import read_document, shipped, write_atomic, write_document
 from trustcli.files.load import (
     behavior_data,
     explanation_data,
@@ -11,7 +10,10 @@ from trustcli.files.load import (
     load_scenario,
     write_feedback_base,
 )
+from trustcli.files.read import read_document
 from trustcli.files.schemas import KINDS
+from trustcli.files.shipped_files import shipped
+from trustcli.files.write import write_atomic, write_document
 
 __all__ = [
     "KINDS",

@@ -24,16 +24,13 @@ from trustcli.core.feedback import (
 )
 from trustcli.core.scenario import Scenario
 from trustcli.errors import InputError, format_loc
-from trustcli.files.io import (
+from trustcli.files.read import (
     Document,
-    Flow,
-    Quoted,
     describe_error,
     gc_paused,
     parse_json,
     read_document,
     read_text,
-    write_document,
 )
 from trustcli.files.schemas import (
     SCHEMA_VERSION,
@@ -45,6 +42,7 @@ from trustcli.files.schemas import (
     ScenarioFile,
     SessionEvent,
 )
+from trustcli.files.write import Flow, Quoted, write_document
 
 
 def load_scenario(path: str | Path) -> Scenario:

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any, BinaryIO
 
 from trustcli.core.metrics import score as score_one
-from trustcli.files.io import write_atomic
+from trustcli.files.write import write_atomic
 from trustcli.study.spec import Study
 from trustcli.study.store import ANSWER, EVENT, STUDY, Store
 

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from trustcli.errors import InputError
-from trustcli.files.io import read_text
+from trustcli.files.read import read_text
 from trustcli.study.driver import LENGTH, RUN, Driver, _ordered
 from trustcli.study.live import cut_record, watched_record
 from trustcli.study.spec import Study

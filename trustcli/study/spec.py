@@ -19,8 +19,8 @@ from trustcli.core.explanation import SELECTORS
 from trustcli.core.feedback import FeedbackBase
 from trustcli.core.trust import InverseTrust
 from trustcli.errors import InputError
-from trustcli.files.io import read_document
 from trustcli.files.load import behavior_from, load_case_base, load_feedback_base
+from trustcli.files.read import read_document
 from trustcli.sim.world import OperatorModel, Patrol, load_patrol
 from trustcli.study.schema import Items, ItemSpec, StudyFile, TemplateRef
 from trustcli.study.templates import TEMPLATES

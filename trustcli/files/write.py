@@ -1,0 +1,123 @@
+"""Writing the project's files: YAML or JSON by suffix, atomically (never half-written)."""
+
+from __future__ import annotations
+
+import glob
+import json
+import os
+import stat
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from trustcli.files.preconditions import check_writable
+from trustcli.files.read import file_format
+
+#: When this process started [s since the epoch]: temporary files of ours older than this
+#: are left over from a killed write and are cleaned up when the same file is next written.
+_STARTED = time.time()
+
+
+class Quoted(str):
+    """A string always written in quotes in YAML: a relationship such as '<<' or '=' would
+    otherwise be read back as YAML's merge or value key."""
+
+
+class _Dumper(getattr(yaml, "CSafeDumper", yaml.SafeDumper)):  # type: ignore[misc]
+    pass
+
+
+class Flow(dict):
+    """A mapping written on one line in YAML ({a: 1, b: 2}), however its values are styled."""
+
+
+_Dumper.add_representer(
+    Flow,
+    lambda dumper, m: dumper.represent_mapping("tag:yaml.org,2002:map", m.items(), True),
+)
+_Dumper.add_representer(
+    Quoted, lambda dumper, text: dumper.represent_scalar("tag:yaml.org,2002:str", str(text), "'")
+)
+
+
+def dump_text(data: Any, fmt: str, header: str | None = None) -> str:
+    """`data` as YAML or JSON text; `header` becomes a leading comment block in YAML.
+
+    YAML is written block-style at the top with every innermost collection in flow style, so
+    a feedback relationship or a behavior stays on one line.
+    """
+    if fmt == "json":
+        return json.dumps(data, indent=2, ensure_ascii=False) + "\n"
+    body = yaml.dump(
+        data,
+        Dumper=_Dumper,
+        sort_keys=False,
+        default_flow_style=None,
+        allow_unicode=True,
+        width=100,
+    )
+    if not header:
+        return body
+    comment = "".join(f"# {line}".rstrip() + "\n" for line in header.strip("\n").splitlines())
+    return comment + body
+
+
+def write_bytes_atomic(path: str | Path, data: bytes) -> None:
+    """Write `data` to `path` through a temporary file renamed over it: never half-written.
+
+    A file replaced keeps its permission bits (a 0600 file stays 0600); a new one gets what
+    open() would give. Temporary files of an earlier write of the same file that was killed
+    are removed (only ours, and only those older than this process).
+    """
+    path = check_writable(path)
+    _clean_leftovers(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        try:
+            mode = stat.S_IMODE(os.stat(path).st_mode)
+        except FileNotFoundError:
+            mode = 0o666 & ~_umask()  # mkstemp makes 0600; give what open() would
+        os.chmod(tmp, mode)
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _clean_leftovers(path: Path) -> None:
+    uid = os.getuid() if hasattr(os, "getuid") else None
+    for leftover in path.parent.glob(f".{glob.escape(path.name)}.*.tmp"):
+        try:
+            info = leftover.lstat()
+            if (
+                stat.S_ISREG(info.st_mode)
+                and (uid is None or info.st_uid == uid)
+                and info.st_mtime < _STARTED
+            ):
+                leftover.unlink()
+        except OSError:
+            continue  # another process's, gone already, or not ours to remove
+
+
+def write_atomic(path: str | Path, text: str) -> None:
+    """Write `text` (UTF-8, newlines as \\n) to `path` atomically."""
+    write_bytes_atomic(path, text.encode("utf-8"))
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def write_document(path: str | Path, data: Any, header: str | None = None) -> None:
+    """Write a document to `path`, as YAML or JSON by its suffix, atomically."""
+    path = Path(path)
+    write_atomic(path, dump_text(data, file_format(path), header))
