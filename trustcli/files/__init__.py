@@ -1,5 +1,6 @@
 """The file boundary: schemas, parsing with located errors, atomic writes, core conversion."""
 
+from trustcli.files.kinds import KINDS
 from trustcli.files.load import (
     behavior_data,
     explanation_data,
@@ -11,7 +12,6 @@ from trustcli.files.load import (
     write_feedback_base,
 )
 from trustcli.files.read import read_document
-from trustcli.files.schemas import KINDS
 from trustcli.files.shipped_files import shipped
 from trustcli.files.write import write_atomic, write_document
 

@@ -1,7 +1,9 @@
-"""The schema of every file kind (pydantic v2), used at the file boundary only.
+"""The schema of every file kind (pydantic v2), used at the file boundary only; the study
+file's, which builds on the types here, is in `trustcli.files.study_schema`.
 
-`trust schema KIND` prints the JSON Schema of each model in `KINDS`. Inside the program the
-data lives in the core's frozen dataclasses; `trustcli.files.load` converts between the two.
+`trust schema KIND` prints the JSON Schema of each model in `trustcli.files.kinds.KINDS`.
+Inside the program the data lives in the core's frozen dataclasses; `trustcli.files.load`
+converts between the two.
 """
 
 from __future__ import annotations
@@ -454,21 +456,3 @@ class ExperimentFile(_File):
         200, description="A trial undecided after this many runs is set aside."
     )
 
-
-#: Every file kind and its schema.
-KINDS: dict[str, type[_File]] = {
-    "scenario": ScenarioFile,
-    "behavior": BehaviorFile,
-    "feedback-base": FeedbackBaseFile,
-    "behavior-pairs": BehaviorPairsFile,
-    "explanation": ExplanationRecord,
-    "run": RunRecord,
-    "adaptation-case-base": CaseBaseFile,
-    "evaluated-pairs": EvaluatedPairsFile,
-    "session-event": SessionEvent,
-    "experiment": ExperimentFile,
-}
-
-from trustcli.study.schema import StudyFile  # noqa: E402  (it builds on the types above)
-
-KINDS["study"] = StudyFile

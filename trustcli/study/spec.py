@@ -21,8 +21,8 @@ from trustcli.core.trust import InverseTrust
 from trustcli.errors import InputError
 from trustcli.files.load import behavior_from, load_case_base, load_feedback_base
 from trustcli.files.read import read_document
+from trustcli.files.study_schema import Items, ItemSpec, StudyFile, TemplateRef
 from trustcli.sim.world import OperatorModel, Patrol, load_patrol
-from trustcli.study.schema import Items, ItemSpec, StudyFile, TemplateRef
 from trustcli.study.templates import TEMPLATES
 
 

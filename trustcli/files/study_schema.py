@@ -1,7 +1,8 @@
-"""The schema of the study file (`kind: study`), registered in trustcli.files.schemas.KINDS.
+"""The schema of the study file (`kind: study`, `trust study`), registered in
+trustcli.files.kinds.KINDS with the other kinds.
 
-Kept free of everything but pydantic and the shared schema types, so the file layer can list
-it without importing the study's machinery.
+Kept in the file layer, free of everything but pydantic and the shared schema types, so the
+file layer lists it without importing the study's machinery (trustcli/study/ reads it).
 """
 
 from __future__ import annotations
