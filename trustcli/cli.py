@@ -474,7 +474,7 @@ def _trust_options(
             )
     if table and weights != "per-reason":
         raise InputError("goes with --weights per-reason", source="--reason-weights")
-    from trustcli.sim.world import WEIGHT_KEYS
+    from trustcli.core.trust import WEIGHT_KEYS
 
     try:
         trust = InverseTrust(threshold_t, threshold_u, weights, reason_weights=table)

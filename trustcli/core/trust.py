@@ -17,6 +17,10 @@ from trustcli.core.registry import Registry
 from trustcli.errors import InputError
 
 TRUSTWORTHY, UNTRUSTWORTHY, UNDECIDED = "trustworthy", "untrustworthy", "undecided"
+#: Why the operator may interrupt a command (`Command.reason` of an interrupted command).
+REASONS = ("late", "contact", "false_positive", "false_negative", "missed")
+#: What a per-reason trust weighting may be keyed by: an interruption's reason, or the outcome.
+WEIGHT_KEYS = (*REASONS, "completed", "failed")
 
 
 @dataclass(frozen=True, slots=True)

@@ -11,12 +11,12 @@ from trustcli.core.cases import CaseBase
 from trustcli.core.context import FeedbackCase, FeedbackCaseBase
 from trustcli.core.explanation import FALLBACKS, SELECTORS
 from trustcli.core.feedback import FeedbackBase
-from trustcli.core.trust import InverseTrust
+from trustcli.core.trust import WEIGHT_KEYS, InverseTrust
 from trustcli.errors import InputError
 from trustcli.files.load import load_case_base, load_feedback_base, read_session_logs
 from trustcli.files.read import read_document
 from trustcli.files.schemas import MAX_REPETITIONS, MAX_TRIALS, ExperimentFile
-from trustcli.sim.world import WEIGHT_KEYS, Patrol, load_patrol
+from trustcli.sim.world import Patrol, load_patrol
 
 BASELINE = "baseline"
 #: The comparators (docs/evaluation.md): the overall most common type, and the best single

@@ -16,6 +16,7 @@ import numpy as np
 
 from trustcli.core.behavior import Behavior
 from trustcli.core.scenario import Scenario
+from trustcli.core.trust import REASONS
 from trustcli.errors import InputError
 from trustcli.files.io import read_document
 from trustcli.files.load import scenario_from
@@ -28,9 +29,6 @@ from trustcli.sim.planner import PLANNERS, circle_polygon, rect_polygon
 WALL_RADIUS_M = 0.05
 #: The components the simulator reads from a behavior, and what it uses them for.
 SPEED, PADDING, SCAN_TIME, SCAN_DISTANCE = "speed", "padding", "scan_time", "scan_distance"
-REASONS = ("late", "contact", "false_positive", "false_negative", "missed")
-#: What a per-reason trust weighting may be keyed by: an interruption's reason, or the outcome.
-WEIGHT_KEYS = (*REASONS, "completed", "failed")
 
 
 @dataclass(frozen=True, slots=True)
