@@ -980,13 +980,9 @@ def evaluate(
     """Reproduce the paper's evaluation (§5): do the explanations match the operator?"""
     import signal
 
+    from trustcli.evaluation.executors import EvaluationStopped, check_scheduler
     from trustcli.evaluation.experiment import load_experiment
-    from trustcli.evaluation.run import (
-        EvaluationStopped,
-        Terminated,
-        check_scheduler,
-        run_experiment,
-    )
+    from trustcli.evaluation.run import Terminated, run_experiment
     from trustcli.files.preconditions import check_folder_writable
 
     if out.exists() and not out.is_dir():

@@ -9,7 +9,7 @@ import pytest
 
 from tests.conftest import ROOT
 from trustcli.evaluation.experiment import Variant
-from trustcli.evaluation.run import repetition_metrics
+from trustcli.evaluation.summary import repetition_metrics
 
 SMALL = f"""kind: experiment
 schema_version: 1

@@ -1,0 +1,172 @@
+"""Where an experiment's trials run: a process pool of this machine, or a Dask cluster; and
+how a run notices a lost cluster."""
+
+from __future__ import annotations
+
+import time
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager, suppress
+from typing import Any
+
+#: How long a Dask cluster may have no worker at all before the run gives up [s]
+#: (the environment variable TRUST_NO_WORKERS_TIMEOUT_S sets another).
+NO_WORKERS_TIMEOUT_S = 60.0
+
+
+class EvaluationStopped(Exception):
+    """The run stopped before its end (a signal, a lost cluster); finished repetitions are
+    saved. `code` is the exit code the command line gives."""
+
+    def __init__(self, message: str, code: int):
+        super().__init__(message)
+        self.code = code
+
+
+def check_scheduler(address: str) -> None:
+    """InputError unless `address` reads as a Dask scheduler address: [proto://]host:port."""
+    from urllib.parse import urlsplit
+
+    from trustcli.errors import InputError
+
+    text = address if "://" in address else f"tcp://{address}"
+    try:
+        parts = urlsplit(text)
+        port = parts.port
+    except ValueError as error:
+        raise InputError(f"not an address ({error})", source="--scheduler") from None
+    if parts.scheme not in ("tcp", "tls", "ws", "wss", "inproc", "ucx") or not parts.hostname:
+        raise InputError(
+            f"'{address}' is not an address of the form tcp://HOST:PORT", source="--scheduler"
+        )
+    if port is None or parts.path not in ("", "/"):
+        raise InputError(
+            f"'{address}' is not an address of the form tcp://HOST:PORT", source="--scheduler"
+        )
+
+
+def _worker_start(parent: int) -> None:
+    """Set up a pool worker: Ctrl-C is the parent's to handle, and the worker dies with it.
+
+    Without this a worker whose parent was killed (kill -9) would wait for work forever.
+    """
+    import os
+    import signal
+    import threading
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:  # Linux: the kernel sends SIGKILL when the parent goes
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+    def watch() -> None:  # everywhere else, and if the parent died before prctl
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
+@contextmanager
+def executor_for(workers: int, scheduler: str | None):
+    """(an Executor, the Dask client or None): a process pool of `workers`, or the Executor
+    of a Dask cluster at `scheduler`."""
+    if scheduler is None:
+        import os
+
+        pool = ProcessPoolExecutor(
+            max_workers=workers, initializer=_worker_start, initargs=(os.getpid(),)
+        )
+        try:
+            yield pool, None
+        except BaseException:
+            # Stop at once: cancel what has not started and end the workers now, rather than
+            # wait for the trials in flight.
+            pool.shutdown(wait=False, cancel_futures=True)
+            for process in list((getattr(pool, "_processes", None) or {}).values()):
+                process.kill()
+            raise
+        else:
+            pool.shutdown(wait=True)
+        return
+    from trustcli.errors import InputError
+
+    check_scheduler(scheduler)
+    try:
+        from distributed import Client
+    except ImportError:
+        raise InputError(
+            "needs Dask: install trust with its 'distributed' extra"
+            " (pip install '.[distributed]' in the clone)",
+            source="--scheduler",
+        ) from None
+    import logging
+    import os
+
+    if not os.environ.get("TRUST_DEBUG"):
+        # A lost scheduler is one line from us; distributed would add pages of reconnects.
+        for name in ["distributed", *logging.root.manager.loggerDict]:
+            if name.startswith("distributed"):
+                logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+    try:
+        client = Client(scheduler, timeout=5)
+    except (OSError, TimeoutError) as error:
+        raise InputError(
+            f"cannot reach the scheduler ({type(error).__name__}: {error})", source="--scheduler"
+        ) from None
+    try:
+        yield client.get_executor(), client
+    finally:
+        with suppress(Exception):  # a scheduler already gone: nothing left to close
+            client.close(timeout=5)
+
+
+def dask_workers(client) -> int:
+    if client is None:
+        return 0
+    try:
+        return len(client.scheduler_info().get("workers", {}))
+    except Exception:
+        return 0
+
+
+def check_cluster(client, since: float | None) -> float | None:
+    """When the cluster has had no worker for NO_WORKERS_TIMEOUT_S, stop; the time since
+    it has had none otherwise."""
+    if client.status not in ("running", "connecting"):
+        raise EvaluationStopped("lost the Dask scheduler", 1)
+    if dask_workers(client):
+        return None
+    import os
+
+    limit = float(os.environ.get("TRUST_NO_WORKERS_TIMEOUT_S", NO_WORKERS_TIMEOUT_S))
+    now = time.monotonic()
+    if since is None:
+        return now
+    if now - since > limit:
+        raise EvaluationStopped(f"the Dask cluster has had no worker for {limit:g} s", 1)
+    return since
+
+
+def task_result(future, client) -> list[dict[str, Any]]:
+    """A finished task's trials; a lost scheduler as EvaluationStopped."""
+    from trustcli.errors import InputError
+
+    try:
+        return future.result()
+    except InputError:
+        raise
+    except Exception as error:
+        if client is None:
+            raise
+        if (
+            client.status not in ("running", "connecting")
+            or isinstance(error, OSError | TimeoutError)
+            or type(error).__name__ in ("CancelledError", "CommClosedError", "FutureCancelledError")
+        ):
+            raise EvaluationStopped(
+                f"lost the Dask scheduler ({type(error).__name__}: {error})", 1
+            ) from None
+        raise

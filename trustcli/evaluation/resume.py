@@ -1,0 +1,118 @@
+"""The repetitions saved in an evaluation's folder: each written as soon as its last trial is
+in, with what its trials were computed from, and reused by --resume only when that is the same."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from trustcli.evaluation.experiment import Experiment
+from trustcli.files.write import write_atomic
+
+
+def repetition_file(folder: Path, r: int) -> Path:
+    return folder / f"repetition-{r:03d}.json"
+
+
+def _provenance(experiment: Experiment) -> dict[str, Any]:
+    """What a repetition's trials depend on, recorded in its file and checked on --resume."""
+    from trustcli import __version__
+
+    return {
+        "experiment": experiment.digest,
+        "inputs": dict(sorted(experiment.inputs.items())),
+        "trustcli": __version__,
+        "seed": experiment.seed,
+        "trials_per_repetition": experiment.trials,
+    }
+
+
+def _reusable(path: Path, experiment: Experiment, r: int) -> tuple[list | None, str]:
+    """(the trials saved in `path`, "") when they were computed from exactly these inputs,
+    else (None, why not)."""
+    try:
+        saved = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as error:
+        return None, f"unreadable or truncated ({type(error).__name__})"
+    if not isinstance(saved, dict) or saved.get("kind") != "evaluation-repetition":
+        return None, "not a repetition file"
+    expected = _provenance(experiment)
+    for key, label in (
+        ("trustcli", "the package version"),
+        ("seed", "the seed"),
+        ("trials_per_repetition", "the number of trials"),
+    ):
+        if saved.get(key) != expected[key]:
+            return None, f"{label} changed"
+    inputs = saved.get("inputs")
+    if isinstance(inputs, dict):
+        # the experiment file's own bytes are recorded, not compared: its fields are, below
+        changed = sorted(
+            k
+            for k in set(inputs) | set(expected["inputs"])
+            if k != "experiment" and inputs.get(k) != expected["inputs"].get(k)
+        )
+        if changed:
+            return None, f"the file of {', '.join(changed)} changed"
+    if saved.get("experiment") != experiment.digest:
+        return None, "the experiment's settings changed"
+    trials = saved.get("trials")
+    if (
+        saved.get("repetition") != r
+        or not isinstance(trials, list)
+        or len(trials) != experiment.trials
+        or [t.get("trial") if isinstance(t, dict) else None for t in trials]
+        != list(range(experiment.trials))
+    ):
+        return None, "its trials are incomplete"
+    return trials, ""
+
+
+def prepare_folder(
+    folder: Path, experiment: Experiment, resume: bool, note: Callable[[str], None]
+) -> dict[int, list]:
+    """The repetitions to keep from `folder`; every other repetition file is removed, so the
+    folder never holds a file that is not part of this run's result."""
+    done: dict[int, list] = {}
+    why: dict[str, list[int]] = {}
+    for path in sorted(folder.glob("repetition-*.json")):
+        stem = path.stem.removeprefix("repetition-")
+        r = int(stem) if stem.isdigit() else -1
+        if resume and 0 <= r < experiment.repetitions:
+            trials, reason = _reusable(path, experiment, r)
+            if trials is not None:
+                done[r] = trials
+                continue
+            if "unreadable" in reason:
+                note(f"{path}: {reason}: recomputed")
+            why.setdefault(reason, []).append(r)
+        path.unlink()
+    if resume:
+        recompute = experiment.repetitions - len(done)
+        reasons = "; ".join(
+            f"{', '.join(map(str, rs))}: {reason}" for reason, rs in sorted(why.items())
+        )
+        note(
+            f"--resume: {len(done)} of {experiment.repetitions} repetitions reused,"
+            f" {recompute} to compute" + (f" (recomputed {reasons})" if reasons else "")
+        )
+    return done
+
+
+def save_repetition(folder: Path, experiment: Experiment, r: int, trials: list) -> None:
+    """Write repetition `r`'s trials, in trial order, with what they were computed from."""
+    write_atomic(
+        repetition_file(folder, r),
+        json.dumps(
+            {
+                "kind": "evaluation-repetition",
+                "schema_version": 1,
+                **_provenance(experiment),
+                "repetition": r,
+                "trials": trials,
+            }
+        )
+        + "\n",
+    )
