@@ -1023,8 +1023,8 @@ def evaluate(
         fail(str(stop), stop.code)
     finally:
         signal.signal(signal.SIGTERM, previous)
+    from trustcli.evaluation.report_md import evaluation_markdown
     from trustcli.render import render_evaluation
-    from trustcli.report import evaluation_markdown
 
     render_evaluation(results, out, figure_format.value)
     write_atomic(out / "report.md", evaluation_markdown(results, figure_format.value))

@@ -1,4 +1,7 @@
-"""Tables for people (rich), printed from the core's records. Only the command line imports this."""
+"""Tables for people (rich), printed from the core's records. Only the command line imports this.
+
+The evaluation's table is made cell by cell in trustcli.evaluation.table, which report.md
+(trustcli.evaluation.report_md) is written from too."""
 
 from __future__ import annotations
 
@@ -14,6 +17,12 @@ from rich.text import Text
 
 from trustcli.core.behavior import FELL, ROSE
 from trustcli.core.explanation import Explanation
+from trustcli.evaluation.table import (
+    evaluation_headers,
+    evaluation_rows,
+    has_reference,
+    interval_note,
+)
 
 
 def _console() -> Console:
@@ -357,97 +366,8 @@ def print_trust(estimates, trust) -> None:
         )
 
 
-#: Below this many repetitions a t interval says nothing (two give t = 12.7 × the SEM).
-MIN_REPETITIONS_FOR_INTERVALS = 3
 #: Console width from which the evaluation is one table with [low–high] intervals.
 WIDE = 160
-
-
-def _fmt(entry, percent=True, style="range", intervals=True) -> str:
-    """A metric: mean, and its interval as [low–high] or ± half-width (when meaningful)."""
-    if entry["mean"] is None:
-        return "—"
-    unit = "%" if percent else ""
-    mean = f"{entry['mean']:.1f}{unit}"
-    if not intervals:
-        return mean
-    if style == "pm":
-        below, above = entry["mean"] - entry["ci_low"], entry["ci_high"] - entry["mean"]
-        if abs(below - above) < 0.05:
-            return f"{mean} ±{above:.1f}"
-        return f"{mean} +{above:.1f}/−{below:.1f}"  # clipped at the metric's bound
-    return f"{mean} [{entry['ci_low']:.1f}–{entry['ci_high']:.1f}]"
-
-
-def _p(entry) -> str:
-    p = entry.get("p_vs_baseline")
-    return "—" if p is None else ("<0.001" if p < 0.001 else f"{p:.3f}")
-
-
-def _reference(results: dict, row: dict) -> str:
-    """The reference figures the experiment file declares for this variant's base, or —.
-
-    The paper reports its best selectors, so Random (which it ranks below them) gets none,
-    nor do the variants beyond the paper (a fallback).
-    """
-    figures = (results["experiment"].get("reference") or {}).get(row["feedback_base"] or "")
-    if not figures or row["selector"] == "random" or row.get("fallback"):
-        return "—"
-    return f"{figures['most_common']:.0f} / {figures['matched_one']:.0f}"
-
-
-def evaluation_rows(results: dict, style: str = "range") -> list[list[str]]:
-    """Rows of the evaluation table: variant, the three metrics, p vs Baseline, no candidate,
-    and the reference figures when the experiment declares them."""
-    intervals = len(results["repetitions"]) >= MIN_REPETITIONS_FOR_INTERVALS
-    rows = []
-    for r in results["variants"]:
-        row = [
-            r["name"],
-            _fmt(r["most_common"], style=style, intervals=intervals),
-            _fmt(r["most_common_strict"], style=style, intervals=intervals)
-            if "most_common_strict" in r
-            else "—",
-            _fmt(r["matched_one"], style=style, intervals=intervals),
-            _fmt(r["mean_rank"], percent=False, style=style, intervals=intervals),
-            _p(r["most_common"]),
-            f"{r['no_candidates']['mean']:.1f}%" if r["no_candidates"]["mean"] is not None else "—",
-        ]
-        if _has_reference(results):
-            row.append(_reference(results, r))
-        rows.append(row)
-    return rows
-
-
-def _has_reference(results: dict) -> bool:
-    return bool(results["experiment"].get("reference"))
-
-
-def evaluation_headers(results: dict) -> list[str]:
-    headers = [
-        "variant",
-        "Most Common",
-        "Most Common\nstrict",
-        "Matched One",
-        "Mean Rank",
-        "p vs Baseline\n(Most Common)",
-        "no\ncandidate",
-    ]
-    if _has_reference(results):
-        headers.append("reference %\nMC / M1")
-    return headers
-
-
-def _interval_note(results: dict, style: str) -> str:
-    n = len(results["repetitions"])
-    if n < MIN_REPETITIONS_FOR_INTERVALS:
-        return (
-            f"Means of {n} repetition{'s' if n != 1 else ''}: intervals are not meaningful"
-            f" with fewer than {MIN_REPETITIONS_FOR_INTERVALS}"
-        )
-    return "Means across repetitions " + (
-        "[95% interval]" if style == "range" else "± half the 95% interval (+/− where clipped)"
-    )
 
 
 def print_evaluation(results: dict, out) -> None:
@@ -472,7 +392,7 @@ def print_evaluation(results: dict, out) -> None:
         [list(range(len(headers)))] if wide else [[0, 1, 2, 3, 4], [0, *range(5, len(headers))]]
     )
     for k, columns in enumerate(groups):
-        title = _interval_note(results, style) if k == 0 else "Against Baseline, and coverage"
+        title = interval_note(results, style) if k == 0 else "Against Baseline, and coverage"
         table = Table(title=title, title_justify="left")
         for c in columns:
             if c == 0:
@@ -487,7 +407,7 @@ def print_evaluation(results: dict, out) -> None:
         for row in rows:
             table.add_row(_label(row[0], room), *(row[c] for c in columns[1:]))
         console.print(table)
-    if _has_reference(results):
+    if has_reference(results):
         declared = results["experiment"]["reference"]
         sources = "; ".join(
             f"{base}: {f.get('source') or 'as declared'}" for base, f in declared.items()
@@ -503,68 +423,3 @@ def _label(name: str, room: int) -> str:
         return name
     base, _, rest = name.partition("/")
     return f"{base}/\n{rest}"
-
-
-def evaluation_markdown(results: dict, fmt: str = "png") -> str:
-    """report.md: the table, and what was run."""
-    reps = results["repetitions"]
-    lines = [
-        f"# Evaluation: {results['experiment']['name']}",
-        "",
-        f"{len(reps)} repetitions × {results['trials_per_repetition']} trials started"
-        f" (seed {results['seed']}); {sum(r['scored'] for r in reps)} untrustworthy"
-        f" trials scored, {sum(r['trustworthy'] for r in reps)} trustworthy and"
-        f" {sum(r['undecided'] for r in reps)} undecided set aside.",
-        "",
-        _interval_note(results, "range") + ".",
-        "",
-        "| " + " | ".join(h.replace("\n", " ") for h in evaluation_headers(results)) + " |",
-        "|" + "---|" * len(evaluation_headers(results)),
-    ]
-    lines += ["| " + " | ".join(row) + " |" for row in evaluation_rows(results)]
-    lines += [
-        "",
-        "Most Common and Matched One in % of scored trials; p from a paired t-test"
-        " over repetitions.",
-        "",
-        f"![fig1](fig1.{fmt}) ![fig2](fig2.{fmt})",
-        "",
-    ]
-    lines += strict_markdown(results)
-    return "\n".join(lines)
-
-
-def strict_markdown(results: dict) -> list[str]:
-    """report.md's second table: Most Common lenient and strict side by side, every variant,
-    with what it is (base, selector, fallback) and, for the comparators, how they were fitted."""
-    headers = ["variant", "base", "selector", "Most Common", "Most Common, strict", "Matched One"]
-    lines = [
-        "## Most Common, lenient and strict",
-        "",
-        "Lenient: the explanation is one of the trial's most common types (a tie for most"
-        " counts); strict: it is the unique most common one.",
-        "",
-        "| " + " | ".join(headers) + " |",
-        "|" + "---|" * len(headers),
-    ]
-    for r in results["variants"]:
-        selector = r["selector"] + (f" + {r['fallback']}" if r.get("fallback") else "")
-        cells = [
-            r["name"],
-            r["feedback_base"] or "—",
-            selector,
-            _fmt(r["most_common"]),
-            _fmt(r["most_common_strict"]) if "most_common_strict" in r else "—",
-            _fmt(r["matched_one"]),
-        ]
-        lines.append("| " + " | ".join(cells) + " |")
-    fit = results["experiment"].get("comparators")
-    if fit:
-        lines += [
-            "",
-            f"`majority` and `ceiling` are fitted on {fit['trials']} trials of their own"
-            f" campaign (seed {fit['seed']}), not on the evaluation's.",
-        ]
-    if any(r.get("feedback_pieces") for r in results["variants"]):
-        lines += ["", "![fig3](fig3.png)"]
-    return [*lines, ""]

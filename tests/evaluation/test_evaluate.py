@@ -247,8 +247,8 @@ def test_the_comparators_fit_on_hand_made_trials():
 
 
 def test_fig3_and_the_strict_table_from_hand_made_results(tmp_path):
+    from trustcli.evaluation.report_md import strict_markdown
     from trustcli.render import budget_series, render_budget
-    from trustcli.report import strict_markdown
 
     def entry(mean):
         return {"mean": mean, "ci_low": mean - 1, "ci_high": mean + 1, "per_repetition": [mean]}
