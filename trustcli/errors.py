@@ -50,6 +50,16 @@ class InputError(ValueError):
         return InputError(self.problem, self.source, self.place, (*prefix, *self.loc))
 
 
+class Stopped(Exception):
+    """A run stopped before its end, by a signal or a fault outside the input (a lost
+    cluster): what it saved is named in the message. `code` is the command line's exit code
+    (130 for Ctrl-C, 143 for SIGTERM, 1 otherwise)."""
+
+    def __init__(self, message: str, code: int):
+        super().__init__(message)
+        self.code = code
+
+
 def format_loc(loc: tuple[str | int, ...]) -> str:
     """A document path as people write it.
 

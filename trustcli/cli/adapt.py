@@ -36,7 +36,7 @@ from trustcli.cli.options import (
 from trustcli.core.agent import SessionSettings
 from trustcli.errors import InputError
 from trustcli.files import load_feedback_base, shipped, write_atomic, write_document
-from trustcli.files.io import check_writable, refuse_overwriting_inputs
+from trustcli.files.preconditions import check_writable, refuse_overwriting_inputs
 
 #: The options that only `--learn` reads, and those only plain retrieval reads.
 ONLY_LEARN = (

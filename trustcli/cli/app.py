@@ -28,7 +28,7 @@ from trustcli.cli.files import init, schema
 from trustcli.cli.learn_feedback import learn_feedback
 from trustcli.cli.simulate import simulate
 from trustcli.cli.study import study_app
-from trustcli.errors import InputError, one_line
+from trustcli.errors import InputError, Stopped, one_line
 
 app = typer.Typer(
     name="trust",
@@ -129,6 +129,8 @@ def main(argv: list[str] | None = None) -> Any:
         code = command.main(args=argv, prog_name="trust", standalone_mode=False)
     except InputError as error:
         fail(str(error), 2)
+    except Stopped as stop:  # what was kept is in the message
+        fail(str(stop), stop.code)
     except typer.Exit as done:
         sys.exit(done.exit_code)
     except typer.Abort:

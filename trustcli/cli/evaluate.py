@@ -12,7 +12,7 @@ import typer
 
 from trustcli.cli.options import OUTPUT, RUN, FigureFormat, JsonOption
 from trustcli.errors import InputError
-from trustcli.files import shipped, write_atomic
+from trustcli.files import shipped
 
 
 def evaluate(
@@ -87,16 +87,11 @@ def evaluate(
     as_json: JsonOption = False,
 ) -> None:
     """Reproduce the paper's evaluation (§5): do the explanations match the operator?"""
-    import signal
-
+    from trustcli.evaluation.executors import check_scheduler
     from trustcli.evaluation.experiment import load_experiment
-    from trustcli.evaluation.run import (
-        EvaluationStopped,
-        Terminated,
-        check_scheduler,
-        run_experiment,
-    )
-    from trustcli.files.io import check_folder_writable
+    from trustcli.evaluation.report_md import write_report
+    from trustcli.evaluation.run import run_experiment, sigterm_raises
+    from trustcli.files.preconditions import check_folder_writable
 
     if out.exists() and not out.is_dir():
         raise InputError("is a file, not a folder", source=str(out))
@@ -115,34 +110,19 @@ def evaluate(
     # Once per install, here in the parent: the workers then load the kernels' machine code.
     compile_kernels(note=lambda text: print(text, file=sys.stderr))
 
-    def terminated(signum, frame):
-        raise Terminated()
-
-    previous = signal.signal(signal.SIGTERM, terminated)
     total = loaded.trials * loaded.repetitions
-    try:
-        with progress_bar("trials", total, quiet=as_json) as advance:
-            results = run_experiment(
-                loaded,
-                out,
-                (trials, repetitions, seed),
-                workers=count,
-                scheduler=scheduler,
-                resume=resume,
-                progress=advance,
-                note=lambda text: print(text, file=sys.stderr),
-            )
-    except EvaluationStopped as stop:
-        from trustcli.cli.app import fail
-
-        fail(str(stop), stop.code)
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-    from trustcli.render import render_evaluation
-    from trustcli.report import evaluation_markdown
-
-    render_evaluation(results, out, figure_format.value)
-    write_atomic(out / "report.md", evaluation_markdown(results, figure_format.value))
+    with sigterm_raises(), progress_bar("trials", total, quiet=as_json) as advance:
+        results = run_experiment(
+            loaded,
+            out,
+            (trials, repetitions, seed),
+            workers=count,
+            scheduler=scheduler,
+            resume=resume,
+            progress=advance,
+            note=lambda text: print(text, file=sys.stderr),
+        )
+    write_report(results, out, figure_format.value)
     if as_json:
         print(json.dumps(results, indent=1))
         return

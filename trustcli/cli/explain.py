@@ -32,7 +32,7 @@ from trustcli.files import (
     shipped,
     write_atomic,
 )
-from trustcli.files.io import check_writable, refuse_overwriting_inputs
+from trustcli.files.preconditions import check_writable, refuse_overwriting_inputs
 
 
 def explain(

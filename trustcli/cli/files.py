@@ -9,10 +9,11 @@ from typing import Annotated
 
 import typer
 
-from trustcli.cli.options import SHIPPED, OutOption
+from trustcli.cli.options import OutOption
 from trustcli.errors import InputError
 from trustcli.files import KINDS, write_atomic
-from trustcli.files.io import check_writable, shipped_root
+from trustcli.files.preconditions import check_writable
+from trustcli.files.shipped_files import SHIPPED, copy_shipped
 
 
 def schema(
@@ -45,8 +46,6 @@ def init(
     ],
 ) -> None:
     """Copy the shipped scenarios, case bases and examples into DIR, to edit and run."""
-    import shutil
-
     if folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
         raise InputError(
             "is not an empty folder: name a new or empty one"
@@ -56,25 +55,9 @@ def init(
         )
     if not folder.parent.is_dir():
         raise InputError(f"cannot be written: no folder '{folder.parent}'", source=str(folder))
-    from trustcli.files.io import check_folder_writable
+    from trustcli.files.preconditions import check_folder_writable
 
     check_folder_writable(folder if folder.is_dir() else folder.parent, str(folder))
-    root = shipped_root()
-    staging = folder.parent / f".{folder.name}.init.tmp"
-    shutil.rmtree(staging, ignore_errors=True)
-    copied = []
-    try:
-        for part in SHIPPED:
-            (staging / part).mkdir(parents=True)
-            sources = (p for pattern in ("*.yaml", "*.jsonl") for p in (root / part).glob(pattern))
-            for source in sorted(sources):
-                shutil.copyfile(source, staging / part / source.name)
-                copied.append(f"{part}/{source.name}")
-        if folder.exists():
-            folder.rmdir()
-        staging.rename(folder)  # all of it or nothing
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
+    copied = copy_shipped(folder)
     print(f"{len(copied)} files → {folder}: {', '.join(f'{p}/' for p in SHIPPED)}")
     print(f"Try: cd {folder} && trust evaluate scenarios/quick.yaml")

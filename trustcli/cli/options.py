@@ -16,8 +16,6 @@ from trustcli.errors import InputError
 from trustcli.files import load_scenario, shipped
 
 DEFAULT_SCENARIO = Path("scenarios/patrol.yaml")
-#: The shipped folders, copied out by `trust init`.
-SHIPPED = ("scenarios", "casebases", "examples")
 #: Upper bounds of the counts a command takes: far above any study, low enough that a typo
 #: (an extra zero or three) is an error and not a week of computing or exhausted memory.
 MAX_RUNS = 100_000
@@ -176,7 +174,7 @@ def trust_options(
             )
     if table and weights != "per-reason":
         raise InputError("goes with --weights per-reason", source="--reason-weights")
-    from trustcli.sim.world import WEIGHT_KEYS
+    from trustcli.core.trust import WEIGHT_KEYS
 
     try:
         trust = InverseTrust(threshold_t, threshold_u, weights, reason_weights=table)

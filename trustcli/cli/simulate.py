@@ -28,7 +28,7 @@ from trustcli.cli.options import (
 )
 from trustcli.errors import InputError
 from trustcli.files import load_behavior, shipped, write_atomic
-from trustcli.files.io import check_writable, refuse_overwriting_inputs
+from trustcli.files.preconditions import check_writable, refuse_overwriting_inputs
 
 
 def simulate(

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from trustcli.errors import InputError
-from trustcli.files.io import read_text
+from trustcli.files.read import read_text
 from trustcli.files.records import ordered
 from trustcli.study.driver import LENGTH, RUN, Driver
 from trustcli.study.live import cut_record, watched_record
