@@ -19,6 +19,8 @@ modules they live in may move, these names stay. docs/api.md says what each is f
 - The evaluation (§5.2): `load_experiment`, `run_experiment`.
 """
 
+# ruff: noqa: F401 (the TYPE_CHECKING imports below are there to be seen, not used)
+
 from __future__ import annotations
 
 import importlib
@@ -77,55 +79,7 @@ _HOMES = {
     "run_experiment": "trustcli.evaluation.run",
 }
 
-#: The same names, written out (so tools that read the source see them).
-__all__ = [
-    "SELECTORS",
-    "Adaptation",
-    "Behavior",
-    "BehaviorSpace",
-    "Case",
-    "CaseBase",
-    "Command",
-    "EvaluatedPair",
-    "Explanation",
-    "FeedbackBase",
-    "FeedbackCategory",
-    "FeedbackRelationship",
-    "FeedbackVocabulary",
-    "InverseTrust",
-    "ModifiableComponent",
-    "Observation",
-    "Patrol",
-    "Retrieval",
-    "RunResult",
-    "Scenario",
-    "SessionSettings",
-    "Step",
-    "TrustGuidedAgent",
-    "__version__",
-    "adapt",
-    "behavior_data",
-    "case_base_data",
-    "explanation_data",
-    "find_explanation",
-    "learn_case_base",
-    "learn_feedback",
-    "load_behavior",
-    "load_case_base",
-    "load_evaluated_pairs",
-    "load_experiment",
-    "load_feedback_base",
-    "load_pairs",
-    "load_patrol",
-    "load_scenario",
-    "read_session_logs",
-    "relationship",
-    "run_experiment",
-    "run_session",
-    "simulate_run",
-    "write_document",
-    "write_feedback_base",
-]
+__all__ = ["__version__", *_HOMES]
 
 
 def __getattr__(name: str) -> Any:
