@@ -68,6 +68,8 @@ class SessionSettings:
         max_commands: give the session up when one behavior has run this many commands
             without reaching either threshold (thresholds it cannot reach would otherwise
             run it forever); None for no such limit.
+        ranked: how many of the most similar cases each retrieval's record ranks (0 for
+            none: the evaluation's trials read only the case used).
     """
 
     trust: InverseTrust = field(default_factory=InverseTrust)
@@ -80,6 +82,7 @@ class SessionSettings:
     use_feedback: FeedbackBase | None = None
     step: int = 2
     max_commands: int | None = 200
+    ranked: int = 10
 
 
 @dataclass(frozen=True)
@@ -277,7 +280,12 @@ def adapt(
     explained by Algorithm 1 with `settings.selector`."""
     left = past[-1]
     retrieval = case_base.retrieve(
-        past, evaluated, rng, time_weight=settings.time_weight, fallback=settings.fallback
+        past,
+        evaluated,
+        rng,
+        time_weight=settings.time_weight,
+        fallback=settings.fallback,
+        top=settings.ranked,
     )
     explanation = None
     if settings.explain_with is not None:

@@ -266,7 +266,21 @@ class CaseBase:
         scores, pair_sim, best_sim = self.similarities(current, time_weight)
         seen_codes = np.array(sorted(seen), dtype=np.int64).reshape(-1, len(self._strides))
         usable = ~np.isin(self._final_codes, seen_codes @ self._strides)
-        # The top cases by similarity, ties in base order: a partial sort, then a full one.
+        ranked = self._top(top, scores, pair_sim, best_sim, usable, current)
+        if not usable.any():
+            proposed = search(self.space, seen, rng)
+            return Retrieval(ranked, None, proposed, fallback, 0, len(self))
+        best = scores[usable].max()
+        tied = np.flatnonzero(usable & (scores == best))
+        k = int(tied[0] if len(tied) == 1 else tied[int(rng.integers(len(tied)))])
+        used = self._ranked(k, scores, pair_sim, best_sim, usable, current)
+        return Retrieval(ranked, used, self.cases[k].final, None, len(tied), len(self))
+
+    def _top(self, top, scores, pair_sim, best_sim, usable, current) -> tuple[RankedCase, ...]:
+        """The `top` cases by similarity (none for 0), ties in base order: a partial sort,
+        then a full one."""
+        if top <= 0:
+            return ()
         head = min(top, len(scores))
         candidates = (
             np.argpartition(-scores, head - 1)[:head]
@@ -276,17 +290,9 @@ class CaseBase:
         cutoff = scores[candidates].min()
         candidates = np.flatnonzero(scores >= cutoff)
         order = candidates[np.lexsort((candidates, -scores[candidates]))][:top]
-        ranked = tuple(
+        return tuple(
             self._ranked(int(k), scores, pair_sim, best_sim, usable, current) for k in order
         )
-        if not usable.any():
-            proposed = search(self.space, seen, rng)
-            return Retrieval(ranked, None, proposed, fallback, 0, len(self))
-        best = scores[usable].max()
-        tied = np.flatnonzero(usable & (scores == best))
-        k = int(tied[0] if len(tied) == 1 else tied[int(rng.integers(len(tied)))])
-        used = self._ranked(k, scores, pair_sim, best_sim, usable, current)
-        return Retrieval(ranked, used, self.cases[k].final, None, len(tied), len(self))
 
     def _ranked(self, k, scores, pair_sim, best_sim, usable, current) -> RankedCase:
         names = self.space.names

@@ -63,7 +63,10 @@ def simulate_trial(
     # One behavior until a threshold (or max_runs undecided), then at most one adaptation,
     # with the operator's feedback logged for scoring and never given to the agent.
     settings = SessionSettings(
-        trust=experiment.trust, feedback_rate=None, max_commands=experiment.spec.max_runs
+        trust=experiment.trust,
+        feedback_rate=None,
+        max_commands=experiment.spec.max_runs,
+        ranked=0,
     )
     agent = TrustGuidedAgent(experiment.case_base, settings, rng, b_init)
     feedback: list[str] = []
