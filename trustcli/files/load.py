@@ -39,6 +39,7 @@ from trustcli.files.schemas import (
     CaseBaseFile,
     EvaluatedPairsFile,
     FeedbackBaseFile,
+    RunFeedback,
     ScenarioFile,
     SessionEvent,
 )
@@ -297,6 +298,17 @@ def load_evaluated_pairs(path: str | Path, scenario: Scenario) -> tuple[Evaluate
     return _pairs_from(spec.pairs, scenario.space, document, "pairs")
 
 
+def _feedback_of(record: Any) -> dict[str, str]:
+    """The feedback of a run event's record, checked: category and phrase are text."""
+    try:
+        feedback = RunFeedback.model_validate(record["interruption"]["feedback"])
+    except pydantic.ValidationError as error:
+        first = error.errors(include_url=False)[0]
+        where = format_loc(("record", "interruption", "feedback", *first["loc"]))
+        raise InputError(f"{where}: {describe_error(first)}") from None
+    return {"category": feedback.category, "phrase": feedback.phrase}
+
+
 def read_session_logs(paths, scenario: Scenario):
     """(f, category, B at the feedback, B_final) for every feedback given to the agent in
     the sessions of these logs (JSON lines, kind: session-event), for `learn_feedback`.
@@ -345,7 +357,7 @@ def read_session_logs(paths, scenario: Scenario):
                 session = int(event["session"])
                 kind = event["event"]
                 if kind == "run" and event.get("feedback_given"):
-                    feedback = event["record"]["interruption"]["feedback"]
+                    feedback = _feedback_of(event["record"])
                     scenario.vocabulary.category(feedback["category"])
                     at = space.behavior(event["record"]["behavior"])
                     pending.setdefault(session, []).append(

@@ -4,6 +4,7 @@ them would replace one of its inputs."""
 from __future__ import annotations
 
 import os
+import stat
 import tempfile
 from collections.abc import Iterable
 from pathlib import Path
@@ -21,14 +22,24 @@ def check_writable(path: str | Path) -> Path:
     folders, or what root may do.
     """
     path = Path(path)
-    if path.is_dir():
+    try:
+        info = os.stat(path)
+    except FileNotFoundError:
+        info = None
+    except (OSError, ValueError) as error:  # a name too long, a NUL byte, a loop of links
+        raise InputError(f"cannot be written ({_reason(error)})", source=str(path)) from None
+    if info is not None and stat.S_ISDIR(info.st_mode):
         raise InputError("is a folder, not a file", source=str(path))
     if not path.parent.is_dir():
         raise InputError(f"cannot be written: no folder '{path.parent}'", source=str(path))
-    if path.exists() and not path.is_file():
+    if info is not None and not stat.S_ISREG(info.st_mode):
         raise InputError("cannot be written: not a regular file", source=str(path))
     check_folder_writable(path.parent, str(path))
     return path
+
+
+def _reason(error: Exception) -> str:
+    return getattr(error, "strerror", None) or str(error)
 
 
 def check_folder_writable(folder: Path, source: str) -> None:
@@ -45,28 +56,47 @@ def check_folder_writable(folder: Path, source: str) -> None:
 
 
 def refuse_overwriting_inputs(outputs: dict[str, Path | None], inputs: Iterable[Any]) -> None:
-    """InputError when an output would replace one of the command's inputs.
+    """InputError when an output would replace one of the command's inputs, or another
+    output: the same path once resolved (links followed), or the same file by another name
+    (a hard link: the same device and inode).
 
     Args:
-        outputs: output option name → path (None when not given).
+        outputs: output option (or file) name → path (None when not given).
         inputs: paths read by the command (None and inline texts are skipped).
     """
-    read = {}
+    read: dict[Any, str] = {}
     for given in inputs:
         if given is None:
             continue
-        candidate = Path(given)
-        if candidate.exists():
-            read[candidate.resolve()] = str(given)
-    seen: dict[Path, str] = {}
+        for key in _identities(Path(given)):
+            read.setdefault(key, str(given))
+    seen: dict[Any, str] = {}
     for option, path in outputs.items():
         if path is None:
             continue
-        target = Path(path).resolve()
-        if target in read:
-            raise InputError(
-                f"would replace the input {read[target]}: name another output", source=option
-            )
-        if target in seen:
-            raise InputError(f"is the same file as {seen[target]}", source=option)
-        seen[target] = option
+        keys = _identities(Path(path))
+        for key in keys:
+            if key in read:
+                raise InputError(
+                    f"would replace the input {read[key]}: name another output", source=option
+                )
+        for key in keys:
+            if key in seen:
+                raise InputError(f"is the same file as {seen[key]}", source=option)
+        for key in keys:
+            seen[key] = option
+
+
+def _identities(path: Path) -> list[Any]:
+    """What names one file: its resolved path and, when it exists, (device, inode). A name
+    the system cannot look up (too long, a NUL byte) names nothing here; reading or writing
+    it then says why."""
+    try:
+        keys: list[Any] = [path.resolve()]
+    except (OSError, ValueError, RuntimeError):
+        return []
+    try:
+        info = os.stat(path)
+    except (OSError, ValueError):
+        return keys
+    return [*keys, (info.st_dev, info.st_ino)]

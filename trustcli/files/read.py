@@ -44,6 +44,10 @@ class _Loader(_YamlBase):  # type: ignore[misc, valid-type]
     """The safe loader (libyaml's when installed), refusing a key given twice in a mapping."""
 
     def construct_mapping(self, node, deep=False):
+        if not isinstance(node, yaml.MappingNode):  # `!!map [1]`: a tag its value does not fit
+            raise yaml.constructor.ConstructorError(
+                None, None, f"cannot read this value as {_tag(node)}", node.start_mark
+            )
         seen = set()
         for key_node, _ in node.value:
             key = self.construct_object(key_node, deep=deep)
@@ -59,14 +63,28 @@ class _Loader(_YamlBase):  # type: ignore[misc, valid-type]
         return super().construct_mapping(node, deep)
 
     def construct_object(self, node, deep=False):
-        # A tag the value does not fit (`!!int 1.5`, a 5000-digit integer) fails inside
-        # PyYAML with a bare ValueError; say where instead.
+        # A tag the value does not fit (`!!int 1.5`, `!!bool maybe`, `!!float ""`, a
+        # 5000-digit integer) fails inside PyYAML with a bare ValueError, KeyError or
+        # IndexError; say where instead.
         try:
             return super().construct_object(node, deep)
-        except (ValueError, TypeError, OverflowError) as error:
-            raise yaml.constructor.ConstructorError(
-                None, None, f"cannot read this value ({error})", node.start_mark
-            ) from None
+        except (ValueError, TypeError, OverflowError, KeyError, IndexError) as error:
+            what = (
+                f"cannot read {_short(node.value)} as {_tag(node)}"
+                if isinstance(node, yaml.ScalarNode)
+                else f"cannot read this value ({error})"
+            )
+            raise yaml.constructor.ConstructorError(None, None, what, node.start_mark) from None
+
+
+def _tag(node: yaml.Node) -> str:
+    """A node's tag as written: `!!bool` for YAML's own."""
+    return node.tag.replace("tag:yaml.org,2002:", "!!")
+
+
+def _short(value: str) -> str:
+    """A scalar as quoted in a message: repr, and cut at 40 characters."""
+    return repr(value if len(value) <= 40 else value[:40] + "…")
 
 
 def _check_yaml_size(root: yaml.Node | None) -> None:
@@ -367,7 +385,13 @@ def _too_deep_at(text: str, limit: int = 500) -> str | None:
 def read_document(path: str | Path, kind: str) -> Document:
     """Read a file that must be of `kind`: exists, is text, parses, and says `kind: <kind>`."""
     path = Path(path)
-    if path.is_dir():  # before its suffix: `-f casebases` is a folder, not an unknown type
+    try:
+        folder = path.is_dir()
+    except (OSError, ValueError) as error:  # a name too long to look up, a NUL byte
+        raise InputError(
+            f"cannot be read ({getattr(error, 'strerror', None) or error})", source=str(path)
+        ) from None
+    if folder:  # before its suffix: `-f casebases` is a folder, not an unknown type
         raise InputError("is a folder, not a file", source=str(path))
     file_format(path)
     document = parse(path, read_text(path))

@@ -27,10 +27,19 @@ def shipped(path: str | Path) -> Path:
         True
     """
     given = Path(path)
-    if given.is_absolute() or given.exists():
+    if given.is_absolute() or _exists(given):
         return given
     candidate = shipped_root() / given
-    return candidate if candidate.exists() else given
+    return candidate if _exists(candidate) else given
+
+
+def _exists(path: Path) -> bool:
+    """Whether `path` exists; a name the system cannot even look up (too long, a NUL byte)
+    does not, and the reader then says why in one line."""
+    try:
+        return path.exists()
+    except (OSError, ValueError):
+        return False
 
 
 #: The shipped folders, as `copy_shipped` copies them out.
