@@ -3,6 +3,7 @@ in, with what its trials were computed from, and reused by --resume only when th
 
 from __future__ import annotations
 
+import hashlib
 import json
 from collections.abc import Callable
 from pathlib import Path
@@ -17,16 +18,27 @@ def repetition_file(folder: Path, r: int) -> Path:
 
 
 def _provenance(experiment: Experiment) -> dict[str, Any]:
-    """What a repetition's trials depend on, recorded in its file and checked on --resume."""
+    """What a repetition's trials depend on, recorded in its file and checked on --resume:
+    the experiment as run, every file it reads, and the code (the package's source and its
+    dependencies' versions: `provenance.code_digest`)."""
     from trustcli import __version__
+    from trustcli.provenance import code_digest
 
     return {
         "experiment": experiment.digest,
         "inputs": dict(sorted(experiment.inputs.items())),
         "trustcli": __version__,
+        "code": code_digest(),
         "seed": experiment.seed,
         "trials_per_repetition": experiment.trials,
     }
+
+
+def _checksum(trials: Any) -> str:
+    """SHA-256 of the trials as saved (canonical JSON): a hand edit that keeps the file valid
+    JSON still changes it."""
+    text = json.dumps(trials, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def _reusable(path: Path, experiment: Experiment, r: int) -> tuple[list | None, str]:
@@ -41,6 +53,7 @@ def _reusable(path: Path, experiment: Experiment, r: int) -> tuple[list | None, 
     expected = _provenance(experiment)
     for key, label in (
         ("trustcli", "the package version"),
+        ("code", "the code (trustcli's source or a dependency's version)"),
         ("seed", "the seed"),
         ("trials_per_repetition", "the number of trials"),
     ):
@@ -67,6 +80,8 @@ def _reusable(path: Path, experiment: Experiment, r: int) -> tuple[list | None, 
         != list(range(experiment.trials))
     ):
         return None, "its trials are incomplete"
+    if saved.get("checksum") != _checksum(trials):
+        return None, "its content does not match its checksum (edited by hand?)"
     return trials, ""
 
 
@@ -111,6 +126,7 @@ def save_repetition(folder: Path, experiment: Experiment, r: int, trials: list) 
                 "schema_version": 1,
                 **_provenance(experiment),
                 "repetition": r,
+                "checksum": _checksum(trials),
                 "trials": trials,
             }
         )

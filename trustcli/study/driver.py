@@ -15,18 +15,15 @@ adaptation → final → done; or declined.
 from __future__ import annotations
 
 import functools
-import hashlib
 import math
 import secrets
 import threading
 import time
 from collections import OrderedDict
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from trustcli import __version__
 from trustcli.core.agent import Observation, SessionSettings, TrustGuidedAgent
 from trustcli.core.behavior import Behavior
 from trustcli.core.cases import EvaluatedPair
@@ -34,6 +31,7 @@ from trustcli.core.trust import TRUSTWORTHY, Command
 from trustcli.errors import InputError
 from trustcli.files.events import event, session_end_data, step_events
 from trustcli.files.records import ordered
+from trustcli.provenance import code_version
 from trustcli.sim.session import session_generators
 from trustcli.study.live import MAIN, PRACTICE, LiveRun, cut_record, precompute, watched_record
 from trustcli.study.spec import Item, Study, silent
@@ -68,15 +66,6 @@ class StepError(Exception):
     def __init__(self, message: str, status: int = 409):
         super().__init__(message)
         self.status = status
-
-
-def code_version() -> str:
-    """trustcli's version and a digest of its Python sources, for the session log."""
-    root = Path(__file__).resolve().parent.parent
-    digest = hashlib.sha256()
-    for path in sorted(root.rglob("*.py")):
-        digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes())
-    return f"{__version__}+{digest.hexdigest()[:12]}"
 
 
 def _one_at_a_time(step):

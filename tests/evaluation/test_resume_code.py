@@ -1,0 +1,80 @@
+"""--resume reuses a repetition only when the code that made it, and its content, are current."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import ROOT
+from trustcli import provenance
+from trustcli.cli import main
+
+EXPERIMENT = f"""kind: experiment
+schema_version: 1
+name: small
+scenario: {ROOT}/scenarios/patrol.yaml
+operators: [speed-focused, detection-focused]
+case_base: {ROOT}/casebases/patrol-random.yaml
+feedback_bases:
+  expert: {ROOT}/casebases/expert-feedback.yaml
+selectors: [highest-count]
+trials: 4
+repetitions: 2
+seed: 4
+"""
+
+
+def evaluate(capsys, path: Path, out: Path, *extra: str) -> str:
+    with pytest.raises(SystemExit) as done:
+        main(["evaluate", str(path), "--out", str(out), "--workers", "1", "--json", *extra])
+    captured = capsys.readouterr()
+    assert done.value.code == 0, captured.err
+    return captured.err
+
+
+@pytest.fixture
+def run(tmp_path, capsys):
+    path = tmp_path / "small.yaml"
+    path.write_text(EXPERIMENT)
+    out = tmp_path / "run"
+    evaluate(capsys, path, out)
+    return path, out
+
+
+def test_a_repetition_made_by_other_code_is_recomputed(run, capsys, monkeypatch):
+    path, out = run
+    before = (out / "results.json").read_bytes()
+    assert "2 of 2 repetitions reused" in evaluate(capsys, path, out, "--resume")
+    monkeypatch.setattr(provenance, "code_digest", lambda: "0" * 64)  # as if edited
+    said = evaluate(capsys, path, out, "--resume")
+    assert "0 of 2 repetitions reused" in said and "the code" in said, said
+    assert said.count("\n") <= 2  # the reason in the one --resume line (and the compile note)
+    assert (out / "results.json").read_bytes() == before
+
+
+def test_a_hand_edited_repetition_is_recomputed(run, capsys):
+    path, out = run
+    before = (out / "results.json").read_bytes()
+    saved_path = out / "repetitions" / "repetition-001.json"
+    saved = json.loads(saved_path.read_text())
+    scored = next(t for t in saved["trials"] if "scores" in t)
+    score = next(iter(scored["scores"].values()))
+    score["most_common"] = not score["most_common"]  # still valid JSON, still a repetition
+    saved_path.write_text(json.dumps(saved))
+    said = evaluate(capsys, path, out, "--resume")
+    assert "1 of 2 repetitions reused" in said and "checksum" in said, said
+    assert (out / "results.json").read_bytes() == before
+
+
+def test_the_source_digest_follows_every_byte_of_the_source(tmp_path):
+    copy = tmp_path / "trustcli"
+    shutil.copytree(ROOT / "trustcli", copy, ignore=shutil.ignore_patterns("__pycache__"))
+    first = provenance.source_digest(copy)
+    assert first == provenance.source_digest(ROOT / "trustcli")
+    motion = copy / "sim" / "motion.py"
+    motion.write_text(motion.read_text() + "\n# an edit\n")
+    provenance.source_digest.cache_clear()
+    assert provenance.source_digest(copy) != first
