@@ -90,7 +90,7 @@ def evaluate(
     from trustcli.evaluation.executors import check_scheduler
     from trustcli.evaluation.experiment import load_experiment
     from trustcli.evaluation.report_md import write_report
-    from trustcli.evaluation.run import run_experiment, sigterm_raises
+    from trustcli.evaluation.run import check_outputs, run_experiment, sigterm_raises
     from trustcli.files.preconditions import check_folder_writable
 
     if out.exists() and not out.is_dir():
@@ -104,6 +104,7 @@ def evaluate(
     if scheduler is not None:
         check_scheduler(scheduler)
     loaded = load_experiment(shipped(experiment), trials=trials, repetitions=repetitions, seed=seed)
+    check_outputs(loaded, out, figure_format.value)
     from trustcli.report import progress_bar
     from trustcli.sim.engine import compile_kernels
 

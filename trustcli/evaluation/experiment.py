@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from trustcli.core.cases import CaseBase
@@ -53,6 +53,8 @@ class Experiment:
     #: "case_base", "feedback_bases.expert", …); `digest` covers them all.
     inputs: dict[str, str]
     feedback_cases: FeedbackCaseBase | None = None
+    #: The same files' paths, by the same roles (resolved).
+    files: dict[str, Path] = field(default_factory=dict)
 
     @property
     def trials(self) -> int:
@@ -100,12 +102,14 @@ def load_experiment(
     # The SHA-256 of every file the experiment reads, by role ("scenario",
     # "feedback_bases.expert", "context.cases", …), recorded as each is named.
     inputs = {"experiment": file_hash(path)}
+    files = {"experiment": path.resolve()}
 
     def file(field: str, relative: str, *loc) -> Path:
         target = (here / relative).resolve()
         if not target.is_file():
             raise document.error(f"no such file: {relative} (relative to {here})", (field, *loc))
-        inputs[".".join([field, *map(str, loc)])] = file_hash(target)
+        role = ".".join([field, *map(str, loc)])
+        inputs[role], files[role] = file_hash(target), target
         return target
 
     patrol = load_patrol(file("scenario", spec.scenario))
@@ -193,7 +197,17 @@ def load_experiment(
         variants.append(Variant(BASELINE, None, BASELINE))
     digest = experiment_digest(spec, inputs)
     return Experiment(
-        path, spec, patrol, case_base, bases, trust, tuple(variants), digest, inputs, feedback_cases
+        path,
+        spec,
+        patrol,
+        case_base,
+        bases,
+        trust,
+        tuple(variants),
+        digest,
+        inputs,
+        feedback_cases,
+        files,
     )
 
 

@@ -67,6 +67,27 @@ def sigterm_raises():
         signal.signal(signal.SIGTERM, previous)
 
 
+def check_outputs(experiment: Experiment, out: Path, figure_format: str = "png") -> None:
+    """InputError when a file the run writes, or a repetition file it may remove, is one of
+    the files the experiment reads (an experiment saved as OUT/results.json, a case base as
+    OUT/timing.json, a base kept in OUT/repetitions/), by path or by inode."""
+    from trustcli.errors import InputError
+    from trustcli.files.preconditions import refuse_overwriting_inputs
+
+    written = ["results.json", "timing.json", "report.md", ".lock"]
+    written += [f"fig{n}.{figure_format}" for n in (1, 2, 3)]
+    outputs = {str(out / name): out / name for name in written}
+    refuse_overwriting_inputs(outputs, experiment.files.values())
+    folder = (out / "repetitions").resolve()
+    for role, path in experiment.files.items():
+        if path.parent == folder:
+            raise InputError(
+                f"the folder holds the experiment's {role} ({path.name}), which a run may"
+                " remove: name another --out",
+                source=str(out),
+            )
+
+
 def package_versions() -> dict[str, str]:
     out = {}
     for name in ("trustcli", "numpy", "scipy", "pymunk", "pydantic"):

@@ -1,0 +1,69 @@
+"""`trust evaluate` never writes over, or removes, a file its experiment reads."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+import yaml
+
+from tests.conftest import ROOT
+from trustcli.cli import main
+
+
+def experiment(**changes) -> dict:
+    spec = yaml.safe_load((ROOT / "scenarios" / "quick.yaml").read_text())
+    spec.update(
+        {
+            "scenario": str(ROOT / "scenarios" / "patrol.yaml"),
+            "case_base": str(ROOT / "casebases" / "patrol-random.yaml"),
+            "feedback_bases": {
+                name: str(ROOT / "casebases" / Path(base).name)
+                for name, base in spec["feedback_bases"].items()
+            },
+            **changes,
+        }
+    )
+    return spec
+
+
+def refused(capsys, *args) -> str:
+    with pytest.raises(SystemExit) as done:
+        main([str(a) for a in args])
+    err = capsys.readouterr().err
+    assert done.value.code == 2 and err.count("\n") == 1, err
+    return err
+
+
+def test_an_experiment_saved_as_its_own_results_is_refused(capsys, tmp_path):
+    out = tmp_path / "Y"
+    out.mkdir()
+    path = out / "results.json"
+    path.write_text(json.dumps(experiment()))
+    before = path.read_bytes()
+    assert "would replace the input" in refused(capsys, "evaluate", path, "--out", out)
+    assert path.read_bytes() == before and sorted(p.name for p in out.iterdir()) == [path.name]
+
+
+def test_a_case_base_saved_as_the_runs_timing_is_refused(capsys, tmp_path):
+    out = tmp_path / "X"
+    out.mkdir()
+    base = out / "timing.json"
+    base.write_text(json.dumps(yaml.safe_load((ROOT / "casebases/patrol-random.yaml").read_text())))
+    before = base.read_bytes()
+    path = tmp_path / "e.json"
+    path.write_text(json.dumps(experiment(case_base=str(base))))
+    assert "would replace the input" in refused(capsys, "evaluate", path, "--out", out)
+    assert base.read_bytes() == before
+
+
+def test_a_base_kept_among_the_repetitions_is_refused(capsys, tmp_path):
+    out = tmp_path / "Z"
+    (out / "repetitions").mkdir(parents=True)
+    base = out / "repetitions" / "repetition-000.json"
+    base.write_text(json.dumps(yaml.safe_load((ROOT / "casebases/patrol-random.yaml").read_text())))
+    path = tmp_path / "e.json"
+    path.write_text(json.dumps(experiment(case_base=str(base))))
+    assert "which a run may remove" in refused(capsys, "evaluate", path, "--out", out)
+    assert base.exists()
