@@ -60,6 +60,15 @@ class Stopped(Exception):
         self.code = code
 
 
+class WriteFailed(Stopped):
+    """A file could not be written (the disk full, a quota, an I/O error): nothing half
+    written is left, and the message names the file and the system's reason. Exit code 1."""
+
+    def __init__(self, path: str, reason: str):
+        super().__init__(f"{path}: cannot be written ({reason})", 1)
+        self.path = path
+
+
 def format_loc(loc: tuple[str | int, ...]) -> str:
     """A document path as people write it.
 

@@ -78,3 +78,34 @@ def test_the_source_digest_follows_every_byte_of_the_source(tmp_path):
     motion.write_text(motion.read_text() + "\n# an edit\n")
     provenance.source_digest.cache_clear()
     assert provenance.source_digest(copy) != first
+
+
+def test_a_full_disk_names_the_file_what_was_saved_and_how_to_go_on(tmp_path, capsys, monkeypatch):
+    import errno
+    import os
+
+    from trustcli.files import write
+
+    path = tmp_path / "small.yaml"
+    path.write_text(EXPERIMENT)
+    out = tmp_path / "run"
+    calls = []
+    real = os.fsync
+
+    def fsync(fd):  # the second repetition file finds the disk full
+        calls.append(fd)
+        if len(calls) == 2:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(fd)
+
+    monkeypatch.setattr(write.os, "fsync", fsync)
+    with pytest.raises(SystemExit) as done:
+        main(["evaluate", str(path), "--out", str(out), "--workers", "1", "--json"])
+    err = capsys.readouterr().err.splitlines()[-1]
+    assert done.value.code == 1
+    assert "repetition-001.json: cannot be written (No space left on device)" in err, err
+    assert "1 of 2 repetitions are saved" in err and "--resume" in err
+    assert sorted(p.name for p in (out / "repetitions").iterdir()) == ["repetition-000.json"]
+    monkeypatch.setattr(write.os, "fsync", real)
+    said = evaluate(capsys, path, out, "--resume")
+    assert "1 of 2 repetitions reused" in said

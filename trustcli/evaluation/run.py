@@ -18,6 +18,7 @@ from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any
 
+from trustcli.errors import WriteFailed
 from trustcli.evaluation.executors import (
     EvaluationStopped,
     check_cluster,
@@ -172,12 +173,19 @@ def run_experiment(
                     " run the same command with --resume to go on",
                     130 if signal_name == "Ctrl-C" else 143,
                 ) from None
-            except EvaluationStopped as stop:
+            except (EvaluationStopped, WriteFailed) as stop:
                 raise EvaluationStopped(
                     f"{stop}: {_kept(done, experiment, folder)}; rerun with --resume to go on",
                     stop.code,
                 ) from None
-            results = _write_results(experiment, out, done, todo, started, workers, scheduler)
+            try:
+                results = _write_results(experiment, out, done, todo, started, workers, scheduler)
+            except WriteFailed as failed:
+                raise EvaluationStopped(
+                    f"{failed}: {_kept(done, experiment, folder)}; free some space and rerun"
+                    " with --resume to write the results",
+                    failed.code,
+                ) from None
     return results
 
 
@@ -291,6 +299,6 @@ def _collect(pool: Executor, client, path, overrides, todo, done, folder, experi
                 progress(len(chunk))
             if len(pending[r]) == experiment.trials:
                 trials = sorted(pending.pop(r), key=lambda t: t["trial"])
-                done[r] = trials
                 save_repetition(folder, experiment, r, trials)
+                done[r] = trials  # counted as saved once it is
         submit_more()

@@ -13,6 +13,7 @@ from typing import Any
 
 import yaml
 
+from trustcli.errors import WriteFailed
 from trustcli.files.preconditions import check_writable
 from trustcli.files.read import file_format
 
@@ -74,7 +75,10 @@ def write_bytes_atomic(path: str | Path, data: bytes) -> None:
     """
     path = check_writable(path)
     _clean_leftovers(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as error:
+        raise WriteFailed(str(path), error.strerror or str(error)) from None
     try:
         try:
             mode = stat.S_IMODE(os.stat(path).st_mode)
@@ -86,6 +90,9 @@ def write_bytes_atomic(path: str | Path, data: bytes) -> None:
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, path)
+    except OSError as error:  # the disk full, a quota, an I/O error: say which file
+        Path(tmp).unlink(missing_ok=True)
+        raise WriteFailed(str(path), error.strerror or str(error)) from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
