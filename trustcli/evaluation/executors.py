@@ -104,9 +104,11 @@ def executor_for(workers: int, scheduler: str | None):
     import os
 
     if not os.environ.get("TRUST_DEBUG"):
-        # A lost scheduler is one line from us; distributed would add pages of reconnects.
-        for name in ["distributed", *logging.root.manager.loggerDict]:
-            if name.startswith("distributed"):
+        # A lost scheduler or every worker gone is one line from us; distributed would add
+        # pages of reconnects, and tornado and asyncio the tracebacks of its callbacks.
+        quiet = ("distributed", "tornado", "asyncio")
+        for name in [*quiet, *logging.root.manager.loggerDict]:
+            if name.startswith(quiet):
                 logging.getLogger(name).setLevel(logging.CRITICAL + 1)
     try:
         client = Client(scheduler, timeout=5)
