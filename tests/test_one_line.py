@@ -33,3 +33,18 @@ def test_a_quoted_string_stays_on_the_one_error_line(capsys, args):
 def test_one_line_keeps_what_is_printable_and_escapes_the_rest():
     assert one_line("café – ok") == "café – ok"
     assert one_line("a\tb\u202ec\x85") == "a\\tb\\u202ec\\x85"
+
+
+@pytest.mark.parametrize(
+    ("option", "says"),
+    [
+        (["--tau-t", "1e9"], "τ_T = 1e+09 cannot be reached within 200 commands"),
+        (["--tau-u", "-50", "--max-commands", "40"], "τ_U = -50 cannot be reached within 40"),
+    ],
+)
+def test_learning_with_a_threshold_out_of_reach_is_refused_up_front(capsys, tmp_path, option, says):
+    out = tmp_path / "cases.yaml"
+    with pytest.raises(SystemExit) as done:
+        main(["adapt", "--learn", "--operator", "speed-focused", "--out", str(out), *option])
+    err = capsys.readouterr().err
+    assert done.value.code == 2 and says in err and not out.exists()

@@ -234,6 +234,10 @@ def adapt(
         raise InputError(f"must be at least 1, not {step}", source="--step")
     if max_behaviors < 2:
         raise InputError(f"must be at least 2, not {max_behaviors}", source="--max-behaviors")
+    try:
+        trust.check_reachable(max_commands)
+    except InputError as error:
+        raise error.within(source="--tau-t/--tau-u") from None
     from trustcli.sim.world import load_patrol
 
     patrol = load_patrol(shipped(scenario))

@@ -131,6 +131,23 @@ class InverseTrust:
         w = WEIGHTS.get(self.weights)(commands, self)
         return float(sum(wi * cmd.influence for wi, cmd in zip(w, commands)))
 
+    def check_reachable(self, max_commands: int) -> None:
+        """InputError when, within `max_commands` commands of one behavior, Trust_B could
+        never reach τ_T (even if every command completed) or τ_U (even if every one ended
+        the worst way): a session would only ever stop at the command cap."""
+        best = self.estimate([Command("completed")] * max_commands)
+        ends = [Command("failed"), *(Command("interrupted", r) for r in REASONS)]
+        worst = min(self.estimate([end] * max_commands) for end in ends)
+        for name, threshold, reached, bound in (
+            ("τ_T", self.trustworthy, best >= self.trustworthy, best),
+            ("τ_U", self.untrustworthy, worst <= self.untrustworthy, worst),
+        ):
+            if not reached:
+                raise InputError(
+                    f"{name} = {threshold:g} cannot be reached within {max_commands} commands"
+                    f" of one behavior (Trust_B can only reach {bound:g})"
+                )
+
     def estimates(self, commands: Sequence[Command]) -> list[float]:
         """Trust_B after each of `commands` in turn (the first k of them for the k-th)."""
         return [self.estimate(commands[: k + 1]) for k in range(len(commands))]
