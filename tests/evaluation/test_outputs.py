@@ -67,3 +67,18 @@ def test_a_base_kept_among_the_repetitions_is_refused(capsys, tmp_path):
     path.write_text(json.dumps(experiment(case_base=str(base))))
     assert "which a run may remove" in refused(capsys, "evaluate", path, "--out", out)
     assert base.exists()
+
+
+def test_a_files_own_code_runs_only_with_allow_code(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "evil.py").write_text(
+        "from pathlib import Path\nPath('ran').write_text('yes')\nraise RuntimeError('ran')\n"
+    )
+    path = tmp_path / "e.json"
+    path.write_text(json.dumps(experiment(selectors=["highest-count", "evil:f"])))
+    err = refused(capsys, "evaluate", path, "--out", tmp_path / "out")
+    assert "selectors[1]" in err and "evil:f" in err and "--allow-code" in err
+    assert not (tmp_path / "ran").exists()
+    err = refused(capsys, "--allow-code", "evaluate", path, "--out", tmp_path / "out")
+    assert "cannot import the selector 'evil:f' (RuntimeError: ran)" in err
+    assert (tmp_path / "ran").exists()

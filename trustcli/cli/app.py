@@ -28,6 +28,7 @@ from trustcli.cli.files import init, schema
 from trustcli.cli.learn_feedback import learn_feedback
 from trustcli.cli.simulate import simulate
 from trustcli.cli.study import study_app
+from trustcli.core.registry import FILE_CODE_ALLOWED
 from trustcli.errors import InputError, Stopped, one_line
 
 app = typer.Typer(
@@ -61,8 +62,17 @@ def _root(
         bool,
         typer.Option("--version", callback=_version, is_eager=True, help="Print the version."),
     ] = False,
+    allow_code: Annotated[
+        bool,
+        typer.Option(
+            "--allow-code",
+            help="Let an experiment or study file name parts of your own (module:callable),"
+            " which importing runs.",
+        ),
+    ] = False,
 ) -> None:
     """trust: estimate trust, adapt behavior, and explain each adaptation."""
+    FILE_CODE_ALLOWED.set(allow_code)
 
 
 def fail(message: str, code: int) -> None:
@@ -125,6 +135,8 @@ def main(argv: list[str] | None = None) -> Any:
     command = typer.main.get_command(app)
     if not (sys.argv[1:] if argv is None else argv):
         argv = ["--help"]  # help is the answer to a bare `trust`, not an error
+    # A file's module:callable runs only with --allow-code (the root callback says).
+    FILE_CODE_ALLOWED.set(False)
     try:
         code = command.main(args=argv, prog_name="trust", standalone_mode=False)
     except InputError as error:

@@ -7,6 +7,7 @@ registered under that name, and from then on it is a part like the shipped ones.
 
 from __future__ import annotations
 
+import contextvars
 import importlib
 import os
 import sys
@@ -16,6 +17,28 @@ from typing import Any, Generic, TypeVar
 from trustcli.errors import InputError
 
 T = TypeVar("T")
+
+#: Whether a `module:callable` named inside a file (an experiment's selectors, operators or
+#: weighting) may be imported, which runs that module's code. Python callers load the files
+#: they choose, so it is True for them; the command line sets it False unless given
+#: --allow-code, so a shared experiment file cannot run code nobody asked for.
+FILE_CODE_ALLOWED: contextvars.ContextVar[bool] = contextvars.ContextVar(
+    "file_code_allowed", default=True
+)
+
+
+def check_file_code(name: object) -> None:
+    """InputError when `name`, read from a file, is a `module:callable` of the user's own
+    (not trustcli's) and FILE_CODE_ALLOWED is off."""
+    if not isinstance(name, str) or ":" not in name or FILE_CODE_ALLOWED.get():
+        return
+    module = name.partition(":")[0]
+    if module == "trustcli" or module.startswith("trustcli."):
+        return
+    raise InputError(
+        f"names code of your own ('{name}'), which importing would run: allow it with"
+        " `trust --allow-code …`"
+    )
 
 
 class Registry(Generic[T]):

@@ -11,6 +11,7 @@ from trustcli.core.cases import CaseBase
 from trustcli.core.context import FeedbackCase, FeedbackCaseBase
 from trustcli.core.explanation import FALLBACKS, SELECTORS
 from trustcli.core.feedback import FeedbackBase
+from trustcli.core.registry import check_file_code
 from trustcli.core.trust import WEIGHT_KEYS, InverseTrust
 from trustcli.errors import InputError
 from trustcli.files.load import load_case_base, load_feedback_base, read_session_logs
@@ -112,6 +113,17 @@ def load_experiment(
         inputs[role], files[role] = file_hash(target), target
         return target
 
+    for field_name, names in (
+        ("operators", spec.operators),
+        ("selectors", spec.selectors),
+        ("weights", [spec.weights]),
+    ):
+        for i, name in enumerate(names):
+            try:
+                check_file_code(name)
+            except InputError as error:
+                loc = (field_name,) if field_name == "weights" else (field_name, i)
+                raise document.error(error.problem, loc) from None
     patrol = load_patrol(file("scenario", spec.scenario))
     for i, name in enumerate(spec.operators):
         try:

@@ -17,6 +17,7 @@ from trustcli.core.behavior import Behavior
 from trustcli.core.cases import CaseBase
 from trustcli.core.explanation import SELECTORS
 from trustcli.core.feedback import FeedbackBase
+from trustcli.core.registry import check_file_code
 from trustcli.core.trust import InverseTrust
 from trustcli.errors import InputError
 from trustcli.files.load import behavior_from, load_case_base, load_feedback_base
@@ -155,6 +156,10 @@ def load_study(path: str | Path) -> Study:
     conditions = []
     for k, c in enumerate(spec.conditions):
         loc = ("conditions", k)
+        try:
+            check_file_code(c.selector)
+        except InputError as error:
+            raise document.error(error.problem, (*loc, "selector")) from None
         if c.selector not in SELECTORS:
             raise document.error(
                 f"unknown selector '{c.selector}' (known: {', '.join(SELECTORS)})",
