@@ -90,8 +90,9 @@ def evaluate(
     from trustcli.evaluation.executors import check_scheduler
     from trustcli.evaluation.experiment import load_experiment
     from trustcli.evaluation.report_md import write_report
-    from trustcli.evaluation.run import check_outputs, run_experiment, sigterm_raises
+    from trustcli.evaluation.run import check_outputs, run_experiment
     from trustcli.files.preconditions import check_folder_writable
+    from trustcli.stopping import sigterm_raises
 
     if out.exists() and not out.is_dir():
         raise InputError("is a file, not a folder", source=str(out))

@@ -26,9 +26,11 @@ from trustcli.cli.options import (
     rng_from,
     trust_options,
 )
-from trustcli.errors import InputError
-from trustcli.files import load_behavior, shipped, write_atomic
+from trustcli.errors import InputError, Stopped
+from trustcli.files import load_behavior, shipped
 from trustcli.files.preconditions import check_writable, refuse_overwriting_inputs
+from trustcli.files.write import LineStream
+from trustcli.stopping import Terminated, exit_code, signal_name, sigterm_raises
 
 
 def simulate(
@@ -129,26 +131,39 @@ def simulate(
     chosen = load_behavior(behavior, patrol.scenario, "--behavior")
     compile_kernels(note=lambda text: print(text, file=sys.stderr))
 
-    with progress_bar("runs", runs, quiet=as_json) as advance:
-        results = list(
-            run_campaign(
-                patrol,
-                chosen,
-                operator,
-                runs,
-                seed,
-                record_paths=render is not None,
-                progress=advance,
+    # Each run's record is written (and printed, with --json) as it is made; SIGTERM or
+    # Ctrl-C keeps the complete records so far and says how many.
+    after = trust.running()
+    results, estimates = [], []
+    stream = LineStream(out) if out is not None else None
+    try:
+        with sigterm_raises(), progress_bar("runs", runs, quiet=as_json) as advance:
+            campaign = run_campaign(
+                patrol, chosen, operator, runs, seed, record_paths=render is not None
             )
-        )
-    estimates = trust.estimates([observation(r).command for r in results])
-    records = [
-        run_record(r, trust=e, verdict=trust.verdict(e)) if show_trust else run_record(r)
-        for r, e in zip(results, estimates)
-    ]
-    lines = "".join(json.dumps(r, ensure_ascii=False) + "\n" for r in records)
-    if out is not None:
-        write_atomic(out, lines)
+            for result in campaign:
+                results.append(result)
+                estimates.append(after(observation(result).command))
+                extra = {"trust": estimates[-1], "verdict": trust.verdict(estimates[-1])}
+                record = run_record(result, **extra) if show_trust else run_record(result)
+                line = json.dumps(record, ensure_ascii=False) + "\n"
+                if stream is not None:
+                    stream.write(line)
+                if as_json:
+                    sys.stdout.write(line)
+                advance(1)
+    except (KeyboardInterrupt, Terminated) as stop:
+        kept = f"{len(results):,} of {runs:,} runs done"
+        if stream is not None:
+            stream.close()
+            kept = f"{stream.lines:,} of {runs:,} runs written to {out}"
+        raise Stopped(f"stopped by {signal_name(stop)}: {kept}", exit_code(stop)) from None
+    except BaseException:
+        if stream is not None:
+            stream.discard()
+        raise
+    if stream is not None:
+        stream.close()
     if render is not None:
         from trustcli.render import render_run
 
@@ -163,7 +178,6 @@ def simulate(
             title=f"{chosen} with the {operator} operator (seed {seed})",
         )
     if as_json:
-        sys.stdout.write(lines)
         return
     print_simulation(Summary.of(results), chosen, patrol.operator(operator), seed)
     if show_trust:

@@ -150,7 +150,31 @@ class InverseTrust:
 
     def estimates(self, commands: Sequence[Command]) -> list[float]:
         """Trust_B after each of `commands` in turn (the first k of them for the k-th)."""
-        return [self.estimate(commands[: k + 1]) for k in range(len(commands))]
+        after = self.running()
+        return [after(command) for command in commands]
+
+    def running(self) -> Callable[[Command], float]:
+        """A function taking a behavior's commands one at a time, returning Trust_B after
+        each: the same numbers as `estimate` of the commands so far. With a weighting whose
+        w_i depends on command i alone (uniform, per-reason) it adds one term a command (a
+        campaign of 100,000 runs is not quadratic); otherwise it weighs them all again."""
+        weigh = WEIGHTS.get(self.weights)
+        commands: list[Command] = []
+        if self.weights not in ("uniform", "per-reason"):
+
+            def again(command: Command) -> float:
+                commands.append(command)
+                return self.estimate(commands)
+
+            return again
+        total: float = 0  # as sum() starts: the same additions in the same order
+
+        def add(command: Command) -> float:
+            nonlocal total
+            total = total + weigh([command], self)[0] * command.influence
+            return float(total)
+
+        return add
 
     def verdict(self, estimate: float) -> str:
         """trustworthy (≥ τ_T), untrustworthy (≤ τ_U) or undecided (in between)."""

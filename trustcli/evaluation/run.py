@@ -31,6 +31,7 @@ from trustcli.evaluation.resume import prepare_folder, save_repetition
 from trustcli.evaluation.summary import repetition_metrics, summarise
 from trustcli.evaluation.trials import fit_chunk, fit_for, run_chunk
 from trustcli.files.write import write_atomic
+from trustcli.stopping import Terminated, exit_code, signal_name
 
 #: Trials per task: enough that handing a task over (pickling it and its results, in the
 #: parent and in the worker) costs little beside the trials (about 1.5 ms of the parent's
@@ -39,33 +40,6 @@ TRIALS_PER_TASK = 10
 #: Tasks in flight per worker: enough to keep every worker busy, few enough that Ctrl-C
 #: or a lost cluster stops the run within about two tasks per worker.
 IN_FLIGHT_PER_WORKER = 2
-
-
-class Terminated(Exception):
-    """SIGTERM arrived (raised from its handler, `sigterm_raises`)."""
-
-
-@contextmanager
-def sigterm_raises():
-    """While inside: SIGTERM raises Terminated, so `run_experiment` stops as on Ctrl-C,
-    saying which repetitions it kept (exit 143 from the command line). The previous handler
-    comes back after. Outside the main thread (where Python takes no signal handlers) this
-    does nothing."""
-    import signal
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def terminated(signum, frame):
-        raise Terminated()
-
-    previous = signal.signal(signal.SIGTERM, terminated)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 def check_outputs(experiment: Experiment, out: Path, figure_format: str = "png") -> None:
@@ -167,11 +141,10 @@ def run_experiment(
             try:
                 _collect(pool, client, path, overrides, todo, done, folder, experiment, progress)
             except (KeyboardInterrupt, Terminated) as stop:
-                signal_name = "SIGTERM" if isinstance(stop, Terminated) else "Ctrl-C"
                 raise EvaluationStopped(
-                    f"stopped by {signal_name}: {_kept(done, experiment, folder)};"
+                    f"stopped by {signal_name(stop)}: {_kept(done, experiment, folder)};"
                     " run the same command with --resume to go on",
-                    130 if signal_name == "Ctrl-C" else 143,
+                    exit_code(stop),
                 ) from None
             except (EvaluationStopped, WriteFailed) as stop:
                 raise EvaluationStopped(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import glob
 import json
 import os
@@ -111,6 +112,59 @@ def _clean_leftovers(path: Path) -> None:
                 leftover.unlink()
         except OSError:
             continue  # another process's, gone already, or not ours to remove
+
+
+class LineStream:
+    """Lines written to `path` as they are made, through a temporary file beside it that
+    takes its place when the stream is closed: the file is never half a line, and a reader
+    sees the old file or the new one.
+
+    A command stopped early (SIGTERM, Ctrl-C) closes it too, publishing the complete lines
+    written so far; `discard()` leaves the old file as it was.
+    """
+
+    def __init__(self, path: str | Path):
+        self.path = check_writable(path)
+        _clean_leftovers(self.path)
+        try:
+            fd, self._tmp = tempfile.mkstemp(
+                dir=self.path.parent, prefix=f".{self.path.name}.", suffix=".tmp"
+            )
+        except OSError as error:
+            raise WriteFailed(str(self.path), error.strerror or str(error)) from None
+        self._handle = os.fdopen(fd, "w", encoding="utf-8", newline="\n")
+        self.lines = 0
+
+    def write(self, line: str) -> None:
+        """One line (its newline included)."""
+        try:
+            self._handle.write(line)
+        except OSError as error:
+            self.discard()
+            raise WriteFailed(str(self.path), error.strerror or str(error)) from None
+        self.lines += 1
+
+    def close(self) -> None:
+        """Flush, sync, and put the file in its place."""
+        try:
+            try:
+                mode = stat.S_IMODE(os.stat(self.path).st_mode)
+            except FileNotFoundError:
+                mode = 0o666 & ~_umask()
+            self._handle.flush()
+            os.fsync(self._handle.fileno())
+            self._handle.close()
+            os.chmod(self._tmp, mode)
+            os.replace(self._tmp, self.path)
+        except OSError as error:
+            self.discard()
+            raise WriteFailed(str(self.path), error.strerror or str(error)) from None
+
+    def discard(self) -> None:
+        """Drop what was written; the file at `path` stays as it was."""
+        with contextlib.suppress(OSError):
+            self._handle.close()
+        Path(self._tmp).unlink(missing_ok=True)
 
 
 def write_atomic(path: str | Path, text: str) -> None:

@@ -1,0 +1,37 @@
+"""`trust simulate` writes each record as it is made; SIGTERM keeps the ones written."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import time
+
+from tests.conftest import ROOT, trust_executable
+
+BEHAVIOR = "speed=2.0,padding=0.5,scan_time=2.0,scan_distance=1.0"
+
+
+def test_sigterm_keeps_the_records_written_and_says_how_many(tmp_path):
+    out = tmp_path / "runs.jsonl"
+    process = subprocess.Popen(
+        [*trust_executable(), "simulate", "-b", BEHAVIOR, "--operator", "speed-focused",
+         "-n", "100000", "-o", str(out)],
+        cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    deadline = time.monotonic() + 300  # a bound on a failure, not the synchronisation
+    # Synchronised on the stream itself: its temporary file holds complete lines.
+    while not any(p.stat().st_size > 0 for p in tmp_path.glob(".runs.jsonl.*.tmp")):
+        assert process.poll() is None, process.stderr.read()
+        assert time.monotonic() < deadline, "no record was written"
+        time.sleep(0.05)
+    process.send_signal(signal.SIGTERM)
+    err = process.communicate(timeout=120)[1]
+    assert process.returncode == 143, err
+    line = err.strip().splitlines()[-1]
+    assert line.startswith("error: stopped by SIGTERM: ") and "of 100,000 runs written" in line
+    written = int(line.split(": ")[2].split(" of ")[0].replace(",", ""))
+    records = [json.loads(text) for text in out.read_text().splitlines()]
+    assert len(records) == written >= 1
+    assert [r["run"] for r in records] == list(range(written))
+    assert not list(tmp_path.glob(".runs.jsonl.*.tmp"))
