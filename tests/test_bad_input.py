@@ -409,33 +409,22 @@ def test_replacing_a_file_keeps_its_mode_and_clears_our_leftovers(capsys, tmp_pa
     assert sorted(p.name for p in tmp_path.iterdir()) == [".other.json.abc.tmp", "explained.json"]
 
 
-def test_learning_with_thresholds_out_of_reach_stops_at_the_cap(capsys, tmp_path):
+def test_learning_with_thresholds_out_of_reach_is_refused_and_a_capped_session_said(
+    capsys, tmp_path
+):
     out, log = tmp_path / "cb.yaml", tmp_path / "log.jsonl"
-    code, _, err = run(
-        capsys,
-        "adapt",
-        "--learn",
-        "--operator",
-        "speed-focused",
-        "--cases",
-        "1",
-        "--tau-t",
-        "1e9",
-        "--tau-u",
-        "-1e9",
-        "--max-commands",
-        "3",
-        "--max-behaviors",
-        "2",
-        "--out",
-        out,
-        "--log",
-        log,
-        "--json",
-    )
+    common = ["adapt", "--learn", "--operator", "speed-focused", "--cases", "1"]
+    files = ["--max-behaviors", "2", "--out", out, "--log", log, "--json"]
+    code, _, err = run(capsys, *common, "--tau-t", "1e9", "--tau-u", "-1e9", "--max-commands",
+                       "3", *files)  # fmt: skip
+    assert code == 2 and "τ_T = 1e+09 cannot be reached within 3 commands" in err
+    assert not out.exists() and not log.exists()
+    # Reachable, but only by three alike in a row: many sessions stop at the cap, and say so.
+    code, _, err = run(capsys, *common, "--tau-t", "3", "--tau-u", "-3", "--max-commands", "3",
+                       *files)  # fmt: skip
     assert code == 0, err
-    assert "gave up after --max-commands 3" in err and "0 of 1 cases learned" in err
-    assert out.exists() and log.exists()
+    assert "gave up after --max-commands 3" in err
     ends = [json.loads(line) for line in log.read_text().splitlines()]
     ends = [e for e in ends if e["event"] == "session-end"]
-    assert len(ends) == 50 and all(e["capped_at_commands"] == 3 for e in ends)
+    capped = [e for e in ends if "capped_at_commands" in e]
+    assert capped and all(e["capped_at_commands"] == 3 and not e["case"] for e in capped)
