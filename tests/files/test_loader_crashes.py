@@ -68,3 +68,10 @@ def test_an_output_that_is_an_input_by_another_name_is_refused(capsys, tmp_path)
     )
     assert code == 2 and "would replace the input" in err
     assert base.read_bytes() == before
+
+
+def test_a_control_character_is_located_and_yamls_message_folded(capsys, tmp_path):
+    path = tmp_path / "base.yaml"
+    path.write_text('kind: feedback-base\nschema_version: 1\nx: "a\x07b"\n')
+    code, err = run(capsys, "explain", "-f", path, "--from", "a", "--to", "b")
+    assert code == 2 and "line 3, column 6" in err and "#x0007" in err and "\\n" not in err

@@ -326,8 +326,17 @@ def parse(path: Path, text: str) -> Document:
         raise InputError(
             f"not valid YAML: {error.problem or error.context}", source=source, place=place
         ) from None
-    except yaml.YAMLError as error:
-        raise InputError(f"not valid YAML: {error}", source=source) from None
+    except yaml.reader.ReaderError as error:  # a character YAML refuses, by its offset
+        before = text[: error.position]
+        place = f"line {before.count(chr(10)) + 1}, column {len(before.rpartition(chr(10))[2]) + 1}"
+        what = f"#x{error.character:04x}" if isinstance(error.character, int) else "a byte"
+        raise InputError(
+            f"not valid YAML: {error.reason} (the character {what})",
+            source=source,
+            place=place,
+        ) from None
+    except yaml.YAMLError as error:  # PyYAML's own message, folded onto the one line
+        raise InputError(f"not valid YAML: {' '.join(str(error).split())}", source=source) from None
     finally:
         loader.dispose()
     return Document(path, data, root)
