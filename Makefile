@@ -1,5 +1,6 @@
 # make demo   — create .venv, install, run the main job (the quick evaluation) on the shipped defaults
 # make test   — create .venv if needed, install with test extras, run the whole suite
+# make test-quick — the same without the tests marked slow (install, Dask, signals, portability)
 # make bench  — print the speed figures and write bench.json
 # make lint   — ruff
 # make casebases — regenerate every shipped case base (byte-identical; see each file's header)
@@ -15,7 +16,7 @@ BIN := $(VENV)/bin
 INSTALLED := $(VENV)/.installed
 INSTALLED_TEST := $(VENV)/.installed-test
 
-.PHONY: demo test bench lint casebases budget reproduce clean
+.PHONY: demo test test-quick bench lint casebases budget reproduce clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -34,6 +35,9 @@ demo: $(INSTALLED)
 
 test: $(INSTALLED_TEST)
 	$(BIN)/python -m pytest -n auto
+
+test-quick: $(INSTALLED_TEST)
+	$(BIN)/python -m pytest -n auto -m "not slow"
 
 bench: $(INSTALLED)
 	$(BIN)/python bench/bench.py

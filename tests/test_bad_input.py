@@ -1,8 +1,9 @@
 """Every class of bad input through the real entry point: exit 2, exactly one `error:` line on
-stderr, no traceback, every file that was there before unchanged, within a few seconds.
+stderr, no traceback, every file that was there before unchanged, within a few seconds of
+this process's CPU time (not of the clock, which a loaded machine stretches).
 
 The cases run `trustcli.cli.main` in this process (the console script calls nothing else),
-so the corpus stays fast; tests/test_cli.py and tests/evaluation run it as a subprocess.
+so the corpus stays fast; tests/test_cli.py and tests/evaluation run it as a subprocess too.
 """
 
 from __future__ import annotations
@@ -164,10 +165,10 @@ def test_bad_files_are_one_line(capsys, tmp_path, name, text, command, expected)
     path = tmp_path / name
     path.write_text(text)
     before = checksums(tmp_path)
-    started = time.monotonic()
+    started = time.process_time()
     output = ["-o", tmp_path / "out.json"] if command is explain else ["--json"]
     code, _, err = run(capsys, *command(path), *output)
-    assert time.monotonic() - started < 5
+    assert time.process_time() - started < 5
     assert_one_line(code, err, expected)
     assert str(path) in err
     assert checksums(tmp_path) == before
@@ -186,9 +187,9 @@ def test_an_alias_bomb_is_refused_at_once_using_little_memory(capsys, tmp_path):
     path = tmp_path / "bomb.yaml"
     path.write_text("\n".join(lines) + "\n")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    started = time.monotonic()
+    started = time.process_time()
     code, _, err = run(capsys, *explain(path))
-    assert time.monotonic() - started < 1.0
+    assert time.process_time() - started < 1.0
     assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - peak < 100_000  # KiB
     assert_one_line(code, err, "alias bomb")
 
@@ -210,9 +211,9 @@ def test_only_regular_files_are_read(capsys, tmp_path, special):
         if not path.exists():
             path.symlink_to("/dev/null")
         expected = "not a regular file"
-    started = time.monotonic()
+    started = time.process_time()
     code, _, err = run(capsys, *explain(path))
-    assert time.monotonic() - started < 5
+    assert time.process_time() - started < 5
     assert_one_line(code, err, expected)
 
 
@@ -383,9 +384,9 @@ def test_an_output_in_a_folder_that_takes_no_files_is_refused_first(capsys, tmp_
             if out.endswith(".json")
             else ["evaluate", ROOT / "scenarios" / "quick.yaml", "--out", out]
         )
-        started = time.monotonic()
+        started = time.process_time()
         code, _, err = run(capsys, *args)
-        assert time.monotonic() - started < 5
+        assert time.process_time() - started < 5
         assert_one_line(code, err, "cannot be written")
 
 
@@ -409,7 +410,7 @@ def test_replacing_a_file_keeps_its_mode_and_clears_our_leftovers(capsys, tmp_pa
     assert sorted(p.name for p in tmp_path.iterdir()) == [".other.json.abc.tmp", "explained.json"]
 
 
-def test_learning_with_thresholds_out_of_reach_stops_at_the_cap(capsys, tmp_path):
+def test_learning_with_thresholds_out_of_reach_stops_at_the_cap(kernels, capsys, tmp_path):
     out, log = tmp_path / "cb.yaml", tmp_path / "log.jsonl"
     code, _, err = run(
         capsys,

@@ -1,4 +1,7 @@
-"""`trust` through its real entry point: output, files, and every kind of bad input."""
+"""`trust` through its real entry point: output, files, and every kind of bad input.
+
+`trustcli.cli.main`, which is all the console script calls, runs in this process (`cli`);
+the console script itself runs once for its output and once for a bad input (`trust`)."""
 
 from __future__ import annotations
 
@@ -28,8 +31,8 @@ def test_explain_prints_the_sentence_and_the_candidates(trust):
     assert "Groups of F by feedback type" in done.stdout
 
 
-def test_explain_json_is_the_record(trust):
-    done = trust("explain", "-f", NOISY, "--from", FROM, "--to", TO, "--json")
+def test_explain_json_is_the_record(cli):
+    done = cli("explain", "-f", NOISY, "--from", FROM, "--to", TO, "--json")
     record = json.loads(done.stdout)
     assert record["kind"] == "explanation"
     assert record["relationship"] == ">=<>"
@@ -40,7 +43,7 @@ def test_explain_json_is_the_record(trust):
     assert [c["count"] for c in record["candidates"]] == [4, 3, 2, 1]
 
 
-def test_behaviors_may_be_files(trust, tmp_path):
+def test_behaviors_may_be_files(cli, tmp_path):
     for name, text in (("a.yaml", FROM), ("b.json", TO)):
         values = dict(item.split("=") for item in text.split(","))
         body = {
@@ -49,29 +52,29 @@ def test_behaviors_may_be_files(trust, tmp_path):
             "values": {k: float(v) for k, v in values.items()},
         }
         (tmp_path / name).write_text(json.dumps(body))
-    done = trust(
+    done = cli(
         "explain", "-f", NOISY, "--from", tmp_path / "a.yaml", "--to", tmp_path / "b.json", "--json"
     )
     assert done.code == 0, done.stderr
     assert json.loads(done.stdout)["relationship"] == ">=<>"
 
 
-def test_no_explanation_is_said_not_failed(trust):
+def test_no_explanation_is_said_not_failed(cli):
     unmatched = FROM.replace("scan_distance=1.0", "scan_distance=0.5")  # R = '===>'
-    done = trust("explain", "-f", NOISY, "--from", FROM, "--to", unmatched)
+    done = cli("explain", "-f", NOISY, "--from", FROM, "--to", unmatched)
     assert done.code == 0
     assert done.stdout.startswith("No explanation: no feedback relationship")
     record = json.loads(
-        trust("explain", "-f", NOISY, "--from", FROM, "--to", unmatched, "--json").stdout
+        cli("explain", "-f", NOISY, "--from", FROM, "--to", unmatched, "--json").stdout
     )
     assert record["expected_feedback"] is None and record["sentence"] is None
 
 
-def test_pairs_write_json_lines_deterministically(trust, tmp_path):
+def test_pairs_write_json_lines_deterministically(trust, cli, tmp_path):
     outs = []
-    for i in range(2):
+    for i, run in enumerate((trust, cli)):  # another process, and this one
         out = tmp_path / f"e{i}.jsonl"
-        done = trust(
+        done = run(
             "explain", "-f", NOISY, "--pairs", PAIRS, "-m", "random", "--seed", "3", "-o", out
         )
         assert done.code == 0, done.stderr
@@ -79,19 +82,19 @@ def test_pairs_write_json_lines_deterministically(trust, tmp_path):
     assert outs[0] == outs[1]
     lines = [json.loads(line) for line in outs[0].splitlines()]
     assert len(lines) == 6 and all(r["kind"] == "explanation" for r in lines)
-    stdout = trust("explain", "-f", NOISY, "--pairs", PAIRS, "-m", "random", "--seed", "3").stdout
+    stdout = cli("explain", "-f", NOISY, "--pairs", PAIRS, "-m", "random", "--seed", "3").stdout
     assert stdout.encode() == outs[0]
 
 
-def test_the_default_scenario_is_found_from_any_folder(trust, tmp_path):
-    done = trust("explain", "-f", EXPERT, "--from", FROM, "--to", TO, cwd=tmp_path)
+def test_the_default_scenario_is_found_from_any_folder(cli, tmp_path):
+    done = cli("explain", "-f", EXPERT, "--from", FROM, "--to", TO, cwd=tmp_path)
     assert done.code == 0, done.stderr
 
 
-def test_schema_prints_each_kind(trust):
-    listing = trust("schema")
+def test_schema_prints_each_kind(cli):
+    listing = cli("schema")
     assert "feedback-base" in listing.stdout
-    schema = json.loads(trust("schema", "feedback-base").stdout)
+    schema = json.loads(cli("schema", "feedback-base").stdout)
     assert schema["properties"]["kind"]["const"] == "feedback-base"
 
 
@@ -272,7 +275,17 @@ with tempfile.TemporaryDirectory() as scratch:
 
 
 @pytest.mark.parametrize("case", CASES)
-def test_bad_input_is_one_line_and_exit_2(trust, tmp_path, case):
+def test_bad_input_is_one_line_and_exit_2(cli, tmp_path, case):
+    assert_bad_input_is_one_line_and_exit_2(cli, tmp_path, case)
+
+
+@pytest.mark.parametrize("case", ["unknown option", "unparsable YAML"])
+def test_bad_input_through_the_console_script(trust, tmp_path, case):
+    """A usage error of the option parser and one of a file, as a shell sees them."""
+    assert_bad_input_is_one_line_and_exit_2(trust, tmp_path, case)
+
+
+def assert_bad_input_is_one_line_and_exit_2(trust, tmp_path, case):
     args, problem, place = bad_files(tmp_path)[case]
     out = tmp_path / "out.json"
     out.write_text("precious\n")
@@ -291,13 +304,13 @@ def test_bad_input_is_one_line_and_exit_2(trust, tmp_path, case):
     assert sorted(p.name for p in tmp_path.iterdir()) == before
 
 
-def test_out_that_is_a_folder_is_refused(trust, tmp_path):
-    done = trust("explain", "-f", EXPERT, "--from", FROM, "--to", TO, "-o", tmp_path)
+def test_out_that_is_a_folder_is_refused(cli, tmp_path):
+    done = cli("explain", "-f", EXPERT, "--from", FROM, "--to", TO, "-o", tmp_path)
     assert done.code == 2
     assert "is a folder" in done.stderr
 
 
-def test_a_scenario_of_seven_components_works_the_same(trust, tmp_path):
+def test_a_scenario_of_seven_components_works_the_same(cli, tmp_path):
     components = [{"name": f"m{i}", "values": [0.0, 1.0, 2.0]} for i in range(7)]
     scenario = {
         "kind": "scenario",
@@ -320,7 +333,7 @@ def test_a_scenario_of_seven_components_works_the_same(trust, tmp_path):
     }
     (tmp_path / "seven.json").write_text(json.dumps(scenario))
     (tmp_path / "fb.json").write_text(json.dumps(base))
-    done = trust(
+    done = cli(
         "explain",
         "-s",
         tmp_path / "seven.json",

@@ -107,16 +107,17 @@ def test_the_feedback_cases_teach_the_shipped_learned_base(patrol):
     assert learned == load_feedback_base(ROOT / "casebases" / "learned-feedback.yaml", patrol)
 
 
-def test_make_casebases_regenerates_the_learned_bases_byte_for_byte(trust, tmp_path):
+def test_make_casebases_regenerates_the_learned_bases_byte_for_byte(kernels, cli, tmp_path):
     """The Makefile's `casebases` recipe, run in a scratch folder: the Patrol Random case
-    base, the learned feedback base and the feedback cases come out as shipped."""
+    base, the learned feedback base and the feedback cases come out as shipped. (The only
+    test that runs this 25-case campaign.)"""
     import shutil
 
     shutil.copytree(ROOT / "scenarios", tmp_path / "scenarios")
     (tmp_path / "build").mkdir()
     out = tmp_path / "casebases"
     out.mkdir()
-    done = trust(
+    done = cli(
         "adapt",
         "--learn",
         "--operator",
@@ -135,7 +136,7 @@ def test_make_casebases_regenerates_the_learned_bases_byte_for_byte(trust, tmp_p
         cwd=tmp_path,
     )
     assert done.code == 0, done.stderr
-    done = trust(
+    done = cli(
         "learn-feedback",
         "build/patrol-random-sessions.jsonl",
         "--out",

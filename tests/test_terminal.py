@@ -7,6 +7,7 @@ import json
 import os
 import pty
 import re
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -14,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import EXPERT, ROOT, run_trust, trust_executable
+from tests.conftest import EXPERT, ROOT, once, run_cli, run_trust, trust_executable
 
 FROM = "speed=8.0,padding=0.3,scan_time=1.0,scan_distance=1.0"
 TO = "speed=4.0,padding=0.3,scan_time=3.0,scan_distance=0.5"
@@ -36,25 +37,26 @@ seed: 9
 
 
 def narrow(*args, cwd=None, columns=80):
-    env = {**os.environ, "COLUMNS": str(columns)}
-    done = subprocess.run(
-        [*trust_executable(), *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=cwd or ROOT,
-        env=env,
-        timeout=300,
+    """`trust ARGS` in a terminal `columns` wide: a subprocess for `evaluate` (its pool is
+    forked, see `run_cli`), else in this process."""
+    run = run_trust if args[0] == "evaluate" and "--help" not in args else run_cli
+    return run(*args, cwd=cwd, env={"COLUMNS": str(columns)})
+
+
+@pytest.fixture(scope="session")
+def evaluated(kernels, tmp_path_factory):
+    """The narrow experiment's printed tables and results.json (run once per test run)."""
+
+    def make(folder):
+        (folder / "narrow.yaml").write_text(EXPERIMENT)
+        done = narrow("evaluate", folder / "narrow.yaml", "--out", folder / "out", "-w", "1")
+        assert done.code == 0, done.stderr
+        (folder / "stdout.txt").write_text(done.stdout)
+
+    folder = once(tmp_path_factory, "narrow", make)
+    return (folder / "stdout.txt").read_text(), json.loads(
+        (folder / "out" / "results.json").read_text()
     )
-    return done
-
-
-@pytest.fixture(scope="module")
-def evaluated(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("narrow")
-    (folder / "narrow.yaml").write_text(EXPERIMENT)
-    done = narrow("evaluate", folder / "narrow.yaml", "--out", folder / "out", "-w", "1")
-    assert done.returncode == 0, done.stderr
-    return done.stdout, json.loads((folder / "out" / "results.json").read_text())
 
 
 def test_the_evaluation_table_is_whole_at_80_columns(evaluated):
@@ -88,22 +90,18 @@ def test_intervals_stay_in_each_metrics_range(evaluated):
             assert low <= entry["ci_low"] <= entry["mean"] <= entry["ci_high"] <= high
 
 
-def test_fewer_than_three_repetitions_say_intervals_mean_nothing(tmp_path):
+def test_fewer_than_three_repetitions_and_the_paper_reference(kernels, tmp_path):
+    """Two repetitions: the intervals are said to mean nothing and none is shown; the
+    reference figures the experiment declares are (one run for both)."""
     path = tmp_path / "two.yaml"
-    path.write_text(EXPERIMENT.replace("repetitions: 3", "repetitions: 2"))
-    done = narrow("evaluate", path, "--out", tmp_path / "out", "-w", "1")
-    assert done.returncode == 0, done.stderr
-    assert "intervals are not meaningful with fewer than 3" in done.stdout
-    assert "±" not in done.stdout
-
-
-def test_the_paper_reference_shows_where_the_experiment_declares_it(tmp_path):
-    path = tmp_path / "ref.yaml"
     path.write_text(
-        EXPERIMENT + "reference:\n  expert: {most_common: 75, matched_one: 91, source: the paper}\n"
+        EXPERIMENT.replace("repetitions: 3", "repetitions: 2")
+        + "reference:\n  expert: {most_common: 75, matched_one: 91, source: the paper}\n"
     )
     done = narrow("evaluate", path, "--out", tmp_path / "out", "-w", "1")
-    assert done.returncode == 0, done.stderr
+    assert done.code == 0, done.stderr
+    assert "intervals are not meaningful with fewer than 3" in done.stdout
+    assert "±" not in done.stdout
     assert "75 / 91" in done.stdout and "expert: the paper" in done.stdout
 
 
@@ -111,7 +109,7 @@ def test_the_adapt_table_is_whole_at_80_columns():
     args = ["adapt", "-c", "casebases/patrol-random.yaml", "-e", "examples/evaluated.yaml"]
     table = narrow(*args)
     record = json.loads(narrow(*args, "--json").stdout)
-    assert table.returncode == 0, table.stderr
+    assert table.code == 0, table.stderr
     assert "…" not in table.stdout
     rows = [line for line in table.stdout.splitlines() if line.startswith("│")]
     for ranked in record["retrieval"]["ranked"]:
@@ -141,7 +139,7 @@ def test_errors_are_red_on_a_terminal_unless_no_color(tmp_path):
     assert "\x1b[" not in plain and "error: missing.yaml: no such file" in plain
 
 
-def test_a_closed_pipe_exits_0_quietly():
+def test_a_closed_pipe_exits_0_quietly(kernels):
     command = (
         f"{' '.join(map(str, trust_executable()))} simulate -b {FROM} --operator speed-focused"
         " -n 300 --json | head -n 1 > /dev/null; echo ${PIPESTATUS[0]}"
@@ -161,14 +159,14 @@ def test_version_help_and_python_dash_m():
         [sys.executable, "-m", "trustcli", "--version"], capture_output=True, text=True
     )
     assert module.stdout.strip() == f"trust {__version__}"
-    bare = run_trust()
+    bare = run_cli()
     assert bare.code == 0 and "Usage: trust" in bare.stdout and "error" not in bare.stderr
     helped = narrow("evaluate", "--help", columns=120)
     assert "trustcli[distributed]" in helped.stdout  # brackets survive rich's markup
 
 
 def test_options_that_do_not_apply_are_errors():
-    done = run_trust(
+    done = run_cli(
         "adapt",
         "-c",
         "casebases/patrol-random.yaml",
@@ -178,12 +176,12 @@ def test_options_that_do_not_apply_are_errors():
         "3",
     )
     assert done.code == 2 and "--cases only applies with --learn" in done.stderr
-    done = run_trust("schema", "--out", "x.json")
+    done = run_cli("schema", "--out", "x.json")
     assert done.code == 2 and "name the KIND" in done.stderr
 
 
-def test_simulate_json_with_trust_carries_trust_b():
-    done = run_trust(
+def test_simulate_json_with_trust_carries_trust_b(kernels):
+    done = run_cli(
         "simulate", "-b", FROM, "--operator", "speed-focused", "-n", "4", "--json", "--trust"
     )
     records = [json.loads(line) for line in done.stdout.splitlines()]
@@ -215,9 +213,11 @@ PLUGIN = textwrap.dedent(
 
 
 def test_a_selector_of_ones_own_by_module_and_name(tmp_path):
+    """A subprocess: the user's module is imported from their folder, which is put on the
+    process's sys.path (here it would stay on the test worker's)."""
     (tmp_path / "myselectors.py").write_text(PLUGIN)
     noisy = ROOT / "examples" / "noisy-feedback.yaml"
-    done = narrow(
+    done = run_trust(
         "explain",
         "-f",
         noisy,
@@ -230,16 +230,16 @@ def test_a_selector_of_ones_own_by_module_and_name(tmp_path):
         "--json",
         cwd=tmp_path,
     )
-    assert done.returncode == 0, done.stderr
+    assert done.code == 0, done.stderr
     record = json.loads(done.stdout)
     assert record["selector"] == "myselectors:least_counted"
     assert record["chosen"]["count"] == min(c["count"] for c in record["candidates"])
-    missing = narrow(
+    missing = run_trust(
         "explain", "-f", EXPERT, "--from", FROM, "--to", TO, "-m", "nosuchmodule:pick", cwd=tmp_path
     )
-    assert missing.returncode == 2
+    assert missing.code == 2
     assert re.search(r"--method: cannot import the selector 'nosuchmodule:pick'", missing.stderr)
-    wrong = narrow(
+    wrong = run_trust(
         "explain",
         "-f",
         EXPERT,
@@ -251,10 +251,34 @@ def test_a_selector_of_ones_own_by_module_and_name(tmp_path):
         "myselectors:nothing",
         cwd=tmp_path,
     )
-    assert wrong.returncode == 2 and "has no 'nothing'" in wrong.stderr
+    assert wrong.code == 2 and "has no 'nothing'" in wrong.stderr
 
 
-def test_a_regular_install_works_from_any_folder(tmp_path):
+def lend_the_kernels(installed: Path) -> None:
+    """Copy the clone's compiled kernels into the cache of the installed copy at `installed`
+    (its site-packages), so that it loads them rather than compiling them again (a minute
+    of one core; the compile itself is the clone's tests' to check). numba keeps a module's
+    kernels in a folder named for the module's folder and checks each against a digest of its
+    source, which is the same in the wheel. Should numba name its folders otherwise, the
+    installed copy compiles its own: slower, not wrong."""
+    from numba.core.caching import _CacheLocator
+
+    from trustcli.sim import compiled
+
+    ours, sim = compiled.CACHE, installed / "trustcli" / "sim"
+    theirs = sim / "__pycache__" / ours.name  # the name is a digest of the sources
+    subfolder = _CacheLocator.get_suitable_cache_subpath
+    for entry in ours.iterdir():
+        if entry.is_dir():
+            if entry.name == subfolder(str(compiled.__file__)):
+                shutil.copytree(entry, theirs / subfolder(str(sim / "compiled.py")))
+        else:  # compile_kernels's stamps
+            theirs.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(entry, theirs / entry.name)
+
+
+@pytest.mark.slow
+def test_a_regular_install_works_from_any_folder(kernels, tmp_path):
     """A wheel of this tree, installed without the clone, runs from elsewhere.
 
     The wheel goes into a fresh venv with no packages; its dependencies come from this
@@ -293,6 +317,7 @@ def test_a_regular_install_works_from_any_folder(tmp_path):
         timeout=300,
     )
     assert installed.returncode == 0, installed.stderr
+    lend_the_kernels(site)
     script = [str(venv / "bin" / "trust")]
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()

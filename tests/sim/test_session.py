@@ -1,15 +1,16 @@
-"""Trust-guided sessions, explicit-feedback adaptation, and learning both bases."""
+"""Trust-guided sessions, explicit-feedback adaptation, and learning both bases.
+
+The commands run in this process (`trustcli.cli.main`). The Patrol Random campaign that
+`make casebases` runs is held to the shipped bases by tests/test_expert_base.py."""
 
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
 from tests.conftest import ROOT
+from tests.conftest import run_cli as trust
 from trustcli.core.cases import CaseBase
 from trustcli.files import load_feedback_base
 from trustcli.sim.session import SessionSettings, run_session
@@ -80,43 +81,6 @@ def test_explicit_feedback_changes_the_behavior_at_once(world, patrol):
         assert events[k]["from"] != events[k]["to"]
 
 
-def trust(*args, cwd=ROOT):
-    script = Path(sys.executable).parent / "trust"
-    done = subprocess.run(
-        [str(script), *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=300
-    )
-    return done
-
-
-def test_the_shipped_bases_are_what_make_casebases_writes(tmp_path):
-    cases, log, learned = tmp_path / "pr.yaml", tmp_path / "s.jsonl", tmp_path / "lf.yaml"
-    done = trust(
-        "adapt",
-        "--learn",
-        "--operator",
-        "speed-focused,detection-focused",
-        "--cases",
-        "25",
-        "--seed",
-        "2015",
-        "--feedback-rate",
-        "1.0",
-        "--out",
-        cases,
-        "--log",
-        log,
-    )
-    assert done.returncode == 0, done.stderr
-    shipped = (ROOT / "casebases" / "patrol-random.yaml").read_text()
-    assert cases.read_text() == shipped
-    done = trust("learn-feedback", log, "--out", learned)
-    assert done.returncode == 0, done.stderr
-    body = lambda text: text[text.index("kind:") :]
-    assert body(learned.read_text()) == body(
-        (ROOT / "casebases" / "learned-feedback.yaml").read_text()
-    )
-
-
 def test_the_patrol_random_base_has_cases_of_both_operators(patrol):
     from trustcli.files.load import load_case_base
 
@@ -164,7 +128,7 @@ def test_learn_feedback_counts_a_hand_made_log(tmp_path):
     log.write_text("".join(json.dumps(e) + "\n" for e in SESSION_LOG))
     out = tmp_path / "fb.json"
     done = trust("learn-feedback", log, "--out", out)
-    assert done.returncode == 0, done.stderr
+    assert done.code == 0, done.stderr
     learned = {
         (r["feedback"], r["relationship"]): r["count"]
         for r in json.loads(out.read_text())["relationships"]
@@ -174,7 +138,7 @@ def test_learn_feedback_counts_a_hand_made_log(tmp_path):
     assert learned == {("speed up", "<=<="): 2, ("that was a threat!", "==<="): 1}
     merged = tmp_path / "merged.json"
     done = trust("learn-feedback", log, "--out", merged, "--merge", out)
-    assert done.returncode == 0, done.stderr
+    assert done.code == 0, done.stderr
     counts = {
         (r["feedback"], r["relationship"]): r["count"]
         for r in json.loads(merged.read_text())["relationships"]
@@ -207,7 +171,7 @@ def test_adapt_proposes_the_next_behavior_and_explains_it(tmp_path):
         out,
         "--json",
     )
-    assert done.returncode == 0, done.stderr
+    assert done.code == 0, done.stderr
     record = json.loads(done.stdout)
     assert record["retrieval"]["fallback"] is None
     assert record["explanation"]["sentence"].startswith("I adapted my behavior")
@@ -224,7 +188,7 @@ def test_adapt_with_an_empty_case_base_falls_back_and_says_so(tmp_path):
         "components: [speed, padding, scan_time, scan_distance]\ncases: []\n"
     )
     done = trust("adapt", "-c", empty, "-e", evaluated)
-    assert done.returncode == 0, done.stderr
+    assert done.code == 0, done.stderr
     assert "fell back to the 'random-unevaluated' search" in done.stdout
 
 
@@ -280,7 +244,7 @@ def test_adapt_and_learn_feedback_bad_input(tmp_path, files, problem, place):
             tmp_path / "out.yaml",
         ]
     done = trust(*args)
-    assert done.returncode == 2, (done.stdout, done.stderr)
+    assert done.code == 2, (done.stdout, done.stderr)
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in done.stderr
     assert problem in lines[0] and place in lines[0] and name in lines[0], lines[0]

@@ -1,4 +1,5 @@
-"""`trust simulate` through the real entry point."""
+"""`trust simulate` through the real entry point (`trustcli.cli.main`, in this process; once
+as the console script)."""
 
 from __future__ import annotations
 
@@ -9,12 +10,14 @@ import pytest
 
 from tests.conftest import PATROL
 
+pytestmark = pytest.mark.usefixtures("kernels")
+
 BEHAVIOR = "speed=2.0,padding=0.5,scan_time=3.0,scan_distance=0.5"
 
 
-def test_simulate_writes_runs_prints_a_summary_and_renders(trust, tmp_path):
+def test_simulate_writes_runs_prints_a_summary_and_renders(cli, tmp_path):
     out, png = tmp_path / "runs.jsonl", tmp_path / "run.png"
-    done = trust(
+    done = cli(
         "simulate",
         "-b",
         BEHAVIOR,
@@ -37,17 +40,19 @@ def test_simulate_writes_runs_prints_a_summary_and_renders(trust, tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_simulate_is_deterministic_per_seed(trust, tmp_path):
+def test_simulate_is_deterministic_per_seed(trust, cli, tmp_path):
+    """The same bytes from another process, from this one again, and on stdout."""
     command = ("simulate", "-b", BEHAVIOR, "--operator", "detection-focused", "-n", "3")
     command += ("--seed", "12")
     texts = []
-    for name in ("a", "b"):
+    for name, run in (("a", trust), ("b", cli), ("c", cli)):
         path = tmp_path / f"{name}.jsonl"
-        trust(*command, "-o", path)
+        assert run(*command, "-o", path).code == 0
         texts.append(path.read_bytes())
-    assert texts[0] == texts[1]
-    json_lines = trust(*command, "--json").stdout
-    assert json_lines.encode() == texts[0]
+    assert texts[0] == texts[1] == texts[2]
+    assert len(texts[0].splitlines()) == 3
+    done = cli(*command, "--json")
+    assert done.code == 0 and done.stdout.encode() == texts[0]
 
 
 def scenario_with(tmp_path, old: str, new: str, name="s.yaml"):
@@ -114,11 +119,11 @@ BAD_SCENARIOS = {
 
 
 @pytest.mark.parametrize("case", list(BAD_SCENARIOS))
-def test_a_bad_scenario_is_one_line_and_nothing_written(trust, tmp_path, case):
+def test_a_bad_scenario_is_one_line_and_nothing_written(cli, tmp_path, case):
     old, new, problem, place = BAD_SCENARIOS[case]
     scenario = scenario_with(tmp_path, old, new)
     out, png = tmp_path / "runs.jsonl", tmp_path / "run.png"
-    done = trust(
+    done = cli(
         "simulate",
         "-s",
         scenario,
@@ -147,28 +152,28 @@ def test_a_bad_scenario_is_one_line_and_nothing_written(trust, tmp_path, case):
         (["--operator", "speed-focused", "-o", "nowhere/runs.jsonl"], "no folder"),
     ],
 )
-def test_bad_simulate_options_are_one_line(trust, tmp_path, args, problem):
-    done = trust("simulate", "-b", BEHAVIOR, *args, cwd=tmp_path)
+def test_bad_simulate_options_are_one_line(cli, tmp_path, args, problem):
+    done = cli("simulate", "-b", BEHAVIOR, *args, cwd=tmp_path)
     assert done.code == 2, done.stderr
     assert len(done.stderr.strip().splitlines()) == 1
     assert re.search(re.escape(problem), done.stderr), done.stderr
     assert list(tmp_path.iterdir()) == []
 
 
-def test_a_scenario_without_a_world_cannot_be_simulated(trust, tmp_path):
+def test_a_scenario_without_a_world_cannot_be_simulated(cli, tmp_path):
     text = PATROL.read_text()
     path = tmp_path / "core.yaml"
     path.write_text(text[: text.index("# ---- The simulated world")])
-    done = trust("simulate", "-s", path, "-b", BEHAVIOR, "--operator", "speed-focused")
+    done = cli("simulate", "-s", path, "-b", BEHAVIOR, "--operator", "speed-focused")
     assert done.code == 2
     assert "no 'world' section" in done.stderr
 
 
-def test_every_run_record_matches_its_schema(tmp_path, trust):
+def test_every_run_record_matches_its_schema(tmp_path, cli):
     from trustcli.files.schemas import RunRecord
 
     out = tmp_path / "runs.jsonl"
-    trust(
+    done = cli(
         "simulate",
         "-b",
         "speed=6.0,padding=0.1,scan_time=1.0,scan_distance=1.0",
@@ -179,11 +184,14 @@ def test_every_run_record_matches_its_schema(tmp_path, trust):
         "-o",
         out,
     )
-    for line in out.read_text().splitlines():
+    assert done.code == 0, done.stderr
+    lines = out.read_text().splitlines()
+    assert len(lines) == 10
+    for line in lines:
         RunRecord.model_validate_json(line)
 
 
-def test_per_reason_weights_from_the_command_line(trust):
+def test_per_reason_weights_from_the_command_line(cli):
     args = [
         "simulate",
         "-b",
@@ -194,9 +202,9 @@ def test_per_reason_weights_from_the_command_line(trust):
         "6",
         "--trust",
     ]
-    plain = trust(*args)
-    heavy = trust(*args, "--weights", "per-reason", "--reason-weights", "missed=2,contact=3")
+    plain = cli(*args)
+    heavy = cli(*args, "--weights", "per-reason", "--reason-weights", "missed=2,contact=3")
     assert plain.code == 0 and heavy.code == 0, heavy.stderr
     assert plain.stdout != heavy.stdout  # missed objects weigh double: a different estimate
-    bad = trust(*args, "--reason-weights", "missed=2")
+    bad = cli(*args, "--reason-weights", "missed=2")
     assert bad.code == 2 and "goes with --weights per-reason" in bad.stderr
