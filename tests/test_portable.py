@@ -20,15 +20,15 @@ subprocess under each of:
 Each must write a results.json byte-identical to the reference's, and the same repetition
 files (every trial's record, with more digits than results.json's rounded metrics).
 
-`NUMBA_CPU_NAME=generic` runs only within the combined case, not alone: its kernels are a
-numba cache entry of their own, compiled by the first run that needs them (2-3 minutes on
-2 cores with the current sources; a few seconds to load afterwards), and two cases needing
-them at once under pytest-xdist would both compile. The three cheap single variables (~10 s
-each) stay, so a difference in the combined case alone points at numba's generic target
-(rerun it with that variable alone to be sure). With a warm cache the module takes ~1.5
-minutes on one core; a cold cache adds the compiles (this CPU's kernels, which the rest of
-the suite needs anyway, then the generic ones). Each pytest-xdist worker that gets one of
-these cases runs its own reference (~10 s).
+The variables run together, in one case, and with `TRUST_PURE_PYTHON=1` in another: whatever
+one of them changes, the combined run changes too. When the combined run differs, each
+variable is then run alone, and the message names the ones whose run differs too (a
+difference in the combined case alone points at numba's generic target, whose kernels are
+compiled only there). `NUMBA_CPU_NAME=generic` runs only in the combined case: its kernels are
+a numba cache entry of their own, compiled by the first run that needs them (about as long
+as this CPU's, on one core; a few seconds to load afterwards), and two cases needing them at
+once under pytest-xdist would both compile. The reference is run once per test run, by
+whichever worker asks first (`tests.conftest.once`).
 
 Before running, a probe in the same environment checks that the variables do change what
 they should here (numpy's active features, OpenBLAS's core, glibc's active AVX2/FMA bits,
@@ -54,7 +54,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.conftest import ROOT, trust_executable
+from tests.conftest import ROOT, once, trust_executable
+
+pytestmark = [pytest.mark.slow, pytest.mark.usefixtures("kernels")]
 
 EXPERIMENT = ROOT / "tests" / "data" / "portable.yaml"
 COMPARE = ROOT / "tools" / "compare_results.py"
@@ -126,10 +128,14 @@ out["pure"] = compiled.PURE_PYTHON
 print(json.dumps(out))
 """
 
-CASES = {
+#: Each variable alone, run when the combined case differs, to say which of them matter.
+ALONE = {
     "numpy-features": NUMPY,
     "openblas-prescott": OPENBLAS,
     "glibc-no-avx2-fma": GLIBC,
+}
+
+CASES = {
     "all-and-numba-generic": {**NUMPY, **OPENBLAS, **GLIBC, **NUMBA},
     "pure-python": PURE,
 }
@@ -216,31 +222,51 @@ def _changed_inputs(got: Path, expected: Path) -> list[str]:
     return sorted(k for k in {*ours, *theirs} if ours.get(k) != theirs.get(k))
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def reference(tmp_path_factory):
-    """The default run: compiled for this CPU, none of the variables set."""
-    env = _environment({})
-    sources = _sources()
-    out = _evaluate(tmp_path_factory.mktemp("portable") / "reference", env)
-    return out, _probe(env), sources
+    """The default run: compiled for this CPU, none of the variables set (once per run)."""
+
+    def make(folder):
+        env = _environment({})
+        (folder / "sources").write_text(_sources())
+        _evaluate(folder / "reference", env)
+        (folder / "probe.json").write_text(json.dumps(_probe(env)))
+
+    folder = once(tmp_path_factory, "portable-reference", make)
+    probed = json.loads((folder / "probe.json").read_text())
+    return folder / "reference", probed, (folder / "sources").read_text()
+
+
+def _acting(extra: dict[str, str], baseline: dict) -> tuple[list[str], dict]:
+    """The variables of `extra` that change something here (one the probe cannot read, None,
+    counts as acting), and what the probe saw of each."""
+    probed = _probe(_environment(extra))
+    acting = [
+        v for v in extra if probed[EFFECT[v]] is None or probed[EFFECT[v]] != baseline[EFFECT[v]]
+    ]
+    return acting, {v: probed[EFFECT[v]] for v in extra}
+
+
+def _alone(expected: Path, baseline: dict, tmp_path: Path) -> list[str]:
+    """After a difference in the combined case: each variable alone, and what it gives."""
+    said = []
+    for name, extra in ALONE.items():
+        if not extra or not _acting(extra, baseline)[0]:
+            said.append(f"{name}: changes nothing here (numpy {np.__version__}), not run")
+            continue
+        got = _evaluate(tmp_path / f"alone-{name}", _environment(extra))
+        found = _difference(_outputs(got), _outputs(expected))
+        said.append(f"{name}: " + ("the same" if found is None else f"differs too ({found[0]})"))
+    return said
 
 
 @pytest.mark.parametrize("extra", list(CASES.values()), ids=list(CASES))
 def test_results_are_byte_identical(extra, reference, tmp_path):
-    if not extra:
-        pytest.skip(
-            f"numpy dispatches none of {' '.join(NPY_FEATURES)} on this CPU"
-            f" (numpy {np.__version__}): nothing to disable"
-        )
     expected, baseline, sources = reference
     env = _environment(extra)
-    probed = _probe(env)
     # A variable this machine ignores proves nothing; one the probe cannot read (None) runs.
-    acting = [
-        v for v in extra if probed[EFFECT[v]] is None or probed[EFFECT[v]] != baseline[EFFECT[v]]
-    ]
+    acting, shown = _acting(extra, baseline)
     if not acting:
-        shown = {v: probed[EFFECT[v]] for v in extra}
         pytest.skip(f"{' '.join(extra)} change nothing on this machine: {shown}")
 
     before = _sources()
@@ -263,6 +289,8 @@ def test_results_are_byte_identical(extra, reference, tmp_path):
             "the reference, run again now, differs from the first reference too: trustcli"
             " changed during the module, or runs are not reproducible."
         )
+    if "NUMBA_CPU_NAME" in extra:
+        notes.append("each variable alone: " + "; ".join(_alone(expected, baseline, tmp_path)))
     compared = ""
     if name == "results.json":
         done = subprocess.run(
