@@ -125,7 +125,13 @@ def kernels() -> None:
 def pytest_collection_modifyitems(config, items):
     """The tests that need no simulator first: pytest-xdist's workers run them while the
     kernels compile. Then the slow ones, the longest first (`SLOW_FIRST`), so that no worker is
-    left running a long test alone at the end; then the rest, in file order."""
+    left running a long test alone at the end; then the rest, in file order.
+
+    A parameter of a test can be marked `simulated` (pytest.param's marks cannot name a
+    fixture): its test then asks for the kernels too."""
+    for item in items:
+        if item.get_closest_marker("simulated") and "kernels" not in item.fixturenames:
+            item.fixturenames.append("kernels")
 
     def rank(item) -> tuple[int, int]:
         if "kernels" not in item.fixturenames:
@@ -166,6 +172,18 @@ def once(tmp_path_factory, name: str, make: Callable[[Path], None]) -> Path:
             make(folder)
             (folder / ".made").touch()
     return folder
+
+
+@pytest.fixture(scope="session")
+def dask_cluster():
+    """A local Dask cluster of two single-threaded worker processes, shared by the tests
+    that only run evaluations on it (one that kills a worker makes its own)."""
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    )
+    yield cluster
+    cluster.close()
 
 
 # ---- the scenario and bases --------------------------------------------------------------

@@ -158,7 +158,11 @@ FILES = [
 
 @pytest.mark.parametrize(
     ("name", "text", "command", "expected"),
-    FILES,
+    [
+        # a scenario's world is built (its planner runs compiled kernels) before it is refused
+        pytest.param(*case, marks=pytest.mark.simulated) if case[0] == "s.yaml" else case
+        for case in FILES
+    ],
     ids=[f"{i}-{case[3][:30]}" for i, case in enumerate(FILES)],
 )
 def test_bad_files_are_one_line(capsys, tmp_path, name, text, command, expected):
@@ -308,7 +312,7 @@ repetitions: 1
         ("max_runs: 100000000\n", "max_runs"),
     ],
 )
-def test_bad_numbers_in_experiment_files(capsys, tmp_path, extra, expected):
+def test_bad_numbers_in_experiment_files(kernels, capsys, tmp_path, extra, expected):
     path = tmp_path / "x.yaml"
     path.write_text(EXPERIMENT + extra)
     code, _, err = run(capsys, "evaluate", path, "--out", tmp_path / "out")

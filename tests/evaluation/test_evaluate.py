@@ -1,15 +1,23 @@
-"""`trust evaluate`: metrics with known answers, determinism across workers and Dask, bad input."""
+"""`trust evaluate`: metrics with known answers, determinism across workers and Dask, bad input.
+
+A whole evaluation runs as a subprocess (its pool is forked; see `tests.conftest.run_cli`),
+each of the shared ones once per test run (`small_one`, `small_two`, `every_kind`); bad
+input, refused before any trial, in this process."""
 
 from __future__ import annotations
 
 import json
+import shutil
 import time
+from pathlib import Path
 
 import pytest
 
-from tests.conftest import ROOT
+from tests.conftest import ROOT, once, run_trust
 from trustcli.evaluation.experiment import Variant
 from trustcli.evaluation.run import repetition_metrics
+
+pytestmark = pytest.mark.usefixtures("kernels")
 
 SMALL = f"""kind: experiment
 schema_version: 1
@@ -72,23 +80,44 @@ def test_repetition_metrics_on_hand_made_trials():
     assert figures["by_operator"]["op1"]["a"]["most_common"] == pytest.approx(50.0)
 
 
-@pytest.fixture(scope="module")
-def small(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("experiment")
-    path = folder / "small.yaml"
-    path.write_text(SMALL)
-    return path
-
-
 def evaluate(trust, small, out, *extra):
     done = trust("evaluate", small, "--out", out, *extra)
     assert done.code == 0, done.stderr
     return (out / "results.json").read_bytes()
 
 
-def test_the_same_seed_gives_the_same_results_with_one_worker_or_two(trust, small, tmp_path):
-    one = evaluate(trust, small, tmp_path / "one", "--workers", "1")
-    two = evaluate(trust, small, tmp_path / "two", "--workers", "2")
+def evaluated(tmp_path_factory, name: str, text: str, *extra: str) -> Path:
+    """The output folder of `text` (an experiment) evaluated with `extra`, once per test
+    run; the experiment file is `experiment.yaml` beside it."""
+
+    def make(folder):
+        (folder / "experiment.yaml").write_text(text)
+        evaluate(run_trust, folder / "experiment.yaml", folder / "out", *extra)
+
+    return once(tmp_path_factory, name, make) / "out"
+
+
+@pytest.fixture(scope="session")
+def small_one(tmp_path_factory) -> Path:
+    """SMALL evaluated on one worker."""
+    return evaluated(tmp_path_factory, "small-one", SMALL, "--workers", "1")
+
+
+@pytest.fixture(scope="session")
+def small_two(tmp_path_factory) -> Path:
+    """SMALL evaluated on two workers."""
+    return evaluated(tmp_path_factory, "small-two", SMALL, "--workers", "2")
+
+
+@pytest.fixture(scope="session")
+def every_kind(tmp_path_factory) -> Path:
+    """EVERY_KIND evaluated on one worker."""
+    return evaluated(tmp_path_factory, "every-kind", EVERY_KIND, "--workers", "1")
+
+
+def test_the_same_seed_gives_the_same_results_with_one_worker_or_two(small_one, small_two):
+    one = (small_one / "results.json").read_bytes()
+    two = (small_two / "results.json").read_bytes()
     assert one == two
     results = json.loads(one)
     names = [v["name"] for v in results["variants"]]
@@ -105,28 +134,23 @@ def test_the_same_seed_gives_the_same_results_with_one_worker_or_two(trust, smal
             assert set(entry) >= {"mean", "ci_low", "ci_high", "per_repetition", "p_vs_baseline"}
             assert len(entry["per_repetition"]) == 2
     for name in ("report.md", "fig1.png", "fig2.png", "timing.json"):
-        assert (tmp_path / "one" / name).exists()
+        assert (small_one / name).exists()
     assert "wall" not in one.decode()
 
 
-def test_the_same_results_on_a_dask_cluster(trust, small, tmp_path):
-    distributed = pytest.importorskip("distributed")
-    cluster = distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-    )
-    try:
-        dask = evaluate(trust, small, tmp_path / "dask", "--scheduler", cluster.scheduler_address)
-    finally:
-        cluster.close()
-    local = evaluate(trust, small, tmp_path / "local", "--workers", "2")
-    assert dask == local
+@pytest.mark.slow
+def test_the_same_results_on_a_dask_cluster(trust, small_two, dask_cluster, tmp_path):
+    small = small_two.parent / "experiment.yaml"
+    dask = evaluate(trust, small, tmp_path / "dask", "--scheduler", dask_cluster.scheduler_address)
+    assert dask == (small_two / "results.json").read_bytes()
 
 
-def test_resume_keeps_finished_repetitions(trust, small, tmp_path):
+def test_resume_keeps_finished_repetitions(trust, small_two, tmp_path):
     out = tmp_path / "run"
-    first = evaluate(trust, small, out, "--workers", "2")
+    shutil.copytree(small_two, out)
+    first = (out / "results.json").read_bytes()
     (out / "results.json").unlink()
-    again = evaluate(trust, small, out, "--workers", "2", "--resume")
+    again = evaluate(trust, small_two.parent / "experiment.yaml", out, "--workers", "2", "--resume")
     assert again == first
     assert json.loads((out / "timing.json").read_text())["resumed_repetitions"] == [0, 1]
 
@@ -142,7 +166,13 @@ def test_resume_keeps_finished_repetitions(trust, small, tmp_path):
             "unknown operator 'lazy'",
         ),
         (None, ["--trials", "0"], "--trials: must be in 1 … 1,000,000, not 0"),
-        (None, ["--scheduler", "tcp://127.0.0.1:9"], "cannot reach the scheduler"),
+        pytest.param(
+            None,
+            ["--scheduler", "tcp://127.0.0.1:9"],
+            "cannot reach the scheduler",
+            marks=pytest.mark.slow,
+            id="unreachable-scheduler",
+        ),
         (("seed: 4\n", "seed: 4\ncomparators: {seed: 4, trials: 5}\n"), [], "evaluation's seed"),
         (("seed: 4\n", "seed: 4\ncomparators: {seed: 9, trials: 5}\n"), ["--seed", "9"], "(9)"),
         (("seed: 4\n", "seed: 4\nfallbacks: {learned: closest}\n"), [], "unknown fallback"),
@@ -154,32 +184,39 @@ def test_resume_keeps_finished_repetitions(trust, small, tmp_path):
         ),
     ],
 )
-def test_bad_experiments_are_one_line(trust, tmp_path, change, args, problem):
+def test_bad_experiments_are_one_line(trust, cli, tmp_path, change, args, problem):
+    """Refused before any trial: in this process, within seconds of its CPU time; a Dask
+    client in a subprocess (it would leave its threads in this one), within a minute."""
     text = SMALL if change is None else SMALL.replace(*change)
     path = tmp_path / "bad.yaml"
     path.write_text(text)
     out = tmp_path / "out"
-    started = time.monotonic()
-    done = trust("evaluate", path, "--out", out, *args)
-    assert time.monotonic() - started < 60
+    if "--scheduler" in args:
+        started = time.monotonic()
+        done = trust("evaluate", path, "--out", out, *args)
+        assert time.monotonic() - started < 60
+    else:
+        started = time.process_time()
+        done = cli("evaluate", path, "--out", out, *args)
+        assert time.process_time() - started < 10
     assert done.code == 2, (done.stdout, done.stderr)
     assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr
     assert problem in done.stderr, done.stderr
     assert not out.exists()  # nothing half-written: not even the folder
 
 
-def test_an_out_that_is_a_file_is_refused(trust, small, tmp_path):
+def test_an_out_that_is_a_file_is_refused(cli, tmp_path):
+    small = tmp_path / "small.yaml"
+    small.write_text(SMALL)
     out = tmp_path / "results"
     out.write_text("not a folder")
-    done = trust("evaluate", small, "--out", out)
+    done = cli("evaluate", small, "--out", out)
     assert done.code == 2 and "is a file, not a folder" in done.stderr
     assert out.read_text() == "not a folder"
 
 
-def test_every_kind_of_variant_is_in_the_results(trust, tmp_path):
-    path = tmp_path / "every.yaml"
-    path.write_text(EVERY_KIND)
-    results = json.loads(evaluate(trust, path, tmp_path / "every", "--workers", "1"))
+def test_every_kind_of_variant_is_in_the_results(every_kind):
+    results = json.loads((every_kind / "results.json").read_text())
     rows = {v["name"]: v for v in results["variants"]}
     assert list(rows) == [
         "expert/highest-count",
@@ -209,11 +246,9 @@ def test_every_kind_of_variant_is_in_the_results(trust, tmp_path):
     assert rows["learned/highest-count/nearest"]["no_candidates"]["mean"] == 0.0
 
 
-def test_adding_variants_leaves_the_others_numbers_as_they_were(trust, small, tmp_path):
-    plain = json.loads(evaluate(trust, small, tmp_path / "plain", "--workers", "1"))
-    path = tmp_path / "every.yaml"
-    path.write_text(EVERY_KIND)
-    more = json.loads(evaluate(trust, path, tmp_path / "more", "--workers", "1"))
+def test_adding_variants_leaves_the_others_numbers_as_they_were(small_one, every_kind):
+    plain = json.loads((small_one / "results.json").read_text())
+    more = json.loads((every_kind / "results.json").read_text())
     rows = {v["name"]: v for v in more["variants"]}
     for v in plain["variants"]:
         assert rows[v["name"]]["most_common"] == v["most_common"], v["name"]

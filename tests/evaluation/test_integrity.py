@@ -1,12 +1,17 @@
 """`trust evaluate` never gives stale or mixed results: resume checks every input, a folder
 holds one run at a time, interrupted runs leave no workers and say how to go on, and a Dask
-cluster neither serves an edited experiment from its cache nor hangs when it loses workers."""
+cluster neither serves an edited experiment from its cache nor hangs when it loses workers.
+
+Every evaluation is a subprocess. A signal is sent, or a worker killed, once the run is
+seen to be under way (a repetition saved, the pool's workers set up, a Dask worker holding
+a task), never after a pause; deadlines only bound a wait that would otherwise hang."""
 
 from __future__ import annotations
 
 import fcntl
 import json
 import os
+import select
 import signal
 import subprocess
 import sys
@@ -16,6 +21,11 @@ from pathlib import Path
 import pytest
 
 from tests.conftest import ROOT, trust_executable
+
+pytestmark = pytest.mark.usefixtures("kernels")
+
+#: A bound for a wait that would otherwise hang (a loaded machine is slow, never this slow).
+DEADLINE_S = 300
 
 TEMPLATE = """kind: experiment
 schema_version: 1
@@ -143,15 +153,31 @@ def children(pid: int) -> list[int]:
     return found
 
 
-def alive(pid: int) -> bool:
+def ignores_sigint(pid: int) -> bool:
+    """The process has set SIGINT to be ignored (a pool worker, once set up, does)."""
     try:
-        state = (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()[0]
+        status = (Path("/proc") / str(pid) / "status").read_text()
     except OSError:
         return False
-    return state != "Z"
+    mask = next(line for line in status.splitlines() if line.startswith("SigIgn:"))
+    return bool(int(mask.split()[1], 16) >> (signal.SIGINT - 1) & 1)
 
 
-def start(path: Path, out: Path) -> subprocess.Popen:
+def wait_until(condition, process: subprocess.Popen, what: str) -> None:
+    """Poll `condition` (a state the process reaches) until it holds; the deadline is only a
+    bound, and the process ending first is a failure, said with its stderr."""
+    deadline = time.monotonic() + DEADLINE_S
+    while not condition():
+        if process.poll() is not None:
+            pytest.fail(f"the evaluation ended before {what}: {process.stderr.read()}")
+        assert time.monotonic() < deadline, f"never {what}"
+        time.sleep(0.02)
+
+
+def start(path: Path, out: Path) -> tuple[subprocess.Popen, dict[int, int]]:
+    """An evaluation on a pool of two, once under way: its first repetition saved and both
+    workers set up (SIGINT ignored, which the parent then handles). Returns the process and
+    a pidfd per worker (readable once the worker has ended)."""
     process = subprocess.Popen(
         [*trust_executable(), "evaluate", str(path), "--out", str(out), "--workers", "2"],
         stdout=subprocess.PIPE,
@@ -159,67 +185,89 @@ def start(path: Path, out: Path) -> subprocess.Popen:
         text=True,
         start_new_session=True,
     )
-    deadline = time.monotonic() + 60
-    while len(children(process.pid)) < 2:
-        assert time.monotonic() < deadline, "the pool never started"
-        time.sleep(0.1)
-    time.sleep(1.0)  # some trials under way
-    return process
+    first = out / "repetitions" / "repetition-000.json"
+    wait_until(first.exists, process, "a repetition was saved")
+    workers = children(process.pid)
+    assert len(workers) == 2, workers
+    wait_until(lambda: all(map(ignores_sigint, workers)), process, "the workers were set up")
+    return process, {w: os.pidfd_open(w) for w in workers}
 
 
+def assert_all_end(pidfds: dict[int, int]) -> None:
+    """Every one of the processes ends (waits on their pidfds, not on the clock)."""
+    try:
+        deadline = time.monotonic() + DEADLINE_S
+        for pid, fd in pidfds.items():
+            ready, _, _ = select.select([fd], [], [], max(0.0, deadline - time.monotonic()))
+            assert ready, f"pool worker {pid} outlived its parent"
+    finally:
+        for fd in pidfds.values():
+            os.close(fd)
+
+
+#: Many short repetitions: the first is saved within a second or two of work, the run as a
+#: whole would take a minute or more.
+LONG_RUN = {"trials": 20, "repetitions": 60}
+
+
+@pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc to find the workers")
 def test_workers_die_with_a_parent_killed_with_sigkill(tmp_path):
-    process = start(experiment(tmp_path, trials=400, repetitions=3), tmp_path / "run")
-    workers = children(process.pid)
+    process, workers = start(experiment(tmp_path, **LONG_RUN), tmp_path / "run")
     process.kill()
     process.wait()
-    deadline = time.monotonic() + 10
-    while any(alive(w) for w in workers):
-        assert time.monotonic() < deadline, "pool workers outlived their parent"
-        time.sleep(0.1)
+    assert_all_end(workers)  # the workers hold the pipes: read them only once they are gone
+    process.communicate(timeout=DEADLINE_S)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("sent", "code", "said"), [(signal.SIGTERM, 143, "SIGTERM"), (signal.SIGINT, 130, "Ctrl-C")]
 )
 def test_sigterm_and_ctrl_c_say_what_was_kept_and_how_to_resume(tmp_path, sent, code, said):
     out = tmp_path / "run"
-    process = start(experiment(tmp_path, trials=400, repetitions=3), out)
-    workers = children(process.pid)
+    process, workers = start(experiment(tmp_path, **LONG_RUN), out)
+    # Ctrl-C in a terminal goes to the whole process group; SIGTERM to the process.
     os.killpg(process.pid, sent) if sent == signal.SIGINT else process.send_signal(sent)
-    _, err = process.communicate(timeout=30)
+    _, err = process.communicate(timeout=DEADLINE_S)
     assert process.returncode == code, err
     lines = [line for line in err.splitlines() if line.strip()]
     assert len(lines) == 1 and "Traceback" not in err, err
     assert f"stopped by {said}" in lines[0] and "--resume" in lines[0]
-    assert f"repetitions are saved in {out / 'repetitions'}" in lines[0]
-    deadline = time.monotonic() + 10
-    while any(alive(w) for w in workers):
-        assert time.monotonic() < deadline
-        time.sleep(0.1)
+    saved = sorted(p.name for p in (out / "repetitions").glob("repetition-*.json"))
+    assert 1 <= len(saved) < 60
+    kept = f"{len(saved)} of 60 repetitions are saved in {out / 'repetitions'}"
+    assert kept in lines[0], lines[0]
+    assert_all_end(workers)
 
 
-@pytest.fixture
-def cluster():
-    distributed = pytest.importorskip("distributed")
-    cluster = distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-    )
-    yield cluster
-    cluster.close()
-
-
-def test_a_dask_cluster_never_answers_from_an_edited_experiment(trust, tmp_path, cluster):
+@pytest.mark.slow
+def test_a_dask_cluster_never_answers_from_an_edited_experiment(trust, tmp_path, dask_cluster):
     path = experiment(tmp_path)
-    evaluate(trust, path, tmp_path / "before", "--scheduler", cluster.scheduler_address)
+    address = dask_cluster.scheduler_address
+    evaluate(trust, path, tmp_path / "before", "--scheduler", address)
     edit_case_base(tmp_path)
-    evaluate(trust, path, tmp_path / "after", "--scheduler", cluster.scheduler_address)
+    evaluate(trust, path, tmp_path / "after", "--scheduler", address)
     evaluate(trust, path, tmp_path / "local", "--workers", "1")
     assert results(tmp_path / "after") == results(tmp_path / "local")
     assert results(tmp_path / "after") != results(tmp_path / "before")
 
 
-def test_losing_one_dask_worker_gives_the_same_results(tmp_path, cluster):
+@pytest.mark.slow
+def test_losing_one_dask_worker_gives_the_same_results(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    )
+    client = distributed.Client(cluster)
+    try:
+        lose_a_worker_mid_run(tmp_path, cluster, client)
+    finally:
+        client.close()
+        cluster.close()
+
+
+def lose_a_worker_mid_run(tmp_path, cluster, client):
     path = experiment(tmp_path, trials=60, repetitions=2)
     process = subprocess.Popen(
         [
@@ -235,38 +283,48 @@ def test_losing_one_dask_worker_gives_the_same_results(tmp_path, cluster):
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(3.0)
-    victim = next(iter(cluster.workers.values()))
-    victim.process.process.kill()  # the worker's process dies mid-run
-    _, err = process.communicate(timeout=300)
+    busy: list[str] = []
+
+    def a_worker_holds_a_task() -> bool:
+        busy[:] = [worker for worker, keys in client.processing().items() if keys]
+        return bool(busy)
+
+    wait_until(a_worker_holds_a_task, process, "a Dask worker took a task")
+    (victim,) = [n for n in cluster.workers.values() if n.worker_address == busy[0]]
+    victim.process.process.kill()  # the worker's process dies with a task of the run in hand
+    _, err = process.communicate(timeout=DEADLINE_S)
     assert process.returncode == 0, err
     local = subprocess.run(
         [*trust_executable(), "evaluate", str(path), "--out", str(tmp_path / "local"), "-w", "2"],
         capture_output=True,
         text=True,
-        timeout=300,
+        timeout=DEADLINE_S,
     )
     assert local.returncode == 0, local.stderr
     assert results(tmp_path / "dask") == results(tmp_path / "local")
 
 
+@pytest.mark.slow
 def test_losing_the_scheduler_is_one_line_and_keeps_finished_repetitions(tmp_path):
     pytest.importorskip("distributed")
-    port_file = tmp_path / "address"
     script = (
-        "import sys, time\n"
+        "import sys\n"
         "from distributed import LocalCluster\n"
         "c = LocalCluster(n_workers=1, threads_per_worker=1, processes=True,"
         " dashboard_address=None)\n"
-        f"open({str(port_file)!r}, 'w').write(c.scheduler_address)\n"
-        "time.sleep(600)\n"
+        "print(c.scheduler_address, flush=True)\n"
+        "sys.stdin.read()\n"  # until the test is done with it
     )
-    host = subprocess.Popen([sys.executable, "-c", script], start_new_session=True)
+    host = subprocess.Popen(
+        [sys.executable, "-c", script],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
     try:
-        deadline = time.monotonic() + 60
-        while not port_file.exists() or not port_file.read_text():
-            assert time.monotonic() < deadline
-            time.sleep(0.1)
+        address = host.stdout.readline().strip()  # the cluster is up once it says where
+        assert address, "the cluster's host ended without an address"
         out = tmp_path / "run"
         path = experiment(tmp_path, trials=30, repetitions=40)
         process = subprocess.Popen(
@@ -277,18 +335,16 @@ def test_losing_the_scheduler_is_one_line_and_keeps_finished_repetitions(tmp_pat
                 "--out",
                 str(out),
                 "--scheduler",
-                port_file.read_text(),
+                address,
             ],
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
         )
-        deadline = time.monotonic() + 120
-        while not list((out / "repetitions").glob("*.json")) if out.exists() else True:
-            assert time.monotonic() < deadline and process.poll() is None
-            time.sleep(0.2)
+        first = out / "repetitions" / "repetition-000.json"
+        wait_until(lambda: any(first.parent.glob("*.json")), process, "a repetition was saved")
         os.killpg(host.pid, signal.SIGKILL)
-        _, err = process.communicate(timeout=120)
+        _, err = process.communicate(timeout=DEADLINE_S)
     finally:
         if host.poll() is None:
             os.killpg(host.pid, signal.SIGKILL)
@@ -299,6 +355,7 @@ def test_losing_the_scheduler_is_one_line_and_keeps_finished_repetitions(tmp_pat
     assert list((out / "repetitions").glob("repetition-*.json"))
 
 
+@pytest.mark.slow
 def test_a_cluster_without_workers_stops_after_the_timeout(tmp_path):
     distributed = pytest.importorskip("distributed")
     cluster = distributed.LocalCluster(n_workers=0, processes=True, dashboard_address=None)

@@ -132,8 +132,15 @@ def load(kind: str, path: Path):
     return LOADERS[kind][1](path)
 
 
+#: The kinds whose loading builds the simulated world (its planner runs compiled kernels).
+SIMULATED = {"patrol", "experiment"}
+
+
 @pytest.mark.parametrize("suffix", [".yaml", ".json"])
-@pytest.mark.parametrize("kind", list(LOADERS))
+@pytest.mark.parametrize(
+    "kind",
+    [pytest.param(k, marks=pytest.mark.simulated) if k in SIMULATED else k for k in LOADERS],
+)
 @settings(max_examples=25, deadline=None, suppress_health_check=list(HealthCheck))
 @given(data=st.data())
 def test_every_loader_accepts_or_raises_input_error(tmp_path, kind, suffix, data):

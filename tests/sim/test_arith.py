@@ -28,6 +28,8 @@ from scipy import stats
 from trustcli.sim import arith
 from trustcli.sim.arith import atan2, cos, exp, hypot, log, normal_pair, sin, sincos_turn
 
+pytestmark = pytest.mark.usefixtures("kernels")
+
 ROOT = Path(__file__).resolve().parents[2]
 N = 20_000
 COMPILED = hasattr(exp, "py_func") and exp is not exp.py_func

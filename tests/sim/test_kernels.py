@@ -23,6 +23,8 @@ import pytest
 from trustcli.sim import compiled, draws, mission
 from trustcli.sim.engine import run_generator, simulate_run
 
+pytestmark = pytest.mark.usefixtures("kernels")
+
 ROOT = Path(__file__).resolve().parents[2]
 SIM = ROOT / "trustcli" / "sim"
 

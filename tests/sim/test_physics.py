@@ -11,9 +11,12 @@ from pathlib import Path
 
 import numpy as np
 import pymunk
+import pytest
 
 from trustcli.sim import physics
 from trustcli.sim import state as st
+
+pytestmark = pytest.mark.usefixtures("kernels")
 
 ROOT = Path(__file__).resolve().parents[2]
 

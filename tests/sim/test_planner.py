@@ -21,6 +21,8 @@ from trustcli.sim.planner import (
     rect_polygon,
 )
 
+pytestmark = pytest.mark.usefixtures("kernels")
+
 
 def kernel_blocks(polygons: Polygons, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(S, P) bool from the `segment_blocks` kernel, one pair at a time."""

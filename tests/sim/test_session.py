@@ -15,6 +15,8 @@ from trustcli.core.cases import CaseBase
 from trustcli.files import load_feedback_base
 from trustcli.sim.session import SessionSettings, run_session
 
+pytestmark = pytest.mark.usefixtures("kernels")
+
 BAD = "speed=9.0,padding=0.1,scan_time=0.5,scan_distance=1.0"
 
 

@@ -18,6 +18,8 @@ from trustcli.sim import engine, physics
 from trustcli.sim.campaign import simulate
 from trustcli.sim.engine import run_generator, simulate_run
 
+pytestmark = pytest.mark.usefixtures("kernels")
+
 BASE = {"speed": 2.0, "padding": 0.5, "scan_time": 3.0, "scan_distance": 0.5}
 
 

@@ -16,6 +16,8 @@ from trustcli.study.bots import Bot, HttpFace
 from trustcli.study.spec import load_study
 from trustcli.study.store import Store
 
+pytestmark = pytest.mark.usefixtures("kernels")
+
 
 @pytest.fixture
 def fast(tmp_path):

@@ -40,6 +40,8 @@ from trustcli.study.cli import bind  # noqa: E402
 from trustcli.study.spec import load_study  # noqa: E402
 from trustcli.study.store import Store  # noqa: E402
 
+pytestmark = pytest.mark.usefixtures("kernels")
+
 TIMEOUT_MS = 20_000
 
 
@@ -57,14 +59,18 @@ class Server:
             target=self.server.run, kwargs={"sockets": [sock]}, daemon=True
         )
         self.thread.start()
-        deadline = time.monotonic() + 10
+        deadline = time.monotonic() + 120  # a bound on a loaded machine, not the wait
         while not self.server.started:
+            assert self.thread.is_alive(), "the server stopped before it started"
             assert time.monotonic() < deadline, "the server did not start"
             time.sleep(0.02)
 
     def stop(self):
-        self.server.should_exit = True
-        self.thread.join(10)
+        # Without waiting for open connections: a page's event stream stays open as long as
+        # the page (uvicorn would wait for it; a second Ctrl-C sets force_exit too).
+        self.server.should_exit = self.server.force_exit = True
+        self.thread.join(120)
+        assert not self.thread.is_alive(), "the server did not stop"
         self.store.close()
 
     @property
@@ -270,6 +276,8 @@ def test_a_hidden_page_pauses_the_stream(page, server):
                               configurable: true});
                              document.dispatchEvent(new Event('visibilitychange')); }""")
     paused = frame_time(page)
+    # Nothing may move while hidden: an absence, so it is watched for a while (closing the
+    # stream above is synchronous, so no frame of it can arrive after `paused` was read).
     page.wait_for_timeout(1500)
     assert frame_time(page) == paused and page.locator("#note").inner_text() == "Paused"
     page.evaluate("""() => { Object.defineProperty(document, 'hidden', {value: false,

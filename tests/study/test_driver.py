@@ -12,6 +12,8 @@ from trustcli.study.live import MAIN, cut_record, precompute, run_rng
 from trustcli.study.spec import silent
 from trustcli.study.store import Store
 
+pytestmark = pytest.mark.usefixtures("kernels")
+
 OPERATORS = ["speed-focused", "detection-focused"]
 
 

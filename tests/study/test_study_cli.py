@@ -1,5 +1,8 @@
 """`trust study` through the real entry point: pilot → export → learn-feedback, score,
-replay; and every bad input one line with exit code 2."""
+replay; and every bad input one line with exit code 2.
+
+The commands run in this process (`trustcli.cli.main`, `run_cli`), except `serve`,
+which is a server process, and the one that hides the study extra from its interpreter."""
 
 from __future__ import annotations
 
@@ -9,22 +12,28 @@ import socket
 
 import pytest
 
-from tests.conftest import run_trust
+from tests.conftest import once, run_cli
 from tests.study.conftest import STUDY, write_study
 
 pytest.importorskip("starlette", reason="the study extra (starlette) is not installed")
 
+pytestmark = pytest.mark.usefixtures("kernels")
 
-@pytest.fixture(scope="module")
-def piloted(tmp_path_factory):
-    """Four bots through the shipped pilot, exported."""
-    folder = tmp_path_factory.mktemp("pilot")
-    data, out = folder / "data", folder / "export"
-    done = run_trust("study", "pilot", STUDY, "--bots", "4", "--data", data, "--json")
-    assert done.code == 0, done.stderr
-    done_export = run_trust("study", "export", data, "--out", out)
-    assert done_export.code == 0, done_export.stderr
-    return json.loads(done.stdout), data, out
+
+@pytest.fixture(scope="session")
+def piloted(kernels, tmp_path_factory):
+    """Four bots through the shipped pilot, exported (once per test run)."""
+
+    def make(folder):
+        data, out = folder / "data", folder / "export"
+        done = run_cli("study", "pilot", STUDY, "--bots", "4", "--data", data, "--json")
+        assert done.code == 0, done.stderr
+        (folder / "pilot.json").write_text(done.stdout)
+        done_export = run_cli("study", "export", data, "--out", out)
+        assert done_export.code == 0, done_export.stderr
+
+    folder = once(tmp_path_factory, "pilot", make)
+    return json.loads((folder / "pilot.json").read_text()), folder / "data", folder / "export"
 
 
 def test_the_pilot_runs_every_bot_to_the_end(piloted):
@@ -47,7 +56,7 @@ def test_the_export_is_in_the_projects_own_kinds(piloted, tmp_path):
         for line in runs.read_text().splitlines():
             assert RunRecord.model_validate_json(line).by == "bot"
     learned = tmp_path / "learned.yaml"
-    done = run_trust("learn-feedback", *logs, "--out", learned)
+    done = run_cli("learn-feedback", *logs, "--out", learned)
     assert done.code == 0, done.stderr
     assert "relationships:" in learned.read_text()
     with open(out / "answers.csv") as f:
@@ -57,7 +66,7 @@ def test_the_export_is_in_the_projects_own_kinds(piloted, tmp_path):
 
 def test_score_reports_the_papers_metrics_per_condition(piloted):
     _, data, _ = piloted
-    done = run_trust("study", "score", data, "--json")
+    done = run_cli("study", "score", data, "--json")
     assert done.code == 0, done.stderr
     results = json.loads(done.stdout)
     assert results and all(
@@ -69,7 +78,7 @@ def test_score_reports_the_papers_metrics_per_condition(piloted):
 def test_replay_reproduces_every_session_exactly(piloted):
     _, _, out = piloted
     for log in sorted((out / "sessions").glob("*.jsonl")):
-        done = run_trust("study", "replay", log, "--study", STUDY)
+        done = run_cli("study", "replay", log, "--study", STUDY)
         assert done.code == 0, done.stdout + done.stderr
         assert "reproduced exactly" in done.stdout
 
@@ -82,7 +91,7 @@ def test_replay_notices_a_changed_log(piloted, tmp_path):
     run["trust"] += 1
     changed = tmp_path / "changed.jsonl"
     changed.write_text("".join(json.dumps(e) + "\n" for e in lines))
-    done = run_trust("study", "replay", changed, "--study", STUDY)
+    done = run_cli("study", "replay", changed, "--study", STUDY)
     assert done.code == 1 and "trust differ" in done.stdout
 
 
@@ -110,7 +119,7 @@ BAD_STUDIES = [
 @pytest.mark.parametrize(("change", "message"), BAD_STUDIES)
 def test_a_bad_study_file_is_one_line_and_exit_2(tmp_path, change, message):
     path = write_study(tmp_path, **change)
-    done = run_trust("study", "pilot", path, "--bots", "1", "--data", tmp_path / "d")
+    done = run_cli("study", "pilot", path, "--bots", "1", "--data", tmp_path / "d")
     assert done.code == 2 and message in done.stderr, done.stderr
     assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr
     assert not (tmp_path / "d").exists()
@@ -123,7 +132,7 @@ def test_an_unknown_selector_is_refused(tmp_path):
     data = yaml.safe_load(path.read_text())
     data["conditions"][0]["selector"] = "loudest"
     path.write_text(yaml.safe_dump(data))
-    done = run_trust("study", "pilot", path, "--bots", "1", "--data", tmp_path / "d")
+    done = run_cli("study", "pilot", path, "--bots", "1", "--data", tmp_path / "d")
     assert done.code == 2 and "unknown selector 'loudest'" in done.stderr
 
 
@@ -132,14 +141,14 @@ def test_a_port_in_use_is_one_line_and_exit_2(tmp_path):
         taken.bind(("127.0.0.1", 0))
         taken.listen(1)
         port = taken.getsockname()[1]
-        done = run_trust("study", "serve", STUDY, "--data", tmp_path / "d", "--port", str(port))
+        done = run_cli("study", "serve", STUDY, "--data", tmp_path / "d", "--port", str(port))
     assert done.code == 2 and f"cannot listen on 127.0.0.1:{port}" in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1
 
 
 def test_export_and_score_need_a_study_folder(tmp_path):
     for args in (("export", tmp_path, "--out", tmp_path / "o"), ("score", tmp_path)):
-        done = run_trust("study", *args)
+        done = run_cli("study", *args)
         assert done.code == 2 and "no study data here" in done.stderr
 
 
@@ -170,18 +179,18 @@ def test_serve_prints_its_links_and_serves(tmp_path):
         researcher = server.stdout.readline()
         assert "/?PROLIFIC_PID=ID" in participants and researcher.endswith("t" * 24 + "\n")
         base = participants.split(" at ")[1].split("/?")[0]
-        with urllib.request.urlopen(f"{base}/?PROLIFIC_PID=P1", timeout=10) as response:
+        with urllib.request.urlopen(f"{base}/?PROLIFIC_PID=P1", timeout=300) as response:
             assert response.url.startswith(f"{base}/s/") and b"session.js" in response.read()
     finally:
         server.terminate()
-        server.wait(10)
+        server.wait(300)
 
 
 def test_a_data_folder_belongs_to_one_version_of_a_study(tmp_path):
-    done = run_trust("study", "pilot", STUDY, "--bots", "1", "--data", tmp_path / "d")
+    done = run_cli("study", "pilot", STUDY, "--bots", "1", "--data", tmp_path / "d")
     assert done.code == 0, done.stderr
     changed = write_study(tmp_path, completion_code="OTHER")
-    done = run_trust("study", "pilot", changed, "--bots", "1", "--data", tmp_path / "d")
+    done = run_cli("study", "pilot", changed, "--bots", "1", "--data", tmp_path / "d")
     assert done.code == 2 and "another version of study 'patrol-pilot'" in done.stderr
 
 
