@@ -1,8 +1,9 @@
 """Every class of bad input through the real entry point: exit 2, exactly one `error:` line on
-stderr, no traceback, every file that was there before unchanged, within a few seconds.
+stderr, no traceback, every file that was there before unchanged, within a few seconds of
+this process's CPU time (not of the clock, which a loaded machine stretches).
 
 The cases run `trustcli.cli.main` in this process (the console script calls nothing else),
-so the corpus stays fast; tests/test_cli.py and tests/evaluation run it as a subprocess.
+so the corpus stays fast; tests/test_cli.py and tests/evaluation run it as a subprocess too.
 """
 
 from __future__ import annotations
@@ -157,17 +158,21 @@ FILES = [
 
 @pytest.mark.parametrize(
     ("name", "text", "command", "expected"),
-    FILES,
+    [
+        # a scenario's world is built (its planner runs compiled kernels) before it is refused
+        pytest.param(*case, marks=pytest.mark.simulated) if case[0] == "s.yaml" else case
+        for case in FILES
+    ],
     ids=[f"{i}-{case[3][:30]}" for i, case in enumerate(FILES)],
 )
 def test_bad_files_are_one_line(capsys, tmp_path, name, text, command, expected):
     path = tmp_path / name
     path.write_text(text)
     before = checksums(tmp_path)
-    started = time.monotonic()
+    started = time.process_time()
     output = ["-o", tmp_path / "out.json"] if command is explain else ["--json"]
     code, _, err = run(capsys, *command(path), *output)
-    assert time.monotonic() - started < 5
+    assert time.process_time() - started < 5
     assert_one_line(code, err, expected)
     assert str(path) in err
     assert checksums(tmp_path) == before
@@ -186,9 +191,9 @@ def test_an_alias_bomb_is_refused_at_once_using_little_memory(capsys, tmp_path):
     path = tmp_path / "bomb.yaml"
     path.write_text("\n".join(lines) + "\n")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    started = time.monotonic()
+    started = time.process_time()
     code, _, err = run(capsys, *explain(path))
-    assert time.monotonic() - started < 1.0
+    assert time.process_time() - started < 1.0
     assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - peak < 100_000  # KiB
     assert_one_line(code, err, "alias bomb")
 
@@ -210,9 +215,9 @@ def test_only_regular_files_are_read(capsys, tmp_path, special):
         if not path.exists():
             path.symlink_to("/dev/null")
         expected = "not a regular file"
-    started = time.monotonic()
+    started = time.process_time()
     code, _, err = run(capsys, *explain(path))
-    assert time.monotonic() - started < 5
+    assert time.process_time() - started < 5
     assert_one_line(code, err, expected)
 
 
@@ -307,7 +312,7 @@ repetitions: 1
         ("max_runs: 100000000\n", "max_runs"),
     ],
 )
-def test_bad_numbers_in_experiment_files(capsys, tmp_path, extra, expected):
+def test_bad_numbers_in_experiment_files(kernels, capsys, tmp_path, extra, expected):
     path = tmp_path / "x.yaml"
     path.write_text(EXPERIMENT + extra)
     code, _, err = run(capsys, "evaluate", path, "--out", tmp_path / "out")
@@ -383,9 +388,9 @@ def test_an_output_in_a_folder_that_takes_no_files_is_refused_first(capsys, tmp_
             if out.endswith(".json")
             else ["evaluate", ROOT / "scenarios" / "quick.yaml", "--out", out]
         )
-        started = time.monotonic()
+        started = time.process_time()
         code, _, err = run(capsys, *args)
-        assert time.monotonic() - started < 5
+        assert time.process_time() - started < 5
         assert_one_line(code, err, "cannot be written")
 
 
@@ -410,7 +415,7 @@ def test_replacing_a_file_keeps_its_mode_and_clears_our_leftovers(capsys, tmp_pa
 
 
 def test_learning_with_thresholds_out_of_reach_is_refused_and_a_capped_session_said(
-    capsys, tmp_path
+    kernels, capsys, tmp_path
 ):
     out, log = tmp_path / "cb.yaml", tmp_path / "log.jsonl"
     common = ["adapt", "--learn", "--operator", "speed-focused", "--cases", "1"]

@@ -36,7 +36,7 @@ def evaluate(capsys, path: Path, out: Path, *extra: str) -> str:
 
 
 @pytest.fixture
-def run(tmp_path, capsys):
+def run(kernels, tmp_path, capsys):
     path = tmp_path / "small.yaml"
     path.write_text(EXPERIMENT)
     out = tmp_path / "run"
@@ -80,7 +80,9 @@ def test_the_source_digest_follows_every_byte_of_the_source(tmp_path):
     assert provenance.source_digest(copy) != first
 
 
-def test_a_full_disk_names_the_file_what_was_saved_and_how_to_go_on(tmp_path, capsys, monkeypatch):
+def test_a_full_disk_names_the_file_what_was_saved_and_how_to_go_on(
+    kernels, tmp_path, capsys, monkeypatch
+):
     import errno
     import os
 

@@ -11,7 +11,7 @@ from trustcli.sim.engine import run_generator, simulate_run
 BEHAVIOR = "speed=7.0,padding=0.2,scan_time=1.0,scan_distance=1.0"
 
 
-def test_a_simulated_runs_record_is_a_run_record_in_its_order(world):
+def test_a_simulated_runs_record_is_a_run_record_in_its_order(kernels, world):
     behavior = world.scenario.space.parse_inline(BEHAVIOR)
     model = world.operator("detection-focused")
     outcomes = set()

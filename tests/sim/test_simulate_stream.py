@@ -7,12 +7,15 @@ import signal
 import subprocess
 import time
 
+import pytest
+
 from tests.conftest import ROOT, trust_executable
 
 BEHAVIOR = "speed=2.0,padding=0.5,scan_time=2.0,scan_distance=1.0"
 
 
-def test_sigterm_keeps_the_records_written_and_says_how_many(tmp_path):
+@pytest.mark.slow
+def test_sigterm_keeps_the_records_written_and_says_how_many(kernels, tmp_path):
     out = tmp_path / "runs.jsonl"
     process = subprocess.Popen(
         [*trust_executable(), "simulate", "-b", BEHAVIOR, "--operator", "speed-focused",
