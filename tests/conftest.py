@@ -7,6 +7,7 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import io
+import json
 import os
 import shutil
 import subprocess
@@ -123,9 +124,14 @@ def kernels() -> None:
 
 
 def pytest_collection_modifyitems(config, items):
-    """The tests that need no simulator first: pytest-xdist's workers run them while the
-    kernels compile. Then the slow ones, the longest first (`SLOW_FIRST`), so that no worker is
-    left running a long test alone at the end; then the rest, in file order.
+    """The order the tests are handed out in (pytest-xdist follows it):
+
+    1. `FIRST`, the head of the longest chain on a fresh clone: it waits for the kernels,
+       then compiles numba's generic target. Its worker, waiting, leaves a core to the compile.
+    2. The tests that need no simulator: the other worker runs them while the kernels compile.
+    3. The slow ones, longest first (`SLOW_FIRST`), so that no worker is left running a long
+       test alone at the end.
+    4. The rest, in file order.
 
     A parameter of a test can be marked `simulated` (pytest.param's marks cannot name a
     fixture): its test then asks for the kernels too."""
@@ -134,21 +140,25 @@ def pytest_collection_modifyitems(config, items):
             item.fixturenames.append("kernels")
 
     def rank(item) -> tuple[int, int]:
+        if item.nodeid in FIRST:
+            return (0, FIRST.index(item.nodeid))
         if "kernels" not in item.fixturenames:
-            return (0, 0)
+            return (1, 0)
         if item.get_closest_marker("slow") is None:
-            return (2, 0)
+            return (3, 0)
         path = item.nodeid.split("::")[0]
-        return (1, SLOW_FIRST.index(path) if path in SLOW_FIRST else len(SLOW_FIRST))
+        return (2, SLOW_FIRST.index(path) if path in SLOW_FIRST else len(SLOW_FIRST))
 
     items.sort(key=rank)  # stable: file order within each rank
 
 
-#: Files of slow tests, the longest (on a fresh clone) first.
+FIRST = ["tests/test_portable.py::test_results_are_byte_identical[all-and-numba-generic]"]
+
+#: Files of slow tests, the longest first.
 SLOW_FIRST = [
-    "tests/test_portable.py",  # on a fresh clone it compiles numba's generic target too
-    "tests/test_terminal.py",
+    "tests/test_portable.py",
     "tests/evaluation/test_integrity.py",
+    "tests/test_terminal.py",
     "tests/evaluation/test_evaluate.py",
 ]
 
@@ -177,7 +187,9 @@ def once(tmp_path_factory, name: str, make: Callable[[Path], None]) -> Path:
 @pytest.fixture(scope="session")
 def dask_cluster():
     """A local Dask cluster of two single-threaded worker processes, shared by the tests
-    that only run evaluations on it (one that kills a worker makes its own)."""
+    that only run evaluations on it (one that kills a worker makes its own). Its users are
+    marked `xdist_group("dask")`, so that they run on one pytest-xdist worker and it is
+    made once."""
     distributed = pytest.importorskip("distributed")
     cluster = distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
@@ -274,8 +286,8 @@ def run_cli(*args, cwd: Path | None = None, env: dict | None = None) -> Result:
 
     Not for a full `trust evaluate`: it forks a process pool, and a pytest-xdist worker runs
     threads, which a fork does not take along (one holding a lock would leave it held in the
-    child). Such runs, and every test of the process itself (signals, exit codes seen by a
-    shell, a terminal, the console script), use `run_trust`."""
+    child). Such runs use `run_served`; every test of the process itself (signals, exit codes
+    seen by a shell, a terminal, the console script) `run_trust`."""
     from trustcli.cli import main
 
     out, err = io.StringIO(), io.StringIO()
@@ -293,10 +305,93 @@ def run_cli(*args, cwd: Path | None = None, env: dict | None = None) -> Result:
     return Result(code, out.getvalue(), err.getvalue())
 
 
+_SERVE = """
+import contextlib, io, json, os, sys, threading
+replies = os.fdopen(os.dup(1), "w")
+os.dup2(os.open(os.devnull, os.O_WRONLY), 1)  # whatever else writes to fd 1 goes nowhere
+from trustcli.cli import main
+import trustcli.evaluation.run, trustcli.render, trustcli.report  # what evaluate imports
+for line in sys.stdin:
+    args, cwd, env = json.loads(line)
+    saved = dict(os.environ)
+    for k, v in env.items():
+        os.environ.pop(k, None) if v is None else os.environ.__setitem__(k, v)
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.chdir(cwd), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            main(args)
+            code = 0
+        except SystemExit as done:
+            code = done.code if isinstance(done.code, int) else (0 if done.code is None else 1)
+    os.environ.clear()
+    os.environ.update(saved)
+    reply = [code, out.getvalue(), err.getvalue(), threading.active_count()]
+    replies.write(json.dumps(reply) + "\\n")
+    replies.flush()
+"""
+
+
+class Served:
+    """`trust` commands run one after another by one Python process (`trustcli.cli.main`),
+    kept for a pytest-xdist worker's whole run: a full `trust evaluate` without a process's
+    start (its imports, two seconds of CPU) each time, and forked, as from the console
+    script, from a process with no other thread (a process left with one after a command is
+    replaced before the next). For what a fresh process is tested for (signals, exit codes
+    seen by a shell, an environment of its own at start, a Dask client), use `run_trust`."""
+
+    def __init__(self):
+        self.process: subprocess.Popen | None = None
+
+    def __call__(self, *args, cwd: Path | None = None, env: dict | None = None) -> Result:
+        if self.process is None or self.process.poll() is not None:
+            self.process = subprocess.Popen(
+                [sys.executable, "-c", _SERVE],
+                stdin=subprocess.PIPE,
+                stdout=subprocess.PIPE,
+                text=True,
+                cwd=ROOT,
+            )
+        request = [[str(a) for a in args], str(cwd or ROOT), env or {}]
+        self.process.stdin.write(json.dumps(request) + "\n")
+        self.process.stdin.flush()
+        line = self.process.stdout.readline()
+        if not line:
+            self.process.wait()
+            raise RuntimeError(f"the served trust process ended (exit {self.process.returncode})")
+        code, out, err, threads = json.loads(line)
+        if threads > 1:
+            self.close()
+        return Result(code, out, err)
+
+    def close(self) -> None:
+        if self.process is not None:
+            self.process.stdin.close()
+            self.process.wait()
+            self.process = None
+
+
+_served = Served()
+
+
+def run_served(*args, cwd: Path | None = None, env: dict | None = None) -> Result:
+    """`trust ARGS` by this worker's served process (`Served`)."""
+    return _served(*args, cwd=cwd, env=env)
+
+
+def pytest_sessionfinish(session):
+    _served.close()
+
+
 @pytest.fixture
 def trust():
     """`trust` as a subprocess."""
     return run_trust
+
+
+@pytest.fixture
+def served():
+    """`trust` by this worker's served process."""
+    return run_served
 
 
 @pytest.fixture

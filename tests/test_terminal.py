@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import EXPERT, ROOT, once, run_cli, run_trust, trust_executable
+from tests.conftest import EXPERT, ROOT, once, run_cli, run_served, run_trust, trust_executable
 
 FROM = "speed=8.0,padding=0.3,scan_time=1.0,scan_distance=1.0"
 TO = "speed=4.0,padding=0.3,scan_time=3.0,scan_distance=0.5"
@@ -37,9 +37,9 @@ seed: 9
 
 
 def narrow(*args, cwd=None, columns=80):
-    """`trust ARGS` in a terminal `columns` wide: a subprocess for `evaluate` (its pool is
-    forked, see `run_cli`), else in this process."""
-    run = run_trust if args[0] == "evaluate" and "--help" not in args else run_cli
+    """`trust ARGS` in a terminal `columns` wide: by the served process for `evaluate` (its
+    pool is forked, see `run_cli`), else in this process."""
+    run = run_served if args[0] == "evaluate" and "--help" not in args else run_cli
     return run(*args, cwd=cwd, env={"COLUMNS": str(columns)})
 
 

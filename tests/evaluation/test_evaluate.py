@@ -1,8 +1,9 @@
 """`trust evaluate`: metrics with known answers, determinism across workers and Dask, bad input.
 
-A whole evaluation runs as a subprocess (its pool is forked; see `tests.conftest.run_cli`),
-each of the shared ones once per test run (`small_one`, `small_two`, `every_kind`); bad
-input, refused before any trial, in this process."""
+A whole evaluation runs in a process of its own or the worker's served one (its pool is
+forked; see `tests.conftest.run_cli`), each of the shared ones once per test run
+(`small_one`, `small_two`, `every_kind`); bad input, refused before any trial, in this
+process."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import ROOT, once, run_trust
+from tests.conftest import ROOT, once, run_served
 from trustcli.evaluation.experiment import Variant
 from trustcli.evaluation.run import repetition_metrics
 
@@ -92,7 +93,7 @@ def evaluated(tmp_path_factory, name: str, text: str, *extra: str) -> Path:
 
     def make(folder):
         (folder / "experiment.yaml").write_text(text)
-        evaluate(run_trust, folder / "experiment.yaml", folder / "out", *extra)
+        evaluate(run_served, folder / "experiment.yaml", folder / "out", *extra)
 
     return once(tmp_path_factory, name, make) / "out"
 
@@ -139,18 +140,21 @@ def test_the_same_seed_gives_the_same_results_with_one_worker_or_two(small_one, 
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("dask")
 def test_the_same_results_on_a_dask_cluster(trust, small_two, dask_cluster, tmp_path):
     small = small_two.parent / "experiment.yaml"
     dask = evaluate(trust, small, tmp_path / "dask", "--scheduler", dask_cluster.scheduler_address)
     assert dask == (small_two / "results.json").read_bytes()
 
 
-def test_resume_keeps_finished_repetitions(trust, small_two, tmp_path):
+def test_resume_keeps_finished_repetitions(served, small_two, tmp_path):
     out = tmp_path / "run"
     shutil.copytree(small_two, out)
     first = (out / "results.json").read_bytes()
     (out / "results.json").unlink()
-    again = evaluate(trust, small_two.parent / "experiment.yaml", out, "--workers", "2", "--resume")
+    again = evaluate(
+        served, small_two.parent / "experiment.yaml", out, "--workers", "2", "--resume"
+    )
     assert again == first
     assert json.loads((out / "timing.json").read_text())["resumed_repetitions"] == [0, 1]
 

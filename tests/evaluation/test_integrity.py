@@ -2,9 +2,11 @@
 holds one run at a time, interrupted runs leave no workers and say how to go on, and a Dask
 cluster neither serves an edited experiment from its cache nor hangs when it loses workers.
 
-Every evaluation is a subprocess. A signal is sent, or a worker killed, once the run is
-seen to be under way (a repetition saved, the pool's workers set up, a Dask worker holding
-a task), never after a pause; deadlines only bound a wait that would otherwise hang."""
+Every evaluation is a process: one of its own where the process is tested (signals, Dask),
+else the worker's served one (`tests.conftest.Served`). A signal is sent, or a worker
+killed, once the run is seen to be under way (a repetition saved, the pool's workers set up,
+a Dask worker holding a task), never after a pause; deadlines only bound a wait that would
+otherwise hang."""
 
 from __future__ import annotations
 
@@ -71,69 +73,69 @@ def results(out: Path) -> bytes:
     return (out / "results.json").read_bytes()
 
 
-def test_resume_recomputes_what_an_edited_input_changed(trust, tmp_path):
+def test_resume_recomputes_what_an_edited_input_changed(served, tmp_path):
     path = experiment(tmp_path)
     out = tmp_path / "run"
-    evaluate(trust, path, out, "--workers", "1")
+    evaluate(served, path, out, "--workers", "1")
     first = results(out)
     edit_case_base(tmp_path)
-    again = evaluate(trust, path, out, "--workers", "1", "--resume")
+    again = evaluate(served, path, out, "--workers", "1", "--resume")
     assert "0 of 2 repetitions reused" in again.stderr
     assert "the file of case_base changed" in again.stderr
     fresh = tmp_path / "fresh"
-    evaluate(trust, path, fresh, "--workers", "1")
+    evaluate(served, path, fresh, "--workers", "1")
     assert results(out) == results(fresh) != first
     saved = json.loads((out / "repetitions" / "repetition-000.json").read_text())
     assert set(saved) >= {"experiment", "inputs", "trustcli", "seed", "trials_per_repetition"}
     assert set(saved["inputs"]) == {"experiment", "scenario", "case_base", "feedback_bases.expert"}
 
 
-def test_resume_grows_a_run_and_ignores_what_no_trial_depends_on(trust, tmp_path):
+def test_resume_grows_a_run_and_ignores_what_no_trial_depends_on(served, tmp_path):
     out = tmp_path / "run"
-    evaluate(trust, experiment(tmp_path, repetitions=1), out, "--workers", "1")
+    evaluate(served, experiment(tmp_path, repetitions=1), out, "--workers", "1")
     path = experiment(tmp_path, repetitions=2)
     path.write_text("# a comment\n" + path.read_text().replace("name: small", "name: renamed"))
-    again = evaluate(trust, path, out, "--workers", "1", "--resume")
+    again = evaluate(served, path, out, "--workers", "1", "--resume")
     assert "1 of 2 repetitions reused, 1 to compute" in again.stderr
     fresh = tmp_path / "fresh"
-    evaluate(trust, path, fresh, "--workers", "1")
+    evaluate(served, path, fresh, "--workers", "1")
     assert json.loads(results(out))["variants"] == json.loads(results(fresh))["variants"]
     changed = experiment(tmp_path, repetitions=2).read_text().replace("seed: 4", "seed: 5")
     path.write_text(changed)
-    third = evaluate(trust, path, out, "--workers", "1", "--resume")
+    third = evaluate(served, path, out, "--workers", "1", "--resume")
     assert "0 of 2 repetitions reused" in third.stderr and "the seed changed" in third.stderr
 
 
-def test_a_corrupt_repetition_file_is_named_and_recomputed(trust, tmp_path):
+def test_a_corrupt_repetition_file_is_named_and_recomputed(served, tmp_path):
     path = experiment(tmp_path)
     out = tmp_path / "run"
-    evaluate(trust, path, out, "--workers", "1")
+    evaluate(served, path, out, "--workers", "1")
     first = results(out)
     broken = out / "repetitions" / "repetition-001.json"
     broken.write_text(broken.read_text()[:100])
-    again = evaluate(trust, path, out, "--workers", "1", "--resume")
+    again = evaluate(served, path, out, "--workers", "1", "--resume")
     assert f"{broken}: unreadable or truncated" in again.stderr
     assert "1 of 2 repetitions reused" in again.stderr
     assert results(out) == first
 
 
-def test_a_smaller_run_into_an_old_folder_leaves_no_stale_repetitions(trust, tmp_path):
+def test_a_smaller_run_into_an_old_folder_leaves_no_stale_repetitions(served, tmp_path):
     out = tmp_path / "run"
-    evaluate(trust, experiment(tmp_path, repetitions=3), out, "--workers", "1")
+    evaluate(served, experiment(tmp_path, repetitions=3), out, "--workers", "1")
     assert len(list((out / "repetitions").iterdir())) == 3
-    evaluate(trust, experiment(tmp_path, repetitions=1), out, "--workers", "1")
+    evaluate(served, experiment(tmp_path, repetitions=1), out, "--workers", "1")
     assert [p.name for p in (out / "repetitions").iterdir()] == ["repetition-000.json"]
     assert len(json.loads(results(out))["repetitions"]) == 1
 
 
-def test_a_second_run_into_a_locked_folder_is_refused(trust, tmp_path):
+def test_a_second_run_into_a_locked_folder_is_refused(served, tmp_path):
     out = tmp_path / "run"
     out.mkdir()
     with open(out / ".lock", "a+") as held:
         fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
         held.write("pid 4242 on somewhere since 2026-12-16 10:00:00\n")
         held.flush()
-        done = evaluate(trust, experiment(tmp_path), out, "--workers", "1", code=2)
+        done = evaluate(served, experiment(tmp_path), out, "--workers", "1", code=2)
     line = done.stderr.strip()
     assert len(line.splitlines()) == 1
     assert "another evaluation is writing into this folder (pid 4242 on somewhere" in line
@@ -242,13 +244,16 @@ def test_sigterm_and_ctrl_c_say_what_was_kept_and_how_to_resume(tmp_path, sent, 
 
 
 @pytest.mark.slow
-def test_a_dask_cluster_never_answers_from_an_edited_experiment(trust, tmp_path, dask_cluster):
+@pytest.mark.xdist_group("dask")
+def test_a_dask_cluster_never_answers_from_an_edited_experiment(
+    trust, served, tmp_path, dask_cluster
+):
     path = experiment(tmp_path)
     address = dask_cluster.scheduler_address
     evaluate(trust, path, tmp_path / "before", "--scheduler", address)
     edit_case_base(tmp_path)
     evaluate(trust, path, tmp_path / "after", "--scheduler", address)
-    evaluate(trust, path, tmp_path / "local", "--workers", "1")
+    evaluate(served, path, tmp_path / "local", "--workers", "1")
     assert results(tmp_path / "after") == results(tmp_path / "local")
     assert results(tmp_path / "after") != results(tmp_path / "before")
 
