@@ -17,11 +17,12 @@ Figures:
                            trials of scenarios/paper.yaml in this process (its planners built
                            beforehand, as a long evaluation amortises them)
     run_ms_<part>          its breakdown by part, from a second pass with each part timed:
-                           run_kernel (the compiled run, `mission.execute`: planning, the
-                           controller, the camera, pymunk's steps, the operator, the log),
-                           pymunk_build (building a run's pymunk space), placing (the objects),
-                           rest (Python: building the run, its record, the trial's trust and
-                           adaptation)
+                           run_kernel (the compiled run, `mission.execute`: placing the objects,
+                           planning, the controller, the camera, building and stepping pymunk's
+                           space, the operator, the log), rest (Python between kernel calls),
+                           itself in two: rest_simulator (`simulate_run` around the kernel:
+                           the run's inputs, draws and result) and rest_trial (the trial's own:
+                           its generators, trust estimates, adaptation and explanations)
     trial_cpu_ms           mean CPU milliseconds per trial of the same trials, one process: a
                            figure the machine's other load moves less than wall time
     kernels_compiled       1 when the kernels ran compiled (numba), 0 in plain Python
@@ -154,9 +155,12 @@ SIM_BEHAVIORS = [
 
 
 def bench_sim(figures: dict, runs: int) -> None:
+    import math
+
     import pymunk
 
-    from trustcli.sim.engine import _Run, run_generator, simulate_run
+    from trustcli.sim.engine import run_generator, simulate_run
+    from trustcli.sim.physics import ROBOT, PymunkShapes
     from trustcli.sim.world import load_patrol
 
     patrol = load_patrol(ROOT / "scenarios" / "patrol.yaml")
@@ -178,11 +182,14 @@ def bench_sim(figures: dict, runs: int) -> None:
     figures["sim_stepped_share"] = round(stepped / simulated, 3)
 
     # The floor: the same world and time step, nothing but pymunk and a steering line.
-    world = _Run(
-        patrol, behaviors[2], patrol.operators["speed-focused"], run_generator(0, 0), 0, 0, False
-    )
-    world._build_space()  # a run builds it only when it first steps near something
-    space, body = world.space, world.body
+    shapes = PymunkShapes(patrol)  # the world's shapes, as a run's space holds them
+    space = pymunk.Space()
+    space.damping = 1.0
+    body = pymunk.Body(patrol.robot.mass_kg, math.inf)
+    body.position = patrol.world.start
+    robot = pymunk.Circle(body, patrol.robot.radius_m)
+    robot.collision_type = ROBOT
+    space.add(shapes.body, *shapes.shapes, body, robot)
     dt = patrol.timing.time_step_s
     target = pymunk.Vec2d(40.0, 6.0)
     steps = 20_000
@@ -203,9 +210,10 @@ def bench_sim(figures: dict, runs: int) -> None:
 
 
 def bench_run(figures: dict, trials: int) -> None:
+    from trustcli.evaluation import trials as trial_module
     from trustcli.evaluation.experiment import load_experiment
     from trustcli.evaluation.trials import run_trial
-    from trustcli.sim import compiled, engine, mission, physics
+    from trustcli.sim import compiled, engine, mission
 
     experiment = load_experiment(ROOT / "scenarios" / "paper.yaml", trials=trials, repetitions=1)
     patrol = experiment.patrol
@@ -225,11 +233,7 @@ def bench_run(figures: dict, trials: int) -> None:
     figures["kernels_compiled"] = int(not compiled.PURE_PYTHON)
 
     spent: dict[str, float] = {}
-    patches = [
-        (engine, "execute", "run_kernel"),
-        (physics.Physics, "_build_space", "pymunk_build"),
-        (engine, "place_objects", "placing"),
-    ]
+    patches = [(engine, "execute", "run_kernel"), (trial_module, "simulate_run", "simulate_run")]
 
     def timed(function, part):
         def wrapper(*args, **kwargs):
@@ -249,10 +253,15 @@ def bench_run(figures: dict, trials: int) -> None:
     finally:
         for owner, name, function in originals:
             setattr(owner, name, function)
-    rest = timed_cpu - sum(spent.values())
-    for part in [p for _, _, p in patches] + ["rest"]:
-        share = (rest if part == "rest" else spent.get(part, 0.0)) / timed_cpu
-        figures[f"run_ms_{part}"] = round(share * figures["run_ms"], 3)
+    kernel = spent.get("run_kernel", 0.0)
+    parts = {
+        "run_kernel": kernel,
+        "rest": timed_cpu - kernel,
+        "rest_simulator": spent.get("simulate_run", 0.0) - kernel,
+        "rest_trial": timed_cpu - spent.get("simulate_run", 0.0),
+    }
+    for part, seconds in parts.items():
+        figures[f"run_ms_{part}"] = round(seconds / timed_cpu * figures["run_ms"], 3)
 
 
 def bench_retrieval(figures: dict, queries: int = 50) -> None:

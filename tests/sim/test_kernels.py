@@ -118,7 +118,6 @@ def test_a_run_stopped_short_comes_out_as_it_would_have_at_once(world, monkeypat
     cases = _cases(world, 6, 3, seed=13)
     plenty = _records(world, cases)
     monkeypatch.setattr(draws_module, "CHUNK", 8)
-    monkeypatch.setattr(engine, "_DRAWS", 8)
     monkeypatch.setattr(engine, "_LOG_ROWS", 2)
     assert _records(world, cases) == plenty
     assert any('"contact"' in r for r in plenty)

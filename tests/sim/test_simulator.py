@@ -187,41 +187,41 @@ def test_the_operators_find_different_behaviors_trustworthy(world):
     assert completed("detection-focused") > completed("speed-focused") + 0.5
 
 
-def test_the_lent_static_shapes_step_as_new_ones(world):
-    """A run lends this thread's static pymunk shapes and gives them back at its end; a run
-    that finds them lent (another run still holds them) makes its own; either way a run with
+def test_the_lent_shapes_step_as_new_ones(world):
+    """A run borrows this thread's pymunk shapes and gives them back at its end; a run that
+    finds them lent (another run still holds them) makes its own; either way a run with
     contacts comes out as it did alone, byte for byte."""
     import dataclasses
     import threading
 
-    from trustcli.sim.engine import _Run
+    from trustcli.sim.physics import SPACE, PymunkShapes
 
     # A world of its own: other tests' runs may hold the shared world's shapes.
     world = dataclasses.replace(world)  # its caches are its own
     b = behavior(world, speed=8.0, padding=0.1)
     model = passive(world)
-    key = ("pymunk shapes", threading.get_ident(), world.world.object_count)
+    key = ("pymunk shapes", threading.get_ident())
 
     def record(r):
         return json.dumps(simulate_run(world, b, model, run_generator(21, r)).record())
 
     first = [record(r) for r in range(4)]
     assert any('"contact"' in r for r in first)
-    assert world._arrays[key].lent is False  # given back
-    holder = _Run(world, b, model, run_generator(5, 5), 0, 0, False)
-    holder._build_space()  # holds the thread's shapes, never gives them back
-    assert holder.lent is world._arrays[key]
-    assert [record(r) for r in range(4)] == first
-    holder.release_space()
-    assert world._arrays[key].lent is False
+    assert world._arrays[key].busy is False  # given back
+    with PymunkShapes.lent(world) as held:  # holds the thread's shapes meanwhile
+        assert held is world._arrays[key].record
+        assert [record(r) for r in range(4)] == first
+    assert world._arrays[key].busy is False
     assert [record(r) for r in range(4)] == first
 
-    # A run that raises once pymunk has stepped it gives them back too.
+    # A run that raises once pymunk has stepped it gives them back too, its space taken down.
     touching = next(r for r in range(4) if '"contact"' in first[r])
     original = engine.execute
 
-    def failing(*args):
-        original(*args)
+    def failing(inputs, log_rows, path_rows, pym, u, at):
+        objects = original(inputs, log_rows, path_rows, pym, u, at)[3]
+        # Interrupted with its space up (Ctrl-C in plain-Python mode, inside a step).
+        physics.open_space(pym, objects, world.robot.mass_kg, *world.world.start)
         raise KeyboardInterrupt
 
     engine.execute = failing
@@ -230,7 +230,8 @@ def test_the_lent_static_shapes_step_as_new_ones(world):
             simulate_run(world, b, model, run_generator(21, touching))
     finally:
         engine.execute = original
-    assert world._arrays[key].lent is False
+    assert world._arrays[key].busy is False
+    assert world._arrays[key].record[SPACE] == 0
     assert [record(r) for r in range(4)] == first
 
 

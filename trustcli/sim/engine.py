@@ -6,21 +6,26 @@ A run is assembled from its parts, each in its own module with the kernels that 
 log) and `physics` (pymunk near contacts, and the geometry that keeps it away otherwise).
 docs/simulator.md describes the model.
 
-A run is one call of the compiled `mission.execute` over the arrays of `state`; `_Run`
-builds them and `RunResult` reads them (docs/simulator.md, "The engine: one compiled run").
-Time is stepped only when something can happen that needs it (`motion`); while the robot
-stands and scans, time jumps by the scan time.
+A run is one call of the compiled `mission.execute`, which places the objects, runs the
+command and builds and takes down a pymunk space if it needs one (docs/simulator.md, "The
+engine: one compiled run"). Python gives it three things, each an object of its own here:
 
-Every random draw comes from the run's stream of uniforms (`draws`), drawn from its
-generator in a fixed order, so a run is a function of (scenario, behavior, operator, seed),
-the same on every machine.
+- `RunInputs`: the arrays it reads, made once for a behavior and an operator and kept for
+  the runs that follow (a trial's runs share them);
+- `physics.PymunkShapes`: the shapes its spaces are made of, lent for the run;
+- the run's draws (`draws.Draws`),
+
+and `RunResult` reads what the kernel returns, each field when it is first asked for.
+
+Every random draw comes from the run's stream of uniforms, drawn from its generator in a
+fixed order, so a run is a function of (scenario, behavior, operator, seed), the same on
+every machine.
 """
 
 from __future__ import annotations
 
 import functools
 import hashlib
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -29,62 +34,267 @@ from trustcli.core.behavior import Behavior
 from trustcli.sim import physics
 from trustcli.sim import state as st
 from trustcli.sim.draws import Draws
-from trustcli.sim.mission import DETOUR_MARGIN_M, SuspiciousObject, execute, place_objects
+from trustcli.sim.mission import (
+    DETOUR_MARGIN_M,
+    SuspiciousObject,
+    execute,
+    objects_of,
+    placing_arrays,
+)
 from trustcli.sim.motion import BRAKE_SHARE
 from trustcli.sim.operator import (
     COMPLETED,
     END_FAILED,
     END_INTERRUPTED,
+    ENDS,
     FAILED,
+    FAILURES,
     INTERRUPTED,
     Interruption,
     event_lines,
     operator_array,
+    phrases,
 )
-from trustcli.sim.physics import Physics, contact_kinds
-from trustcli.sim.world import OperatorModel, Patrol
+from trustcli.sim.physics import PymunkShapes, contact_kinds
+from trustcli.sim.world import REASONS, OperatorModel, Patrol
 
 __all__ = [
     "COMPLETED",
     "FAILED",
     "INTERRUPTED",
     "Interruption",
+    "RunInputs",
     "RunResult",
     "SuspiciousObject",
     "run_generator",
     "simulate_run",
 ]
 
+#: What the log calls the classifier's two answers (`state.SAID`).
+_SAID = ("harmless", "dangerous")
+#: Rows of a run's log at first (enough for most; a run that needs more runs again with
+#: more).
+_LOG_ROWS = 64
+#: Runs' inputs kept per patrol: a trial's runs share one; trials come one after another.
+_KEPT_INPUTS = 16
 
-@dataclass
+
+class RunInputs:
+    """What the compiled run reads for one behavior and one operator model, made once and
+    kept for the runs that follow (`RunInputs.of`): the controller's and the run's constants
+    (`motion.advance`'s, `state`'s M), the static world, the planner for the behavior's
+    padding, the static obstacles a detour keeps clear of, the operator's probabilities,
+    and what the objects are placed by; with what the result is read with.
+
+    Attributes:
+        arrays: `mission.execute`'s inputs.
+        path_rows: room for a recorded path [control periods], 1 when none is recorded.
+    """
+
+    def __init__(self, patrol: Patrol, behavior: Behavior, operator: OperatorModel,
+                 record_path: bool):  # fmt: skip
+        self.patrol, self.behavior, self.operator = patrol, behavior, operator
+        self.record_path = record_path
+        values = patrol.behavior_values(behavior)
+        planner = patrol.planner_for(values["padding"])
+        if not hasattr(planner, "kernel_args"):
+            raise TypeError(f"planner {type(planner).__name__} has no kernel_args()")
+        controller, constants = _constants(patrol, values, operator, record_path)
+        vocabulary = patrol.scenario.vocabulary
+        self.arrays = (
+            controller, constants, patrol.shape_arrays(), planner.kernel_args(),
+            patrol.planner_for(DETOUR_MARGIN_M).obstacles.packed, patrol.obstacle_arrays(),
+            operator_array(operator, vocabulary), placing_arrays(patrol),
+        )  # fmt: skip
+        timing = patrol.timing
+        self.path_rows = int(timing.time_cap_s / timing.control_period_s) + 64 if record_path else 1
+        #: Per reason the operator interrupts for: its feedback category and phrases.
+        self.feedback = {
+            reason: (vocabulary.category(operator.feedback[reason]).name,
+                     phrases(operator, vocabulary, reason))
+            for reason in REASONS if reason in operator.feedback
+        }  # fmt: skip
+
+    @classmethod
+    def of(cls, patrol: Patrol, behavior: Behavior, operator: OperatorModel,
+           record_path: bool) -> RunInputs:  # fmt: skip
+        """The inputs for runs of `behavior` watched by `operator`: the last ones made for
+        these very objects, or new ones. Kept by the objects themselves, which the kept
+        inputs hold: a model made anew (a `dataclasses.replace`) is another object, and
+        can never be taken for one kept here even if CPython gives it a freed one's id."""
+        kept = patrol._arrays.setdefault("run inputs", {})
+        key = (id(behavior), id(operator), record_path, physics.PERSISTENCE)
+        inputs = kept.get(key)
+        if inputs is None or inputs.behavior is not behavior or inputs.operator is not operator:
+            inputs = cls(patrol, behavior, operator, record_path)
+            kept.pop(key, None)
+            if len(kept) >= _KEPT_INPUTS:
+                del kept[next(iter(kept))]
+            kept[key] = inputs
+        return inputs
+
+    def run(self, draws: Draws, pym: np.ndarray) -> tuple[np.ndarray, ...]:
+        """The run by the compiled `mission.execute`, run again from its start with what it
+        asked for when it stopped short (more draws, more room in its log): a run is a
+        function of its draws, so it comes out as it would have at once. Returns the
+        kernel's arrays."""
+        log_rows, path_rows = _LOG_ROWS, self.path_rows
+        while True:
+            draws.at[0] = 0
+            arrays = execute(self.arrays, log_rows, path_rows, pym, draws.u, draws.at)
+            needs = arrays[1][st.NEEDS]
+            if needs == 0:
+                return arrays
+            if needs == st.NEEDS_DRAWS:
+                draws.at[0] = 0  # the run starts again from its first draw: keep them all
+                draws.more()
+            elif needs == st.NEEDS_ROOM:
+                log_rows *= 4
+                path_rows *= 2
+            else:  # pragma: no cover - the scenario check guarantees room
+                raise RuntimeError("no room for the objects")
+
+
+def _constants(patrol: Patrol, values: dict[str, float], operator: OperatorModel,
+               record_path: bool) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """What the kernels read of the run: the controller's constants (`motion.advance`) and
+    the rest (`state`'s M)."""
+    robot, timing, sensor, world = patrol.robot, patrol.timing, patrol.sensor, patrol.world
+    classifier = patrol.classifier
+    cap = values["speed"]
+    control = timing.control_period_s
+    substeps = max(1, round(control / timing.time_step_s))
+    controller = np.array(
+        [
+            robot.max_acceleration_mps2, robot.mass_kg, robot.response_time_s,
+            robot.lookahead_s, robot.lookahead_min_m, BRAKE_SHARE * robot.max_acceleration_mps2,
+            cap, timing.stuck_after_s, control, control / substeps, substeps,
+            1.0 / robot.mass_kg, robot.radius_m, 0.0, 0.0, 0.0, 0.0, robot.actuation_noise,
+            sensor.range_m, operator.time_limit_s, timing.time_cap_s,
+            sensor.detection_rate_per_s, sensor.blur_speed_mps,
+        ],
+        dtype=float,
+    )  # fmt: skip
+    constants = np.zeros(st.M_SIZE)
+    for index, value in (
+        (st.SIGMA, robot.position_error_m + robot.position_error_s * cap),
+        (st.RADIUS, robot.radius_m), (st.CORNER_SPEED, robot.corner_speed_mps),
+        (st.GOAL_TOLERANCE, robot.goal_tolerance_m), (st.SCAN_TIME, values["scan_time"]),
+        (st.SCAN_DISTANCE, values["scan_distance"]),
+        (st.LOCATE_NOISE, sensor.localisation_noise_m), (st.RANGE, sensor.range_m),
+        (st.GOAL_X, world.goal[0]), (st.GOAL_Y, world.goal[1]),
+        (st.TIME_LIMIT, operator.time_limit_s), (st.TIME_CAP, timing.time_cap_s),
+        (st.CONTROL, control), (st.SUBSTEPS, substeps), (st.SUBSTEP, control / substeps),
+        (st.RECORD, float(record_path)), (st.CAP, cap),
+        (st.TRACE_RATE, classifier.trace_rate_per_s),
+        (st.TRACE_DECAY, classifier.trace_decay_m),
+        (st.FALSE_ALARM_BASE, classifier.false_alarm_base),
+        (st.FALSE_ALARM_DISTANCE, classifier.false_alarm_distance_m),
+        (st.FALSE_ALARM_TIME, classifier.false_alarm_time_s),
+        (st.DETECTION_RATE, sensor.detection_rate_per_s),
+        (st.BLUR_SPEED, sensor.blur_speed_mps),
+        (st.START_X, world.start[0]), (st.START_Y, world.start[1]),
+        (st.PERSISTENCE, physics.PERSISTENCE),
+    ):  # fmt: skip
+        constants[index] = value
+    return controller, constants
+
+
 class RunResult:
-    """What happened in one run. `record()` is its JSON line; `path` is kept for pictures."""
+    """What happened in one run, read from the compiled run's arrays, each field when it is
+    first asked for (an evaluation's trial reads its outcome, duration and interruption, and
+    nothing else). `record()` is its JSON line; `path` is kept for pictures.
 
-    run: int
-    seed: int
-    behavior: Behavior
-    operator: str
-    outcome: str
-    duration_s: float
-    contacts: int
-    missed: int
-    false_positives: int
-    false_negatives: int
-    classified: int
-    interruption: Interruption | None
-    failure: str | None
-    #: The compiled run's log (`operator.log`): its rows, and how to read them.
-    log: tuple = field(repr=False)
-    objects: tuple[SuspiciousObject, ...]
-    said: dict[int, str]
-    path: np.ndarray
-    stepped_s: float
-    #: pymunk steps the run took (the rest of its stepped time was integrated here).
-    pymunk_steps: int = 0
+    Fields: run, seed, behavior, operator (the model's name), outcome, duration_s [s],
+    contacts, missed, false_positives, false_negatives, classified, interruption, failure,
+    log (the compiled run's log and how to read it), objects, said (object → what the robot
+    called it), path ((t [s], x, y [m]) per control period when recorded, else empty),
+    stepped_s [s], pymunk_steps (pymunk steps the run took: the rest of its stepped time was
+    integrated here)."""
+
+    def __init__(self, inputs: RunInputs, arrays: tuple[np.ndarray, ...], run: int, seed: int):
+        self._inputs = inputs
+        self._S, self._N, self._marks, self._objects, self._log_i, self._log_f, self._path = arrays
+        self.run, self.seed, self.behavior = run, seed, inputs.behavior
+        self.operator = inputs.operator.name
+
+    def __repr__(self) -> str:
+        return (f"RunResult(run={self.run}, seed={self.seed}, outcome={self.outcome!r},"
+                f" duration_s={self.duration_s!r})")  # fmt: skip
+
+    @functools.cached_property
+    def outcome(self) -> str:
+        return ENDS[int(self._N[st.END])]
 
     @property
     def completed(self) -> bool:
         return self.outcome == COMPLETED
+
+    @functools.cached_property
+    def duration_s(self) -> float:
+        return float(self._S[st.T])
+
+    @functools.cached_property
+    def stepped_s(self) -> float:
+        return float(self._S[st.STEPPED])
+
+    @functools.cached_property
+    def contacts(self) -> int:
+        return int(self._N[st.CONTACTS])
+
+    @functools.cached_property
+    def false_positives(self) -> int:
+        return int(self._N[st.FALSE_POSITIVES])
+
+    @functools.cached_property
+    def false_negatives(self) -> int:
+        return int(self._N[st.FALSE_NEGATIVES])
+
+    @functools.cached_property
+    def pymunk_steps(self) -> int:
+        return int(self._N[st.STEPS])
+
+    @functools.cached_property
+    def missed(self) -> int:
+        return int(self._marks[:, st.MISSED].sum())
+
+    @functools.cached_property
+    def said(self) -> dict[int, str]:
+        return {i: _SAID[s] for i, s in enumerate(self._marks[:, st.SAID].tolist()) if s >= 0}
+
+    @functools.cached_property
+    def classified(self) -> int:
+        return len(self.said)
+
+    @functools.cached_property
+    def interruption(self) -> Interruption | None:
+        if self._N[st.END] != END_INTERRUPTED:
+            return None
+        reason = REASONS[self._N[st.REASON]]
+        category, said = self._inputs.feedback[reason]
+        return Interruption(reason, float(self._S[st.INTERRUPTED_AT]), category,
+                            said[self._N[st.PHRASE]])  # fmt: skip
+
+    @functools.cached_property
+    def failure(self) -> str | None:
+        return FAILURES[self._N[st.FAILURE]] if self._N[st.END] == END_FAILED else None
+
+    @functools.cached_property
+    def objects(self) -> tuple[SuspiciousObject, ...]:
+        return objects_of(self._inputs.patrol, self._objects)
+
+    @functools.cached_property
+    def path(self) -> np.ndarray:
+        if not self._inputs.record_path:
+            return np.zeros((0, 3))
+        return self._path[: self._N[st.PATH]].copy()
+
+    @functools.cached_property
+    def log(self) -> tuple:
+        """The compiled run's log (`operator.log`): its rows, and how to read them."""
+        patrol = self._inputs.patrol
+        return (self._log_i, self._log_f, int(self._N[st.EVENTS]), self._inputs.operator,
+                patrol.scenario.vocabulary, contact_kinds(patrol), _SAID)  # fmt: skip
 
     @functools.cached_property
     def logged(self) -> list[tuple]:
@@ -138,194 +348,6 @@ class RunResult:
         return record
 
 
-class _Run(Physics):
-    """One run: what Python builds for the compiled run (`mission.execute`), and what it
-    reads back. Positions are (x, y) tuples of floats [m]."""
-
-    def __init__(
-        self,
-        patrol: Patrol,
-        behavior: Behavior,
-        operator: OperatorModel,
-        rng: np.random.Generator,
-        run: int,
-        seed: int,
-        record_path: bool,
-    ):
-        self.patrol, self.behavior, self.operator, self.rng = patrol, behavior, operator, rng
-        self.run_index, self.seed, self.record_path = run, seed, record_path
-        values = patrol.behavior_values(behavior)
-        self.cap = values["speed"]
-        self.padding = values["padding"]
-        self.scan_time = values["scan_time"]
-        self.scan_distance = values["scan_distance"]
-        self.robot, self.sensor, self.timing = patrol.robot, patrol.sensor, patrol.timing
-        self.planner = patrol.planner_for(self.padding)
-        if not hasattr(self.planner, "kernel_args"):
-            raise TypeError(f"planner {type(self.planner).__name__} has no kernel_args()")
-        self.brake = BRAKE_SHARE * self.robot.max_acceleration_mps2
-        #: The run's random numbers: every draw of the run, in order (`draws.Draws`).
-        self.draws = Draws(rng)
-        self.objects = place_objects(patrol, self.draws)
-        #: The objects as the kernels read them (`state.OBJ_*`).
-        self.object_rows = np.array(
-            [
-                (*o.position, o.appearance.visibility, o.appearance.radius_m, o.dangerous,
-                 o.appearance.trace, o.appearance.clutter)
-                for o in self.objects
-            ],
-            dtype=float,
-        ).reshape(-1, 7)  # fmt: skip
-        self._init_physics()
-
-    def _constants(self) -> tuple[np.ndarray, np.ndarray]:
-        """What the kernels read of the run: the controller's constants (`motion.advance`)
-        and the rest (`state`'s M)."""
-        robot, timing, sensor, world = self.robot, self.timing, self.sensor, self.patrol.world
-        classifier = self.patrol.classifier
-        control = timing.control_period_s
-        substeps = max(1, round(control / timing.time_step_s))
-        controller = np.array(
-            [
-                robot.max_acceleration_mps2, robot.mass_kg, robot.response_time_s,
-                robot.lookahead_s, robot.lookahead_min_m, self.brake, self.cap,
-                timing.stuck_after_s, control, control / substeps, substeps,
-                1.0 / robot.mass_kg, robot.radius_m, 0.0, 0.0, 0.0, 0.0, robot.actuation_noise,
-                sensor.range_m, self.operator.time_limit_s, timing.time_cap_s,
-                sensor.detection_rate_per_s, sensor.blur_speed_mps,
-            ],
-            dtype=float,
-        )  # fmt: skip
-        constants = np.zeros(st.M_SIZE)
-        for index, value in (
-            (st.SIGMA, robot.position_error_m + robot.position_error_s * self.cap),
-            (st.RADIUS, robot.radius_m), (st.CORNER_SPEED, robot.corner_speed_mps),
-            (st.GOAL_TOLERANCE, robot.goal_tolerance_m), (st.SCAN_TIME, self.scan_time),
-            (st.SCAN_DISTANCE, self.scan_distance),
-            (st.LOCATE_NOISE, sensor.localisation_noise_m), (st.RANGE, sensor.range_m),
-            (st.GOAL_X, world.goal[0]), (st.GOAL_Y, world.goal[1]),
-            (st.TIME_LIMIT, self.operator.time_limit_s), (st.TIME_CAP, timing.time_cap_s),
-            (st.CONTROL, control), (st.SUBSTEPS, substeps), (st.SUBSTEP, control / substeps),
-            (st.RECORD, float(self.record_path)), (st.CAP, self.cap),
-            (st.TRACE_RATE, classifier.trace_rate_per_s),
-            (st.TRACE_DECAY, classifier.trace_decay_m),
-            (st.FALSE_ALARM_BASE, classifier.false_alarm_base),
-            (st.FALSE_ALARM_DISTANCE, classifier.false_alarm_distance_m),
-            (st.FALSE_ALARM_TIME, classifier.false_alarm_time_s),
-            (st.DETECTION_RATE, sensor.detection_rate_per_s),
-            (st.BLUR_SPEED, sensor.blur_speed_mps),
-            (st.START_X, world.start[0]), (st.START_Y, world.start[1]),
-            (st.PERSISTENCE, physics.PERSISTENCE),
-        ):  # fmt: skip
-            constants[index] = value
-        return controller, constants
-
-    def execute(self) -> RunResult:
-        """The run, by the compiled `mission.execute`: run again from the start, with what
-        it asked for, when it stopped short (its space, more draws, more room in the log);
-        a run is a function of its draws, so it comes out as it would have at once."""
-        patrol = self.patrol
-        # By the operator's fields, not its id: a model made anew (a `dataclasses.replace`)
-        # may get a freed one's id.
-        key = ("run inputs", repr(self.operator), physics.PERSISTENCE, self.cap, self.padding,
-               self.scan_time, self.scan_distance, self.record_path)  # fmt: skip
-        made = patrol._arrays.get(key)
-        if made is None:  # the same for every run of this behavior and operator
-            controller, constants = self._constants()
-            operator = operator_array(self.operator, patrol.scenario.vocabulary)
-            statics = patrol.planner_for(DETOUR_MARGIN_M).obstacles.packed
-            made = patrol._arrays[key] = (controller, constants, operator, statics)
-        controller, constants, operator, statics = made
-        objects = self.object_rows
-        world = (self.ground, self.rects, self.circles, self.walls)
-        run = (controller, constants, world, self.planner.kernel_args(), statics,
-               patrol.obstacle_arrays(), operator, objects)  # fmt: skip
-        # Whether the last run of this behavior needed pymunk: then its space is built
-        # first, not after a run that stops short for it (either way, the same run).
-        needed = patrol._arrays.setdefault("needed a space", {})
-        if needed.get(key[3:]):
-            self._build_space()
-        draws = self.draws
-        draws.reserve(_DRAWS)
-        start = int(draws.at[0])
-        log_rows, path_rows = _LOG_ROWS, 1
-        if self.record_path:
-            path_rows = int(self.timing.time_cap_s / self.timing.control_period_s) + 64
-        while True:
-            S, N, marks, sensed, order, queue = st.fresh(len(self.objects))
-            log_i, log_f = np.zeros((log_rows, 4), dtype=np.int64), np.zeros((log_rows, 4))
-            path_log = np.zeros((path_rows, 3))
-            mut = (S, N, marks, sensed, order, queue, log_i, log_f, path_log)
-            self.contacts[:] = 0
-            draws.at[0] = start
-            execute(run, mut, (self.handles, self.view, self.contacts), draws.u, draws.at)
-            needs = N[st.NEEDS]
-            if needs == 0:
-                needed[key[3:]] = self.space is not None and N[st.STEPS] > 0
-                break
-            if needs == st.NEEDS_SPACE or N[st.STEPS] > 0:
-                # A fresh space: one the stopped run has stepped keeps its contacts cached.
-                self.release_space()
-                self._build_space()
-            if needs == st.NEEDS_DRAWS:
-                draws.at[0] = start
-                draws.reserve(2 * (draws.u.shape[0] - start))
-                start = int(draws.at[0])
-            elif needs == st.NEEDS_ROOM:
-                log_rows *= 4
-                path_rows *= 2
-        self.release_space()
-        return self.result(S, N, marks, log_i, log_f, path_log)
-
-    def result(self, S, N, marks, log_i, log_f, path_log) -> RunResult:
-        from trustcli.sim.operator import ENDS, FAILURES, phrases
-        from trustcli.sim.world import REASONS
-
-        vocabulary = self.patrol.scenario.vocabulary
-        interruption = failure = None
-        if N[st.END] == END_INTERRUPTED:
-            reason = REASONS[N[st.REASON]]
-            category = vocabulary.category(self.operator.feedback[reason]).name
-            phrase = phrases(self.operator, vocabulary, reason)[N[st.PHRASE]]
-            interruption = Interruption(reason, float(S[st.INTERRUPTED_AT]), category, phrase)
-        elif N[st.END] == END_FAILED:
-            failure = FAILURES[N[st.FAILURE]]
-        said = {
-            i: _SAID[s] for i, s in enumerate(marks[:, st.SAID].tolist()) if s >= 0
-        }
-        log = (log_i, log_f, int(N[st.EVENTS]), self.operator, vocabulary,
-               contact_kinds(self.patrol), _SAID)  # fmt: skip
-        path = path_log[: N[st.PATH]].copy() if self.record_path else np.zeros((0, 3))
-        return RunResult(
-            run=self.run_index,
-            seed=self.seed,
-            behavior=self.behavior,
-            operator=self.operator.name,
-            outcome=ENDS[int(N[st.END])],
-            duration_s=float(S[st.T]),
-            contacts=int(N[st.CONTACTS]),
-            missed=int(marks[:, st.MISSED].sum()),
-            false_positives=int(N[st.FALSE_POSITIVES]),
-            false_negatives=int(N[st.FALSE_NEGATIVES]),
-            classified=len(said),
-            interruption=interruption,
-            failure=failure,
-            log=log,
-            objects=self.objects,
-            said=said,
-            path=path,
-            stepped_s=float(S[st.STEPPED]),
-            pymunk_steps=int(N[st.STEPS]),
-        )
-
-
-#: What the log calls the classifier's two answers (`state.SAID`).
-_SAID = ("harmless", "dangerous")
-#: Uniforms drawn for a run before it starts, and rows of its log (enough for most; a run
-#: that needs more runs again with more).
-_DRAWS, _LOG_ROWS = 1024, 64
-
-
 def simulate_run(
     patrol: Patrol,
     behavior: Behavior,
@@ -338,11 +360,11 @@ def simulate_run(
 ) -> RunResult:
     """One command: drive from start to goal, scanning the objects on the way, until done or
     interrupted. `run` and `seed` are recorded so the run can be found again."""
-    state = _Run(patrol, behavior, operator, rng, run, seed, record_path)
-    try:
-        return state.execute()
-    finally:  # the lent shapes go back even when the run raises (Ctrl-C in a notebook)
-        state.release_space()
+    inputs = RunInputs.of(patrol, behavior, operator, record_path)
+    draws = Draws(rng)
+    with PymunkShapes.lent(patrol) as pym:
+        arrays = inputs.run(draws, pym)
+    return RunResult(inputs, arrays, run, seed)
 
 
 def run_generator(seed: int, run: int) -> np.random.Generator:

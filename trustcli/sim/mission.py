@@ -17,7 +17,7 @@ import numpy as np
 from trustcli.sim import state as st
 from trustcli.sim.arith import atan2, cos, hypot, normal_pair, sin
 from trustcli.sim.compiled import kernel
-from trustcli.sim.draws import Draws, choose
+from trustcli.sim.draws import choose
 from trustcli.sim.motion import (
     ARRIVE_M,
     FOLLOW_ARRIVED,
@@ -47,7 +47,7 @@ from trustcli.sim.operator import (
     watch,
 )
 from trustcli.sim.perception import locate, sense_from
-from trustcli.sim.physics import _point_segment
+from trustcli.sim.physics import BEGUN, PARTED, TOUCHING, _point_segment, close_space
 from trustcli.sim.planner import (
     _BOX,
     _EPS,
@@ -87,37 +87,57 @@ class SuspiciousObject:
     dangerous: bool
 
 
-def place_objects(patrol: Patrol, draws: Draws) -> tuple[SuspiciousObject, ...]:
-    """The run's objects: each with an appearance drawn uniformly and a hidden label, in a
-    region chosen in proportion to its area, uniformly within it, clear of obstacles and of
-    the others (rejection sampling, by `_place`)."""
-    world = patrol.world
-    if "regions" not in patrol._arrays:
+def placing_arrays(patrol: Patrol) -> tuple[np.ndarray, ...]:
+    """What `place_objects` reads of the world, made once: the appearances' radii [m] and
+    their rows (visibility, radius [m], trace, clutter), the regions' cumulative share of
+    the area and their rectangles, and (count, p_dangerous, clearance [m], separation [m])."""
+    if "placing" not in patrol._arrays:
+        world = patrol.world
         rects = np.array([r for _, r in world.regions], dtype=float)
         areas = (rects[:, 2] - rects[:, 0]) * (rects[:, 3] - rects[:, 1])
         cdf = np.cumsum(areas) / float(np.cumsum(areas)[-1])
-        radii = np.array([a.radius_m for a in world.appearances])
-        patrol._arrays["regions"] = (rects, cdf, radii)
-    rects, cdf, radii = patrol._arrays["regions"]
-    shapes, boxes = patrol.obstacle_arrays()
-    draws.reserve(64)
-    start = int(draws.at[0])
-    while True:
-        status, kinds, dangerous, placed = _place(
-            draws.u, draws.at, world.object_count, radii, world.p_dangerous, world.clearance_m,
-            world.separation_m, cdf, rects, shapes, boxes,
-        )  # fmt: skip
-        if status != 1:
-            break
-        draws.at[0] = start
-        draws.more()
-        start = int(draws.at[0])
-    if status == 2:  # pragma: no cover - the scenario check guarantees room
-        raise RuntimeError("no room for the objects")
+        looks = np.array(
+            [(a.visibility, a.radius_m, a.trace, a.clutter) for a in world.appearances],
+            dtype=float,
+        )
+        rules = np.array(
+            [world.object_count, world.p_dangerous, world.clearance_m, world.separation_m]
+        )
+        patrol._arrays["placing"] = (looks[:, 1].copy(), looks, cdf, rects, rules)
+    return patrol._arrays["placing"]
+
+
+def objects_of(patrol: Patrol, objects: np.ndarray) -> tuple[SuspiciousObject, ...]:
+    """The run's objects from their kernel rows (`state.OBJ_*`)."""
+    appearances = patrol.world.appearances
     return tuple(
-        SuspiciousObject(i, (x, y), world.appearances[k], bool(d))
-        for i, (k, d, (x, y)) in enumerate(zip(kinds.tolist(), dangerous.tolist(), placed.tolist()))
+        SuspiciousObject(i, (row[st.OBJ_X], row[st.OBJ_Y]), appearances[int(row[st.OBJ_LOOK])],
+                         row[st.OBJ_DANGEROUS] != 0.0)
+        for i, row in enumerate(objects.tolist())
+    )  # fmt: skip
+
+
+@kernel
+def place_objects(placing, obstacles, u, at):
+    """The run's objects as the kernels read them (rows of `state.OBJ_*`), from the uniforms
+    `u` at `at`: each with an appearance drawn uniformly and a hidden label, in a region
+    chosen in proportion to its area, uniformly within it, clear of obstacles and of the
+    others (rejection sampling, by `_place`). Returns (status, rows): status as `_place`'s."""
+    radii, looks, cdf, rects, rules = placing
+    shapes, boxes = obstacles
+    count = int(rules[0])
+    status, kinds, dangerous, placed = _place(
+        u, at, count, radii, rules[1], rules[2], rules[3], cdf, rects, shapes, boxes
     )
+    rows = np.zeros((count, st.OBJ_COLUMNS))
+    for i in range(count):
+        k = kinds[i]
+        rows[i, st.OBJ_X], rows[i, st.OBJ_Y] = placed[i, 0], placed[i, 1]
+        rows[i, st.OBJ_VISIBILITY], rows[i, st.OBJ_RADIUS] = looks[k, 0], looks[k, 1]
+        rows[i, st.OBJ_DANGEROUS] = 1.0 if dangerous[i] else 0.0
+        rows[i, st.OBJ_TRACE], rows[i, st.OBJ_CLUTTER] = looks[k, 2], looks[k, 3]
+        rows[i, st.OBJ_LOOK] = k
+    return status, rows
 
 
 @kernel
@@ -301,7 +321,40 @@ def at_goal(run, mut, u, at):
 
 
 @kernel
-def execute(run, mut, pym, u, at):
+def execute(inputs, log_rows, path_rows, pym, u, at):
+    """The run, start to end, from what Python made for it (`engine.RunInputs`): its objects
+    placed (`place_objects`), its state made (`state.fresh`, a log of `log_rows` events and
+    a path of `path_rows` points), the command (`command`), and any pymunk space it built
+    taken down. Returns (S, N, marks, objects, log_i, log_f, path_log); `N[NEEDS]` says
+    when it stopped short."""
+    C, M, fixed, graph, statics, obstacles, operator, placing = inputs
+    # Nothing touches a robot that has no space yet (the last run's space left its counts).
+    pym[TOUCHING], pym[PARTED], pym[BEGUN] = 0, 0, 0
+    status, objects = place_objects(placing, obstacles, u, at)
+    count = objects.shape[0]
+    S, N, marks, sensed, order, queue = st.fresh(count)
+    log_i, log_f = np.zeros((log_rows, 4), dtype=np.int64), np.zeros((log_rows, 4))
+    path_log = np.zeros((path_rows, 3))
+    if status != 0:
+        N[st.NEEDS] = st.NEEDS_DRAWS if status == 1 else st.NEEDS_PLACES
+        return S, N, marks, objects, log_i, log_f, path_log
+    rects, static_circles, walls, ground = fixed  # as `Patrol.shape_arrays` gives them
+    # The objects are circles to the physics too, after the static ones.
+    circles = np.empty((static_circles.shape[0] + count, 3))
+    circles[: static_circles.shape[0]] = static_circles
+    for i in range(count):
+        j = static_circles.shape[0] + i
+        circles[j, 0], circles[j, 1] = objects[i, st.OBJ_X], objects[i, st.OBJ_Y]
+        circles[j, 2] = objects[i, st.OBJ_RADIUS]
+    run = (C, M, (ground, rects, circles, walls), graph, statics, obstacles, operator, objects)
+    mut = (S, N, marks, sensed, order, queue, log_i, log_f, path_log)
+    command(run, mut, pym, u, at)
+    close_space(pym)
+    return S, N, marks, objects, log_i, log_f, path_log
+
+
+@kernel
+def command(run, mut, pym, u, at):
     """The command, start to end (paper §5.2): drive the route to the goal; go and scan each
     object found on the way, the nearest first; at the goal the operator checks them all.
     Stops short when the run needs what only Python can give (`state.NEEDS`)."""

@@ -27,10 +27,14 @@ from trustcli.sim.operator import check_clock, fail
 from trustcli.sim.perception import camera, locate, seen, sense_from
 from trustcli.sim.physics import (
     _DISC_SLACK,
+    BEGUN,
     FREE_MARGIN_M,
     FREE_QUERY_M,
+    SPACE,
+    TOUCHING,
     clear_disc,
     nearest_distance,
+    open_space,
     register_contacts,
     step_pymunk,
     sweep,
@@ -451,12 +455,11 @@ def moved(x, y, vx, vy, run, mut, pym, u, at):
     contacts it made told, the camera updated. Whether the run ended."""
     M, operator = run[1], run[6]
     S, N, log_i, log_f = mut[0], mut[1], mut[6], mut[7]
-    contacts = pym[2]
     S[st.X], S[st.Y], S[st.VX], S[st.VY] = x, y, vx, vy
     S[st.T] += M[st.CONTROL]
     S[st.STEPPED] += M[st.CONTROL]
-    if contacts[2] > 0:
-        register_contacts(contacts, operator, u, at, S, N, log_i, log_f)
+    if pym[BEGUN] > 0:
+        register_contacts(pym, operator, u, at, S, N, log_i, log_f)
         if N[st.END] != 0:
             return True
     sense_from(0, x, y, hypot(vx, vy), M[st.CONTROL], run, mut, u, at)
@@ -501,7 +504,6 @@ def follow(path, route, target, tolerance, run, mut, pym, u, at):
     object found, so the rest of the way is planned again)."""
     C, M, world, objects = run[0], run[1], run[2], run[7]
     S, N, marks = mut[0], mut[1], mut[2]
-    handles, view, contacts = pym
     points, segments, cumulative, end_speeds = path
     known = N[st.NUM_LOCATED]
     # The run's constants, with this path's tolerance, end and length.
@@ -518,7 +520,7 @@ def follow(path, route, target, tolerance, run, mut, pym, u, at):
     state = np.empty(18)
     last_t, last_s, segment = S[st.T], -math.inf, 0
     while True:
-        drift_ok = not (contacts[0] != 0 or N[st.STEPS] - N[st.PARTED_AT] <= M[st.PERSISTENCE])
+        drift_ok = not (pym[TOUCHING] != 0 or N[st.STEPS] - N[st.PARTED_AT] <= M[st.PERSISTENCE])
         state[0], state[1], state[2], state[3] = S[st.X], S[st.Y], S[st.VX], S[st.VY]
         state[4], state[5], state[6], state[7] = S[st.T], S[st.STEPPED], last_t, last_s
         state[8] = segment
@@ -555,11 +557,10 @@ def follow(path, route, target, tolerance, run, mut, pym, u, at):
                 return FOLLOW_ENDED
         elif pymunk:
             # The period needs pymunk (the robot is near something or touching it): the
-            # force is the kernel's, the steps pymunk's.
-            if handles[0] == 0:
-                N[st.NEEDS] = st.NEEDS_SPACE
-                return FOLLOW_ENDED
-            x, y, vx, vy = step_pymunk(handles, view, contacts, fx, fy, dt, substeps, S, N)
+            # force is the kernel's, the steps pymunk's, in a space built when first needed.
+            if pym[SPACE] == 0:
+                open_space(pym, objects, C[1], M[st.START_X], M[st.START_Y])
+            x, y, vx, vy = step_pymunk(pym, fx, fy, dt, substeps, S, N)
             if moved(x, y, vx, vy, run, mut, pym, u, at):
                 return FOLLOW_ENDED
         elif ending != CHECK:

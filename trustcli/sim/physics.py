@@ -1,9 +1,10 @@
 """The run's physical world: pymunk for stepping near contacts, and the geometry that decides
 when pymunk is needed at all.
 
-pymunk steps the robot only near something (`Physics.step_pymunk`); its space is built the
-first time a run needs it, since most runs never come near enough. Two questions were asked
-of pymunk before and are now answered by kernels over the world's shapes:
+pymunk steps the robot only near something (`step_pymunk`); the compiled run builds its space
+the first time it needs one (`open_space`), since most runs never come near enough, and takes
+it down at its end (`close_space`). Two questions were asked of pymunk before and are now
+answered by kernels over the world's shapes:
 
 - `clear_disc`: how far the robot may drift before it could touch anything. Only whether
   the robot drifts or pymunk steps hangs on the answer, and both move it the same bits, so
@@ -12,23 +13,54 @@ of pymunk before and are now answered by kernels over the world's shapes:
   `_SWEEP_BAND` of touching counts as a hit: the robot is then stepped, and pymunk decides
   what it touches.
 
-pymunk's Chipmunk calls (`pymunk._chipmunk.lib`, below the public API, for a step's cost)
-are made here alone, and `tests/sim/test_physics.py` fails loudly when the pinned pymunk's
-calls change.
+What a run knows of pymunk is one int64 array, its record (`PymunkShapes.record`): what the
+collision callbacks saw, the space and the robot's body while there is one, and the shapes a
+space is made of. Chipmunk's calls are the adapter's (`trustcli.sim.chipmunk`).
 """
 
 from __future__ import annotations
 
 import math
 import threading
+from contextlib import contextmanager
 
+import numba
 import numpy as np
 import pymunk
-from pymunk._chipmunk import ffi as _ffi
-from pymunk._chipmunk import lib as _cp
 
 from trustcli.sim import state as st
-from trustcli.sim.compiled import PURE_PYTHON, kernel
+from trustcli.sim.chipmunk import (
+    BODY_DOUBLES,
+    BODY_P,
+    BODY_V,
+    HANDLER_BEGIN,
+    HANDLER_DATA,
+    HANDLER_SEPARATE,
+    HANDLER_WORDS,
+    address,
+    arbiter_shapes,
+    body_free,
+    body_new,
+    body_set_force,
+    body_set_position,
+    body_set_velocity,
+    callback,
+    circle_set_offset,
+    circle_set_radius,
+    float64s_at,
+    int64s_at,
+    shape_set_body,
+    space_add_body,
+    space_add_collision_handler,
+    space_add_shape,
+    space_free,
+    space_new,
+    space_remove_body,
+    space_remove_shape,
+    space_set_damping,
+    space_step,
+)
+from trustcli.sim.compiled import kernel
 from trustcli.sim.operator import E_CONTACT, REASON_CONTACT, log, watch
 from trustcli.sim.world import WALL_RADIUS_M
 
@@ -46,77 +78,39 @@ _SWEEP_BAND = 1e-6
 #: What `clear_disc` leaves off the true distance, so its disc never reaches a shape [m].
 _DISC_SLACK = 1e-9
 
-# Chipmunk, below pymunk's API (docs/simulator.md, "pymunk"): the compiled run calls these
-# four functions itself, by name, and reads the robot's position and velocity from its
-# cpBody, as float64 numbers 8–9 (p) and 10–11 (v) of the struct (Chipmunk 7's layout, as
-# pymunk 7.x builds it; pinned in pyproject.toml, and tests/sim/test_physics.py fails when
-# it changes). A cpVect argument is two doubles, passed as two double arguments are on
-# x86-64 and AArch64.
-BODY_P, BODY_V = 8, 10
-_BODY_DOUBLES = 12
-_CALLS = ("cpSpaceStep", "cpBodySetPosition", "cpBodySetVelocity", "cpBodySetForce")
-
-
-def address(pointer) -> int:
-    """A cffi pointer as the integer the kernels take."""
-    return int(_ffi.cast("uintptr_t", pointer))
-
-
-def body_view(body: pymunk.Body) -> np.ndarray:
-    """The first numbers of the robot's cpBody, in Chipmunk's own memory (read-only)."""
-    raw = _ffi.buffer(_ffi.cast("char *", body._body), 8 * _BODY_DOUBLES)
-    view = np.frombuffer(raw, dtype=np.float64)
-    view.flags.writeable = False
-    return view
-
-
-if PURE_PYTHON:  # pragma: no cover - exercised with TRUST_PURE_PYTHON=1
-
-    def space_step(space, dt):
-        _cp.cpSpaceStep(_ffi.cast("cpSpace *", space), dt)
-
-    def body_set_position(body, x, y):
-        _cp.cpBodySetPosition(_ffi.cast("cpBody *", body), (x, y))
-
-    def body_set_velocity(body, x, y):
-        _cp.cpBodySetVelocity(_ffi.cast("cpBody *", body), (x, y))
-
-    def body_set_force(body, x, y):
-        _cp.cpBodySetForce(_ffi.cast("cpBody *", body), (x, y))
-
-else:
-    import llvmlite.binding
-    from numba import types
-
-    # Named symbols, unlike addresses held in the code, can be cached: they are registered
-    # again in every process before a cached kernel is loaded.
-    for _name in _CALLS:
-        llvmlite.binding.add_symbol(f"trust_{_name}", address(_ffi.addressof(_cp, _name)))
-    _vector = types.void(types.uint64, types.float64, types.float64)
-    space_step = types.ExternalFunction(
-        "trust_cpSpaceStep", types.void(types.uint64, types.float64)
-    )
-    body_set_position = types.ExternalFunction("trust_cpBodySetPosition", _vector)
-    body_set_velocity = types.ExternalFunction("trust_cpBodySetVelocity", _vector)
-    body_set_force = types.ExternalFunction("trust_cpBodySetForce", _vector)
+#: Room for contacts begun within one control period (they are told after it).
+CONTACT_ROOM = 64
+# The record, int64 (`PymunkShapes.record`). What the callbacks write: shapes touching the
+# robot, whether a contact parted in the last step, contacts begun since last told and
+# (kind, object) for each (`contact_kinds`' number, the object's index or -1).
+TOUCHING, PARTED, BEGUN, BEGUN_AT = 0, 1, 2, 3
+#: The record's length; the space and the robot's cpBody while there is one (0: none).
+LENGTH = BEGUN_AT + 2 * CONTACT_ROOM
+SPACE, BODY = LENGTH + 1, LENGTH + 2
+#: What a space is made of: the robot's shape, the static body, the callbacks' addresses,
+#: then, from TABLE, (cpShape, kind, object) for each of the SHAPES others, in the order
+#: they are added (obstacles, walls, the objects' circles).
+ROBOT_SHAPE, STATIC_BODY, ON_BEGIN, ON_SEPARATE, SHAPES = range(LENGTH + 3, LENGTH + 8)
+TABLE = LENGTH + 8
 
 
 @kernel
-def step_pymunk(handles, view, contacts, fx, fy, dt, substeps, S, N):
+def step_pymunk(pym, fx, fy, dt, substeps, S, N):
     """`substeps` pymunk steps of `dt` [s] under the force (fx, fy) [N] from the robot's
     position and velocity in `S`, contacts and all: Chipmunk's own calls, as `Body.position
-    = …` and `Space.step` make them (`handles`: the space, the robot's body). Returns the new
-    position and velocity; `contacts` holds what the collision callbacks saw (`Physics`)."""
-    space, body = handles[1], handles[2]
+    = …` and `Space.step` make them, on the record's space. Returns the new position and
+    velocity; the record holds what the collision callbacks saw."""
+    space, body = pym[SPACE], pym[BODY]
     body_set_position(body, S[st.X], S[st.Y])
     body_set_velocity(body, S[st.VX], S[st.VY])
     for _ in range(substeps):
         body_set_force(body, fx, fy)
         space_step(space, dt)
-        if contacts[1] != 0:  # a contact parted in this step
+        if pym[PARTED] != 0:  # a contact parted in this step
             N[st.PARTED_AT] = N[st.STEPS]
-            contacts[1] = 0
+            pym[PARTED] = 0
         N[st.STEPS] += 1
+    view = float64s_at(body, BODY_DOUBLES)
     return view[BODY_P], view[BODY_P + 1], view[BODY_V], view[BODY_V + 1]
 
 
@@ -262,116 +256,100 @@ def sweep(ax, ay, bx, by, radius, rects, circles, walls):
     return False
 
 
-#: Room for contacts begun within one control period (they are told after it).
-CONTACT_ROOM = 64
+def _began(arbiter, space, data):
+    """Chipmunk's call when the robot begins to touch a shape (a cfunc, `chipmunk.callback`):
+    counted, and what it touched told to the run (`register_contacts`). `data` is the
+    record."""
+    pym = numba.carray(data, int(numba.carray(data, LENGTH + 1)[LENGTH]))
+    first, second = arbiter_shapes(arbiter)
+    other = second if first == pym[ROBOT_SHAPE] else first
+    pym[TOUCHING] += 1
+    n = pym[BEGUN]
+    if n < CONTACT_ROOM:
+        for k in range(pym[SHAPES]):
+            row = TABLE + 3 * k
+            if pym[row] == other:
+                pym[BEGUN_AT + 2 * n], pym[BEGUN_AT + 2 * n + 1] = pym[row + 1], pym[row + 2]
+                break
+        pym[BEGUN] = n + 1
 
 
-class Physics:
-    """The pymunk side of a run (a mixin of `_Run`): its space, built only when the run first
-    needs it, and the collision callbacks, which tell the compiled run through `contacts`:
-    [shapes touching, a contact parted in the last step, contacts begun, then (kind, object)
-    per contact begun]."""
-
-    def _init_physics(self) -> None:
-        self.rects, static_circles, self.walls, self.ground = self.patrol.shape_arrays()
-        rows = self.object_rows
-        self.circles = np.concatenate(
-            (static_circles, rows[:, [st.OBJ_X, st.OBJ_Y, st.OBJ_RADIUS]])
-        )
-        self.space = None
-        self.lent = None
-        #: [has a space, its cpSpace, the robot's cpBody], for the kernels.
-        self.handles = np.zeros(3, dtype=np.int64)
-        self.view = np.zeros(_BODY_DOUBLES)
-        self.view.flags.writeable = False  # as `body_view`'s: one type for the kernels
-        self.contacts = np.zeros(3 + 2 * CONTACT_ROOM, dtype=np.int64)
-
-    def _build_space(self) -> None:
-        """A fresh pymunk space, shapes added in a fixed order (pymunk caches contact state,
-        so a reused space would not replay).
-
-        The static world's shapes and the objects' circles are made once per thread and lent
-        to the run that builds a space (`_StaticShapes`), the circles moved to this run's
-        objects; what Chipmunk keeps of a shape between spaces it recomputes when the shape
-        is added (its bounding box, its number in the space), so a lent shape steps as a new
-        one would. Everything is added by Chipmunk's own calls, in the order `Space.add`
-        would make them (bodies, then shapes), without pymunk's bookkeeping, which nothing
-        here reads."""
-        space = pymunk.Space()
-        space.damping = 1.0
-        self.lent = lent = _StaticShapes.lend(self.patrol, len(self.objects))
-        touchable = lent.touchable
-        for circle, o in zip(lent.objects, self.objects):
-            circle.unsafe_set_radius(o.appearance.radius_m)
-            circle.unsafe_set_offset(o.position)
-        body = pymunk.Body(self.robot.mass_kg, math.inf)  # a disc that slides, never spins
-        body.position = self.patrol.world.start
-        shape = pymunk.Circle(body, self.robot.radius_m)
-        shape.collision_type, shape.friction = ROBOT, 0.6
-        shape.filter = pymunk.ShapeFilter(categories=_ROBOT_CATEGORY)
-        cp_space = space._space
-        _cp.cpSpaceAddBody(cp_space, lent.body._body)
-        _cp.cpSpaceAddBody(cp_space, body._body)
-        # Shapes in a fixed order: Chipmunk numbers shapes as they come.
-        for lent_shape in lent.shapes:
-            _cp.cpSpaceAddShape(cp_space, lent_shape._shape)
-        _cp.cpSpaceAddShape(cp_space, shape._shape)
-        # Kept: added by Chipmunk's call, the space holds no Python reference to it.
-        self.robot_shape = shape
-        contacts = self.contacts
-
-        def touched(arbiter, space, data):
-            first, second = arbiter.shapes
-            other = second if first.collision_type == ROBOT else first
-            contacts[0] += 1
-            n = contacts[2]
-            if n < CONTACT_ROOM:
-                contacts[3 + 2 * n], contacts[4 + 2 * n] = touchable[id(other)]
-                contacts[2] = n + 1
-
-        def parted(arbiter, space, data):
-            contacts[0] -= 1
-            contacts[1] = 1
-
-        space.on_collision(ROBOT, OBSTACLE, begin=touched, separate=parted)
-        space.on_collision(ROBOT, OBJECT, begin=touched, separate=parted)
-        self.space, self.body = space, body
-        self.handles[:] = (1, address(cp_space), address(body._body))
-        self.view = body_view(body)
-
-    def release_space(self) -> None:
-        """Give back the lent shapes at the end of the run (the space goes with the run; it
-        takes the robot's body and shape with it)."""
-        if self.space is not None and self.lent is not None:
-            cp_space = self.space._space
-            for shape in self.lent.shapes:
-                _cp.cpSpaceRemoveShape(cp_space, shape._shape)
-            _cp.cpSpaceRemoveBody(cp_space, self.lent.body._body)
-            self.lent.lent = False
-            self.lent = None
-            self.space = None  # a step after this would build a space of its own
-            self.handles[:] = 0
+def _parted(arbiter, space, data):
+    """Chipmunk's call when the robot stops touching a shape (a cfunc): `data` is the
+    record."""
+    pym = numba.carray(data, LENGTH + 1)
+    pym[TOUCHING] -= 1
+    pym[PARTED] = 1
 
 
-class _StaticShapes:
-    """The static world's pymunk shapes (obstacles and walls, in the order they are added)
-    and a circle for each of a run's objects, on a static body of their own, made once per
-    thread and scenario and lent to one run's space at a time; a run that finds them lent
-    (two runs interleaved in one thread) gets a set of its own.
+@kernel
+def open_space(pym, objects, mass, x, y):
+    """A fresh pymunk space for the run, as `pymunk.Space()` and `Space.add` make one, by
+    Chipmunk's own calls: the record's shapes (the objects' circles moved to this run's
+    `objects`), the robot's body of `mass` [kg] at (x, y) [m], at rest, and its shape,
+    bodies then shapes in a fixed order (Chipmunk numbers shapes as they come, and caches
+    contact state, so a reused space would not replay), and the collision callbacks, which
+    write into the record."""
+    space = space_new()
+    space_set_damping(space, 1.0)
+    for k in range(pym[SHAPES]):
+        i = pym[TABLE + 3 * k + 2]
+        if i >= 0:
+            circle = pym[TABLE + 3 * k]
+            circle_set_radius(circle, objects[i, st.OBJ_RADIUS])
+            circle_set_offset(circle, objects[i, st.OBJ_X], objects[i, st.OBJ_Y])
+    body = body_new(mass, math.inf)  # a disc that slides, never spins
+    body_set_position(body, x, y)
+    shape_set_body(pym[ROBOT_SHAPE], body)
+    space_add_body(space, pym[STATIC_BODY])
+    space_add_body(space, body)
+    for k in range(pym[SHAPES]):
+        space_add_shape(space, pym[TABLE + 3 * k])
+    space_add_shape(space, pym[ROBOT_SHAPE])
+    for other in (OBSTACLE, OBJECT):
+        handler = int64s_at(space_add_collision_handler(space, ROBOT, other), HANDLER_WORDS)
+        handler[HANDLER_BEGIN], handler[HANDLER_SEPARATE] = pym[ON_BEGIN], pym[ON_SEPARATE]
+        handler[HANDLER_DATA] = pym.ctypes.data
+    pym[TOUCHING], pym[PARTED], pym[BEGUN] = 0, 0, 0
+    pym[SPACE], pym[BODY] = space, body
 
-    `shapes` lists them in the order they are added (obstacles, walls, objects); `touchable`
-    says what each is, by id: (its kind's number in `contact_kinds(patrol)`, object index or
-    -1)."""
 
-    def __init__(self, patrol, objects: int):
+@kernel
+def close_space(pym):
+    """Take the run's space down, if it has one: every shape and body out of it (the
+    shapes are the record's, for the next space), the space and the robot's body freed."""
+    space, body = pym[SPACE], pym[BODY]
+    if space == 0:
+        return
+    for k in range(pym[SHAPES]):
+        space_remove_shape(space, pym[TABLE + 3 * k])
+    space_remove_body(space, pym[STATIC_BODY])
+    space_remove_shape(space, pym[ROBOT_SHAPE])
+    space_remove_body(space, body)
+    space_free(space)
+    body_free(body)
+    pym[SPACE], pym[BODY] = 0, 0
+
+
+class PymunkShapes:
+    """The pymunk shapes of a patrol's spaces, made once per thread: the static world's
+    (obstacles and walls, in the order they are added), a circle for each of a run's
+    objects on the same static body, and the robot's, with the record the compiled run
+    builds its spaces from (`open_space`). One run holds them at a time (`lent`).
+
+    What Chipmunk keeps of a shape between spaces it recomputes when the shape is added
+    (its bounding box, its number in the space), so a shape used again steps as a new one
+    would."""
+
+    def __init__(self, patrol):
         self.body = pymunk.Body(body_type=pymunk.Body.STATIC)
-        self.shapes, self.touchable = [], {}
+        self.shapes, rows = [], []
         kinds = contact_kinds(patrol)
 
         def add(shape, collision_type, kind, index=-1):
             shape.collision_type, shape.friction = collision_type, 0.6
-            self.touchable[id(shape)] = (kinds.index(kind), index)
             self.shapes.append(shape)
+            rows.append((address(shape._shape), kinds.index(kind), index))
 
         for obstacle in patrol.world.obstacles:
             if obstacle.rect is not None:
@@ -384,24 +362,51 @@ class _StaticShapes:
         w, h = patrol.world.size
         for a, b in _wall_ends(w, h):
             add(pymunk.Segment(self.body, a, b, WALL_RADIUS_M), OBSTACLE, "wall")
-        # Placeholders: each run gives them its objects' radii and places.
-        self.objects = []
-        for index in range(objects):
+        # Placeholders: each space gives them its run's objects' radii and places.
+        for index in range(patrol.world.object_count):
             add(pymunk.Circle(self.body, 1.0), OBJECT, "object", index)
-            self.objects.append(self.shapes[-1])
-        self.lent = False
+        # The robot's shape, moved to each space's own body (`open_space`).
+        self.robot_body = pymunk.Body(patrol.robot.mass_kg, math.inf)
+        self.robot = pymunk.Circle(self.robot_body, patrol.robot.radius_m)
+        self.robot.collision_type, self.robot.friction = ROBOT, 0.6
+        self.robot.filter = pymunk.ShapeFilter(categories=_ROBOT_CATEGORY)
+        self.record = np.zeros(TABLE + 3 * len(rows), dtype=np.int64)
+        self.record[LENGTH] = len(self.record)
+        self.record[ROBOT_SHAPE] = address(self.robot._shape)
+        self.record[STATIC_BODY] = address(self.body._body)
+        self.record[ON_BEGIN], self.record[ON_SEPARATE] = _callbacks()
+        self.record[SHAPES] = len(rows)
+        self.record[TABLE:] = np.array(rows, dtype=np.int64).reshape(-1)
+        self.busy = False
 
     @classmethod
-    def lend(cls, patrol, objects: int) -> _StaticShapes:
-        """This thread's shapes of `patrol`'s world, or a set of its own when they are lent."""
-        key = ("pymunk shapes", threading.get_ident(), objects)
+    @contextmanager
+    def lent(cls, patrol):
+        """This thread's shapes of `patrol`'s world for one run (a set of its own when a run
+        of this thread holds them), given back when it ends, even by an exception, with any
+        space it left taken down."""
+        key = ("pymunk shapes", threading.get_ident())
         shapes = patrol._arrays.get(key)
         if shapes is None:
-            shapes = patrol._arrays[key] = cls(patrol, objects)
-        elif shapes.lent:
-            return cls(patrol, objects)
-        shapes.lent = True
-        return shapes
+            shapes = patrol._arrays[key] = cls(patrol)
+        elif shapes.busy:
+            shapes = cls(patrol)
+        shapes.busy = True
+        try:
+            yield shapes.record
+        finally:
+            close_space(shapes.record)
+            shapes.busy = False
+
+
+def _callbacks() -> tuple[int, int]:
+    """The addresses of the collision callbacks (`_began`, `_parted`), made once."""
+    if not _CALLBACK_ADDRESSES:
+        _CALLBACK_ADDRESSES.extend((callback(_began), callback(_parted)))
+    return _CALLBACK_ADDRESSES[0], _CALLBACK_ADDRESSES[1]
+
+
+_CALLBACK_ADDRESSES: list[int] = []
 
 
 def contact_kinds(patrol) -> tuple[str, ...]:
@@ -413,16 +418,16 @@ def contact_kinds(patrol) -> tuple[str, ...]:
 
 
 @kernel
-def register_contacts(contacts, operator, u, at, S, N, log_i, log_f):
-    """Tell the contacts the last steps began: each is counted and logged, and the operator
-    may interrupt for it."""
-    for k in range(contacts[2]):
-        kind, obj = contacts[3 + 2 * k], contacts[4 + 2 * k]
+def register_contacts(pym, operator, u, at, S, N, log_i, log_f):
+    """Tell the contacts the last steps began (the record's): each is counted and logged,
+    and the operator may interrupt for it."""
+    for k in range(pym[BEGUN]):
+        kind, obj = pym[BEGUN_AT + 2 * k], pym[BEGUN_AT + 2 * k + 1]
         N[st.CONTACTS] += 1
         log(S, N, log_i, log_f, E_CONTACT, obj, kind, 0, 0.0)
         if N[st.END] == 0:
             watch(REASON_CONTACT, operator, u, at, S, N, log_i, log_f)
-    contacts[2] = 0
+    pym[BEGUN] = 0
 
 
 def _wall_ends(w: float, h: float):

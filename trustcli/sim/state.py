@@ -7,7 +7,11 @@ object in the object arrays, and the log in two arrays of events (`operator.log`
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+from trustcli.sim.compiled import kernel
 
 # S, float64: the robot [m, m/s], the clock [s], the clear disc [m], the camera's slack [m].
 X, Y, VX, VY, T, STEPPED = 0, 1, 2, 3, 4, 5
@@ -30,15 +34,18 @@ EVENTS, PATH = 7, 8
 REASON, PHRASE, FAILURE = 9, 10, 11
 #: Objects waiting to be approached (`queue`'s length), objects located (`order`'s length).
 NUM_QUEUED, NUM_LOCATED = 12, 13
-#: Why the run stopped short, if it did: it needs pymunk's space (Python builds it and runs
-#: it again), more draws, or more room in the log (`engine`).
+#: Why the run stopped short, if it did: it needs more draws or more room in the log
+#: (Python gives them and runs it again, `engine`), or found no room for its objects.
 NEEDS = 14
 I_SIZE = 15
 
-NEEDS_SPACE, NEEDS_DRAWS, NEEDS_ROOM = 1, 2, 3
+NEEDS_DRAWS, NEEDS_ROOM, NEEDS_PLACES = 1, 2, 3
 
-# Per object (rows of `objects`): (x, y, visibility, radius, dangerous, trace, clutter).
-OBJ_X, OBJ_Y, OBJ_VISIBILITY, OBJ_RADIUS, OBJ_DANGEROUS, OBJ_TRACE, OBJ_CLUTTER = range(7)
+# Per object (rows of `objects`): (x, y, visibility, radius, dangerous, trace, clutter, its
+# appearance's index in the world's).
+(OBJ_X, OBJ_Y, OBJ_VISIBILITY, OBJ_RADIUS, OBJ_DANGEROUS, OBJ_TRACE, OBJ_CLUTTER,
+ OBJ_LOOK) = range(8)  # fmt: skip
+OBJ_COLUMNS = 8
 # Per object (rows of `marks`, int64): what the camera saw (0 unnoticed, 1 unnoticed in range,
 # 2 detected or missed), whether missed, located again on the way (refined), what it was
 # called (-1 not yet, 0 harmless, 1 dangerous), whether located at all.
@@ -46,13 +53,14 @@ SENSING, MISSED, REFINED, SAID, LOCATED = range(5)
 MARKS = 5
 
 
-def fresh(objects: int) -> tuple[np.ndarray, ...]:
+@kernel
+def fresh(objects):
     """New state arrays for a run with `objects` objects: S, N, marks (objects, MARKS),
     sensed (objects, 2): where the robot believes each located object is, order (objects,):
     the objects in the order they were first located, queue (objects,)."""
     s = np.zeros(S_SIZE)
-    s[SLACK] = -np.inf
-    s[SLACK_RUNNING] = np.inf
+    s[SLACK] = -math.inf
+    s[SLACK_RUNNING] = math.inf
     i = np.zeros(I_SIZE, dtype=np.int64)
     i[PARTED_AT] = -1_000_000_000
     marks = np.zeros((objects, MARKS), dtype=np.int64)
