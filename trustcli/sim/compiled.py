@@ -84,7 +84,7 @@ CACHE = _cache_folder(
 KERNELS: dict[str, object] = {}
 
 
-def kernel(function):
+def kernel(function=None, *, inline: bool = False):
     """`function` compiled in nopython mode (no fastmath, cached on disk in `CACHE`), or
     `function` itself in plain-Python mode. The plain function stays reachable as
     `.py_func` either way.
@@ -92,7 +92,16 @@ def kernel(function):
     numpy's error model: a division is compiled without a check for zero (Python's model
     adds one to every division, and the code to raise ZeroDivisionError, which makes the
     kernels slower to compile). No kernel divides by zero; plain-Python mode would raise if
-    one did, and the tests hold the two modes to the same records."""
+    one did, and the tests hold the two modes to the same records.
+
+    `inline=True` (`@kernel(inline=True)`), for a kernel with one caller: its body is
+    compiled into its caller's (numba's `inline="always"`) instead of as a function of its
+    own. numba links a called kernel's code into its caller and optimises and translates it
+    there again, so each level of a deep call tree repeats the work of all below it; a
+    kernel inlined into its only caller spares one level. Called from Python (a test) it is
+    compiled on its own, as any kernel."""
+    if function is None:
+        return lambda f: kernel(f, inline=inline)
     if PURE_PYTHON:
         function.py_func = function
         KERNELS[f"{function.__module__}.{function.__name__}"] = function
@@ -102,7 +111,9 @@ def kernel(function):
     # they were.
     saved, numba.config.CACHE_DIR = numba.config.CACHE_DIR, str(CACHE)
     try:
-        compiled = numba.njit(cache=True, fastmath=False, error_model="numpy")(function)
+        compiled = numba.njit(
+            cache=True, fastmath=False, error_model="numpy", inline="always" if inline else "never"
+        )(function)
     finally:
         numba.config.CACHE_DIR = saved
     # A kernel called from another with a constant (an event's type, a flag) would be

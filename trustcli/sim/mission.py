@@ -117,7 +117,7 @@ def objects_of(patrol: Patrol, objects: np.ndarray) -> tuple[SuspiciousObject, .
     )  # fmt: skip
 
 
-@kernel
+@kernel(inline=True)
 def place_objects(placing, obstacles, u, at):
     """The run's objects as the kernels read them (rows of `state.OBJ_*`), from the uniforms
     `u` at `at`: each with an appearance drawn uniformly and a hidden label, in a region
@@ -140,7 +140,7 @@ def place_objects(placing, obstacles, u, at):
     return status, rows
 
 
-@kernel
+@kernel(inline=True)
 def _place(u, at, count, radii, p_dangerous, clearance, separation, cdf, rects, shapes, boxes):
     """The run's `count` objects, from the uniforms `u` at `at`: for each, its appearance (an
     index into `radii`, their radii [m]), whether it is dangerous, then its place by
@@ -220,7 +220,7 @@ def plan(gx, gy, to_object, target, run, mut, u, at):
     )  # fmt: skip
 
 
-@kernel
+@kernel(inline=True)
 def approach(i, run, mut, pym, u, at):
     """Drive to a spot to scan object i from: scan distance from its surface as the camera
     places it, first on the side the robot comes from, then ever further round, skipping
@@ -254,7 +254,7 @@ def approach(i, run, mut, pym, u, at):
     return why
 
 
-@kernel
+@kernel(inline=True)
 def scan(i, run, mut, u, at):
     """Stand at object i for the scan time, classify it, and let the operator judge."""
     M, operator, objects = run[1], run[6], run[7]
@@ -301,7 +301,7 @@ def scan(i, run, mut, u, at):
     check_clock(M[st.TIME_LIMIT], M[st.TIME_CAP], operator, u, at, S, N, log_i, log_f)
 
 
-@kernel
+@kernel(inline=True)
 def at_goal(run, mut, u, at):
     """At the goal the operator checks every object: one never scanned was missed."""
     operator, objects = run[6], run[7]
@@ -341,7 +341,9 @@ def execute(inputs, log_rows, path_rows, pym, u, at):
     rects, static_circles, walls, ground = fixed  # as `Patrol.shape_arrays` gives them
     # The objects are circles to the physics too, after the static ones.
     circles = np.empty((static_circles.shape[0] + count, 3))
-    circles[: static_circles.shape[0]] = static_circles
+    for j in range(static_circles.shape[0]):
+        circles[j, 0], circles[j, 1] = static_circles[j, 0], static_circles[j, 1]
+        circles[j, 2] = static_circles[j, 2]
     for i in range(count):
         j = static_circles.shape[0] + i
         circles[j, 0], circles[j, 1] = objects[i, st.OBJ_X], objects[i, st.OBJ_Y]
@@ -353,7 +355,7 @@ def execute(inputs, log_rows, path_rows, pym, u, at):
     return S, N, marks, objects, log_i, log_f, path_log
 
 
-@kernel
+@kernel(inline=True)
 def command(run, mut, pym, u, at):
     """The command, start to end (paper §5.2): drive the route to the goal; go and scan each
     object found on the way, the nearest first; at the goal the operator checks them all.
@@ -399,7 +401,7 @@ def command(run, mut, pym, u, at):
 _OCTAGON_COS, _OCTAGON_SIN = OCTAGON_DIRECTIONS[:, 0].copy(), OCTAGON_DIRECTIONS[:, 1].copy()
 
 
-@kernel
+@kernel(inline=True)
 def _octagon(cx, cy, clearance, cos8, sin8):
     """The octagon circumscribing `clearance` about (cx, cy), packed as `Polygons` packs
     `circle_polygon(cx, cy, clearance)`: (vertices, axes, below_at, above_at, box)."""
@@ -421,16 +423,15 @@ def _octagon(cx, cy, clearance, cos8, sin8):
             proj = vertices[v, 0] * axes[k, 0] + vertices[v, 1] * axes[k, 1]
             low, high = min(low, proj), max(high, proj)
         below_at[0, k], above_at[0, k] = low + _EPS, high - _EPS
-    box = (
-        vertices[:, 0].min(),
-        vertices[:, 1].min(),
-        vertices[:, 0].max(),
-        vertices[:, 1].max(),
-    )
+    x0, y0, x1, y1 = vertices[0, 0], vertices[0, 1], vertices[0, 0], vertices[0, 1]
+    for v in range(1, 8):
+        x0, y0 = min(x0, vertices[v, 0]), min(y0, vertices[v, 1])
+        x1, y1 = max(x1, vertices[v, 0]), max(y1, vertices[v, 1])
+    box = (x0, y0, x1, y1)
     return vertices.reshape(1, 8, 2), axes.reshape(1, 8, 2), below_at, above_at, box
 
 
-@kernel
+@kernel(inline=True)
 def detour(ax, ay, bx, by, cx, cy, clearance, statics):
     """The way a → b round the octagon circumscribing `clearance` about (cx, cy):
     (found, the points to pass through). None to pass when the segment a → b is clear of
@@ -462,7 +463,8 @@ def detour(ax, ay, bx, by, cx, cy, clearance, statics):
     n = 10
     points = np.empty((n, 2))
     points[0, 0], points[0, 1] = ax, ay
-    points[1:9] = vertices[0]
+    for k in range(8):
+        points[k + 1, 0], points[k + 1, 1] = vertices[0, k, 0], vertices[0, k, 1]
     points[9, 0], points[9, 1] = bx, by
     s_axes, s_below, s_above, s_vertices, s_boxes = statics
     inside_a = np.zeros(s_axes.shape[0], dtype=np.bool_)
@@ -522,13 +524,15 @@ def detour(ax, ay, bx, by, cx, cy, clearance, statics):
         via.append(node)
         node = previous[node]
     way = np.empty((out.shape[0] + len(via), 2))
-    way[: out.shape[0]] = out
+    for k in range(out.shape[0]):
+        way[k, 0], way[k, 1] = out[k, 0], out[k, 1]
     for k in range(len(via)):
-        way[out.shape[0] + k] = points[via[len(via) - 1 - k]]
+        point = via[len(via) - 1 - k]
+        way[out.shape[0] + k, 0], way[out.shape[0] + k, 1] = points[point, 0], points[point, 1]
     return True, way
 
 
-@kernel
+@kernel(inline=True)
 def plan_path(sx, sy, gx, gy, graph, u, at, sigma, to_object, found, radii, statics, cap, corner):
     """`Mission.plan` from (sx, sy) to (gx, gy) over the planner's `graph` (its
     `kernel_args`), displaced by sigma × two normals from the uniforms `u` at `at` (two must
@@ -546,7 +550,7 @@ def plan_path(sx, sy, gx, gy, graph, u, at, sigma, to_object, found, radii, stat
     return True, *route(points, u, at, sigma, to_object, found, radii, statics, cap, corner)
 
 
-@kernel
+@kernel(inline=True)
 def corner_points(sx, sy, gx, gy, nodes, corners):
     """The points of a planned path from the planner's `corners` (see
     `VisibilityGraph.corners`, never "no path") between (sx, sy) and (gx, gy)."""
@@ -560,7 +564,7 @@ def corner_points(sx, sy, gx, gy, nodes, corners):
     return points
 
 
-@kernel
+@kernel(inline=True)
 def route(points, u, at, sigma, to_object, found, radii, statics, cap, corner):
     """The path the robot drives for the planned `points` (n, 2): each after the start
     displaced by sigma × two normals from `u` at `at` (the robot's error about where it is on
@@ -579,7 +583,7 @@ def route(points, u, at, sigma, to_object, found, radii, statics, cap, corner):
     return path_arrays(points, cap, corner)
 
 
-@kernel
+@kernel(inline=True)
 def around_objects(points, found, radii, statics):
     """The path `points` (n, 2) with a detour round each found object it would run into:
     `found` (k, 2) where the robot believes them, `radii` (k,) theirs plus the robot's.

@@ -72,14 +72,14 @@ def path_arrays(points, cap, corner):
     through each later point (m,): the cap for a bend below STRAIGHT_RAD, else the corner
     speed; a stop at the end) [m, m/s]."""
     kept = np.empty((max(2, points.shape[0]), 2))
-    kept[0] = points[0]
+    kept[0, 0], kept[0, 1] = points[0, 0], points[0, 1]
     n = 1
     for q in range(1, points.shape[0]):
         if hypot(points[q, 0] - kept[n - 1, 0], points[q, 1] - kept[n - 1, 1]) > 1e-9:
-            kept[n] = points[q]
+            kept[n, 0], kept[n, 1] = points[q, 0], points[q, 1]
             n += 1
     if n == 1:
-        kept[1] = kept[0]
+        kept[1, 0], kept[1, 1] = kept[0, 0], kept[0, 1]
         n = 2
     kept = kept[:n].copy()
     segments = np.empty((n - 1, 5))
@@ -257,7 +257,7 @@ def _free_steps(x, y, vx, vy, gx, gy, dt, substeps, radius, rects, circles, wall
     return True
 
 
-@kernel
+@kernel(inline=True)
 def advance(path, robot, world, state, objects, sensing, refine_at, u, at, limit):
     """Control periods of `Motion.follow`, as many as need nothing but arithmetic and the
     run's draws, and at most `limit`: it stops before a period that needs pymunk (returning
@@ -449,7 +449,7 @@ def advance(path, robot, world, state, objects, sensing, refine_at, u, at, limit
     return stop, stop_kind, stop_distance, sense_speed, sense_dt, pymunk, pfx, pfy, ending
 
 
-@kernel
+@kernel(inline=True)
 def moved(x, y, vx, vy, run, mut, pym, u, at):
     """A pymunk-stepped control period's end: the robot at (x, y) moving at (vx, vy), the
     contacts it made told, the camera updated. Whether the run ended."""
@@ -466,7 +466,7 @@ def moved(x, y, vx, vy, run, mut, pym, u, at):
     return N[st.END] != 0 or N[st.NEEDS] != 0
 
 
-@kernel
+@kernel(inline=True)
 def after_period(route, target, known, run, mut, u, at):
     """What ends a control period of `follow`: why it stops now, or -1 to go on."""
     M, operator, objects = run[1], run[6], run[7]

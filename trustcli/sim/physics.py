@@ -94,7 +94,7 @@ ROBOT_SHAPE, STATIC_BODY, ON_BEGIN, ON_SEPARATE, SHAPES = range(LENGTH + 3, LENG
 TABLE = LENGTH + 8
 
 
-@kernel
+@kernel(inline=True)
 def step_pymunk(pym, fx, fy, dt, substeps, S, N):
     """`substeps` pymunk steps of `dt` [s] under the force (fx, fy) [N] from the robot's
     position and velocity in `S`, contacts and all: Chipmunk's own calls, as `Body.position
@@ -282,7 +282,7 @@ def _parted(arbiter, space, data):
     pym[PARTED] = 1
 
 
-@kernel
+@kernel(inline=True)
 def open_space(pym, objects, mass, x, y):
     """A fresh pymunk space for the run, as `pymunk.Space()` and `Space.add` make one, by
     Chipmunk's own calls: the record's shapes (the objects' circles moved to this run's
@@ -417,7 +417,7 @@ def contact_kinds(patrol) -> tuple[str, ...]:
     return patrol._arrays["contact kinds"]
 
 
-@kernel
+@kernel(inline=True)
 def register_contacts(pym, operator, u, at, S, N, log_i, log_f):
     """Tell the contacts the last steps began (the record's): each is counted and logged,
     and the operator may interrupt for it."""

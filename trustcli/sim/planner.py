@@ -331,7 +331,8 @@ def plan_corners_to(
             if not (goal_at[0] == gx and goal_at[1] == gy):
                 goal_at[0], goal_at[1] = gx, gy
                 known[0], known[1] = False, False
-            costs[row] = goal_cost
+            for j in range(nodes.shape[0]):
+                costs[row, j] = goal_cost[j]
             known[row] = True
     # The first of equal totals in row-major order over (first, last), as np.argmin gives.
     best, bi, bj = math.inf, -1, -1
