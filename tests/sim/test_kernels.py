@@ -226,3 +226,27 @@ def test_the_kernel_cache_is_named_for_every_source_of_the_simulator(tmp_path, m
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "user"))
     monkeypatch.setattr(compiled.os, "access", lambda path, mode: False)
     assert compiled._cache_folder(sim) == tmp_path / "user" / "trustcli" / second.name
+
+
+@pytest.mark.skipif(compiled.PURE_PYTHON, reason="nothing is compiled in plain Python")
+def test_plan_and_follow_are_compiled_apart_for_the_signatures_execute_calls(world):
+    """`compile_kernels` compiles `plan` in another process, and `follow` before `execute`,
+    for the signatures `mission.passed_on` gives: `execute` must call them by those very
+    signatures, or it would compile each a second time (the cache then holds two)."""
+    import numba
+
+    from trustcli.sim import motion
+    from trustcli.sim.engine import RunInputs, compile_kernels
+    from trustcli.sim.physics import PymunkShapes
+
+    compile_kernels()
+    b = world.scenario.space.parse_inline("speed=10.0,padding=0.1,scan_time=0.5,scan_distance=1.0")
+    inputs = RunInputs.of(world, b, world.operator("speed-focused"), False)
+    u, at = np.zeros(8), np.zeros(1, dtype=np.int64)
+    with PymunkShapes.lent(world) as pym:
+        passed = mission.passed_on(inputs.arrays, pym, u, at)
+    for name, function in (("plan", mission.plan), ("follow", motion.follow)):
+        machine = function.targetctx.codegen().magic_tuple()
+        cached = [sig for sig, target, _ in function._cache._cache_file._load_index()
+                  if target == machine]  # fmt: skip
+        assert cached == [tuple(numba.typeof(a) for a in passed[name])], name

@@ -80,6 +80,9 @@ CACHE = _cache_folder(
     settings=f"numba {numba.__version__} numpy {np.__version__} python {sys.version}"
 )
 
+#: The LLVM optimisation level the kernels are compiled at (see `kernel`).
+OPT_LEVEL = 1
+
 #: Every kernel, by name (for `warm` and the tests that hold each to its oracle).
 KERNELS: dict[str, object] = {}
 
@@ -128,5 +131,20 @@ def kernel(function=None, *, inline: bool = False):
         )
 
     compiled.get_call_template = get_call_template
+    # LLVM's optimisation passes at level 1 for our kernels (numba's default is 3): the
+    # kernels run as fast (bench's run_ms_run_kernel, measured both ways) and compile in
+    # less time. The level changes no result: without fastmath no pass may reorder or fuse
+    # floating-point operations, and the tests hold compiled runs to plain-Python ones.
+    # The machine-code generator keeps numba's own level.
+    compile_ = compiled.compile
+
+    def compile(sig):
+        saved, numba.config.OPT = numba.config.OPT, type(numba.config.OPT)(OPT_LEVEL)
+        try:
+            return compile_(sig)
+        finally:
+            numba.config.OPT = saved
+
+    compiled.compile = compile
     KERNELS[f"{function.__module__}.{function.__name__}"] = compiled
     return compiled

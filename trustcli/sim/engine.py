@@ -26,8 +26,12 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import os
+import subprocess
+import sys
 from typing import Any
 
+import numba
 import numpy as np
 
 from trustcli.core.behavior import Behavior
@@ -396,10 +400,13 @@ def compile_kernels(note=None) -> bool:
     """Compile the simulator's kernels into their cache (`compiled.CACHE`) unless this
     machine's are there already, saying so first through `note` ("compiling the simulator,
     first run only"). Call it in the parent before workers start: they then load the machine
-    code from the cache instead of each compiling it. Returns whether it compiled."""
-    from trustcli.files.io import shipped
+    code from the cache instead of each compiling it. Returns whether it compiled.
+
+    The two largest kernels below `mission.execute`, `plan` and `follow`, call nothing of
+    each other's: with more than one core, another process compiles `plan` into the cache
+    while this one compiles `follow` (`_compile_apart`), and `execute`, compiled last here,
+    loads `plan` from the cache."""
     from trustcli.sim.compiled import CACHE, PURE_PYTHON
-    from trustcli.sim.world import load_patrol
 
     if PURE_PYTHON:
         return False
@@ -408,15 +415,50 @@ def compile_kernels(note=None) -> bool:
         return False
     if note is not None:
         note("compiling the simulator, first run only")
-    patrol = load_patrol(shipped("scenarios/patrol.yaml"))
-    operator = patrol.operator("speed-focused")
-    for k, (behavior, record_path) in enumerate(_WARM_UP):
-        chosen = patrol.scenario.space.parse_inline(behavior)
-        for run in range(3):
-            simulate_run(patrol, chosen, operator, run_generator(k, run), record_path=record_path)
+    helper = None
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    if (cores or 1) > 1:
+        code = "from trustcli.sim.engine import _compile_apart; _compile_apart('plan')"
+        helper = subprocess.Popen(
+            [sys.executable, "-c", code], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+        )
+    try:
+        patrol = _compile_apart("follow")
+        if helper is not None:
+            helper.wait()  # whatever became of it, what it did not compile is compiled here
+        operator = patrol.operator("speed-focused")
+        for k, (behavior, record_path) in enumerate(_WARM_UP):
+            chosen = patrol.scenario.space.parse_inline(behavior)
+            for run in range(3):
+                simulate_run(
+                    patrol, chosen, operator, run_generator(k, run), record_path=record_path
+                )
+    finally:
+        if helper is not None and helper.poll() is None:
+            helper.kill()
+            helper.wait()
     try:
         stamp.parent.mkdir(parents=True, exist_ok=True)
         stamp.touch()
     except OSError:  # a cache that cannot be written: numba compiles in memory every time
         pass
     return True
+
+
+def _compile_apart(name: str) -> Patrol:
+    """Compile the kernel `name` of `mission.execute` ("plan" or "follow") into the cache,
+    for the signature `execute` calls it by (`mission.passed_on`); returns the shipped
+    patrol it loaded (whose checks compile the planner's kernels)."""
+    from trustcli.files.io import shipped
+    from trustcli.sim import mission, motion
+    from trustcli.sim.world import load_patrol
+
+    patrol = load_patrol(shipped("scenarios/patrol.yaml"))
+    behavior = patrol.scenario.space.parse_inline(_WARM_UP[0][0])
+    inputs = RunInputs.of(patrol, behavior, patrol.operator("speed-focused"), False)
+    draws = Draws(np.random.default_rng(0))
+    with PymunkShapes.lent(patrol) as pym:
+        args = mission.passed_on(inputs.arrays, pym, draws.u, draws.at)[name]
+    kernel = {"plan": mission.plan, "follow": motion.follow}[name]
+    kernel.compile(tuple(numba.typeof(a) for a in args))
+    return patrol

@@ -355,6 +355,26 @@ def execute(inputs, log_rows, path_rows, pym, u, at):
     return S, N, marks, objects, log_i, log_f, path_log
 
 
+def passed_on(inputs: tuple, pym: np.ndarray, u: np.ndarray, at: np.ndarray) -> dict:
+    """The arguments `execute` calls `plan` and `follow` with, for its `inputs`: the run and
+    its state as `execute` makes them (zeros here), so that either can be compiled apart,
+    for the very signature `execute` calls it by, before `execute` is (another process can
+    compile one into the cache meanwhile, `engine.compile_kernels`)."""
+    C, M, fixed, graph, statics, obstacles, operator, placing = inputs
+    rects, static_circles, walls, ground = fixed
+    count = int(placing[4][0])
+    objects = np.zeros((count, st.OBJ_COLUMNS))
+    circles = np.zeros((static_circles.shape[0] + count, 3))
+    run = (C, M, (ground, rects, circles, walls), graph, statics, obstacles, operator, objects)
+    log_i, log_f = np.zeros((1, 4), dtype=np.int64), np.zeros((1, 4))
+    mut = (*st.fresh(count), log_i, log_f, np.zeros((1, 3)))
+    path = (np.zeros((2, 2)), np.zeros((1, 5)), np.zeros(2), np.zeros(1))
+    return {
+        "plan": (0.0, 0.0, False, 0, run, mut, u, at),
+        "follow": (path, False, 0, 0.0, run, mut, pym, u, at),
+    }
+
+
 @kernel(inline=True)
 def command(run, mut, pym, u, at):
     """The command, start to end (paper §5.2): drive the route to the goal; go and scan each
