@@ -403,10 +403,12 @@ def compile_kernels(note=None) -> bool:
     code from the cache instead of each compiling it. Returns whether it compiled.
 
     The two largest kernels below `mission.execute`, `plan` and `follow`, call nothing of
-    each other's: with more than one core, another process compiles `plan` into the cache
-    while this one compiles `follow` (`_compile_apart`), and `execute`, compiled last here,
-    loads `plan` from the cache."""
+    each other's: with more than one core, another process (the helper) compiles the
+    planner's kernels and `plan` into the cache while this one compiles `follow`
+    (`_compile_apart`), and `execute`, compiled last here, loads them from the cache."""
+    from trustcli.files.io import shipped
     from trustcli.sim.compiled import CACHE, PURE_PYTHON
+    from trustcli.sim.world import load_patrol
 
     if PURE_PYTHON:
         return False
@@ -423,9 +425,10 @@ def compile_kernels(note=None) -> bool:
             [sys.executable, "-c", code], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
         )
     try:
-        patrol = _compile_apart("follow")
+        _compile_apart("follow", checked=False)  # the planner's kernels: the helper's
         if helper is not None:
             helper.wait()  # whatever became of it, what it did not compile is compiled here
+        patrol = load_patrol(shipped("scenarios/patrol.yaml"))
         operator = patrol.operator("speed-focused")
         for k, (behavior, record_path) in enumerate(_WARM_UP):
             chosen = patrol.scenario.space.parse_inline(behavior)
@@ -445,15 +448,16 @@ def compile_kernels(note=None) -> bool:
     return True
 
 
-def _compile_apart(name: str) -> Patrol:
+def _compile_apart(name: str, checked: bool = True) -> None:
     """Compile the kernel `name` of `mission.execute` ("plan" or "follow") into the cache,
-    for the signature `execute` calls it by (`mission.passed_on`); returns the shipped
-    patrol it loaded (whose checks compile the planner's kernels)."""
+    for the signature `execute` calls it by (`mission.passed_on`), from the shipped patrol:
+    loaded with its checks, which compile the planner's kernels, unless not `checked` (the
+    other process compiles them meanwhile)."""
     from trustcli.files.io import shipped
     from trustcli.sim import mission, motion
     from trustcli.sim.world import load_patrol
 
-    patrol = load_patrol(shipped("scenarios/patrol.yaml"))
+    patrol = load_patrol(shipped("scenarios/patrol.yaml"), check=checked)
     behavior = patrol.scenario.space.parse_inline(_WARM_UP[0][0])
     inputs = RunInputs.of(patrol, behavior, patrol.operator("speed-focused"), False)
     draws = Draws(np.random.default_rng(0))
@@ -461,4 +465,3 @@ def _compile_apart(name: str) -> Patrol:
         args = mission.passed_on(inputs.arrays, pym, draws.u, draws.at)[name]
     kernel = {"plan": mission.plan, "follow": motion.follow}[name]
     kernel.compile(tuple(numba.typeof(a) for a in args))
-    return patrol

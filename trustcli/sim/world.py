@@ -374,8 +374,11 @@ def _rect(value, where: str, document, loc) -> tuple[float, float, float, float]
     return (x0, y0, x1, y1)
 
 
-def load_patrol(path: str | Path) -> Patrol:
-    """The scenario in `path` with its simulated world; InputError when it cannot be simulated."""
+def load_patrol(path: str | Path, *, check: bool = True) -> Patrol:
+    """The scenario in `path` with its simulated world; InputError when it cannot be simulated.
+    `check=False` leaves out the checks that run the planner (`_check_world`): for a file
+    known to pass them, when their kernels are not to be compiled yet
+    (`engine.compile_kernels`)."""
     document = read_document(path, "scenario")
     spec = document.validate(ScenarioFile)
     scenario = scenario_from(document, spec)
@@ -464,7 +467,8 @@ def load_patrol(path: str | Path) -> Patrol:
         timing=Timing(**spec.simulation.model_dump()),
         operators=operators,
     )
-    _check_world(patrol, document)
+    if check:
+        _check_world(patrol, document)
     return patrol
 
 
