@@ -1,9 +1,10 @@
 """One run of the patrol command: the robot drives, scans and classifies; the operator watches.
 
 A run is assembled from its parts, each in its own module with the kernels that compute it:
-`mission` (what the robot sets out to do: the goal, the objects, detours, scans), `motion`
-(the path and the controller), `perception` (the camera), `operator` (interruptions and the
-log) and `physics` (pymunk near contacts, and the geometry that keeps it away otherwise).
+`mission` (what the robot sets out to do: the goal, detours, scans), `placing` (where the
+objects are), `motion` (the path and the controller), `perception` (the camera), `operator`
+(interruptions and the log) and `physics` (pymunk near contacts, and the geometry that keeps
+it away otherwise; Chipmunk's calls in `chipmunk`).
 docs/simulator.md describes the model.
 
 A run is one call of the compiled `mission.execute`, which places the objects, runs the
@@ -38,13 +39,7 @@ from trustcli.core.behavior import Behavior
 from trustcli.sim import physics
 from trustcli.sim import state as st
 from trustcli.sim.draws import Draws
-from trustcli.sim.mission import (
-    DETOUR_MARGIN_M,
-    SuspiciousObject,
-    execute,
-    objects_of,
-    placing_arrays,
-)
+from trustcli.sim.mission import DETOUR_MARGIN_M, execute
 from trustcli.sim.motion import BRAKE_SHARE
 from trustcli.sim.operator import (
     COMPLETED,
@@ -60,6 +55,7 @@ from trustcli.sim.operator import (
     phrases,
 )
 from trustcli.sim.physics import PymunkShapes, contact_kinds
+from trustcli.sim.placing import SuspiciousObject, objects_of, placing_arrays
 from trustcli.sim.world import REASONS, OperatorModel, Patrol
 
 __all__ = [
@@ -377,6 +373,9 @@ def run_generator(seed: int, run: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(run,)))
 
 
+#: How long `compile_kernels` waits for its helper process before going on without it [s].
+_HELPER_TIMEOUT_S = 600.0
+
 #: Behaviors whose runs reach every kernel a run calls: fast with no padding (contacts,
 #: pymunk), slow and careful (approaches, scans, detours), and one recorded period by period.
 _WARM_UP = (
@@ -426,8 +425,12 @@ def compile_kernels(note=None) -> bool:
         )
     try:
         _compile_apart("follow", checked=False)  # the planner's kernels: the helper's
-        if helper is not None:
-            helper.wait()  # whatever became of it, what it did not compile is compiled here
+        if helper is not None:  # whatever became of it, what it did not compile is done here
+            try:
+                helper.wait(timeout=_HELPER_TIMEOUT_S)
+            except subprocess.TimeoutExpired:  # pragma: no cover - a helper that hangs
+                helper.kill()
+                helper.wait()
         patrol = load_patrol(shipped("scenarios/patrol.yaml"))
         operator = patrol.operator("speed-focused")
         for k, (behavior, record_path) in enumerate(_WARM_UP):
