@@ -10,14 +10,12 @@ robot has found added here.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from trustcli.sim import state as st
 from trustcli.sim.arith import atan2, cos, hypot, normal_pair, sin
 from trustcli.sim.compiled import kernel
-from trustcli.sim.draws import Draws, choose
 from trustcli.sim.motion import (
     ARRIVE_M,
     FOLLOW_ARRIVED,
@@ -47,7 +45,8 @@ from trustcli.sim.operator import (
     watch,
 )
 from trustcli.sim.perception import locate, sense_from
-from trustcli.sim.physics import _point_segment
+from trustcli.sim.physics import BEGUN, PARTED, TOUCHING, _point_segment, close_space
+from trustcli.sim.placing import place_objects
 from trustcli.sim.planner import (
     _BOX,
     _EPS,
@@ -59,8 +58,6 @@ from trustcli.sim.planner import (
     segment_blocks,
 )
 from trustcli.sim.world import (
-    Appearance,
-    Patrol,
     nearer_than_kernel,
     p_false_negative,
     p_false_positive,
@@ -73,101 +70,6 @@ DETOUR_MARGIN_M = 0.15
 APPROACH_TURNS = np.array(
     [sign * k * math.pi / 8 for k in range(9) for sign in ((1,) if k in (0, 8) else (1, -1))]
 )
-#: Tries of the rejection sampling of one object's place, at most.
-_PLACE_TRIES = 10_000
-
-
-@dataclass(frozen=True, slots=True)
-class SuspiciousObject:
-    """One of the run's objects: where it is, what it looks like, what it really is."""
-
-    index: int
-    position: tuple[float, float]
-    appearance: Appearance
-    dangerous: bool
-
-
-def place_objects(patrol: Patrol, draws: Draws) -> tuple[SuspiciousObject, ...]:
-    """The run's objects: each with an appearance drawn uniformly and a hidden label, in a
-    region chosen in proportion to its area, uniformly within it, clear of obstacles and of
-    the others (rejection sampling, by `_place`)."""
-    world = patrol.world
-    if "regions" not in patrol._arrays:
-        rects = np.array([r for _, r in world.regions], dtype=float)
-        areas = (rects[:, 2] - rects[:, 0]) * (rects[:, 3] - rects[:, 1])
-        cdf = np.cumsum(areas) / float(np.cumsum(areas)[-1])
-        radii = np.array([a.radius_m for a in world.appearances])
-        patrol._arrays["regions"] = (rects, cdf, radii)
-    rects, cdf, radii = patrol._arrays["regions"]
-    shapes, boxes = patrol.obstacle_arrays()
-    draws.reserve(64)
-    start = int(draws.at[0])
-    while True:
-        status, kinds, dangerous, placed = _place(
-            draws.u, draws.at, world.object_count, radii, world.p_dangerous, world.clearance_m,
-            world.separation_m, cdf, rects, shapes, boxes,
-        )  # fmt: skip
-        if status != 1:
-            break
-        draws.at[0] = start
-        draws.more()
-        start = int(draws.at[0])
-    if status == 2:  # pragma: no cover - the scenario check guarantees room
-        raise RuntimeError("no room for the objects")
-    return tuple(
-        SuspiciousObject(i, (x, y), world.appearances[k], bool(d))
-        for i, (k, d, (x, y)) in enumerate(zip(kinds.tolist(), dangerous.tolist(), placed.tolist()))
-    )
-
-
-@kernel
-def _place(u, at, count, radii, p_dangerous, clearance, separation, cdf, rects, shapes, boxes):
-    """The run's `count` objects, from the uniforms `u` at `at`: for each, its appearance (an
-    index into `radii`, their radii [m]), whether it is dangerous, then its place by
-    rejection sampling, three uniforms a try: a region by `cdf` (the regions' cumulative
-    share of the area), a point uniformly in it, kept when it is clearance plus its radius
-    clear of every obstacle and `separation` from every one placed before [m]. Returns
-    (status, appearances, dangerous, places): status 0 placed; 1 the draws ran out (none
-    used: call again with more); 2 _PLACE_TRIES tries found no room."""
-    kinds = np.zeros(count, dtype=np.int64)
-    dangerous = np.zeros(count, dtype=np.bool_)
-    placed = np.zeros((count, 2))
-    k = at[0]
-    for index in range(count):
-        if k + 2 > u.shape[0]:
-            return 1, kinds, dangerous, placed
-        kinds[index] = choose(u[k], radii.shape[0])
-        dangerous[index] = u[k + 1] < p_dangerous
-        k += 2
-        margin = clearance + radii[kinds[index]]
-        done = False
-        for _ in range(_PLACE_TRIES):
-            if k + 3 > u.shape[0]:
-                return 1, kinds, dangerous, placed
-            r = 0
-            while r < cdf.shape[0] - 1 and cdf[r] <= u[k]:
-                r += 1
-            x0, y0, x1, y1 = rects[r, 0], rects[r, 1], rects[r, 2], rects[r, 3]
-            x = x0 + (x1 - x0) * u[k + 1]
-            y = y0 + (y1 - y0) * u[k + 2]
-            k += 3
-            if nearer_than_kernel(x, y, margin, False, shapes, boxes):
-                continue
-            clear = True
-            for j in range(index):
-                if hypot(x - placed[j, 0], y - placed[j, 1]) < separation:
-                    clear = False
-                    break
-            if clear:
-                placed[index, 0], placed[index, 1] = x, y
-                done = True
-                break
-        if not done:
-            return 2, kinds, dangerous, placed
-    at[0] = k
-    return 0, kinds, dangerous, placed
-
-
 @kernel
 def plan(gx, gy, to_object, target, run, mut, u, at):
     """A path from where the robot is to (gx, gy): to the route's end, or `to_object`; round
@@ -200,7 +102,7 @@ def plan(gx, gy, to_object, target, run, mut, u, at):
     )  # fmt: skip
 
 
-@kernel
+@kernel(inline=True)
 def approach(i, run, mut, pym, u, at):
     """Drive to a spot to scan object i from: scan distance from its surface as the camera
     places it, first on the side the robot comes from, then ever further round, skipping
@@ -234,7 +136,7 @@ def approach(i, run, mut, pym, u, at):
     return why
 
 
-@kernel
+@kernel(inline=True)
 def scan(i, run, mut, u, at):
     """Stand at object i for the scan time, classify it, and let the operator judge."""
     M, operator, objects = run[1], run[6], run[7]
@@ -281,7 +183,7 @@ def scan(i, run, mut, u, at):
     check_clock(M[st.TIME_LIMIT], M[st.TIME_CAP], operator, u, at, S, N, log_i, log_f)
 
 
-@kernel
+@kernel(inline=True)
 def at_goal(run, mut, u, at):
     """At the goal the operator checks every object: one never scanned was missed."""
     operator, objects = run[6], run[7]
@@ -301,7 +203,62 @@ def at_goal(run, mut, u, at):
 
 
 @kernel
-def execute(run, mut, pym, u, at):
+def execute(inputs, log_rows, path_rows, pym, u, at):
+    """The run, start to end, from what Python made for it (`engine.RunInputs`): its objects
+    placed (`place_objects`), its state made (`state.fresh`, a log of `log_rows` events and
+    a path of `path_rows` points), the command (`command`), and any pymunk space it built
+    taken down. Returns (S, N, marks, objects, log_i, log_f, path_log); `N[NEEDS]` says
+    when it stopped short."""
+    C, M, fixed, graph, statics, obstacles, operator, placing = inputs
+    # Nothing touches a robot that has no space yet (the last run's space left its counts).
+    pym[TOUCHING], pym[PARTED], pym[BEGUN] = 0, 0, 0
+    status, objects = place_objects(placing, obstacles, u, at)
+    count = objects.shape[0]
+    S, N, marks, sensed, order, queue = st.fresh(count)
+    log_i, log_f = np.zeros((log_rows, 4), dtype=np.int64), np.zeros((log_rows, 4))
+    path_log = np.zeros((path_rows, 3))
+    if status != 0:
+        N[st.NEEDS] = st.NEEDS_DRAWS if status == 1 else st.NEEDS_PLACES
+        return S, N, marks, objects, log_i, log_f, path_log
+    rects, static_circles, walls, ground = fixed  # as `Patrol.shape_arrays` gives them
+    # The objects are circles to the physics too, after the static ones.
+    circles = np.empty((static_circles.shape[0] + count, 3))
+    for j in range(static_circles.shape[0]):
+        circles[j, 0], circles[j, 1] = static_circles[j, 0], static_circles[j, 1]
+        circles[j, 2] = static_circles[j, 2]
+    for i in range(count):
+        j = static_circles.shape[0] + i
+        circles[j, 0], circles[j, 1] = objects[i, st.OBJ_X], objects[i, st.OBJ_Y]
+        circles[j, 2] = objects[i, st.OBJ_RADIUS]
+    run = (C, M, (ground, rects, circles, walls), graph, statics, obstacles, operator, objects)
+    mut = (S, N, marks, sensed, order, queue, log_i, log_f, path_log)
+    command(run, mut, pym, u, at)
+    close_space(pym)
+    return S, N, marks, objects, log_i, log_f, path_log
+
+
+def passed_on(inputs: tuple, pym: np.ndarray, u: np.ndarray, at: np.ndarray) -> dict:
+    """The arguments `execute` calls `plan` and `follow` with, for its `inputs`: the run and
+    its state as `execute` makes them (zeros here), so that either can be compiled apart,
+    for the very signature `execute` calls it by, before `execute` is (another process can
+    compile one into the cache meanwhile, `engine.compile_kernels`)."""
+    C, M, fixed, graph, statics, obstacles, operator, placing = inputs
+    rects, static_circles, walls, ground = fixed
+    count = int(placing[4][0])
+    objects = np.zeros((count, st.OBJ_COLUMNS))
+    circles = np.zeros((static_circles.shape[0] + count, 3))
+    run = (C, M, (ground, rects, circles, walls), graph, statics, obstacles, operator, objects)
+    log_i, log_f = np.zeros((1, 4), dtype=np.int64), np.zeros((1, 4))
+    mut = (*st.fresh(count), log_i, log_f, np.zeros((1, 3)))
+    path = (np.zeros((2, 2)), np.zeros((1, 5)), np.zeros(2), np.zeros(1))
+    return {
+        "plan": (0.0, 0.0, False, 0, run, mut, u, at),
+        "follow": (path, False, 0, 0.0, run, mut, pym, u, at),
+    }
+
+
+@kernel(inline=True)
+def command(run, mut, pym, u, at):
     """The command, start to end (paper §5.2): drive the route to the goal; go and scan each
     object found on the way, the nearest first; at the goal the operator checks them all.
     Stops short when the run needs what only Python can give (`state.NEEDS`)."""
@@ -346,7 +303,7 @@ def execute(run, mut, pym, u, at):
 _OCTAGON_COS, _OCTAGON_SIN = OCTAGON_DIRECTIONS[:, 0].copy(), OCTAGON_DIRECTIONS[:, 1].copy()
 
 
-@kernel
+@kernel(inline=True)
 def _octagon(cx, cy, clearance, cos8, sin8):
     """The octagon circumscribing `clearance` about (cx, cy), packed as `Polygons` packs
     `circle_polygon(cx, cy, clearance)`: (vertices, axes, below_at, above_at, box)."""
@@ -368,16 +325,15 @@ def _octagon(cx, cy, clearance, cos8, sin8):
             proj = vertices[v, 0] * axes[k, 0] + vertices[v, 1] * axes[k, 1]
             low, high = min(low, proj), max(high, proj)
         below_at[0, k], above_at[0, k] = low + _EPS, high - _EPS
-    box = (
-        vertices[:, 0].min(),
-        vertices[:, 1].min(),
-        vertices[:, 0].max(),
-        vertices[:, 1].max(),
-    )
+    x0, y0, x1, y1 = vertices[0, 0], vertices[0, 1], vertices[0, 0], vertices[0, 1]
+    for v in range(1, 8):
+        x0, y0 = min(x0, vertices[v, 0]), min(y0, vertices[v, 1])
+        x1, y1 = max(x1, vertices[v, 0]), max(y1, vertices[v, 1])
+    box = (x0, y0, x1, y1)
     return vertices.reshape(1, 8, 2), axes.reshape(1, 8, 2), below_at, above_at, box
 
 
-@kernel
+@kernel(inline=True)
 def detour(ax, ay, bx, by, cx, cy, clearance, statics):
     """The way a → b round the octagon circumscribing `clearance` about (cx, cy):
     (found, the points to pass through). None to pass when the segment a → b is clear of
@@ -409,7 +365,8 @@ def detour(ax, ay, bx, by, cx, cy, clearance, statics):
     n = 10
     points = np.empty((n, 2))
     points[0, 0], points[0, 1] = ax, ay
-    points[1:9] = vertices[0]
+    for k in range(8):
+        points[k + 1, 0], points[k + 1, 1] = vertices[0, k, 0], vertices[0, k, 1]
     points[9, 0], points[9, 1] = bx, by
     s_axes, s_below, s_above, s_vertices, s_boxes = statics
     inside_a = np.zeros(s_axes.shape[0], dtype=np.bool_)
@@ -469,13 +426,15 @@ def detour(ax, ay, bx, by, cx, cy, clearance, statics):
         via.append(node)
         node = previous[node]
     way = np.empty((out.shape[0] + len(via), 2))
-    way[: out.shape[0]] = out
+    for k in range(out.shape[0]):
+        way[k, 0], way[k, 1] = out[k, 0], out[k, 1]
     for k in range(len(via)):
-        way[out.shape[0] + k] = points[via[len(via) - 1 - k]]
+        point = via[len(via) - 1 - k]
+        way[out.shape[0] + k, 0], way[out.shape[0] + k, 1] = points[point, 0], points[point, 1]
     return True, way
 
 
-@kernel
+@kernel(inline=True)
 def plan_path(sx, sy, gx, gy, graph, u, at, sigma, to_object, found, radii, statics, cap, corner):
     """`Mission.plan` from (sx, sy) to (gx, gy) over the planner's `graph` (its
     `kernel_args`), displaced by sigma × two normals from the uniforms `u` at `at` (two must
@@ -493,7 +452,7 @@ def plan_path(sx, sy, gx, gy, graph, u, at, sigma, to_object, found, radii, stat
     return True, *route(points, u, at, sigma, to_object, found, radii, statics, cap, corner)
 
 
-@kernel
+@kernel(inline=True)
 def corner_points(sx, sy, gx, gy, nodes, corners):
     """The points of a planned path from the planner's `corners` (see
     `VisibilityGraph.corners`, never "no path") between (sx, sy) and (gx, gy)."""
@@ -507,7 +466,7 @@ def corner_points(sx, sy, gx, gy, nodes, corners):
     return points
 
 
-@kernel
+@kernel(inline=True)
 def route(points, u, at, sigma, to_object, found, radii, statics, cap, corner):
     """The path the robot drives for the planned `points` (n, 2): each after the start
     displaced by sigma × two normals from `u` at `at` (the robot's error about where it is on
@@ -526,7 +485,7 @@ def route(points, u, at, sigma, to_object, found, radii, statics, cap, corner):
     return path_arrays(points, cap, corner)
 
 
-@kernel
+@kernel(inline=True)
 def around_objects(points, found, radii, statics):
     """The path `points` (n, 2) with a detour round each found object it would run into:
     `found` (k, 2) where the robot believes them, `radii` (k,) theirs plus the robot's.

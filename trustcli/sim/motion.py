@@ -27,10 +27,14 @@ from trustcli.sim.operator import check_clock, fail
 from trustcli.sim.perception import camera, locate, seen, sense_from
 from trustcli.sim.physics import (
     _DISC_SLACK,
+    BEGUN,
     FREE_MARGIN_M,
     FREE_QUERY_M,
+    SPACE,
+    TOUCHING,
     clear_disc,
     nearest_distance,
+    open_space,
     register_contacts,
     step_pymunk,
     sweep,
@@ -68,14 +72,14 @@ def path_arrays(points, cap, corner):
     through each later point (m,): the cap for a bend below STRAIGHT_RAD, else the corner
     speed; a stop at the end) [m, m/s]."""
     kept = np.empty((max(2, points.shape[0]), 2))
-    kept[0] = points[0]
+    kept[0, 0], kept[0, 1] = points[0, 0], points[0, 1]
     n = 1
     for q in range(1, points.shape[0]):
         if hypot(points[q, 0] - kept[n - 1, 0], points[q, 1] - kept[n - 1, 1]) > 1e-9:
-            kept[n] = points[q]
+            kept[n, 0], kept[n, 1] = points[q, 0], points[q, 1]
             n += 1
     if n == 1:
-        kept[1] = kept[0]
+        kept[1, 0], kept[1, 1] = kept[0, 0], kept[0, 1]
         n = 2
     kept = kept[:n].copy()
     segments = np.empty((n - 1, 5))
@@ -253,7 +257,7 @@ def _free_steps(x, y, vx, vy, gx, gy, dt, substeps, radius, rects, circles, wall
     return True
 
 
-@kernel
+@kernel(inline=True)
 def advance(path, robot, world, state, objects, sensing, refine_at, u, at, limit):
     """Control periods of `Motion.follow`, as many as need nothing but arithmetic and the
     run's draws, and at most `limit`: it stops before a period that needs pymunk (returning
@@ -445,25 +449,24 @@ def advance(path, robot, world, state, objects, sensing, refine_at, u, at, limit
     return stop, stop_kind, stop_distance, sense_speed, sense_dt, pymunk, pfx, pfy, ending
 
 
-@kernel
+@kernel(inline=True)
 def moved(x, y, vx, vy, run, mut, pym, u, at):
     """A pymunk-stepped control period's end: the robot at (x, y) moving at (vx, vy), the
     contacts it made told, the camera updated. Whether the run ended."""
     M, operator = run[1], run[6]
     S, N, log_i, log_f = mut[0], mut[1], mut[6], mut[7]
-    contacts = pym[2]
     S[st.X], S[st.Y], S[st.VX], S[st.VY] = x, y, vx, vy
     S[st.T] += M[st.CONTROL]
     S[st.STEPPED] += M[st.CONTROL]
-    if contacts[2] > 0:
-        register_contacts(contacts, operator, u, at, S, N, log_i, log_f)
+    if pym[BEGUN] > 0:
+        register_contacts(pym, operator, u, at, S, N, log_i, log_f)
         if N[st.END] != 0:
             return True
     sense_from(0, x, y, hypot(vx, vy), M[st.CONTROL], run, mut, u, at)
     return N[st.END] != 0 or N[st.NEEDS] != 0
 
 
-@kernel
+@kernel(inline=True)
 def after_period(route, target, known, run, mut, u, at):
     """What ends a control period of `follow`: why it stops now, or -1 to go on."""
     M, operator, objects = run[1], run[6], run[7]
@@ -501,7 +504,6 @@ def follow(path, route, target, tolerance, run, mut, pym, u, at):
     object found, so the rest of the way is planned again)."""
     C, M, world, objects = run[0], run[1], run[2], run[7]
     S, N, marks = mut[0], mut[1], mut[2]
-    handles, view, contacts = pym
     points, segments, cumulative, end_speeds = path
     known = N[st.NUM_LOCATED]
     # The run's constants, with this path's tolerance, end and length.
@@ -518,7 +520,7 @@ def follow(path, route, target, tolerance, run, mut, pym, u, at):
     state = np.empty(18)
     last_t, last_s, segment = S[st.T], -math.inf, 0
     while True:
-        drift_ok = not (contacts[0] != 0 or N[st.STEPS] - N[st.PARTED_AT] <= M[st.PERSISTENCE])
+        drift_ok = not (pym[TOUCHING] != 0 or N[st.STEPS] - N[st.PARTED_AT] <= M[st.PERSISTENCE])
         state[0], state[1], state[2], state[3] = S[st.X], S[st.Y], S[st.VX], S[st.VY]
         state[4], state[5], state[6], state[7] = S[st.T], S[st.STEPPED], last_t, last_s
         state[8] = segment
@@ -555,11 +557,10 @@ def follow(path, route, target, tolerance, run, mut, pym, u, at):
                 return FOLLOW_ENDED
         elif pymunk:
             # The period needs pymunk (the robot is near something or touching it): the
-            # force is the kernel's, the steps pymunk's.
-            if handles[0] == 0:
-                N[st.NEEDS] = st.NEEDS_SPACE
-                return FOLLOW_ENDED
-            x, y, vx, vy = step_pymunk(handles, view, contacts, fx, fy, dt, substeps, S, N)
+            # force is the kernel's, the steps pymunk's, in a space built when first needed.
+            if pym[SPACE] == 0:
+                open_space(pym, objects, C[1], M[st.START_X], M[st.START_Y])
+            x, y, vx, vy = step_pymunk(pym, fx, fy, dt, substeps, S, N)
             if moved(x, y, vx, vy, run, mut, pym, u, at):
                 return FOLLOW_ENDED
         elif ending != CHECK:

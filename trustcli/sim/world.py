@@ -18,8 +18,8 @@ from trustcli.core.behavior import Behavior
 from trustcli.core.scenario import Scenario
 from trustcli.core.trust import REASONS
 from trustcli.errors import InputError
-from trustcli.files.io import read_document
 from trustcli.files.load import scenario_from
+from trustcli.files.read import read_document
 from trustcli.files.schemas import ScenarioFile
 from trustcli.sim.arith import exp, hypot
 from trustcli.sim.compiled import kernel
@@ -372,8 +372,11 @@ def _rect(value, where: str, document, loc) -> tuple[float, float, float, float]
     return (x0, y0, x1, y1)
 
 
-def load_patrol(path: str | Path) -> Patrol:
-    """The scenario in `path` with its simulated world; InputError when it cannot be simulated."""
+def load_patrol(path: str | Path, *, check: bool = True) -> Patrol:
+    """The scenario in `path` with its simulated world; InputError when it cannot be simulated.
+    `check=False` leaves out the checks that run the planner (`_check_world`): for a file
+    known to pass them, when their kernels are not to be compiled yet
+    (`engine.compile_kernels`)."""
     document = read_document(path, "scenario")
     spec = document.validate(ScenarioFile)
     scenario = scenario_from(document, spec)
@@ -462,7 +465,8 @@ def load_patrol(path: str | Path) -> Patrol:
         timing=Timing(**spec.simulation.model_dump()),
         operators=operators,
     )
-    _check_world(patrol, document)
+    if check:
+        _check_world(patrol, document)
     return patrol
 
 
