@@ -97,26 +97,33 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # what a type checker and an editor see: the same names, eagerly
-    from trustcli.core.agent import (
+    from trustcli.core import (
+        SELECTORS,
         Adaptation,
-        Observation,
-        SessionSettings,
-        Step,
-        TrustGuidedAgent,
-        adapt,
-    )
-    from trustcli.core.behavior import Behavior, BehaviorSpace, ModifiableComponent, relationship
-    from trustcli.core.cases import Case, CaseBase, EvaluatedPair, Retrieval
-    from trustcli.core.explanation import SELECTORS, Explanation, find_explanation
-    from trustcli.core.feedback import (
+        Behavior,
+        BehaviorSpace,
+        Case,
+        CaseBase,
+        Command,
+        EvaluatedPair,
+        Explanation,
         FeedbackBase,
         FeedbackCategory,
         FeedbackRelationship,
         FeedbackVocabulary,
-        learn_feedback,
+        InverseTrust,
+        ModifiableComponent,
+        Observation,
+        Retrieval,
+        Scenario,
+        SessionSettings,
+        Step,
+        TrustGuidedAgent,
+        adapt,
+        find_explanation,
+        relationship,
     )
-    from trustcli.core.scenario import Scenario
-    from trustcli.core.trust import Command, InverseTrust
+    from trustcli.core.feedback import learn_feedback
     from trustcli.evaluation.experiment import load_experiment
     from trustcli.evaluation.run import run_experiment
     from trustcli.files import write_document
