@@ -214,7 +214,7 @@ def test_the_kernel_cache_is_named_for_every_source_of_the_simulator(tmp_path, m
     """numba checks a cached kernel against its own file only, though its machine code holds
     the kernels it calls from other modules: the cache folder is named for all the sources,
     so an edit of any module starts a fresh one; without a writable package folder it is the
-    user's cache folder."""
+    user's cache folder, then a temporary one, then none."""
     sim = tmp_path / "sim"
     sim.mkdir()
     (sim / "a.py").write_text("x = 1\n")
@@ -226,8 +226,17 @@ def test_the_kernel_cache_is_named_for_every_source_of_the_simulator(tmp_path, m
     second = compiled._cache_folder(sim)
     assert second != first
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "user"))
-    monkeypatch.setattr(compiled.os, "access", lambda path, mode: False)
+    writable = compiled._writable
+    refused: set = {sim / "__pycache__" / second.name}
+    monkeypatch.setattr(compiled, "_writable", lambda f: f not in refused and writable(f))
     assert compiled._cache_folder(sim) == tmp_path / "user" / "trustcli" / second.name
+    # Neither the package's folder nor the user's (a shared install, HOME read-only): a
+    # folder of the user's own in the temporary folder; and with none at all, no cache.
+    refused.add(tmp_path / "user" / "trustcli" / second.name)
+    third = compiled._cache_folder(sim)
+    assert third.parent.parent == Path(compiled.tempfile.gettempdir()) and third.name == second.name
+    monkeypatch.setattr(compiled, "_writable", lambda f: False)
+    assert compiled._cache_folder(sim) is None
 
 
 @pytest.mark.skipif(compiled.PURE_PYTHON, reason="nothing is compiled in plain Python")
@@ -252,3 +261,36 @@ def test_plan_and_follow_are_compiled_apart_for_the_signatures_execute_calls(wor
         cached = [sig for sig, target, _ in function._cache._cache_file._load_index()
                   if target == machine]  # fmt: skip
         assert cached == [tuple(numba.typeof(a) for a in passed[name])], name
+
+
+def test_a_damaged_kernel_cache_is_removed_and_compiled_again(tmp_path, monkeypatch):
+    """numba's own loading of a cache entry emptied, truncated or with flipped bytes fails
+    with EOFError or UnpicklingError (seen by hand: `trust simulate` then repaired each and
+    gave the same records); compile_kernels tries the cache with one short run and, when it
+    fails, empties the folder, says so in one line, and compiles afresh."""
+    from trustcli.sim import engine
+
+    cache = tmp_path / "numba-cache"
+    cache.mkdir()
+    (cache / f"compiled-{engine._machine()}").touch()
+    (cache / "mission.execute-1.py311.nbi").write_bytes(b"")
+    monkeypatch.setattr(compiled, "CACHE", cache)
+    monkeypatch.setattr(compiled, "PURE_PYTHON", False)
+    tried = []
+
+    def warm_up(runs):
+        tried.append(runs)
+        if len(tried) == 1:
+            raise EOFError("Ran out of input")
+
+    monkeypatch.setattr(engine, "_warm_up", warm_up)
+    monkeypatch.setattr(engine, "_compile_apart", lambda name, checked=True: None)
+    monkeypatch.setattr(engine.os, "sched_getaffinity", lambda pid: {0}, raising=False)
+    notes = []
+    assert engine.compile_kernels(note=notes.append) is True
+    assert notes == [
+        "the simulator's compiled cache could not be read (EOFError): removed, compiling it"
+        f" again ({cache})"
+    ]
+    assert tried == [1, 3] and not (cache / "mission.execute-1.py311.nbi").exists()
+    assert (cache / f"compiled-{engine._machine()}").exists()  # compiled, stamped again

@@ -167,7 +167,7 @@ def callback(function):
     # numba takes the cache folder when it compiles a cfunc, which it does at once.
     saved, numba.config.CACHE_DIR = numba.config.CACHE_DIR, str(CACHE)
     try:
-        made = numba.cfunc(signature, cache=True)(function)
+        made = numba.cfunc(signature, cache=CACHE is not None)(function)
     finally:
         numba.config.CACHE_DIR = saved
     _CALLBACKS.append(made)

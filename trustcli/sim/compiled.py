@@ -20,6 +20,7 @@ from __future__ import annotations
 import hashlib
 import os
 import sys
+import tempfile
 from pathlib import Path
 
 import numba
@@ -32,7 +33,7 @@ PURE_PYTHON = bool(os.environ.get("TRUST_PURE_PYTHON"))
 _STALE_CACHE_S = 7 * 24 * 3600
 
 
-def _cache_folder(here: Path | None = None, settings: str = "") -> Path:
+def _cache_folder(here: Path | None = None, settings: str = "") -> Path | None:
     """Where numba keeps the compiled kernels: a folder named for the sources of every
     module in `trustcli.sim` and for `settings` (numba's, numpy's and Python's versions).
 
@@ -40,26 +41,40 @@ def _cache_folder(here: Path | None = None, settings: str = "") -> Path:
     holds the kernels it calls from other modules: after an edit of one module another's
     cache would run the old code (or fail). Keyed by all the sources, an edit anywhere
     starts a fresh cache. In the package's `__pycache__` when that can be written, else in
-    the user's cache folder (`NUMBA_CACHE_DIR`, or XDG_CACHE_HOME, or ~/.cache). Sibling
-    folders untouched for a week are removed.
+    the user's cache folder (`NUMBA_CACHE_DIR`, or XDG_CACHE_HOME, or ~/.cache), else in a
+    folder of the user's own in the system's temporary folder; None when none can be
+    written (the kernels are then compiled in memory, in every process). Sibling folders
+    untouched for a week are removed.
     """
     here = Path(__file__).resolve().parent if here is None else here
     digest = hashlib.sha256(settings.encode())
     for source in sorted(here.glob("*.py")):
         digest.update(source.name.encode() + b"\0" + source.read_bytes())
     name = f"numba-{digest.hexdigest()[:16]}"
-    in_tree = here / "__pycache__"
+    user = os.environ.get("NUMBA_CACHE_DIR") or os.environ.get("XDG_CACHE_HOME")
+    uid = os.getuid() if hasattr(os, "getuid") else "user"
+    candidates = [
+        here / "__pycache__" / name,
+        (Path(user) if user else Path.home() / ".cache") / "trustcli" / name,
+        # A shared install with HOME not writable: a folder of this user's own in /tmp.
+        Path(tempfile.gettempdir()) / f"trustcli-{uid}" / name,
+    ]
+    for folder in candidates:
+        if _writable(folder):
+            _prune(folder)
+            return folder
+    return None
+
+
+def _writable(folder: Path) -> bool:
+    """Whether `folder` exists or can be made, and takes a new file (asked of the file
+    system: permission bits do not tell about read-only mounts or what root may do)."""
     try:
-        in_tree.mkdir(exist_ok=True)
-        folder = in_tree / name if os.access(in_tree, os.W_OK) else None
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".probe-"):
+            return True
     except OSError:
-        folder = None
-    if folder is None:
-        user = os.environ.get("NUMBA_CACHE_DIR") or os.environ.get("XDG_CACHE_HOME")
-        root = Path(user) if user else Path.home() / ".cache"
-        folder = root / "trustcli" / name
-    _prune(folder)
-    return folder
+        return False
 
 
 def _prune(folder: Path) -> None:
@@ -115,7 +130,10 @@ def kernel(function=None, *, inline: bool = False):
     saved, numba.config.CACHE_DIR = numba.config.CACHE_DIR, str(CACHE)
     try:
         compiled = numba.njit(
-            cache=True, fastmath=False, error_model="numpy", inline="always" if inline else "never"
+            cache=CACHE is not None,  # no folder takes a file: compiled in memory each time
+            fastmath=False,
+            error_model="numpy",
+            inline="always" if inline else "never",
         )(function)
     finally:
         numba.config.CACHE_DIR = saved

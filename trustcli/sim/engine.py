@@ -30,6 +30,7 @@ import hashlib
 import os
 import subprocess
 import sys
+from pathlib import Path
 from typing import Any
 
 import numba
@@ -374,17 +375,28 @@ def compile_kernels(note=None) -> bool:
     each other's: with more than one core, another process (the helper) compiles the
     planner's kernels and `plan` into the cache while this one compiles `follow`
     (`_compile_apart`), and `execute`, compiled last here, loads them from the cache."""
-    from trustcli.files.shipped_files import shipped
     from trustcli.sim.compiled import CACHE, PURE_PYTHON
-    from trustcli.sim.world import load_patrol
 
     if PURE_PYTHON:
         return False
-    stamp = CACHE / f"compiled-{_machine()}"
-    if stamp.exists():
-        return False
-    if note is not None:
-        note("compiling the simulator, first run only")
+    if CACHE is None:
+        if note is not None:
+            note("compiling the simulator (no folder takes its cache: every run compiles)")
+    else:
+        stamp = CACHE / f"compiled-{_machine()}"
+        if stamp.exists():
+            try:  # one short run loads every kernel from the cache
+                _warm_up(runs=1)
+                return False
+            except Exception as error:  # a damaged cache: numba's own unpickling errors
+                _discard(CACHE)
+                if note is not None:
+                    note(
+                        "the simulator's compiled cache could not be read"
+                        f" ({type(error).__name__}): removed, compiling it again ({CACHE})"
+                    )
+        elif note is not None:
+            note("compiling the simulator, first run only")
     helper = None
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     if (cores or 1) > 1:
@@ -400,24 +412,39 @@ def compile_kernels(note=None) -> bool:
             except subprocess.TimeoutExpired:  # pragma: no cover - a helper that hangs
                 helper.kill()
                 helper.wait()
-        patrol = load_patrol(shipped("scenarios/patrol.yaml"))
-        operator = patrol.operator("speed-focused")
-        for k, (behavior, record_path) in enumerate(_WARM_UP):
-            chosen = patrol.scenario.space.parse_inline(behavior)
-            for run in range(3):
-                simulate_run(
-                    patrol, chosen, operator, run_generator(k, run), record_path=record_path
-                )
+        _warm_up(runs=3)
     finally:
         if helper is not None and helper.poll() is None:
             helper.kill()
             helper.wait()
-    try:
-        stamp.parent.mkdir(parents=True, exist_ok=True)
-        stamp.touch()
-    except OSError:  # a cache that cannot be written: numba compiles in memory every time
-        pass
+    if CACHE is not None:
+        try:
+            CACHE.mkdir(parents=True, exist_ok=True)
+            (CACHE / f"compiled-{_machine()}").touch()
+        except OSError:  # a cache that cannot be written: numba compiles in memory every time
+            pass
     return True
+
+
+def _warm_up(runs: int) -> None:
+    """`runs` runs of each of the warm-up behaviors (`_WARM_UP`), which call every kernel."""
+    from trustcli.files.shipped_files import shipped
+    from trustcli.sim.world import load_patrol
+
+    patrol = load_patrol(shipped("scenarios/patrol.yaml"))
+    operator = patrol.operator("speed-focused")
+    for k, (behavior, record_path) in enumerate(_WARM_UP):
+        chosen = patrol.scenario.space.parse_inline(behavior)
+        for run in range(runs):
+            simulate_run(patrol, chosen, operator, run_generator(k, run), record_path=record_path)
+
+
+def _discard(folder: Path) -> None:
+    """Empty the kernels' cache folder (numba then compiles and writes each kernel anew)."""
+    import shutil
+
+    shutil.rmtree(folder, ignore_errors=True)
+    folder.mkdir(parents=True, exist_ok=True)
 
 
 def _compile_apart(name: str, checked: bool = True) -> None:
