@@ -24,11 +24,16 @@ The variables run together, in one case, and with `TRUST_PURE_PYTHON=1` in anoth
 one of them changes, the combined run changes too. When the combined run differs, each
 variable is then run alone, and the message names the ones whose run differs too (a
 difference in the combined case alone points at numba's generic target, whose kernels are
-compiled only there). `NUMBA_CPU_NAME=generic` runs only in the combined case: its kernels are
-a numba cache entry of their own, compiled by the first run that needs them (about as long
-as this CPU's, on one core; a few seconds to load afterwards), and two cases needing them at
-once under pytest-xdist would both compile. The reference is run once per test run, by
-whichever worker asks first (`tests.conftest.once`).
+compiled only there).
+
+The generic target's kernels are compiled by the first run that needs them (on a fresh clone
+about as long as this CPU's, on one core; a few seconds to load afterwards). That run uses a
+byte-for-byte copy of trustcli's sources kept in pytest's cache folder (`generic_copy`), so
+that its kernels go to a numba cache of their own: it can compile them while the suite
+compiles this CPU's, which two processes could not do in one cache (each rewrites the index
+of a kernel's entries). Each case starts its run before it waits for the reference (which
+needs this CPU's kernels); the reference is run once per test run, by whichever worker asks
+first (`tests.conftest.once`).
 
 Before running, a probe in the same environment checks that the variables do change what
 they should here (numpy's active features, OpenBLAS's core, glibc's active AVX2/FMA bits,
@@ -43,10 +48,12 @@ pytest-xdist).
 from __future__ import annotations
 
 import difflib
+import fcntl
 import hashlib
 import itertools
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -54,9 +61,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.conftest import ROOT, once, trust_executable
+from tests.conftest import ROOT, once
 
-pytestmark = [pytest.mark.slow, pytest.mark.usefixtures("kernels")]
+pytestmark = pytest.mark.slow
 
 EXPERIMENT = ROOT / "tests" / "data" / "portable.yaml"
 COMPARE = ROOT / "tools" / "compare_results.py"
@@ -125,6 +132,7 @@ from numba.core.registry import cpu_target
 out["numba"] = cpu_target.target_context.codegen().magic_tuple()[1]
 from trustcli.sim import compiled
 out["pure"] = compiled.PURE_PYTHON
+out["trustcli"] = compiled.__file__
 print(json.dumps(out))
 """
 
@@ -156,20 +164,33 @@ def _sources() -> str:
 
 def _probe(env: dict[str, str]) -> dict:
     done = subprocess.run(
-        [sys.executable, "-c", PROBE], capture_output=True, text=True, env=env, cwd=ROOT,
+        [sys.executable, "-P", "-c", PROBE], capture_output=True, text=True, env=env, cwd=ROOT,
         timeout=120,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
     return json.loads(done.stdout.splitlines()[-1])
 
 
-def _evaluate(out: Path, env: dict[str, str]) -> Path:
-    done = subprocess.run(
-        [*trust_executable(), "evaluate", str(EXPERIMENT), "--out", str(out), "--workers", "1"],
-        capture_output=True, text=True, env=env, cwd=ROOT, timeout=900,
+def _start(out: Path, env: dict[str, str]) -> tuple[subprocess.Popen, Path]:
+    """`trust evaluate` of the reduced protocol into `out`, started (see `_finish`). Python's
+    -P: trustcli is the one `env` names (PYTHONPATH), never the one in the working folder."""
+    process = subprocess.Popen(
+        [sys.executable, "-P", "-m", "trustcli", "evaluate", str(EXPERIMENT), "--out", str(out),
+         "--workers", "1"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT,
     )  # fmt: skip
-    assert done.returncode == 0, f"exit {done.returncode}\n{done.stderr[-3000:]}"
+    return process, out
+
+
+def _finish(started: tuple[subprocess.Popen, Path]) -> Path:
+    process, out = started
+    _, err = process.communicate(timeout=1800)  # a bound for a hung run, not a measure
+    assert process.returncode == 0, f"exit {process.returncode}\n{err[-3000:]}"
     return out
+
+
+def _evaluate(out: Path, env: dict[str, str]) -> Path:
+    return _finish(_start(out, env))
 
 
 def _first_difference(got: bytes, expected: bytes) -> str:
@@ -223,35 +244,70 @@ def _changed_inputs(got: Path, expected: Path) -> list[str]:
 
 
 @pytest.fixture(scope="session")
-def reference(tmp_path_factory):
-    """The default run: compiled for this CPU, none of the variables set (once per run)."""
+def baseline() -> dict:
+    """What the probe sees here with none of the variables set."""
+    return _probe(_environment({}))
+
+
+@pytest.fixture(scope="session")
+def reference(kernels, tmp_path_factory) -> tuple[Path, str]:
+    """The default run, compiled for this CPU (once per test run), and the digest of
+    trustcli's sources it ran."""
 
     def make(folder):
-        env = _environment({})
         (folder / "sources").write_text(_sources())
-        _evaluate(folder / "reference", env)
-        (folder / "probe.json").write_text(json.dumps(_probe(env)))
+        _evaluate(folder / "reference", _environment({}))
 
     folder = once(tmp_path_factory, "portable-reference", make)
-    probed = json.loads((folder / "probe.json").read_text())
-    return folder / "reference", probed, (folder / "sources").read_text()
+    return folder / "reference", (folder / "sources").read_text()
 
 
-def _acting(extra: dict[str, str], baseline: dict) -> tuple[list[str], dict]:
-    """The variables of `extra` that change something here (one the probe cannot read, None,
-    counts as acting), and what the probe saw of each."""
-    probed = _probe(_environment(extra))
+@pytest.fixture(scope="session")
+def generic_copy(request, tmp_path_factory) -> Path:
+    """A folder holding a copy of trustcli's sources (`trustcli/`), for the generic target's
+    run: the same code, with a numba cache of its own. In pytest's cache folder, under the
+    sources' digest, so that its compiled kernels outlive the test run (else a temporary
+    folder, and a compile every run)."""
+    cache = getattr(request.config, "cache", None)
+    root = (
+        cache.mkdir("trust-generic-target")
+        if cache is not None
+        else tmp_path_factory.mktemp("generic-target")
+    )
+    digest = _sources()[:16]
+    folder = root / digest
+    with open(root / ".lock", "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        for other in root.iterdir():
+            if other.is_dir() and other.name != digest:
+                shutil.rmtree(other, ignore_errors=True)  # another version's
+        if not (folder / "trustcli").is_dir():
+            partial = root / f".{digest}.partial"
+            shutil.rmtree(partial, ignore_errors=True)
+            shutil.copytree(
+                ROOT / "trustcli",
+                partial / "trustcli",
+                ignore=shutil.ignore_patterns("__pycache__"),
+            )
+            partial.rename(folder)
+    return folder
+
+
+def _acting(extra: dict[str, str], baseline: dict, env: dict[str, str]) -> tuple[list, dict]:
+    """The variables of `extra` that change something in `env` (one the probe cannot read,
+    None, counts as acting), what the probe saw of each, and all it saw."""
+    probed = _probe(env)
     acting = [
         v for v in extra if probed[EFFECT[v]] is None or probed[EFFECT[v]] != baseline[EFFECT[v]]
     ]
-    return acting, {v: probed[EFFECT[v]] for v in extra}
+    return acting, probed
 
 
 def _alone(expected: Path, baseline: dict, tmp_path: Path) -> list[str]:
     """After a difference in the combined case: each variable alone, and what it gives."""
     said = []
     for name, extra in ALONE.items():
-        if not extra or not _acting(extra, baseline)[0]:
+        if not extra or not _acting(extra, baseline, _environment(extra))[0]:
             said.append(f"{name}: changes nothing here (numpy {np.__version__}), not run")
             continue
         got = _evaluate(tmp_path / f"alone-{name}", _environment(extra))
@@ -261,16 +317,22 @@ def _alone(expected: Path, baseline: dict, tmp_path: Path) -> list[str]:
 
 
 @pytest.mark.parametrize("extra", list(CASES.values()), ids=list(CASES))
-def test_results_are_byte_identical(extra, reference, tmp_path):
-    expected, baseline, sources = reference
+def test_results_are_byte_identical(extra, baseline, request, tmp_path):
     env = _environment(extra)
+    if "NUMBA_CPU_NAME" in extra:
+        env["PYTHONPATH"] = str(request.getfixturevalue("generic_copy"))
     # A variable this machine ignores proves nothing; one the probe cannot read (None) runs.
-    acting, shown = _acting(extra, baseline)
+    acting, probed = _acting(extra, baseline, env)
     if not acting:
+        shown = {v: probed[EFFECT[v]] for v in extra}
         pytest.skip(f"{' '.join(extra)} change nothing on this machine: {shown}")
+    if "PYTHONPATH" in env:
+        assert probed["trustcli"].startswith(env["PYTHONPATH"]), probed["trustcli"]
 
     before = _sources()
-    got = _evaluate(tmp_path / "run", env)
+    run = _start(tmp_path / "run", env)  # before waiting for this CPU's kernels
+    expected, sources = request.getfixturevalue("reference")
+    got = _finish(run)
     found = _difference(_outputs(got), _outputs(expected))
     if found is None:
         return
