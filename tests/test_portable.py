@@ -319,15 +319,16 @@ def _alone(expected: Path, baseline: dict, tmp_path: Path) -> list[str]:
 @pytest.mark.parametrize("extra", list(CASES.values()), ids=list(CASES))
 def test_results_are_byte_identical(extra, baseline, request, tmp_path):
     env = _environment(extra)
-    if "NUMBA_CPU_NAME" in extra:
-        env["PYTHONPATH"] = str(request.getfixturevalue("generic_copy"))
+    copy = request.getfixturevalue("generic_copy") if "NUMBA_CPU_NAME" in extra else None
+    if copy is not None:
+        env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(copy), env.get("PYTHONPATH")]))
     # A variable this machine ignores proves nothing; one the probe cannot read (None) runs.
     acting, probed = _acting(extra, baseline, env)
     if not acting:
         shown = {v: probed[EFFECT[v]] for v in extra}
         pytest.skip(f"{' '.join(extra)} change nothing on this machine: {shown}")
-    if "PYTHONPATH" in env:
-        assert probed["trustcli"].startswith(env["PYTHONPATH"]), probed["trustcli"]
+    if copy is not None:
+        assert Path(probed["trustcli"]).is_relative_to(copy), probed["trustcli"]
 
     before = _sources()
     run = _start(tmp_path / "run", env)  # before waiting for this CPU's kernels
