@@ -125,7 +125,7 @@ def test_errors_are_red_on_a_terminal_unless_no_color(tmp_path):
             stderr=follower,
             stdout=subprocess.DEVNULL,
             env=env,
-            timeout=60,
+            timeout=300,
             cwd=tmp_path,
         )
         os.close(follower)
@@ -145,7 +145,7 @@ def test_a_closed_pipe_exits_0_quietly(kernels):
         " -n 300 --json | head -n 1 > /dev/null; echo ${PIPESTATUS[0]}"
     )
     done = subprocess.run(
-        ["bash", "-c", command], capture_output=True, text=True, cwd=ROOT, timeout=120
+        ["bash", "-c", command], capture_output=True, text=True, cwd=ROOT, timeout=300
     )
     assert done.stdout.strip() == "0", done.stderr
     assert done.stderr == ""

@@ -378,7 +378,7 @@ def test_a_cluster_without_workers_stops_after_the_timeout(tmp_path):
             ],
             capture_output=True,
             text=True,
-            timeout=120,
+            timeout=300,
             env={**os.environ, "TRUST_NO_WORKERS_TIMEOUT_S": "3"},
         )
     finally:

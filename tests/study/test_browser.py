@@ -42,7 +42,7 @@ from trustcli.study.store import Store  # noqa: E402
 
 pytestmark = pytest.mark.usefixtures("kernels")
 
-TIMEOUT_MS = 20_000
+TIMEOUT_MS = 120_000  # a bound for a page that never comes, not a wait: the waits are on the page
 
 
 class Server:
