@@ -44,11 +44,13 @@ NOISY = ROOT / "examples" / "noisy-feedback.yaml"
 #
 # On a fresh clone the kernels take about a minute to compile (one core). They are compiled
 # once, by a process the controlling pytest starts before its pytest-xdist workers, while
-# the workers run the tests that need no simulator (pytest_collection_modifyitems puts those
-# first). A test that simulates, in this process or in a `trust` it starts, asks for the
-# `kernels` fixture, which waits for that process to end: it holds a lock on a file for its
-# whole life, so the wait is on the lock, not on the clock. The workers then load the machine
-# code from the cache instead of each compiling it.
+# the workers run the tests that need no simulator (pytest_collection_modifyitems hands
+# those out first). A test that simulates, in this process or in a `trust` it starts, asks
+# for the `kernels` fixture (a module: `pytestmark = pytest.mark.usefixtures("kernels")`; a
+# parameter: the `simulated` mark), which waits for that process to end: it holds a lock on
+# a file for its whole life, so the wait is on the lock, not on the clock. The workers then
+# load the machine code from the cache instead of each compiling it. A test that forgets to
+# ask is not wrong, only slow on a fresh clone: it compiles what it runs itself.
 
 _KERNELS = "TRUST_TESTS_KERNELS"  # the lock file's path, for the workers
 
@@ -126,8 +128,8 @@ def kernels() -> None:
 def pytest_collection_modifyitems(config, items):
     """The order the tests are handed out in (pytest-xdist follows it):
 
-    1. `FIRST`, the head of the longest chain on a fresh clone: it waits for the kernels,
-       then compiles numba's generic target. Its worker, waiting, leaves a core to the compile.
+    1. `FIRST`, the longest chain on a fresh clone: its run compiles numba's generic target
+       (tests/test_portable.py) alongside the kernels' compile, then it waits for them.
     2. The tests that need no simulator: the other worker runs them while the kernels compile.
     3. The slow ones, longest first (`SLOW_FIRST`), so that no worker is left running a long
        test alone at the end.
@@ -156,7 +158,6 @@ FIRST = ["tests/test_portable.py::test_results_are_byte_identical[all-and-numba-
 
 #: Files of slow tests, the longest first.
 SLOW_FIRST = [
-    "tests/test_portable.py",
     "tests/evaluation/test_integrity.py",
     "tests/test_terminal.py",
     "tests/evaluation/test_evaluate.py",
