@@ -126,13 +126,30 @@ def test_a_run_stopped_short_comes_out_as_it_would_have_at_once(world, monkeypat
 
 
 def test_the_draws_are_numpys_stream_whatever_the_chunks():
-    """The run's uniforms are `Generator.random`'s doubles in order, however they are drawn."""
-    ours = draws.Draws(np.random.default_rng(5))
-    taken = [ours.uniform() for _ in range(300)]
-    ours.reserve(1000)
-    taken += [ours.uniform() for _ in range(700)]
-    assert taken == np.random.default_rng(5).random(1000).tolist()
-    pairs = draws.Draws(np.random.default_rng(6))
+    """The run's uniforms are `Generator.random`'s doubles in order, however they are drawn:
+    from a numpy generator (PCG64, continued in the kernels; another, drawn by numpy), or
+    from the run's seed (PCG64 seeded in a kernel), which leaves a PCG64 generator where
+    the run stopped drawing."""
+
+    def seeded():
+        return np.random.default_rng(np.random.SeedSequence(5, spawn_key=(1, 2)))
+
+    for rng, again in (
+        (np.random.default_rng(5), lambda: np.random.default_rng(5)),
+        (np.random.Generator(np.random.MT19937(5)), lambda: np.random.Generator(np.random.MT19937(5))),
+        (draws.RunSeed(5, (1, 2)), seeded),
+    ):  # fmt: skip
+        ours = draws.Draws.of(rng)
+        taken = [ours.uniform() for _ in range(300)]
+        ours.reserve(3000)
+        taken += [ours.uniform() for _ in range(2700)]
+        assert taken == again().random(3000).tolist()
+    generator = np.random.default_rng(7)
+    ours = draws.Draws.of(generator)
+    ours.reserve(10)
+    ours.leave()
+    assert generator.random() == np.random.default_rng(7).random(int(ours.at[draws.FILLED]) + 1)[-1]
+    pairs = draws.Draws.of(np.random.default_rng(6))
     u = np.random.default_rng(6).random(4)
     assert pairs.normals() == draws.normal_pair(u[0], u[1])
     assert draws.choose(0.0, 6) == 0 and draws.choose(1 - 2**-53, 6) == 5

@@ -17,6 +17,7 @@ from the run's generator (`trustcli.sim.draws`), never taken from hidden state.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import sys
@@ -102,7 +103,7 @@ OPT_LEVEL = 1
 KERNELS: dict[str, object] = {}
 
 
-def kernel(function=None, *, inline: bool = False):
+def kernel(function=None, *, inline: bool = False, wrapping: bool = False):
     """`function` compiled in nopython mode (no fastmath, cached on disk in `CACHE`), or
     `function` itself in plain-Python mode. The plain function stays reachable as
     `.py_func` either way.
@@ -117,13 +118,25 @@ def kernel(function=None, *, inline: bool = False):
     own. numba links a called kernel's code into its caller and optimises and translates it
     there again, so each level of a deep call tree repeats the work of all below it; a
     kernel inlined into its only caller spares one level. Called from Python (a test) it is
-    compiled on its own, as any kernel."""
+    compiled on its own, as any kernel.
+
+    `wrapping=True`, for a kernel whose uint64 arithmetic wraps modulo 2**64 on purpose (the
+    generator of `draws`): compiled, it wraps as machine integers do; in plain-Python mode
+    numpy's scalars wrap too, and it runs with numpy's overflow warning silenced."""
     if function is None:
-        return lambda f: kernel(f, inline=inline)
+        return lambda f: kernel(f, inline=inline, wrapping=wrapping)
     if PURE_PYTHON:
-        function.py_func = function
-        KERNELS[f"{function.__module__}.{function.__name__}"] = function
-        return function
+        plain = function
+        if wrapping:
+
+            @functools.wraps(function)
+            def plain(*args):
+                with np.errstate(over="ignore"):
+                    return function(*args)
+
+        plain.py_func = plain
+        KERNELS[f"{function.__module__}.{function.__name__}"] = plain
+        return plain
     # numba takes the cache folder when a function is decorated: set for ours alone, so
     # other libraries' cached functions (and a user's NUMBA_CACHE_DIR for them) are as
     # they were.

@@ -31,8 +31,22 @@ from numpy.random.bit_generator import ISeedSequence
 from trustcli.sim.arith import normal_pair
 from trustcli.sim.compiled import kernel
 
-#: Uniforms drawn at a time [count]: the first draw covers 99 % of the paper's runs.
+#: Room for uniforms in a run's stream at first [count]: 99.9 % of the paper's runs use fewer
+#: (a run that needs more runs again with twice the room, and takes the same numbers).
 CHUNK = 2048
+
+# `at`, the stream's counters and its generator (int64): the uniforms used, the uniforms
+# drawn into `u` so far, and PCG64's 128-bit state and increment as four words (high, low),
+# held as the bits of uint64s.
+USED, FILLED, STATE = 0, 1, 2
+AT_SIZE = 6
+#: Uniforms drawn at a time into `u` once a kernel needs more [count] (fewer calls; the
+#: numbers are the same in any batches).
+BATCH = 64
+
+# PCG64 (O'Neill's PCG XSL RR 128/64, numpy's `PCG64`): its multiplier, in two words.
+_MULT_HI, _MULT_LO = 2549297995355413924, 4865540595714422341
+_M64 = 0xFFFFFFFFFFFFFFFF
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,39 +88,162 @@ ISeedSequence.register(_Words)
 
 
 class Draws:
-    """The uniforms of one run: `u[at[0]:]` are the ones not yet used."""
+    """The uniforms of one run: `u[:at[FILLED]]` drawn so far, `u[at[USED]:at[FILLED]]` not
+    yet used, and (in `at`) the generator they are drawn from, in the kernels as they need
+    them (`drawn`): a run draws the uniforms it uses and no more.
 
-    __slots__ = ("at", "rng", "u")
+    Made by `of`: from the run's seed (`RunSeed`: PCG64 seeded in a kernel, `seeded`) or
+    from a numpy generator; a PCG64 one is continued from its state in the kernels, and left
+    where the run stopped drawing (`leave`); any other fills the whole room at once from
+    its own `random`."""
 
-    def __init__(self, rng: np.random.Generator):
-        self.rng = rng
-        self.u = rng.random(CHUNK)
-        self.at = np.zeros(1, dtype=np.int64)
+    __slots__ = ("_first", "_numpy", "at", "rng", "u")
+
+    def __init__(self, at: np.ndarray, rng: np.random.Generator | None = None):
+        self.at, self.rng = at, rng
+        self._first = at.copy()  # the stream at its start, for a run that runs again
+        self._numpy = rng is not None and not isinstance(rng.bit_generator, np.random.PCG64)
+        self.u = np.empty(0)
+        self._grow(CHUNK)
+
+    @classmethod
+    def of(cls, rng: np.random.Generator | RunSeed) -> Draws:
+        """The stream of the run seeded `rng`."""
+        if isinstance(rng, RunSeed):
+            return cls(seeded(seed_words(entropy_words(rng))))
+        at = np.zeros(AT_SIZE, dtype=np.int64)
+        if isinstance(rng.bit_generator, np.random.PCG64):
+            state = rng.bit_generator.state["state"]
+            at[STATE:].view(np.uint64)[:] = [
+                state["state"] >> 64, state["state"] & _M64, state["inc"] >> 64,
+                state["inc"] & _M64,
+            ]  # fmt: skip
+        return cls(at, rng)
+
+    def _grow(self, capacity: int) -> None:
+        """Room for `capacity` uniforms, those drawn kept (a numpy generator's: all drawn)."""
+        filled = int(self.at[FILLED])
+        if self._numpy:
+            self.u = np.concatenate((self.u, self.rng.random(capacity - self.u.shape[0])))
+            self.at[FILLED] = capacity
+        else:
+            u = np.empty(capacity)
+            u[:filled] = self.u[:filled]
+            self.u = u
+
+    def again(self) -> None:
+        """Start the stream again from its first uniform, with twice the room (for a run
+        that stopped short of draws): the same numbers come again, and more."""
+        self._grow(2 * self.u.shape[0])
+        self.restart()
+
+    def restart(self) -> None:
+        """Start the stream again from its first uniform."""
+        if self._numpy:
+            self.at[USED] = 0
+        else:
+            self.at[:] = self._first
+
+    def leave(self) -> None:
+        """Leave a PCG64 generator the stream was continued from where the run stopped
+        drawing (as if it had drawn the run's uniforms itself)."""
+        if self.rng is not None and not self._numpy:
+            words = [int(w) for w in self.at[STATE:].view(np.uint64)]
+            state = self.rng.bit_generator.state
+            state["state"] = {"state": words[0] << 64 | words[1], "inc": words[2] << 64 | words[3]}
+            self.rng.bit_generator.state = state
 
     def reserve(self, count: int) -> None:
-        """Make sure at least `count` uniforms are left, drawing more from the generator."""
-        at = int(self.at[0])
-        if at + count > self.u.shape[0]:
-            self.u = np.concatenate((self.u[at:], self.rng.random(max(CHUNK, count))))
-            self.at[0] = 0
-
-    def more(self) -> None:
-        """Draw another chunk (for a kernel that stopped short of draws)."""
-        self.reserve(self.u.shape[0] - int(self.at[0]) + CHUNK)
+        """Make sure at least `count` uniforms are drawn past those used."""
+        end = int(self.at[USED]) + count
+        if end > self.u.shape[0]:
+            self._grow(max(end, 2 * self.u.shape[0]))
+        drawn(self.u, self.at, end)
 
     def uniform(self) -> float:
         """The next uniform in [0, 1)."""
         self.reserve(1)
-        at = int(self.at[0])
-        self.at[0] = at + 1
+        at = int(self.at[USED])
+        self.at[USED] = at + 1
         return float(self.u[at])
 
     def normals(self) -> tuple[float, float]:
         """The next two independent standard normals (Box–Muller on the next two uniforms)."""
         self.reserve(2)
-        at = int(self.at[0])
-        self.at[0] = at + 2
+        at = int(self.at[USED])
+        self.at[USED] = at + 2
         return normal_pair(float(self.u[at]), float(self.u[at + 1]))
+
+
+@kernel(wrapping=True)
+def _mul_hi(a, b):
+    """The high 64 bits of the 128-bit product of the uint64s a and b (by 32-bit halves,
+    as Hacker's Delight multiplies: no partial sum overflows)."""
+    m32, s32 = np.uint64(_MASK32), np.uint64(32)
+    a0, a1, b0, b1 = a & m32, a >> s32, b & m32, b >> s32
+    t = a0 * b0
+    k = t >> s32
+    t = a1 * b0 + k
+    w1, w2 = t & m32, t >> s32
+    t = a0 * b1 + w1
+    return a1 * b1 + w2 + (t >> s32)
+
+
+@kernel(wrapping=True, inline=True)
+def _step(pcg):
+    """PCG64's step, state ← state × multiplier + increment (mod 2**128), on `pcg` (state
+    high, low, increment high, low: uint64)."""
+    m_hi, m_lo = np.uint64(_MULT_HI), np.uint64(_MULT_LO)
+    s_hi, s_lo = pcg[0], pcg[1]
+    hi = _mul_hi(s_lo, m_lo) + s_lo * m_hi + s_hi * m_lo
+    lo = s_lo * m_lo
+    new_lo = lo + pcg[3]
+    carry = np.uint64(1) if new_lo < lo else np.uint64(0)
+    pcg[0], pcg[1] = hi + pcg[2] + carry, new_lo
+
+
+@kernel(wrapping=True)
+def seeded(words):
+    """A stream's `at` for PCG64 seeded as numpy seeds it from the four words of its seed
+    sequence (`seed_words`): state 0, increment (words[2:4] << 1) | 1, a step, the state
+    plus words[0:2], a step (O'Neill's `pcg_setseq_128_srandom_r`)."""
+    at = np.zeros(AT_SIZE, dtype=np.int64)
+    pcg = at[STATE:].view(np.uint64)
+    one, s63 = np.uint64(1), np.uint64(63)
+    pcg[2] = (words[2] << one) | (words[3] >> s63)
+    pcg[3] = (words[3] << one) | one
+    _step(pcg)
+    lo = pcg[1] + words[1]
+    carry = np.uint64(1) if lo < pcg[1] else np.uint64(0)
+    pcg[0], pcg[1] = pcg[0] + words[0] + carry, lo
+    _step(pcg)
+    return at
+
+
+@kernel(wrapping=True)
+def drawn(u, at, end):
+    """Whether the stream holds its uniforms up to `end` (exclusive), drawing them (and up
+    to BATCH more) into `u` from the generator in `at` if not yet drawn: False when `u` has
+    no room for them (the run stops short and runs again with more, `Draws.again`).
+
+    A uniform is numpy's `Generator.random`: the top 53 bits of PCG64's next output (XSL
+    RR: the state's two words xor-ed, rotated right by its top six bits), times 2**-53."""
+    filled = at[FILLED]
+    if end <= filled:
+        return True
+    if end > u.shape[0]:
+        return False
+    pcg = at[STATE:].view(np.uint64)
+    s58, s11, m63 = np.uint64(58), np.uint64(11), np.uint64(63)
+    last = min(max(end, filled + BATCH), u.shape[0])
+    for k in range(filled, last):
+        _step(pcg)
+        x = pcg[0] ^ pcg[1]
+        rot = pcg[0] >> s58
+        out = (x >> rot) | (x << ((np.uint64(64) - rot) & m63))
+        u[k] = float(out >> s11) * 1.1102230246251565e-16  # 2**-53
+    at[FILLED] = last
+    return True
 
 
 # numpy's SeedSequence (numpy/random/bit_generator.pyx): its pool of four 32-bit words, and

@@ -138,16 +138,16 @@ class RunInputs:
         kernel's arrays (`state.Result`)."""
         log_rows, path_rows = _LOG_ROWS, self.path_rows
         while True:
-            draws.at[0] = 0
             with HELD:  # a signal's exception never lands inside the compiled run
                 arrays = execute(self.arrays, log_rows, path_rows, pym, draws.u, draws.at)
             needs = arrays.ints[st.NEEDS]
             if needs == 0:
+                draws.leave()
                 return arrays
             if needs == st.NEEDS_DRAWS:
-                draws.at[0] = 0  # the run starts again from its first draw: keep them all
-                draws.more()
+                draws.again()  # from the first draw again, with more room for them
             elif needs == st.NEEDS_ROOM:
+                draws.restart()
                 log_rows *= 4
                 path_rows *= 2
             else:  # pragma: no cover - the scenario check guarantees room
@@ -345,7 +345,7 @@ def simulate_run(
     (`RunSeed`: the same stream, made without numpy's seeding). `run` and `seed` are
     recorded so the run can be found again."""
     inputs = RunInputs.of(patrol, behavior, operator, record_path)
-    draws = Draws(rng.generator() if isinstance(rng, RunSeed) else rng)
+    draws = Draws.of(rng)
     with PymunkShapes.lent(patrol) as pym:
         arrays = inputs.run(draws, pym)
     return RunResult(inputs, arrays, run, seed)
@@ -473,7 +473,7 @@ def _compile_apart(name: str, checked: bool = True) -> None:
     patrol = load_patrol(shipped("scenarios/patrol.yaml"), check=checked)
     behavior = patrol.scenario.space.parse_inline(_WARM_UP[0][0])
     inputs = RunInputs.of(patrol, behavior, patrol.operator("speed-focused"), False)
-    draws = Draws(np.random.default_rng(0))
+    draws = Draws.of(np.random.default_rng(0))
     with PymunkShapes.lent(patrol) as pym:
         args = mission.passed_on(inputs.arrays, pym, draws.u, draws.at)[name]
     kernel = {"plan": mission.plan, "follow": motion.follow}[name]

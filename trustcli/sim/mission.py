@@ -16,6 +16,7 @@ import numpy as np
 from trustcli.sim import state as st
 from trustcli.sim.arith import atan2, cos, hypot, normal_pair, sin
 from trustcli.sim.compiled import kernel
+from trustcli.sim.draws import drawn
 from trustcli.sim.motion import (
     ARRIVE_M,
     FOLLOW_ARRIVED,
@@ -93,7 +94,7 @@ def plan(gx, gy, to_object, target, run, mut, u, at):
             found[count, 0], found[count, 1] = sensed[i, 0], sensed[i, 1]
             radii[count] = objects[i, st.OBJ_RADIUS] + M[st.RADIUS]
             count += 1
-    if at[0] + 2 > u.shape[0]:
+    if not drawn(u, at, at[0] + 2):
         N[st.NEEDS] = st.NEEDS_DRAWS
         return False, np.zeros((2, 2)), np.zeros((1, 5)), np.zeros(2), np.zeros(1)
     return plan_path(

@@ -22,6 +22,7 @@ import numpy as np
 from trustcli.sim import state as st
 from trustcli.sim.arith import cos, hypot, normal_pair, sin
 from trustcli.sim.compiled import kernel
+from trustcli.sim.draws import drawn
 from trustcli.sim.operator import STUCK as FAILED_STUCK
 from trustcli.sim.operator import check_clock, fail
 from trustcli.sim.perception import camera, locate, seen, sense_from
@@ -307,7 +308,7 @@ def advance(path, robot, world, state, objects, sensing, refine_at, u, at, limit
         if done >= limit:
             ending = CHECK
             break
-        if at[0] + need > u.shape[0]:
+        if not drawn(u, at, at[0] + need):
             ending = NEED_DRAWS
             break
         speed = hypot(vx, vy)

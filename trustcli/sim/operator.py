@@ -17,7 +17,7 @@ import numpy as np
 
 from trustcli.sim import state as st
 from trustcli.sim.compiled import kernel
-from trustcli.sim.draws import choose
+from trustcli.sim.draws import choose, drawn
 
 COMPLETED, INTERRUPTED, FAILED = "completed", "interrupted", "failed"
 #: How a run ended, as `state.N[END]` holds it.
@@ -66,7 +66,7 @@ def draw(u, at, N):
     """The run's next uniform; when they have run out, 0.5, with the run marked as needing
     more draws (Python draws them and runs it again, which then takes the same numbers)."""
     k = at[0]
-    if k >= u.shape[0]:
+    if not drawn(u, at, k + 1):
         N[st.NEEDS] = st.NEEDS_DRAWS
         return 0.5
     at[0] = k + 1

@@ -13,6 +13,7 @@ import math
 from trustcli.sim import state as st
 from trustcli.sim.arith import exp, hypot, normal_pair
 from trustcli.sim.compiled import kernel
+from trustcli.sim.draws import drawn
 from trustcli.sim.operator import E_DETECTED, E_MISSED, REASON_MISSED, draw, log, watch
 from trustcli.sim.world import detection_rate
 
@@ -111,7 +112,7 @@ def sense_from(first, x, y, speed, dt, run, mut, u, at):
     S, N, marks = mut.floats, mut.ints, mut.marks
     sensing = marks[:, st.SENSING]
     while N[st.END] == 0:
-        if at[0] + objects.shape[0] > u.shape[0]:
+        if not drawn(u, at, at[0] + objects.shape[0]):
             N[st.NEEDS] = st.NEEDS_DRAWS
             return
         slack = S[st.SLACK_X : st.SLACK_RUNNING + 1]

@@ -17,7 +17,7 @@ import numpy as np
 from trustcli.sim import state as st
 from trustcli.sim.arith import hypot
 from trustcli.sim.compiled import kernel
-from trustcli.sim.draws import choose
+from trustcli.sim.draws import choose, drawn
 from trustcli.sim.world import Appearance, Patrol, nearer_than_kernel
 
 #: Tries of the rejection sampling of one object's place, at most.
@@ -101,7 +101,7 @@ def _place(u, at, count, radii, p_dangerous, clearance, separation, cdf, rects, 
     placed = np.zeros((count, 2))
     k = at[0]
     for index in range(count):
-        if k + 2 > u.shape[0]:
+        if not drawn(u, at, k + 2):
             return 1, kinds, dangerous, placed
         kinds[index] = choose(u[k], radii.shape[0])
         dangerous[index] = u[k + 1] < p_dangerous
@@ -109,7 +109,7 @@ def _place(u, at, count, radii, p_dangerous, clearance, separation, cdf, rects, 
         margin = clearance + radii[kinds[index]]
         done = False
         for _ in range(_PLACE_TRIES):
-            if k + 3 > u.shape[0]:
+            if not drawn(u, at, k + 3):
                 return 1, kinds, dangerous, placed
             r = 0
             while r < cdf.shape[0] - 1 and cdf[r] <= u[k]:
