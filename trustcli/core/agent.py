@@ -36,7 +36,7 @@ from trustcli.core.cases import CaseBase, EvaluatedPair, Retrieval
 from trustcli.core.estimators import TrustEstimator
 from trustcli.core.explanation import Explanation, find_explanation
 from trustcli.core.feedback import FeedbackBase, FeedbackRelationship
-from trustcli.core.trust import TRUSTWORTHY, UNTRUSTWORTHY, Command, InverseTrust
+from trustcli.core.trust import TRUSTWORTHY, UNTRUSTWORTHY, Assessment, Command, InverseTrust
 
 __all__ = [
     "Adaptation",
@@ -199,15 +199,30 @@ class TrustGuidedAgent:
         self.evaluated = list(evaluated) if evaluated is not None else [current]
         self.commands = list(commands)
         self.time_under = time_under
+        # Trust_B one command at a time (the estimator's `assessing`: the same numbers as
+        # `assess` of all B's commands, without weighing them all again after each), and
+        # the list of commands it has been given.
+        self._assessing, self._assessed, self._fed = None, None, 0
+
+    def _assess(self, command: Command) -> Assessment:
+        """Trust_B and its verdict after `command` joins B's commands. A caller that gave
+        the agent other commands (restored its state) has them all weighed again."""
+        commands = self.commands
+        if self._assessed is not commands or self._fed != len(commands):
+            self._assessing, self._assessed = self.settings.trust.assessing(), commands
+            self._fed = 0
+            for earlier in commands:
+                self._assessing(earlier)
+        commands.append(command)
+        self._fed = len(commands)
+        return self._assessing(command)
 
     def observe(self, observation: Observation) -> Step:
         """The trust-guided step after one command (see the module's docstring)."""
         settings = self.settings
-        trust = settings.trust
         behavior = self.current
-        self.commands.append(observation.command)
+        assessment = self._assess(observation.command)
         self.time_under += observation.duration_s
-        assessment = trust.assess(self.commands)
         estimate, verdict = assessment.estimate, assessment.verdict
         given = None
         if observation.feedback is not None and settings.feedback_rate is not None:
