@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from tests.conftest import make_scenario
 from trustcli.core.context import FeedbackCase, FeedbackCaseBase, explain_in_context
@@ -71,3 +73,36 @@ def test_no_cases_no_explanation_and_k_below_one_is_refused():
     )
     with pytest.raises(InputError, match="k must be at least 1"):
         explain_in_context(B(0, 0), B(1, 1), BASE, 0, np.random.default_rng(0))
+
+
+@settings(max_examples=60)
+@given(
+    entries=st.lists(
+        st.tuples(
+            st.sampled_from(["k0", "k1", "k2"]),
+            st.tuples(st.integers(0, 4), st.integers(0, 2)),
+            st.tuples(st.integers(0, 4), st.integers(0, 2)),
+        ),
+        min_size=1,
+        max_size=30,
+    ),
+    k=st.integers(1, 8),
+    curr=st.tuples(st.integers(0, 4), st.integers(0, 2)),
+    adapt=st.tuples(st.integers(0, 4), st.integers(0, 2)),
+)
+def test_the_neighbours_are_those_of_a_full_stable_sort_and_kept_similarities_are_fresh(
+    entries, k, curr, adapt
+):
+    """The k nearest (found by a partial sort) are every case at least as similar as the
+    k-th of a full stable sort, in its order; similarities asked again (kept) are the very
+    numbers computed afresh."""
+    base = cases(*entries)
+    sims = base.similarities(B(*curr), B(*adapt))
+    fresh = FeedbackCaseBase(SMALL.vocabulary, base.cases).similarities(B(*curr), B(*adapt))
+    assert sims.tobytes() == fresh.tobytes()
+    assert base.similarities(B(*curr), B(*adapt)).tobytes() == sims.tobytes()
+    order = np.argsort(-sims, kind="stable")
+    kth = sims[order[min(k, len(order)) - 1]]
+    expected = tuple(int(i) for i in order[sims[order] >= kth])
+    found = explain_in_context(B(*curr), B(*adapt), base, k, np.random.default_rng(0))
+    assert found.neighbours == expected

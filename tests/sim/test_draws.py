@@ -5,7 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from trustcli.sim.draws import RunSeed, entropy_words, seed_words
+from trustcli.sim.draws import (
+    FILLED,
+    STATE,
+    Draws,
+    RunSeed,
+    drawn,
+    entropy_words,
+    seed_words,
+    seeded,
+)
 
 # Seeds and keys of every shape SeedSequence assembles differently: no key, a key after a seed
 # shorter than the pool (padded with zeros), words past the pool's four, seeds and keys of
@@ -40,6 +49,36 @@ def test_a_run_seed_gives_numpys_generator(entropy, key):
     assert ours.bit_generator.state == numpys.bit_generator.state
     assert ours.random(64).tobytes() == numpys.random(64).tobytes()
     assert ours.integers(7, size=16).tolist() == numpys.integers(7, size=16).tolist()
+
+
+@pytest.mark.parametrize("entropy, key", _FIXED + _random_seeds(200))
+def test_a_runs_stream_is_numpys_stream(entropy, key):
+    """The uniforms a run draws in the kernels (PCG64 seeded and stepped there) are
+    `Generator.random`'s, in the state after them (the generator continued from there)."""
+    stream = Draws.of(RunSeed(entropy, key))
+    assert drawn(stream.u, stream.at, 300)
+    numpys = np.random.default_rng(np.random.SeedSequence(entropy, spawn_key=key))
+    assert stream.u[:300].tobytes() == numpys.random(300).tobytes()
+    filled = int(stream.at[FILLED])
+    state = numpys.bit_generator.state["state"]
+    numpys.random(filled - 300)
+    state = numpys.bit_generator.state["state"]
+    words = [int(w) for w in stream.at[STATE:].view(np.uint64)]
+    assert (words[0] << 64 | words[1], words[2] << 64 | words[3]) == (state["state"], state["inc"])
+
+
+def test_the_stream_in_plain_python_is_the_compiled_one():
+    """The same kernels run uncompiled (their uint64 arithmetic wraps as numpy's scalars do,
+    with the overflow warning that plain-Python mode silences) give the same words."""
+    for entropy, key in _FIXED:
+        at = seeded(entropy_words(RunSeed(entropy, key)))
+        u, plain_u = np.empty(200), np.empty(200)
+        with np.errstate(over="ignore"):
+            plain_at = getattr(seeded, "py_func", seeded)(entropy_words(RunSeed(entropy, key)))
+            assert plain_at.tolist() == at.tolist()
+            assert getattr(drawn, "py_func", drawn)(plain_u, plain_at, 200)
+        assert drawn(u, at, 200)
+        assert u.tobytes() == plain_u.tobytes() and plain_at.tolist() == at.tolist()
 
 
 def test_the_words_are_seed_sequences_state():

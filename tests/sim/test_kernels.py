@@ -134,11 +134,14 @@ def test_the_draws_are_numpys_stream_whatever_the_chunks():
     def seeded():
         return np.random.default_rng(np.random.SeedSequence(5, spawn_key=(1, 2)))
 
+    def mersenne():
+        return np.random.Generator(np.random.MT19937(5))
+
     for rng, again in (
         (np.random.default_rng(5), lambda: np.random.default_rng(5)),
-        (np.random.Generator(np.random.MT19937(5)), lambda: np.random.Generator(np.random.MT19937(5))),
+        (mersenne(), mersenne),
         (draws.RunSeed(5, (1, 2)), seeded),
-    ):  # fmt: skip
+    ):
         ours = draws.Draws.of(rng)
         taken = [ours.uniform() for _ in range(300)]
         ours.reserve(3000)

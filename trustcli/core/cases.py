@@ -265,7 +265,11 @@ class CaseBase:
             return Retrieval((), None, proposed, fallback, 0, 0)
         scores, pair_sim, best_sim = self.similarities(current, time_weight)
         seen_codes = np.array(sorted(seen), dtype=np.int64).reshape(-1, len(self._strides))
-        usable = ~np.isin(self._final_codes, seen_codes @ self._strides)
+        # One comparison per behavior seen (a session sees at most max_behaviors of them):
+        # cheaper than a membership test's sort for any base.
+        usable = np.ones(len(self.cases), dtype=bool)
+        for code in (seen_codes @ self._strides).tolist():
+            usable &= self._final_codes != code
         ranked = self._top(top, scores, pair_sim, best_sim, usable, current)
         if not usable.any():
             proposed = search(self.space, seen, rng)

@@ -81,7 +81,7 @@ class FeedbackCaseBase:
         cases: the feedback cases, all over one behavior space.
     """
 
-    __slots__ = ("_at", "_final", "cases", "categories", "vocabulary")
+    __slots__ = ("_at", "_final", "_terms", "cases", "categories", "vocabulary")
 
     def __init__(self, vocabulary: FeedbackVocabulary, cases: Iterable[FeedbackCase]):
         self.vocabulary = vocabulary
@@ -94,15 +94,35 @@ class FeedbackCaseBase:
         self.categories = tuple(c.category for c in self.cases)
         self._at = _positions([c.b_at for c in self.cases])
         self._final = _positions([c.b_final for c in self.cases])
+        self._terms: dict[tuple, tuple[object, np.ndarray]] = {}
 
     def __len__(self) -> int:
         return len(self.cases)
 
     def similarities(self, b_curr: Behavior, b_adapt: Behavior) -> np.ndarray:
         """sim of (b_curr, b_adapt) to every case, in the base's order."""
-        at = 1.0 - np.abs(self._at - _scaled(b_curr)).mean(axis=1)
-        final = 1.0 - np.abs(self._final - _scaled(b_adapt)).mean(axis=1)
-        return 0.5 * (at + final)
+        return 0.5 * (self._term(self._at, b_curr) + self._term(self._final, b_adapt))
+
+    def _term(self, positions: np.ndarray, b: Behavior) -> np.ndarray:
+        """sim_B of `b` to the behavior of every case at `positions` (their B_at or their
+        B_final), computed once per behavior and kept (up to _KEPT_TERMS): an evaluation
+        explains thousands of adaptations from and to the same few hundred behaviors, and
+        the kept array is the very one computing it again would give."""
+        key = (id(positions), b.indices, id(b.space))
+        kept = self._terms.get(key)
+        if kept is not None and kept[0] is b.space:
+            return kept[1]
+        if len(self._terms) >= _KEPT_TERMS:
+            self._terms.clear()
+        term = 1.0 - np.abs(positions - _scaled(b)).mean(axis=1)
+        term.flags.writeable = False  # shared by every call that asks for it
+        self._terms[key] = (b.space, term)
+        return term
+
+
+#: sim_B arrays a feedback case base keeps [count]: every behavior of the paper's space
+#: twice (B_at and B_final), a few MB for its 850 cases.
+_KEPT_TERMS = 4096
 
 
 def _positions(behaviors: Sequence[Behavior]) -> np.ndarray:
@@ -143,9 +163,11 @@ def explain_in_context(
     if not len(cases):
         return ContextExplanation(k, (), (), (), None)
     sims = cases.similarities(b_curr, b_adapt)
-    order = np.argsort(-sims, kind="stable")
-    kth = sims[order[min(k, len(order)) - 1]]
-    chosen = order[sims[order] >= kth]
+    # The k-th largest similarity by a partial sort; then every case at least as similar,
+    # most similar first and ties in the base's order (a stable sort of those few only).
+    kth = -np.partition(-sims, min(k, len(sims)) - 1)[min(k, len(sims)) - 1]
+    chosen = np.flatnonzero(sims >= kth)
+    chosen = chosen[np.argsort(-sims[chosen], kind="stable")]
     counts: dict[str, int] = {}
     totals: dict[str, float] = {}
     for i in chosen:

@@ -213,20 +213,24 @@ def highest_count(candidates, vocabulary, rng):
 
 def _partition(candidates: Sequence[FeedbackRelationship]) -> tuple[GroupScore, ...]:
     """F split into one subset per feedback type, in order of first appearance."""
-    sizes: dict[str, int] = {}
-    totals: dict[str, int] = {}
+    groups: dict[str, list[int]] = {}  # type → [|P_l|, sum_l]
     for fr in candidates:
-        sizes[fr.category] = sizes.get(fr.category, 0) + 1
-        totals[fr.category] = totals.get(fr.category, 0) + fr.count
-    return tuple(GroupScore(c, sizes[c], totals[c]) for c in sizes)
+        group = groups.get(fr.category)
+        if group is None:
+            groups[fr.category] = [1, fr.count]
+        else:
+            group[0] += 1
+            group[1] += fr.count
+    return tuple(GroupScore(c, size, total) for c, (size, total) in groups.items())
 
 
 def _best_group(candidates, vocabulary, rng, score: Callable[[GroupScore], float]):
     if not candidates:
         return None
     groups = _partition(candidates)
-    best = max(score(g) for g in groups)
-    tied = [g for g in groups if score(g) == best]
+    scores = [score(g) for g in groups]
+    best = max(scores)
+    tied = [g for g, s in zip(groups, scores, strict=True) if s == best]
     group = _pick(tied, rng)
     return Selection(
         group.category, vocabulary.category(group.category).phrase, None, len(tied), groups

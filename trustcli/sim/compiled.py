@@ -11,8 +11,9 @@ Both modes give the same bits, on every machine, because a kernel's arithmetic i
 double arithmetic whose results the standard fixes (+ − × ÷ and sqrt, in the written order)
 and the functions of `trustcli.sim.arith`, which the project computes itself from those
 operations: no libm, no SIMD ufunc, no BLAS in a result's path (docs/simulator.md, "Portable
-arithmetic"). The run's random numbers are handed to kernels as an array of uniforms drawn
-from the run's generator (`trustcli.sim.draws`), never taken from hidden state.
+arithmetic"). The run's random numbers are a stream the kernels draw from explicitly
+(`trustcli.sim.draws`: an array of uniforms and, beside it, the state of the PCG64 they are
+drawn from), never hidden state.
 """
 
 from __future__ import annotations

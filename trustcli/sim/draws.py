@@ -110,7 +110,7 @@ class Draws:
     def of(cls, rng: np.random.Generator | RunSeed) -> Draws:
         """The stream of the run seeded `rng`."""
         if isinstance(rng, RunSeed):
-            return cls(seeded(seed_words(entropy_words(rng))))
+            return cls(seeded(entropy_words(rng)))
         at = np.zeros(AT_SIZE, dtype=np.int64)
         if isinstance(rng.bit_generator, np.random.PCG64):
             state = rng.bit_generator.state["state"]
@@ -203,10 +203,12 @@ def _step(pcg):
 
 
 @kernel(wrapping=True)
-def seeded(words):
-    """A stream's `at` for PCG64 seeded as numpy seeds it from the four words of its seed
-    sequence (`seed_words`): state 0, increment (words[2:4] << 1) | 1, a step, the state
-    plus words[0:2], a step (O'Neill's `pcg_setseq_128_srandom_r`)."""
+def seeded(entropy):
+    """A stream's `at` for PCG64 seeded as numpy seeds it from the seed sequence's
+    assembled `entropy` (`entropy_words`): from the four words of its state (`seed_words`),
+    state 0, increment (words[2:4] << 1) | 1, a step, the state plus words[0:2], a step
+    (O'Neill's `pcg_setseq_128_srandom_r`)."""
+    words = seed_words(entropy)
     at = np.zeros(AT_SIZE, dtype=np.int64)
     pcg = at[STATE:].view(np.uint64)
     one, s63 = np.uint64(1), np.uint64(63)

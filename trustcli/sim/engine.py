@@ -184,17 +184,21 @@ def _constants(patrol: Patrol, values: dict[str, float], operator: OperatorModel
     cap = values["speed"]
     control = timing.control_period_s
     substeps = max(1, round(control / timing.time_step_s))
-    controller = np.array(
-        [
-            robot.max_acceleration_mps2, robot.mass_kg, robot.response_time_s,
-            robot.lookahead_s, robot.lookahead_min_m, BRAKE_SHARE * robot.max_acceleration_mps2,
-            cap, timing.stuck_after_s, control, control / substeps, substeps,
-            1.0 / robot.mass_kg, robot.radius_m, 0.0, 0.0, 0.0, 0.0, robot.actuation_noise,
-            sensor.range_m, operator.time_limit_s, timing.time_cap_s,
-            sensor.detection_rate_per_s, sensor.blur_speed_mps,
-        ],
-        dtype=float,
-    )  # fmt: skip
+    controller = np.zeros(st.C_SIZE)  # the path's own, C_TOLERANCE … C_TOTAL: `motion.follow`
+    for index, value in (
+        (st.C_A_MAX, robot.max_acceleration_mps2), (st.C_MASS, robot.mass_kg),
+        (st.C_TAU, robot.response_time_s), (st.C_LOOK_S, robot.lookahead_s),
+        (st.C_LOOK_MIN, robot.lookahead_min_m),
+        (st.C_BRAKE, BRAKE_SHARE * robot.max_acceleration_mps2), (st.C_TOP, cap),
+        (st.C_STUCK_AFTER, timing.stuck_after_s), (st.C_CONTROL, control),
+        (st.C_SUBSTEP, control / substeps), (st.C_SUBSTEPS, substeps),
+        (st.C_INVERSE_MASS, 1.0 / robot.mass_kg), (st.C_RADIUS, robot.radius_m),
+        (st.C_NOISE, robot.actuation_noise), (st.C_RANGE, sensor.range_m),
+        (st.C_TIME_LIMIT, operator.time_limit_s), (st.C_TIME_CAP, timing.time_cap_s),
+        (st.C_DETECTION_RATE, sensor.detection_rate_per_s),
+        (st.C_BLUR_SPEED, sensor.blur_speed_mps),
+    ):  # fmt: skip
+        controller[index] = value
     constants = np.zeros(st.M_SIZE)
     for index, value in (
         (st.SIGMA, robot.position_error_m + robot.position_error_s * cap),

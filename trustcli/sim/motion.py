@@ -258,6 +258,17 @@ def _free_steps(x, y, vx, vy, gx, gy, dt, substeps, radius, rects, circles, wall
     return True
 
 
+# The state `advance` starts from and stops at (float64, read and written): the robot [m,
+# m/s], the clock and the time stepped [s], the last progress (its time [s], the distance
+# along the path [m]) and the segment it is on, the clear disc (x, y, r) [m], the camera's
+# slack (`perception.camera`), whether the operator's time limit was checked, and whether
+# the robot may be integrated here instead of by pymunk (1.0 or 0.0 each).
+(P_X, P_Y, P_VX, P_VY, P_T, P_STEPPED, P_LAST_T, P_LAST_S, P_SEGMENT, P_FREE_X, P_FREE_Y,
+ P_FREE_R, P_SLACK_X, P_SLACK_Y, P_SLACK, P_SLACK_RUNNING, P_LATE_CHECKED,
+ P_DRIFT_OK) = range(18)  # fmt: skip
+P_SIZE = 18
+
+
 @kernel(inline=True)
 def advance(path, robot, world, state, objects, sensing, refine_at, u, at, limit):
     """Control periods of `Motion.follow`, as many as need nothing but arithmetic and the
@@ -274,13 +285,10 @@ def advance(path, robot, world, state, objects, sensing, refine_at, u, at, limit
 
     Args (arrays, so the call stays cheap):
         path: (segments (m, 5), cumulative (m + 1,), end_speeds (m,)).
-        robot: (a_max, mass, tau, look_s, look_min, brake, top speed, stuck_after, control
-            period, substep, substeps, inverse mass, radius, tolerance, end x, end y, total,
-            actuation noise, sensor range, time limit, time cap, detection rate, blur speed).
+        robot: the controller's constants (`state.C_*`), with the path's own
+            (`C_TOLERANCE` … `C_TOTAL`) set by `follow`.
         world: (ground (g, 5), rects, circles, walls).
-        state: float64 [x, y, vx, vy, t, stepped, last progress t, s, segment, clear disc
-            cx, cy, r, camera slack x, y, slack, running slack, late_checked, drift allowed]
-            — read and written.
+        state: where the periods start and stop (`P_*`, below) — read and written.
         objects, sensing: (x, y, visibility) per object, and its state (see
             `_distance_to_range`) — read and written.
         refine_at: (x, y, active): the target to locate again nearer than REFINE_M.
@@ -289,16 +297,21 @@ def advance(path, robot, world, state, objects, sensing, refine_at, u, at, limit
     """
     segments, cumulative, end_speeds = path
     ground, rects, circles, walls = world
-    a_max, mass, tau, look_s, look_min = robot[0], robot[1], robot[2], robot[3], robot[4]
-    brake, top, stuck_after, control, dt = robot[5], robot[6], robot[7], robot[8], robot[9]
-    substeps, inverse_mass, radius, tolerance = int(robot[10]), robot[11], robot[12], robot[13]
-    ex, ey, total, noise_k, range_m = robot[14], robot[15], robot[16], robot[17], robot[18]
-    time_limit, time_cap, detection_rate, blur_speed = robot[19], robot[20], robot[21], robot[22]
-    x, y, vx, vy, t, stepped = state[0], state[1], state[2], state[3], state[4], state[5]
-    last_t, last_s, segment = state[6], state[7], int(state[8])
-    fcx, fcy, fr = state[9], state[10], state[11]
-    late_checked, drift_ok = state[16] != 0.0, state[17] != 0.0
-    slack = state[12:16]
+    a_max, mass, tau = robot[st.C_A_MAX], robot[st.C_MASS], robot[st.C_TAU]
+    look_s, look_min, brake = robot[st.C_LOOK_S], robot[st.C_LOOK_MIN], robot[st.C_BRAKE]
+    top, stuck_after, control = robot[st.C_TOP], robot[st.C_STUCK_AFTER], robot[st.C_CONTROL]
+    dt, substeps = robot[st.C_SUBSTEP], int(robot[st.C_SUBSTEPS])
+    inverse_mass, radius = robot[st.C_INVERSE_MASS], robot[st.C_RADIUS]
+    tolerance, ex, ey = robot[st.C_TOLERANCE], robot[st.C_END_X], robot[st.C_END_Y]
+    total, noise_k, range_m = robot[st.C_TOTAL], robot[st.C_NOISE], robot[st.C_RANGE]
+    time_limit, time_cap = robot[st.C_TIME_LIMIT], robot[st.C_TIME_CAP]
+    detection_rate, blur_speed = robot[st.C_DETECTION_RATE], robot[st.C_BLUR_SPEED]
+    x, y, vx, vy = state[P_X], state[P_Y], state[P_VX], state[P_VY]
+    t, stepped = state[P_T], state[P_STEPPED]
+    last_t, last_s, segment = state[P_LAST_T], state[P_LAST_S], int(state[P_SEGMENT])
+    fcx, fcy, fr = state[P_FREE_X], state[P_FREE_Y], state[P_FREE_R]
+    late_checked, drift_ok = state[P_LATE_CHECKED] != 0.0, state[P_DRIFT_OK] != 0.0
+    slack = state[P_SLACK_X : P_SLACK_RUNNING + 1]
     need = PERIOD_DRAWS + objects.shape[0]
     done = 0
     stop, stop_kind, stop_distance, sense_speed, sense_dt = -1, 0, 0.0, 0.0, 0.0
@@ -443,10 +456,10 @@ def advance(path, robot, world, state, objects, sensing, refine_at, u, at, limit
         if check:
             ending = CHECK
             break
-    state[0], state[1], state[2], state[3] = x, y, vx, vy
-    state[4], state[5], state[6], state[7] = t, stepped, last_t, last_s
-    state[8] = segment
-    state[9], state[10], state[11] = fcx, fcy, fr
+    state[P_X], state[P_Y], state[P_VX], state[P_VY] = x, y, vx, vy
+    state[P_T], state[P_STEPPED], state[P_LAST_T], state[P_LAST_S] = t, stepped, last_t, last_s
+    state[P_SEGMENT] = segment
+    state[P_FREE_X], state[P_FREE_Y], state[P_FREE_R] = fcx, fcy, fr
     return stop, stop_kind, stop_distance, sense_speed, sense_dt, pymunk, pfx, pfy, ending
 
 
@@ -511,8 +524,9 @@ def follow(path, route, target, tolerance, run, mut, pym, u, at):
     known = N[st.NUM_LOCATED]
     # The run's constants, with this path's tolerance, end and length.
     constants = C.copy()
-    constants[13], constants[14] = tolerance, points[points.shape[0] - 1, 0]
-    constants[15], constants[16] = points[points.shape[0] - 1, 1], cumulative[-1]
+    constants[st.C_TOLERANCE] = tolerance
+    constants[st.C_END_X], constants[st.C_END_Y] = points[-1, 0], points[-1, 1]
+    constants[st.C_TOTAL] = cumulative[-1]
     refine_at = np.zeros(3)
     if target >= 0 and marks[target, st.REFINED] == 0:
         refine_at[0], refine_at[1] = objects[target, st.OBJ_X], objects[target, st.OBJ_Y]
@@ -520,28 +534,28 @@ def follow(path, route, target, tolerance, run, mut, pym, u, at):
     limit = _ONE if M[st.RECORD] != 0.0 else _ALL
     substeps, dt = int(M[st.SUBSTEPS]), M[st.SUBSTEP]
     sensing = marks[:, st.SENSING]
-    state = np.empty(18)
+    state = np.empty(P_SIZE)
     last_t, last_s, segment = S[st.T], -math.inf, 0
     while True:
         drift_ok = not (pym[TOUCHING] != 0 or N[st.STEPS] - N[st.PARTED_AT] <= M[st.PERSISTENCE])
-        state[0], state[1], state[2], state[3] = S[st.X], S[st.Y], S[st.VX], S[st.VY]
-        state[4], state[5], state[6], state[7] = S[st.T], S[st.STEPPED], last_t, last_s
-        state[8] = segment
-        state[9], state[10], state[11] = S[st.FREE_X], S[st.FREE_Y], S[st.FREE_R]
-        state[12], state[13] = S[st.SLACK_X], S[st.SLACK_Y]
-        state[14], state[15] = S[st.SLACK], S[st.SLACK_RUNNING]
-        state[16] = N[st.LATE_CHECKED]
-        state[17] = 1.0 if drift_ok else 0.0
+        state[P_X], state[P_Y], state[P_VX], state[P_VY] = S[st.X], S[st.Y], S[st.VX], S[st.VY]
+        state[P_T], state[P_STEPPED] = S[st.T], S[st.STEPPED]
+        state[P_LAST_T], state[P_LAST_S], state[P_SEGMENT] = last_t, last_s, segment
+        state[P_FREE_X], state[P_FREE_Y], state[P_FREE_R] = S[st.FREE_X], S[st.FREE_Y], S[st.FREE_R]
+        state[P_SLACK_X], state[P_SLACK_Y] = S[st.SLACK_X], S[st.SLACK_Y]
+        state[P_SLACK], state[P_SLACK_RUNNING] = S[st.SLACK], S[st.SLACK_RUNNING]
+        state[P_LATE_CHECKED] = N[st.LATE_CHECKED]
+        state[P_DRIFT_OK] = 1.0 if drift_ok else 0.0
         stop, stop_kind, distance, speed, period, pymunk, fx, fy, ending = advance(
             (segments, cumulative, end_speeds), constants, world, state, objects, sensing,
             refine_at, u, at, limit,
         )  # fmt: skip
-        S[st.X], S[st.Y], S[st.VX], S[st.VY] = state[0], state[1], state[2], state[3]
-        S[st.T], S[st.STEPPED] = state[4], state[5]
-        last_t, last_s, segment = state[6], state[7], int(state[8])
-        S[st.FREE_X], S[st.FREE_Y], S[st.FREE_R] = state[9], state[10], state[11]
-        S[st.SLACK_X], S[st.SLACK_Y] = state[12], state[13]
-        S[st.SLACK], S[st.SLACK_RUNNING] = state[14], state[15]
+        S[st.X], S[st.Y], S[st.VX], S[st.VY] = state[P_X], state[P_Y], state[P_VX], state[P_VY]
+        S[st.T], S[st.STEPPED] = state[P_T], state[P_STEPPED]
+        last_t, last_s, segment = state[P_LAST_T], state[P_LAST_S], int(state[P_SEGMENT])
+        S[st.FREE_X], S[st.FREE_Y], S[st.FREE_R] = state[P_FREE_X], state[P_FREE_Y], state[P_FREE_R]
+        S[st.SLACK_X], S[st.SLACK_Y] = state[P_SLACK_X], state[P_SLACK_Y]
+        S[st.SLACK], S[st.SLACK_RUNNING] = state[P_SLACK], state[P_SLACK_RUNNING]
         if ending == ARRIVED:
             S[st.VX], S[st.VY] = 0.0, 0.0
             return FOLLOW_ARRIVED
@@ -562,7 +576,7 @@ def follow(path, route, target, tolerance, run, mut, pym, u, at):
             # The period needs pymunk (the robot is near something or touching it): the
             # force is the kernel's, the steps pymunk's, in a space built when first needed.
             if pym[SPACE] == 0:
-                open_space(pym, objects, C[1], M[st.START_X], M[st.START_Y])
+                open_space(pym, objects, C[st.C_MASS], M[st.START_X], M[st.START_Y])
             x, y, vx, vy = step_pymunk(pym, fx, fy, dt, substeps, S, N)
             if moved(x, y, vx, vy, run, mut, pym, u, at):
                 return FOLLOW_ENDED

@@ -83,6 +83,20 @@ def fresh(objects):
 M_SIZE = 27
 
 
+# C, float64: the controller's constants (`motion.advance` reads them): the robot's
+# acceleration [m/s²], mass [kg], response time [s], look-ahead [s] and its least [m],
+# braking [m/s²], top speed [m/s], how long without progress is stuck [s], the control
+# period and the physics step [s], steps a period, 1 / mass [1/kg], radius [m]; the path's
+# own, set by `motion.follow` for each path: its tolerance, end (x, y) and length [m]; the
+# actuation noise, the sensor's range [m], the operator's time limit and the time cap [s],
+# the camera's detection rate [1/s] and blur speed [m/s].
+(C_A_MAX, C_MASS, C_TAU, C_LOOK_S, C_LOOK_MIN, C_BRAKE, C_TOP, C_STUCK_AFTER, C_CONTROL,
+ C_SUBSTEP, C_SUBSTEPS, C_INVERSE_MASS, C_RADIUS, C_TOLERANCE, C_END_X, C_END_Y, C_TOTAL,
+ C_NOISE, C_RANGE, C_TIME_LIMIT, C_TIME_CAP, C_DETECTION_RATE,
+ C_BLUR_SPEED) = range(23)  # fmt: skip
+C_SIZE = 23
+
+
 class Inputs(NamedTuple):
     """What Python makes for a run (`engine.RunInputs`) and `mission.execute` reads."""
 
