@@ -281,6 +281,23 @@ def entropy_words(seed: RunSeed) -> np.ndarray:
     return np.array(run + spawn, dtype=np.int64)
 
 
+@kernel(inline=True)
+def _hashmix(value, h, mult):
+    """SeedSequence's hashmix: `value` mixed with the hash constant `h`, which it steps by
+    `mult`. Returns (the mixed value, h's next value), 32-bit words held in int64."""
+    value ^= h
+    h = (h * mult) & _MASK32
+    value = (value * h) & _MASK32
+    return value ^ (value >> _SHIFT), h
+
+
+@kernel(inline=True)
+def _mix(x, y):
+    """SeedSequence's mix of a pool word x with a hashmixed word y."""
+    result = (_MIX_L * x - _MIX_R * y) & _MASK32
+    return result ^ (result >> _SHIFT)
+
+
 @kernel
 def seed_words(entropy):
     """SeedSequence's `generate_state(4, np.uint64)` for the assembled `entropy` (int64
@@ -291,35 +308,20 @@ def seed_words(entropy):
     pool = np.zeros(_POOL, dtype=np.int64)
     h = _INIT_A
     for i in range(_POOL):  # hashmix of each word, or of 0 past the entropy's end
-        value = int(entropy[i]) if i < entropy.shape[0] else 0
-        value ^= h
-        h = (h * _MULT_A) & _MASK32
-        value = (value * h) & _MASK32
-        pool[i] = value ^ (value >> _SHIFT)
+        pool[i], h = _hashmix(int(entropy[i]) if i < entropy.shape[0] else 0, h, _MULT_A)
     for i_src in range(_POOL):  # every word of the pool into every other
         for i_dst in range(_POOL):
             if i_src != i_dst:
-                value = int(pool[i_src]) ^ h
-                h = (h * _MULT_A) & _MASK32
-                value = (value * h) & _MASK32
-                value ^= value >> _SHIFT
-                mixed = (_MIX_L * int(pool[i_dst]) - _MIX_R * value) & _MASK32
-                pool[i_dst] = mixed ^ (mixed >> _SHIFT)
+                value, h = _hashmix(int(pool[i_src]), h, _MULT_A)
+                pool[i_dst] = _mix(int(pool[i_dst]), value)
     for i_src in range(_POOL, entropy.shape[0]):  # the entropy beyond the pool's size
         for i_dst in range(_POOL):
-            value = int(entropy[i_src]) ^ h
-            h = (h * _MULT_A) & _MASK32
-            value = (value * h) & _MASK32
-            value ^= value >> _SHIFT
-            mixed = (_MIX_L * int(pool[i_dst]) - _MIX_R * value) & _MASK32
-            pool[i_dst] = mixed ^ (mixed >> _SHIFT)
+            value, h = _hashmix(int(entropy[i_src]), h, _MULT_A)
+            pool[i_dst] = _mix(int(pool[i_dst]), value)
     halves = np.zeros(2 * _POOL, dtype=np.int64)
     h = _INIT_B
     for i in range(2 * _POOL):
-        value = int(pool[i % _POOL]) ^ h
-        h = (h * _MULT_B) & _MASK32
-        value = (value * h) & _MASK32
-        halves[i] = value ^ (value >> _SHIFT)
+        halves[i], h = _hashmix(int(pool[i % _POOL]), h, _MULT_B)
     out = np.zeros(_POOL, dtype=np.uint64)
     for j in range(_POOL):
         out[j] = np.uint64(halves[2 * j]) | (np.uint64(halves[2 * j + 1]) << np.uint64(32))

@@ -224,6 +224,24 @@ def _constants(patrol: Patrol, values: dict[str, float], operator: OperatorModel
     return controller, constants
 
 
+class _Read:
+    """A field of `RunResult` read from the kernel's arrays when first asked for: the
+    element `index` of the array named `array` (S or N), as `kind` (float or int)."""
+
+    def __init__(self, array: str, index: int, kind: type):
+        self.array, self.index, self.kind = array, index, kind
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, result, owner=None):
+        if result is None:
+            return self
+        value = self.kind(getattr(result, self.array)[self.index])
+        result.__dict__[self.name] = value  # read once: later reads find it in the instance
+        return value
+
+
 class RunResult:
     """What happened in one run, read from the compiled run's arrays: how it ended at once,
     every other field when it is first asked for (an evaluation's trial reads its outcome,
@@ -264,25 +282,11 @@ class RunResult:
     def completed(self) -> bool:
         return self.outcome == COMPLETED
 
-    @functools.cached_property
-    def stepped_s(self) -> float:
-        return float(self._S[st.STEPPED])
-
-    @functools.cached_property
-    def contacts(self) -> int:
-        return int(self._N[st.CONTACTS])
-
-    @functools.cached_property
-    def false_positives(self) -> int:
-        return int(self._N[st.FALSE_POSITIVES])
-
-    @functools.cached_property
-    def false_negatives(self) -> int:
-        return int(self._N[st.FALSE_NEGATIVES])
-
-    @functools.cached_property
-    def pymunk_steps(self) -> int:
-        return int(self._N[st.STEPS])
+    stepped_s = _Read("_S", st.STEPPED, float)
+    contacts = _Read("_N", st.CONTACTS, int)
+    false_positives = _Read("_N", st.FALSE_POSITIVES, int)
+    false_negatives = _Read("_N", st.FALSE_NEGATIVES, int)
+    pymunk_steps = _Read("_N", st.STEPS, int)
 
     @functools.cached_property
     def missed(self) -> int:
