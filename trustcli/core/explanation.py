@@ -27,6 +27,11 @@ import numpy as np
 
 from trustcli.core.behavior import Behavior, relationship
 from trustcli.core.feedback import FeedbackBase, FeedbackRelationship, FeedbackVocabulary
+
+# The fallback's search is the base's own (`FeedbackBase.nearest`); named here too, where
+# Algorithm 1 uses it.
+from trustcli.core.feedback import nearest_relationships as nearest_relationships
+from trustcli.core.feedback import relationship_distance as relationship_distance
 from trustcli.core.registry import Registry
 from trustcli.errors import InputError
 
@@ -83,31 +88,6 @@ SELECTORS: Registry[Selector] = Registry("selector")
 
 #: What Algorithm 1 may do when no FR has R, by name: nothing (the paper), or the nearest.
 FALLBACKS = ("nearest",)
-_SIGN = {"<": 1, "=": 0, ">": -1}
-
-
-def relationship_distance(a: str, b: str) -> int:
-    """The distance of two relationships over the per-component signs: Σ |s_a − s_b| with
-    '<' = +1, '=' = 0, '>' = −1, so '<' and '=' differ by 1 and '<' and '>' by 2.
-
-    Examples:
-        >>> relationship_distance("<=>", "<=>"), relationship_distance("<=>", "==>")
-        (0, 1)
-        >>> relationship_distance("<==", ">==")
-        2
-    """
-    return sum(abs(_SIGN[x] - _SIGN[y]) for x, y in zip(a, b, strict=True))
-
-
-def nearest_relationships(r: str, feedback_base: FeedbackBase) -> tuple[str, ...]:
-    """The relationships of the base nearest to r (`relationship_distance`): every one at the
-    smallest distance (ties all kept), in the order they first appear in the base."""
-    present = dict.fromkeys(fr.relationship for fr in feedback_base)
-    if not present:
-        return ()
-    distance = {other: relationship_distance(r, other) for other in present}
-    best = min(distance.values())
-    return tuple(other for other in present if distance[other] == best)
 
 
 @dataclass(frozen=True, slots=True)
@@ -178,9 +158,7 @@ def find_explanation(
         if fallback not in FALLBACKS:
             raise InputError(f"unknown fallback '{fallback}' (known: {', '.join(FALLBACKS)})")
         if not candidates:
-            nearest = nearest_relationships(r, feedback_base)
-            wanted = set(nearest)
-            candidates = tuple(fr for fr in feedback_base if fr.relationship in wanted)
+            nearest, candidates = feedback_base.nearest(r)
     selection = select_feedback(candidates, feedback_base.vocabulary, rng)  # line 6
     sentence = (
         None

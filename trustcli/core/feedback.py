@@ -119,7 +119,7 @@ class FeedbackBase:
             or a repeated (f, R). Its `loc` is (index,) or (index, field).
     """
 
-    __slots__ = ("_index", "components", "relationships", "vocabulary")
+    __slots__ = ("_index", "_near", "components", "relationships", "vocabulary")
 
     def __init__(
         self,
@@ -131,6 +131,7 @@ class FeedbackBase:
         self.vocabulary = vocabulary
         self.relationships = tuple(relationships)
         self._index = self._build_index()
+        self._near: dict[str, tuple[tuple[str, ...], tuple[FeedbackRelationship, ...]]] = {}
 
     def _build_index(self) -> dict[str, tuple[FeedbackRelationship, ...]]:
         frs = self.relationships
@@ -198,6 +199,21 @@ class FeedbackBase:
     def with_relationship(self, r: str) -> tuple[FeedbackRelationship, ...]:
         """Every FR with FR.R = r, in the base's order (Algorithm 1, lines 3–5)."""
         return self._index.get(r, ())
+
+    def nearest(self, r: str) -> tuple[tuple[str, ...], tuple[FeedbackRelationship, ...]]:
+        """The relationships of the base nearest to r (`nearest_relationships`) and every FR
+        with one of them, in the base's order: what Algorithm 1's ``nearest`` fallback takes
+        as F when no FR has R. Found once per r and kept (up to _KEPT_NEAREST): the search
+        reads the whole base, which never changes."""
+        found = self._near.get(r)
+        if found is None:
+            if len(self._near) >= _KEPT_NEAREST:
+                self._near.clear()
+            near = nearest_relationships(r, self)
+            wanted = set(near)
+            found = (near, tuple(fr for fr in self.relationships if fr.relationship in wanted))
+            self._near[r] = found
+        return found
 
     def scan(self, r: str) -> list[FeedbackRelationship]:
         """Algorithm 1's literal scan, kept to check the index against."""
@@ -275,3 +291,33 @@ def learn_feedback(
         key = (phrase, category, r)
         counts[key] = counts.get(key, 0) + 1
     return counts
+
+
+#: Relationships whose nearest a feedback base keeps found [count].
+_KEPT_NEAREST = 4096
+#: Each symbol of a relationship as a sign, for `relationship_distance`.
+_SIGN = {"<": 1, "=": 0, ">": -1}
+
+
+def relationship_distance(a: str, b: str) -> int:
+    """The distance of two relationships over the per-component signs: Σ |s_a − s_b| with
+    '<' = +1, '=' = 0, '>' = −1, so '<' and '=' differ by 1 and '<' and '>' by 2.
+
+    Examples:
+        >>> relationship_distance("<=>", "<=>"), relationship_distance("<=>", "==>")
+        (0, 1)
+        >>> relationship_distance("<==", ">==")
+        2
+    """
+    return sum(abs(_SIGN[x] - _SIGN[y]) for x, y in zip(a, b, strict=True))
+
+
+def nearest_relationships(r: str, feedback_base: FeedbackBase) -> tuple[str, ...]:
+    """The relationships of the base nearest to r (`relationship_distance`): every one at the
+    smallest distance (ties all kept), in the order they first appear in the base."""
+    present = dict.fromkeys(fr.relationship for fr in feedback_base)
+    if not present:
+        return ()
+    distance = {other: relationship_distance(r, other) for other in present}
+    best = min(distance.values())
+    return tuple(other for other in present if distance[other] == best)

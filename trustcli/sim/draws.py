@@ -103,8 +103,9 @@ class Draws:
         self.at, self.rng = at, rng
         self._first = at.copy()  # the stream at its start, for a run that runs again
         self._numpy = rng is not None and not isinstance(rng.bit_generator, np.random.PCG64)
-        self.u = np.empty(0)
-        self._grow(CHUNK)
+        self.u = rng.random(CHUNK) if self._numpy else np.empty(CHUNK)
+        if self._numpy:
+            at[FILLED] = CHUNK
 
     @classmethod
     def of(cls, rng: np.random.Generator | RunSeed) -> Draws:
@@ -274,8 +275,14 @@ def _words(value: int) -> list[int]:
 def entropy_words(seed: RunSeed) -> np.ndarray:
     """SeedSequence's assembled entropy: the seed's words, padded with zeros to the pool's
     size when there is a spawn key, then each key's words."""
-    run = _words(seed.entropy)
-    spawn = [w for k in seed.spawn_key for w in _words(k)]
+    entropy, key = seed.entropy, seed.spawn_key
+    try:  # one word each (every seed and key of the project's), made at once
+        words = (entropy, *(0,) * (_POOL - 1), *key) if key else (entropy,)
+        return np.array(words, dtype=np.uint32).astype(np.int64)
+    except OverflowError:  # numpy refuses a number no uint32 holds: a negative or a long one
+        pass
+    run = _words(entropy)
+    spawn = [w for k in key for w in _words(k)]
     if spawn and len(run) < _POOL:
         run += [0] * (_POOL - len(run))
     return np.array(run + spawn, dtype=np.int64)
