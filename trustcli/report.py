@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import sys
 from collections import Counter
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Collection, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -53,6 +53,30 @@ def _console() -> Console:
     return _Console(highlight=False)
 
 
+def _print_table(
+    console: Console,
+    title: str,
+    headings: Sequence[str],
+    rows: Iterable[Sequence[str | Text]],
+    *,
+    right: Collection[str] = (),
+) -> None:
+    """Print a table titled at its left: a column per heading, right-justified for those in
+    `right` (the numbers), a row per item of `rows`. A cell that quotes the user (a piece of
+    feedback) is a `Text`, so that rich does not read it as markup."""
+    table = Table(title=title, title_justify="left")
+    for heading in headings:
+        table.add_column(heading, justify="right" if heading in right else "left")
+    for row in rows:
+        table.add_row(*row)
+    console.print(table)
+
+
+def _mark(chosen: bool) -> str:
+    """The last column of a table of the options a selector weighed: the one it chose."""
+    return "◀ chosen" if chosen else ""
+
+
 def describe_changes(explanation: Explanation) -> str:
     """R in words: "speed rose, scan_time fell" (components left alone are not named)."""
     names = explanation.b_curr.space.names
@@ -84,28 +108,34 @@ def print_explanation(explanation: Explanation, base_name: str) -> None:
         )
     )
     if explanation.candidates:
-        table = Table(
-            title=f"Candidates F: {len(explanation.candidates)} feedback relationships with this R",
-            title_justify="left",
-        )
-        table.add_column("feedback f")
-        table.add_column("type")
-        table.add_column("cnt", justify="right")
-        table.add_column("")
         chosen = None if selection is None else selection.chosen
-        for fr in explanation.candidates:
-            mark = "◀ chosen" if fr is chosen else ""
-            table.add_row(Text(fr.feedback), fr.category, str(fr.count), mark)
-        console.print(table)
+        _print_table(
+            console,
+            f"Candidates F: {len(explanation.candidates)} feedback relationships with this R",
+            ("feedback f", "type", "cnt", ""),
+            [
+                (Text(fr.feedback), fr.category, str(fr.count), _mark(fr is chosen))
+                for fr in explanation.candidates
+            ],
+            right={"cnt"},
+        )
     if selection is not None and selection.groups:
-        table = Table(title="Groups of F by feedback type", title_justify="left")
-        for column in ("type", "|P|", "sum", "mean"):
-            table.add_column(column, justify="left" if column == "type" else "right")
-        table.add_column("")
-        for g in selection.groups:
-            mark = "◀ chosen" if g.category == selection.category else ""
-            table.add_row(g.category, str(g.size), str(g.total), f"{g.mean:.2f}", mark)
-        console.print(table)
+        _print_table(
+            console,
+            "Groups of F by feedback type",
+            ("type", "|P|", "sum", "mean", ""),
+            [
+                (
+                    g.category,
+                    str(g.size),
+                    str(g.total),
+                    f"{g.mean:.2f}",
+                    _mark(g.category == selection.category),
+                )
+                for g in selection.groups
+            ],
+            right={"|P|", "sum", "mean"},
+        )
     if selection is not None and selection.tied > 1:
         console.print(
             Text(f"{selection.tied} options tied; one was drawn uniformly at random.", style="dim")
@@ -135,12 +165,29 @@ def print_pairs_summary(explanations: Sequence[Explanation], out: Path) -> None:
     """How many pairs were explained, and with which feedback types."""
     console = _console()
     counts = Counter(e.expected_category or "(no explanation)" for e in explanations)
-    table = Table(title=f"{len(explanations)} adaptations explained → {out}", title_justify="left")
-    table.add_column("expected feedback type")
-    table.add_column("pairs", justify="right")
-    for category, n in counts.most_common():
-        table.add_row(category, str(n))
-    console.print(table)
+    _print_table(
+        console,
+        f"{len(explanations)} adaptations explained → {out}",
+        ("expected feedback type", "pairs"),
+        [(category, str(n)) for category, n in counts.most_common()],
+        right={"pairs"},
+    )
+
+
+def _progress(*more_columns):
+    """A rich progress display on stderr, gone when it ends: a line a task, its name in bold,
+    a bar, M/N and the time elapsed, then `more_columns`."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+    return Progress(
+        "[bold]{task.description}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        *more_columns,
+        console=Console(stderr=True),
+        transient=True,
+    )
 
 
 @contextmanager
@@ -150,23 +197,9 @@ def progress_bar(what: str, total: int, quiet: bool = False) -> Iterator[Callabl
     if quiet or not sys.stderr.isatty() or total < 2:
         yield lambda n=1: None
         return
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
+    from rich.progress import TimeRemainingColumn
 
-    with Progress(
-        f"[bold]{what}",
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        TimeRemainingColumn(),
-        console=Console(stderr=True),
-        transient=True,
-    ) as progress:
+    with _progress(TimeRemainingColumn()) as progress:
         task = progress.add_task(what, total=total)
         yield lambda n=1: progress.advance(task, n)
 
@@ -183,37 +216,40 @@ def print_simulation(summary, behavior, operator, seed: int) -> None:
             style="bold",
         )
     )
-    table = Table(title="Outcomes", title_justify="left")
-    table.add_column("outcome")
-    table.add_column("runs", justify="right")
-    table.add_column("share", justify="right")
-    for outcome, n in summary.outcomes.items():
-        table.add_row(outcome, str(n), f"{n / summary.runs:.0%}")
-    console.print(table)
-    if summary.reasons or summary.failures:
-        table = Table(
-            title="Why runs ended early: interruptions, with the feedback given",
-            title_justify="left",
-        )
-        table.add_column("reason")
-        table.add_column("feedback category")
-        table.add_column("runs", justify="right")
-        for reason, n in sorted(summary.reasons.items(), key=lambda item: -item[1]):
-            table.add_row(reason, operator.feedback.get(reason, ""), str(n))
-        for failure, n in sorted(summary.failures.items(), key=lambda item: -item[1]):
-            table.add_row(f"failed: {failure}", "", str(n))
-        console.print(table)
-    table = Table(title="Per run (mean)", title_justify="left")
-    for column in ("duration s", "contacts", "missed", "false pos.", "false neg."):
-        table.add_column(column, justify="right")
-    table.add_row(
-        f"{summary.mean_duration_s:.1f}",
-        f"{summary.mean_contacts:.2f}",
-        f"{summary.mean_missed:.2f}",
-        f"{summary.mean_false_positives:.2f}",
-        f"{summary.mean_false_negatives:.2f}",
+    _print_table(
+        console,
+        "Outcomes",
+        ("outcome", "runs", "share"),
+        [(outcome, str(n), f"{n / summary.runs:.0%}") for outcome, n in summary.outcomes.items()],
+        right={"runs", "share"},
     )
-    console.print(table)
+    if summary.reasons or summary.failures:
+        interrupted = sorted(summary.reasons.items(), key=lambda item: -item[1])
+        failed = sorted(summary.failures.items(), key=lambda item: -item[1])
+        _print_table(
+            console,
+            "Why runs ended early: interruptions, with the feedback given",
+            ("reason", "feedback category", "runs"),
+            [(reason, operator.feedback.get(reason, ""), str(n)) for reason, n in interrupted]
+            + [(f"failed: {failure}", "", str(n)) for failure, n in failed],
+            right={"runs"},
+        )
+    means = ("duration s", "contacts", "missed", "false pos.", "false neg.")
+    _print_table(
+        console,
+        "Per run (mean)",
+        means,
+        [
+            (
+                f"{summary.mean_duration_s:.1f}",
+                f"{summary.mean_contacts:.2f}",
+                f"{summary.mean_missed:.2f}",
+                f"{summary.mean_false_positives:.2f}",
+                f"{summary.mean_false_negatives:.2f}",
+            )
+        ],
+        right=means,
+    )
 
 
 def print_adaptation(retrieval, past, base, explanation) -> None:
@@ -301,16 +337,7 @@ def learning_progress(cases: int, quiet: bool = False):
     if quiet or not sys.stderr.isatty():
         yield _LearningProgress(None, None, None, None)
         return
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
-
-    with Progress(
-        "[bold]{task.description}",
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        console=Console(stderr=True),
-        transient=True,
-    ) as bar:
+    with _progress() as bar:
         yield _LearningProgress(
             bar,
             bar.add_task("sessions", total=None),
@@ -330,18 +357,19 @@ def print_learning(sessions, base, out) -> None:
             style="bold",
         )
     )
-    table = Table(title="Cases by operator", title_justify="left")
-    table.add_column("operator")
-    table.add_column("cases", justify="right")
-    table.add_column("mean |E_past|", justify="right")
     by: dict[str, list] = {}
     for case in base:
         by.setdefault(case.operator or "?", []).append(case)
-    for operator, group in by.items():
-        table.add_row(
-            operator, str(len(group)), f"{sum(len(c.past) for c in group) / len(group):.1f}"
-        )
-    console.print(table)
+    _print_table(
+        console,
+        "Cases by operator",
+        ("operator", "cases", "mean |E_past|"),
+        [
+            (operator, str(len(group)), f"{sum(len(c.past) for c in group) / len(group):.1f}")
+            for operator, group in by.items()
+        ],
+        right={"cases", "mean |E_past|"},
+    )
 
 
 def print_feedback_base(base, out, observations: int, top: int | None = None) -> None:
@@ -354,29 +382,31 @@ def print_feedback_base(base, out, observations: int, top: int | None = None) ->
             style="bold",
         )
     )
-    by_type = Table(title="By feedback type", title_justify="left")
-    by_type.add_column("type")
-    by_type.add_column("relationships", justify="right")
-    by_type.add_column("cnt", justify="right")
     types: dict[str, list[int]] = {}
     for fr in base:
         types.setdefault(fr.category, []).append(fr.count)
-    for category, counts in sorted(types.items(), key=lambda item: -sum(item[1])):
-        by_type.add_row(category, str(len(counts)), str(sum(counts)))
-    console.print(by_type)
+    _print_table(
+        console,
+        "By feedback type",
+        ("type", "relationships", "cnt"),
+        [
+            (category, str(len(counts)), str(sum(counts)))
+            for category, counts in sorted(types.items(), key=lambda item: -sum(item[1]))
+        ],
+        right={"relationships", "cnt"},
+    )
     ranked = sorted(base, key=lambda fr: (-fr.count, fr.category, fr.feedback, fr.relationship))
     shown = ranked if top is None else ranked[:top]
     title = f"R over {', '.join(base.components)}"
     if len(shown) < len(ranked):
         title = f"The {len(shown)} most counted; {title}"
-    table = Table(title=title, title_justify="left")
-    table.add_column("feedback f")
-    table.add_column("type")
-    table.add_column("R")
-    table.add_column("cnt", justify="right")
-    for fr in shown:
-        table.add_row(Text(fr.feedback), fr.category, fr.relationship, str(fr.count))
-    console.print(table)
+    _print_table(
+        console,
+        title,
+        ("feedback f", "type", "R", "cnt"),
+        [(Text(fr.feedback), fr.category, fr.relationship, str(fr.count)) for fr in shown],
+        right={"cnt"},
+    )
     if len(shown) < len(ranked):
         console.print(
             Text(f"{len(ranked) - len(shown)} more in {out}; --all lists them here.", style="dim")

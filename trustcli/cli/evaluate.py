@@ -175,8 +175,7 @@ def _compare(path: Path, overrides: tuple, workers: int, out: Path, figure_forma
     from trustcli.sim.engine import compile_kernels
     from trustcli.stopping import sigterm_raises
 
-    trials, repetitions, seed = overrides
-    comparison = load_comparison(path, trials=trials, repetitions=repetitions, seed=seed)
+    comparison = load_comparison(path, overrides)
     written = ["results.json", "trials.jsonl", "report.md", f"estimates.{figure_format.value}"]
     refuse_overwriting_inputs(
         {str(out / name): out / name for name in written},

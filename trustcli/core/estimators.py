@@ -197,24 +197,62 @@ def _ends() -> list[Command]:
     return [Command("failed"), *(Command("interrupted", r) for r in REASONS)]
 
 
+#: The field holding the level of each verdict.
+_LEVELS = {TRUSTWORTHY: "trust_level", UNTRUSTWORTHY: "distrust_level"}
+
+
 class _BetaPosterior:
-    """What the two Bayesian estimators share: a verdict and a band from a Beta(a, b)
-    posterior over a probability x, and their checks and description."""
+    """What the two Bayesian estimators share: their evidence, two counts updated one command
+    at a time; the Beta(a, b) posterior it makes over a probability x; a verdict and a band
+    from that posterior; their checks and description."""
 
     __slots__ = ()
+    name: str
     credibility: float
+    trust_level: float
+    distrust_level: float
     #: The verdicts of x above the higher level and below the lower one.
     ABOVE: str
     BELOW: str
+    #: The evidence before the first command.
+    NO_EVIDENCE: tuple[float, float]
 
-    def _levels(self) -> tuple[float, float]:
-        """(the level x must pass upwards for ABOVE, the one downwards for BELOW)."""
+    def _counted(self, evidence: tuple[float, float], command: Command) -> tuple[float, float]:
+        """The evidence after one more command."""
         raise NotImplementedError
+
+    def _beta(self, evidence: tuple[float, float]) -> tuple[float, float]:
+        """(a, b) of the posterior Beta(a, b) that the evidence makes."""
+        raise NotImplementedError
+
+    def assess(self, commands: Sequence[Command], *, band: bool = False) -> Assessment:
+        evidence = self.NO_EVIDENCE
+        for command in commands:
+            evidence = self._counted(evidence, command)
+        return self._judged(*self._beta(evidence), band)
+
+    def assessing(self, *, band: bool = False) -> Callable[[Command], Assessment]:
+        evidence = self.NO_EVIDENCE
+
+        def after(command: Command) -> Assessment:
+            nonlocal evidence
+            evidence = self._counted(evidence, command)
+            return self._judged(*self._beta(evidence), band)
+
+        return after
+
+    def _level(self, verdict: str) -> tuple[str, float]:
+        """The field holding the level x must pass for `verdict`, and its value."""
+        return _LEVELS[verdict], getattr(self, _LEVELS[verdict])
+
+    def _check_decision(self) -> None:
+        """c in (0.5, 1); both levels in (0, 1), BELOW's (the lower) at most ABOVE's."""
+        _check_decision(self.credibility, self._level(self.BELOW), self._level(self.ABOVE))
 
     def _judged(self, a: float, b: float, band: bool) -> Assessment:
         """ABOVE when P(x > high) ≥ c, BELOW when P(x < low) ≥ c (both cannot hold: c > ½
         and low ≤ high), else undecided; the estimate is the posterior mean."""
-        high, low = self._levels()
+        high, low = self._level(self.ABOVE)[1], self._level(self.BELOW)[1]
         if 1.0 - beta_cdf(high, a, b) >= self.credibility:
             verdict = self.ABOVE
         elif beta_cdf(low, a, b) >= self.credibility:
@@ -269,50 +307,28 @@ class BetaReputation(_BetaPosterior):
     trust_level: float = 0.5
     distrust_level: float = 0.5
 
+    name = "beta-reputation"
+    NO_EVIDENCE = (0.0, 0.0)  # (r, s)
+    # θ is the operator's satisfaction rate: a high one is trusting
+    ABOVE, BELOW = TRUSTWORTHY, UNTRUSTWORTHY
+
     def __post_init__(self) -> None:
         _check(self.forgetting, "forgetting", 0.0, 1.0)
-        _check_decision(
-            self.credibility,
-            ("distrust_level", self.distrust_level),
-            ("trust_level", self.trust_level),
-        )
+        self._check_decision()
 
-    @property
-    def name(self) -> str:
-        return "beta-reputation"
-
-    def assess(self, commands: Sequence[Command], *, band: bool = False) -> Assessment:
-        r = s = 0.0
-        for command in commands:
-            r, s = self._forget(r, s, command)
-        return self._posterior(r, s, band)
-
-    def assessing(self, *, band: bool = False) -> Callable[[Command], Assessment]:
-        r = s = 0.0
-
-        def after(command: Command) -> Assessment:
-            nonlocal r, s
-            r, s = self._forget(r, s, command)
-            return self._posterior(r, s, band)
-
-        return after
-
-    def _forget(self, r: float, s: float, command: Command) -> tuple[float, float]:
+    def _counted(self, evidence: tuple[float, float], command: Command) -> tuple[float, float]:
         """(r, s) after one more command: both discounted by λ, the command's own added."""
+        r, s = evidence
         completed = command.outcome == "completed"
         return (
             self.forgetting * r + (1.0 if completed else 0.0),
             self.forgetting * s + (0.0 if completed else 1.0),
         )
 
-    ABOVE, BELOW = TRUSTWORTHY, UNTRUSTWORTHY
-
-    def _levels(self) -> tuple[float, float]:
-        return self.trust_level, self.distrust_level
-
-    def _posterior(self, r: float, s: float, band: bool) -> Assessment:
+    def _beta(self, evidence: tuple[float, float]) -> tuple[float, float]:
         """θ ~ Beta(r + 1, s + 1)."""
-        return self._judged(r + 1.0, s + 1.0, band)
+        r, s = evidence
+        return r + 1.0, s + 1.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -345,44 +361,27 @@ class BayesInterruption(_BetaPosterior):
     trust_level: float = 0.5
     distrust_level: float = 0.5
 
+    name = "bayes-interruption"
+    NO_EVIDENCE = (0, 0)  # (k, n − k)
+    # π is the probability of being interrupted: a high one is distrusting
+    ABOVE, BELOW = UNTRUSTWORTHY, TRUSTWORTHY
+
     def __post_init__(self) -> None:
         _check(self.prior_interrupted, "prior_interrupted", 0.0, 1e6)
         _check(self.prior_completed, "prior_completed", 0.0, 1e6)
-        _check_decision(
-            self.credibility,
-            ("trust_level", self.trust_level),
-            ("distrust_level", self.distrust_level),
-        )
+        self._check_decision()
 
-    @property
-    def name(self) -> str:
-        return "bayes-interruption"
+    def _counted(self, evidence: tuple[int, int], command: Command) -> tuple[int, int]:
+        """(k, n − k) after one more command: the interrupted or failed ones, the others."""
+        interrupted, completed = evidence
+        if command.outcome == "completed":
+            return interrupted, completed + 1
+        return interrupted + 1, completed
 
-    def assess(self, commands: Sequence[Command], *, band: bool = False) -> Assessment:
-        k = sum(1 for command in commands if command.outcome != "completed")
-        return self._posterior(k, len(commands) - k, band)
-
-    def assessing(self, *, band: bool = False) -> Callable[[Command], Assessment]:
-        k = n = 0
-
-        def after(command: Command) -> Assessment:
-            nonlocal k, n
-            n += 1
-            k += command.outcome != "completed"
-            return self._posterior(k, n - k, band)
-
-        return after
-
-    ABOVE, BELOW = UNTRUSTWORTHY, TRUSTWORTHY
-
-    def _levels(self) -> tuple[float, float]:
-        return self.distrust_level, self.trust_level
-
-    def _posterior(self, interrupted: int, completed: int, band: bool) -> Assessment:
+    def _beta(self, evidence: tuple[int, int]) -> tuple[float, float]:
         """π ~ Beta(a₀ + k, b₀ + n − k)."""
-        return self._judged(
-            self.prior_interrupted + interrupted, self.prior_completed + completed, band
-        )
+        interrupted, completed = evidence
+        return self.prior_interrupted + interrupted, self.prior_completed + completed
 
 
 def _check_decision(credibility: float, low: tuple[str, float], high: tuple[str, float]) -> None:

@@ -101,14 +101,9 @@ class Comparison:
         )
 
 
-def load_comparison(
-    path: str | Path,
-    *,
-    trials: int | None = None,
-    repetitions: int | None = None,
-    seed: int | None = None,
-) -> Comparison:
-    """The comparison in `path`, with the command line's overrides."""
+def load_comparison(path: str | Path, overrides: tuple = (None, None, None)) -> Comparison:
+    """The comparison in `path`, with the command line's overrides: (trials, repetitions,
+    seed), None where the comparison's own holds."""
     path = Path(path)
     document = read_document(path, KIND)
     spec = document.validate(EstimatorComparisonFile)
@@ -118,6 +113,7 @@ def load_comparison(
             f"no such file: {spec.experiment} (relative to {path.parent})", ("experiment",)
         )
     # The protocol checks the command line's overrides, and runs with the comparison's own.
+    trials, repetitions, seed = overrides
     loaded = load_experiment(
         target,
         trials=spec.trials if trials is None else trials,
@@ -240,8 +236,7 @@ def comparison_for(path: str, overrides: tuple, digest: str) -> Comparison:
     """The comparison, loaded once per worker process; refused when its files changed."""
     key = (path, overrides, digest)
     if key not in _LOADED:
-        trials, repetitions, seed = overrides
-        loaded = load_comparison(path, trials=trials, repetitions=repetitions, seed=seed)
+        loaded = load_comparison(path, overrides)
         if loaded.digest != digest:
             raise InputError(
                 "its files differ from those this comparison started with (edited during the"
