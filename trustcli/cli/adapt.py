@@ -11,7 +11,6 @@ import typer
 
 from trustcli.cli.options import (
     DEFAULT_SCENARIO,
-    FILES,
     MAX_CASES,
     MAX_RUNS,
     OUTPUT,
@@ -33,6 +32,7 @@ from trustcli.cli.options import (
     check_mode,
     check_selector,
     estimator_options,
+    file_option,
     operator_names,
     rng_from,
     scenario_from,
@@ -68,41 +68,33 @@ ONLY_RETRIEVE = ("case_base", "evaluated")
 
 CaseBaseOption = Annotated[
     Path | None,
-    typer.Option(
+    file_option(
         "--case-base",
         "-c",
-        metavar="FILE",
         help="Adaptation case base (kind: adaptation-case-base) to retrieve from.",
-        rich_help_panel=FILES,
     ),
 ]
 EvaluatedOption = Annotated[
     Path | None,
-    typer.Option(
+    file_option(
         "--evaluated",
         "-e",
-        metavar="FILE",
         help="E_past (kind: evaluated-pairs); the last pair's behavior is the one adapted from.",
-        rich_help_panel=FILES,
     ),
 ]
 FeedbackBaseOption = Annotated[
     Path | None,
-    typer.Option(
+    file_option(
         "--feedback-base",
         "-f",
-        metavar="FILE",
         help="Feedback base (kind: feedback-base) to explain each adaptation with.",
-        rich_help_panel=FILES,
     ),
 ]
 UseFeedbackOption = Annotated[
     Path | None,
-    typer.Option(
+    file_option(
         "--use-feedback",
-        metavar="FILE",
         help="With --learn: adapt at once to explicit feedback, looked up in this feedback base.",
-        rich_help_panel=FILES,
     ),
 ]
 LearnOption = Annotated[

@@ -20,6 +20,7 @@ from trustcli.cli.options import (
     SeedOption,
     check_json_lines,
     check_selector,
+    file_option,
     rng_from,
     scenario_from,
 )
@@ -38,14 +39,7 @@ from trustcli.files.preconditions import check_writable, refuse_overwriting_inpu
 
 def explain(
     feedback_base: Annotated[
-        Path,
-        typer.Option(
-            "--feedback-base",
-            "-f",
-            metavar="FILE",
-            help="Feedback base (kind: feedback-base).",
-            rich_help_panel=FILES,
-        ),
+        Path, file_option("--feedback-base", "-f", help="Feedback base (kind: feedback-base).")
     ],
     b_curr: Annotated[
         str | None,
@@ -61,12 +55,10 @@ def explain(
     ] = None,
     pairs: Annotated[
         Path | None,
-        typer.Option(
+        file_option(
             "--pairs",
-            metavar="FILE",
             help="Explain every pair of this file (kind: behavior-pairs) and write"
             " JSON Lines, one explanation a line (to --out, named .jsonl; else to stdout).",
-            rich_help_panel=FILES,
         ),
     ] = None,
     method: MethodOption = "highest-count",

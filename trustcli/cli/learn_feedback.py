@@ -10,10 +10,10 @@ import typer
 
 from trustcli.cli.options import (
     DEFAULT_SCENARIO,
-    FILES,
     OUTPUT,
     JsonOption,
     ScenarioOption,
+    file_option,
     scenario_from,
 )
 from trustcli.errors import InputError
@@ -30,12 +30,7 @@ def learn_feedback(
     ],
     merge: Annotated[
         Path | None,
-        typer.Option(
-            "--merge",
-            metavar="FILE",
-            help="Add these counts to those of an existing feedback base.",
-            rich_help_panel=FILES,
-        ),
+        file_option("--merge", help="Add these counts to those of an existing feedback base."),
     ] = None,
     scenario: ScenarioOption = DEFAULT_SCENARIO,
     out: Annotated[

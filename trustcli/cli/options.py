@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import numpy as np
 import typer
@@ -40,6 +40,12 @@ RUN = "Run"
 OUTPUT = "Output"
 
 
+def file_option(*flags: str, help: str) -> Any:
+    """A typer option naming a file (its flag, perhaps a short one, and its help): FILE in
+    the usage, listed in the Files panel."""
+    return typer.Option(*flags, metavar="FILE", help=help, rich_help_panel=FILES)
+
+
 def _complete_selectors(incomplete: str) -> list[str]:
     return [n for n in SELECTORS.names() if n.startswith(incomplete)]
 
@@ -62,13 +68,11 @@ def _complete_operators(incomplete: str) -> list[str]:
 
 ScenarioOption = Annotated[
     Path,
-    typer.Option(
+    file_option(
         "--scenario",
         "-s",
-        metavar="FILE",
         help="Scenario file (kind: scenario). A relative path is looked up in the current"
         " folder, then among the shipped files (`trust init` copies them out).",
-        rich_help_panel=FILES,
     ),
 ]
 MethodOption = Annotated[

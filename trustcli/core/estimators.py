@@ -245,7 +245,7 @@ class _BetaPosterior:
         """The field holding the level x must pass for `verdict`, and its value."""
         return _LEVELS[verdict], getattr(self, _LEVELS[verdict])
 
-    def _check_decision(self) -> None:
+    def _check_levels(self) -> None:
         """c in (0.5, 1); both levels in (0, 1), BELOW's (the lower) at most ABOVE's."""
         _check_decision(self.credibility, self._level(self.BELOW), self._level(self.ABOVE))
 
@@ -314,7 +314,7 @@ class BetaReputation(_BetaPosterior):
 
     def __post_init__(self) -> None:
         _check(self.forgetting, "forgetting", 0.0, 1.0)
-        self._check_decision()
+        self._check_levels()
 
     def _counted(self, evidence: tuple[float, float], command: Command) -> tuple[float, float]:
         """(r, s) after one more command: both discounted by λ, the command's own added."""
@@ -369,7 +369,7 @@ class BayesInterruption(_BetaPosterior):
     def __post_init__(self) -> None:
         _check(self.prior_interrupted, "prior_interrupted", 0.0, 1e6)
         _check(self.prior_completed, "prior_completed", 0.0, 1e6)
-        self._check_decision()
+        self._check_levels()
 
     def _counted(self, evidence: tuple[int, int], command: Command) -> tuple[int, int]:
         """(k, n − k) after one more command: the interrupted or failed ones, the others."""
