@@ -37,10 +37,9 @@ from trustcli.core.estimators import DEFAULT_ESTIMATOR, TrustEstimator, make_est
 from trustcli.core.registry import check_file_code
 from trustcli.core.trust import InverseTrust
 from trustcli.errors import InputError
+from trustcli.evaluation.comparators import COMPARATORS
 from trustcli.evaluation.experiment import (
-    CEILING,
     CONTEXT,
-    MAJORITY,
     Experiment,
     file_hash,
     load_experiment,
@@ -132,7 +131,9 @@ def load_comparison(
             f"the truth's runs have the trials' seed ({spec.seed}): give them a seed of their own",
             ("truth", "seed"),
         )
-    variants = tuple(v for v in loaded.variants if v.selector not in (MAJORITY, CEILING, CONTEXT))
+    # Every comparator (majority and each metric's ceiling) and the context variant are fitted
+    # on a campaign of their own (4,000 trials in paper.yaml, per estimator): left out.
+    variants = tuple(v for v in loaded.variants if v.selector not in (*COMPARATORS, CONTEXT))
     protocol = dataclasses.replace(loaded, variants=variants)
     es = loaded.spec
     inverse = InverseTrust(
