@@ -13,6 +13,7 @@ import yaml
 from tests.conftest import ROOT
 from trustcli.core.estimators import BayesInterruption
 from trustcli.core.trust import Command
+from trustcli.evaluation.comparators import COMPARATORS
 from trustcli.evaluation.estimators import (
     BORDERLINE,
     NOT_TRUSTED,
@@ -20,6 +21,7 @@ from trustcli.evaluation.estimators import (
     completion_probability,
     load_comparison,
 )
+from trustcli.evaluation.experiment import CONTEXT
 
 pytestmark = pytest.mark.usefixtures("kernels")
 SMALL = ROOT / "scenarios" / "estimators-small.yaml"
@@ -84,28 +86,35 @@ def test_each_estimators_trials_are_the_evaluations_trials(tmp_path):
         assert ours == theirs
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def small_run(tmp_path_factory):
-    """The small comparison, run once through the real command line (a subprocess: it may
-    fork a pool)."""
-    from tests.conftest import run_trust
+    """The small comparison, run once per test run through the real command line (a
+    subprocess: it may fork a pool), by whichever pytest-xdist worker asks first: its output
+    folder and what it printed."""
+    from tests.conftest import once, run_trust
 
-    out = tmp_path_factory.mktemp("estimators") / "out"
-    # wide enough that the table's column headings stay on one line each
-    result = run_trust(
-        "evaluate", str(SMALL), "--out", str(out), "--workers", "1", env={"COLUMNS": "200"}
-    )
-    assert result.code == 0, result.stderr
-    return out, result
+    def make(folder):
+        # wide enough that the table's column headings stay on one line each
+        result = run_trust(
+            "evaluate", str(SMALL), "--out", str(folder / "out"), "--workers", "1",
+            env={"COLUMNS": "200"},
+        )  # fmt: skip
+        assert result.code == 0, result.stderr
+        (folder / "stdout.txt").write_text(result.stdout)
+
+    folder = once(tmp_path_factory, "estimators-small", make)
+    return folder / "out", (folder / "stdout.txt").read_text()
 
 
 def test_the_small_comparison_writes_its_table_figure_and_trials(small_run):
-    out, result = small_run
+    out, stdout = small_run
     results = json.loads((out / "results.json").read_text())
     assert results["kind"] == "estimator-comparison-results"
     assert (results["seed"], results["truth_seed"]) == (3311, 3312)
     names = ["inverse-trust", "beta-reputation", "bayes-interruption"]
     assert list(results["estimators"]) == names
+    # the variants fitted on a campaign of their own are left out (docs/estimators.md)
+    assert results["variants"] and not set(results["variants"]) & {*COMPARATORS, CONTEXT}
     scopes = ["all", "detection-focused", "speed-focused"]
     assert [(r["estimator"], r["operator"]) for r in results["rows"]] == [
         (n, s) for n in names for s in scopes
@@ -136,7 +145,7 @@ def test_the_small_comparison_writes_its_table_figure_and_trials(small_run):
     report = (out / "report.md").read_text()
     assert "| inverse-trust | all |" in report and "estimates.png" in report
     assert (out / "estimates.png").read_bytes()[:4] == b"\x89PNG"
-    assert "runs to leave" in result.stdout and "trusted left" in result.stdout
+    assert "runs to leave" in stdout and "trusted left" in stdout
 
 
 @pytest.mark.slow
