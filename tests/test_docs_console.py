@@ -103,9 +103,22 @@ def test_the_blocks_that_do_not_simulate_say_what_the_commands_print():
     assert done.returncode == 0, done.stdout + done.stderr
 
 
+def _pages_to_rerun() -> list[str]:
+    """The pages `--check` reruns (README.md, docs/*.md) that hold a block it runs, relative
+    to the clone: one test each, so that pytest-xdist spreads them over its workers (each
+    page has a scratch folder of its own, so none depends on another)."""
+    tool = _tool()
+    return [
+        str(page.relative_to(ROOT))
+        for page in tool.pages([])
+        if any("skip" not in b.options and b.commands for b in tool.find_blocks(page))
+    ]
+
+
 @pytest.mark.slow
-def test_every_block_says_what_the_commands_print(kernels):
-    done = run_tool("--check")
+@pytest.mark.parametrize("page", _pages_to_rerun())
+def test_every_block_says_what_the_commands_print(kernels, page):
+    done = run_tool("--check", ROOT / page)
     assert done.returncode == 0, done.stdout + done.stderr
 
 

@@ -4,9 +4,10 @@ A run uses IEEE + − × ÷ and sqrt and the project's own exp/log/sin/cos (trus
 only: no BLAS, no libm transcendental, no SIMD numpy ufunc in a result's path
 (docs/simulator.md, "Portable arithmetic"). So a reduced paper protocol
 (tests/data/portable.yaml: every feedback base, selector, fallback, the context-aware
-explanation, the comparators and the baseline, on 2 × 24 trials) is run once as it runs here
-(the reference: compiled for this CPU, none of the variables below set), then again in a
-subprocess under each of:
+explanation, the comparators and the baseline, on 2 × 24 trials and an 8-trial comparators'
+campaign, which reach every arc of the simulator's code that a 40-trial campaign did) is run
+once as it runs here (the reference: compiled for this CPU, none of the variables below set),
+then again in a subprocess under each of:
 
 - `NPY_DISABLE_CPU_FEATURES`: numpy's dispatched SIMD paths off. Only the features of the
   issue's list (X86_V3 X86_V4 AVX512_ICL AVX512_SPR) that this numpy dispatches and this CPU

@@ -1,8 +1,15 @@
 # The paper's protocol (scenarios/paper.yaml) reduced for tests/test_portable.py: every part
 # of it (the five feedback bases, the four selectors, the nearest fallback, the context-aware
-# explanation, the comparators, the baseline) on 2 repetitions of 24 trials and a 40-trial
+# explanation, the comparators, the baseline) on 2 repetitions of 24 trials and an 8-trial
 # comparators' campaign, small enough to run in plain Python (TRUST_PURE_PYTHON=1) on one
-# core in well under two minutes. Paths are relative to this file.
+# core in well under a minute. Paths are relative to this file.
+#
+# Its runs reach every arc (pair of consecutive lines) of trustcli/sim's code that a 40-trial
+# campaign with them reached, traced line by line in plain Python: 2,122. The rarest come from
+# the evaluation's trials (a contact beginning with another in one step: trial 20; an object
+# wholly behind the robot: trial 22), which is why the trials stay at 24; beyond the first
+# run's one-time set-up, the campaign's trials reach none of their own (none of trials 8-39
+# reached one), so 8 fit the comparators as every variant needs.
 kind: experiment
 schema_version: 1
 name: portable
@@ -21,7 +28,7 @@ feedback_bases:
 selectors: [highest-count, highest-group-count, mean-group-count, random]
 fallbacks: {learned: nearest}
 context: {cases: ../../casebases/patrol-random-feedback.jsonl, k: 10}
-comparators: {seed: 7001, trials: 40}
+comparators: {seed: 7001, trials: 8}
 baseline: true
 trials: 24
 repetitions: 2

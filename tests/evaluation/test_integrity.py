@@ -22,7 +22,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import ROOT, trust_executable
+from tests.conftest import ROOT, run_served, trust_executable
 
 pytestmark = pytest.mark.usefixtures("kernels")
 
@@ -299,13 +299,9 @@ def lose_a_worker_mid_run(tmp_path, cluster, client):
     victim.process.process.kill()  # the worker's process dies with a task of the run in hand
     _, err = process.communicate(timeout=DEADLINE_S)
     assert process.returncode == 0, err
-    local = subprocess.run(
-        [*trust_executable(), "evaluate", str(path), "--out", str(tmp_path / "local"), "-w", "2"],
-        capture_output=True,
-        text=True,
-        timeout=DEADLINE_S,
-    )
-    assert local.returncode == 0, local.stderr
+    # the same run on a local pool of two, by the worker's served process (no Dask client in
+    # it: the cluster is this test's own)
+    evaluate(run_served, path, tmp_path / "local", "-w", "2")
     assert results(tmp_path / "dask") == results(tmp_path / "local")
 
 

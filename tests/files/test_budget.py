@@ -171,8 +171,9 @@ def test_anchors_used_as_people_use_them_are_read(tmp_path):
 
 def test_the_cost_model_errs_high(tmp_path):
     """The budget's per-item costs bound what loading a feedback base really takes, in JSON and
-    in YAML (measured in a fresh interpreter: the peak of Python's allocations), for 20,000
-    relationships over 10 components."""
+    in YAML (measured in a fresh interpreter: the peak of Python's allocations), for 5,000
+    relationships over 10 components (the cost is per item: the measured share of the
+    estimate is the same to 0.2 % at 20,000, 0.91 in JSON and 0.77 in YAML)."""
     import itertools
 
     from trustcli.files.write import write_document
@@ -190,7 +191,7 @@ def test_the_cost_model_errs_high(tmp_path):
         },
     )
     relationships = itertools.islice(
-        ("".join(r) for r in itertools.product("<=>", repeat=10) if set(r) != {"="}), 20_000
+        ("".join(r) for r in itertools.product("<=>", repeat=10) if set(r) != {"="}), 5_000
     )
     document = {
         "kind": "feedback-base",
