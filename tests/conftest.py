@@ -20,6 +20,7 @@ from pathlib import Path
 import pytest
 from hypothesis import settings
 
+from tests.commands import build_commands_once
 from trustcli.core import (
     BehaviorSpace,
     FeedbackCategory,
@@ -241,6 +242,8 @@ def make_scenario(sizes: list[int], categories: int = 3) -> Scenario:
 
 # ---- the command line --------------------------------------------------------------------
 
+build_commands_once()  # typer's click command built once per process (tests/commands.py)
+
 
 @dataclass
 class Result:
@@ -322,6 +325,8 @@ _SERVE = """
 import contextlib, io, json, os, sys, threading
 replies = os.fdopen(os.dup(1), "w")
 os.dup2(os.open(os.devnull, os.O_WRONLY), 1)  # whatever else writes to fd 1 goes nowhere
+from tests.commands import build_commands_once
+build_commands_once()
 from trustcli.cli import main
 import trustcli.evaluation.run, trustcli.render, trustcli.report  # what evaluate imports
 for line in sys.stdin:
