@@ -157,10 +157,15 @@ def pytest_collection_modifyitems(config, items):
 
 FIRST = ["tests/test_portable.py::test_results_are_byte_identical[all-and-numba-generic]"]
 
-#: Files of slow tests, the longest first.
+#: Files of slow tests, the longest first (README.md's console blocks, about 30 s of one
+#: core; the portable run in plain Python, 15 s; the Dask tests, 10-15 s each; the regular
+#: install, 25 s).
 SLOW_FIRST = [
+    "tests/test_docs_console.py",
+    "tests/test_portable.py",
     "tests/evaluation/test_integrity.py",
     "tests/test_terminal.py",
+    "tests/core/test_estimators_comparison.py",
     "tests/evaluation/test_evaluate.py",
 ]
 
