@@ -5,7 +5,8 @@
 # core in well under a minute. Paths are relative to this file.
 #
 # Its runs reach every arc (pair of consecutive lines) of trustcli/sim's code that a 40-trial
-# campaign with them reached, traced line by line in plain Python: 2,122. The rarest come from
+# campaign with them reached, traced line by line in plain Python (2,122 at 5651e38; a
+# tracer over run_trial with sys.settrace, per trial). The rarest come from
 # the evaluation's trials (a contact beginning with another in one step: trial 20; an object
 # wholly behind the robot: trial 22), which is why the trials stay at 24; beyond the first
 # run's one-time set-up, the campaign's trials reach none of their own (none of trials 8-39
