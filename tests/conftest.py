@@ -20,6 +20,7 @@ from pathlib import Path
 import pytest
 from hypothesis import settings
 
+from tests.commands import build_commands_once
 from trustcli.core import (
     BehaviorSpace,
     FeedbackCategory,
@@ -156,10 +157,15 @@ def pytest_collection_modifyitems(config, items):
 
 FIRST = ["tests/test_portable.py::test_results_are_byte_identical[all-and-numba-generic]"]
 
-#: Files of slow tests, the longest first.
+#: Files of slow tests, the longest first (README.md's console blocks, about 30 s of one
+#: core; the portable run in plain Python, 15 s; the Dask tests, 10-15 s each; the regular
+#: install, 25 s).
 SLOW_FIRST = [
+    "tests/test_docs_console.py",
+    "tests/test_portable.py",
     "tests/evaluation/test_integrity.py",
     "tests/test_terminal.py",
+    "tests/core/test_estimators_comparison.py",
     "tests/evaluation/test_evaluate.py",
 ]
 
@@ -240,6 +246,8 @@ def make_scenario(sizes: list[int], categories: int = 3) -> Scenario:
 
 
 # ---- the command line --------------------------------------------------------------------
+
+build_commands_once()  # typer's click command built once per process (tests/commands.py)
 
 
 @dataclass
@@ -322,6 +330,8 @@ _SERVE = """
 import contextlib, io, json, os, sys, threading
 replies = os.fdopen(os.dup(1), "w")
 os.dup2(os.open(os.devnull, os.O_WRONLY), 1)  # whatever else writes to fd 1 goes nowhere
+from tests.commands import build_commands_once
+build_commands_once()
 from trustcli.cli import main
 import trustcli.evaluation.run, trustcli.render, trustcli.report  # what evaluate imports
 for line in sys.stdin:
