@@ -21,7 +21,6 @@ from trustcli.evaluation.estimators import (
     completion_probability,
     load_comparison,
 )
-from trustcli.evaluation.experiment import CONTEXT
 
 pytestmark = pytest.mark.usefixtures("kernels")
 SMALL = ROOT / "scenarios" / "estimators-small.yaml"
@@ -113,8 +112,10 @@ def test_the_small_comparison_writes_its_table_figure_and_trials(small_run):
     assert (results["seed"], results["truth_seed"]) == (3311, 3312)
     names = ["inverse-trust", "beta-reputation", "bayes-interruption"]
     assert list(results["estimators"]) == names
-    # the variants fitted on a campaign of their own are left out (docs/estimators.md)
-    assert results["variants"] and not set(results["variants"]) & {*COMPARATORS, CONTEXT}
+    # the variants fitted on a campaign of their own (every comparator, the context-aware
+    # explanation: paper.yaml has both) are left out (docs/estimators.md)
+    assert results["variants"] and not set(results["variants"]) & set(COMPARATORS)
+    assert not [v for v in results["variants"] if v.startswith("context/")]
     scopes = ["all", "detection-focused", "speed-focused"]
     assert [(r["estimator"], r["operator"]) for r in results["rows"]] == [
         (n, s) for n in names for s in scopes
