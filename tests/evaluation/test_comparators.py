@@ -91,6 +91,11 @@ def test_the_table_says_which_variant_is_above_its_ceiling_and_by_what_interval(
     assert "expert/* (2 selectors alike) +1.0 [" in line
     assert "all within the repetitions' chance" in line
     assert above_ceilings(results_with([row("ceiling-matched-one", "x", [1.0])])) == []
+    # variants of no base with the same figures (two comparators) are each named, never
+    # grouped as a base's selectors
+    alike = [row(n, n, [93.0, 94.0, 93.5]) for n in ("ceiling", "ceiling-strict")]
+    line = above_ceilings(results_with([*alike, row("ceiling-matched-one", "x", [91.0] * 3)]))[0]
+    assert "ceiling +" in line and "ceiling-strict +" in line and "None" not in line
 
 
 def test_the_legend_names_every_column_and_comparator_and_quotes_the_paper():

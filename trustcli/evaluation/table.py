@@ -214,12 +214,15 @@ def above_ceilings(results: dict) -> list[str]:
             if row["name"] == ceiling or row["selector"] == CONTEXT or not entry:
                 continue
             if entry["mean"] is not None and entry["mean"] > bound["mean"]:
-                key = (row["feedback_base"], tuple(entry["per_repetition"]))
+                # a base's selectors alike are told once; a variant of no base (a
+                # comparator, Baseline) only ever by its own name
+                base = row["feedback_base"]
+                key = (base, row["name"] if base is None else None, tuple(entry["per_repetition"]))
                 above.setdefault(key, []).append(row["name"])
         if not above:
             continue
         parts, beyond = [], False
-        for (base, values), names in above.items():
+        for (base, _, values), names in above.items():
             name = f"{base}/* ({len(names)} selectors alike)" if len(names) > 1 else names[0]
             part = f"{name} +{sum(values) / len(values) - bound['mean']:.1f}"
             if enough and len(values) == len(bound["per_repetition"]):
