@@ -8,7 +8,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tests.conftest import make_scenario
-from trustcli.core.context import FeedbackCase, FeedbackCaseBase, explain_in_context
+from trustcli.core.context import (
+    FeedbackCase,
+    FeedbackCaseBase,
+    _scaled,
+    explain_in_context,
+)
 from trustcli.errors import InputError
 
 SMALL = make_scenario([5, 3], categories=3)
@@ -94,11 +99,17 @@ def test_the_neighbours_are_those_of_a_full_stable_sort_and_kept_similarities_ar
     entries, k, curr, adapt
 ):
     """The k nearest (found by a partial sort) are every case at least as similar as the
-    k-th of a full stable sort, in its order; similarities asked again (kept) are the very
-    numbers computed afresh."""
+    k-th of a full stable sort, in its order; similarities (kept once computed) are the
+    formula's, the first time and when asked again."""
     base = cases(*entries)
     sims = base.similarities(B(*curr), B(*adapt))
-    fresh = FeedbackCaseBase(SMALL.vocabulary, base.cases).similarities(B(*curr), B(*adapt))
+    # the formula itself, for each half
+    at = np.array([_scaled(c.b_at) for c in base.cases])
+    final = np.array([_scaled(c.b_final) for c in base.cases])
+    fresh = 0.5 * (
+        (1.0 - np.abs(at - _scaled(B(*curr))).mean(axis=1))
+        + (1.0 - np.abs(final - _scaled(B(*adapt))).mean(axis=1))
+    )
     assert sims.tobytes() == fresh.tobytes()
     assert base.similarities(B(*curr), B(*adapt)).tobytes() == sims.tobytes()
     order = np.argsort(-sims, kind="stable")
