@@ -5,7 +5,7 @@ import pickle
 
 import numpy as np
 
-from trustcli.evaluation.trials import _OnFirstDraw
+from trustcli.sim.draws import RunSeed, SeededGenerator
 
 KEY = (0, 3, 2, 12345)
 
@@ -17,10 +17,10 @@ def generator():
 def test_a_variants_generator_is_made_on_its_first_draw_and_draws_as_the_generator():
     """The stand-in a built-in selector gets draws what the variant's generator would, makes
     it only when drawn from, and copies and pickles like a plain object."""
-    lazy = _OnFirstDraw(2017, KEY)
-    assert lazy._rng is None
+    lazy = SeededGenerator(RunSeed(2017, KEY))
+    assert lazy._at is None and lazy._numpy is None
     copied = pickle.loads(pickle.dumps(copy.copy(lazy)))
     real = generator()
     assert [int(lazy.integers(7)) for _ in range(20)] == [int(real.integers(7)) for _ in range(20)]
-    assert lazy._rng is not None
+    assert lazy._at is not None
     assert int(copied.integers(1000)) == int(generator().integers(1000))

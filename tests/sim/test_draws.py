@@ -1,6 +1,10 @@
-"""A run's generator from its seed as numbers (`draws.RunSeed`): numpy's own, bit for bit."""
+"""A run's generator from its seed as numbers (`draws.RunSeed`, `draws.SeededGenerator`):
+numpy's own, bit for bit."""
 
 from __future__ import annotations
+
+import copy
+import pickle
 
 import numpy as np
 import pytest
@@ -10,6 +14,8 @@ from trustcli.sim.draws import (
     STATE,
     Draws,
     RunSeed,
+    SeededGenerator,
+    below,
     drawn,
     entropy_words,
     seed_words,
@@ -101,3 +107,58 @@ def test_a_negative_seed_is_refused():
         RunSeed(-1, ()).generator()
     with pytest.raises(ValueError, match="non-negative"):
         RunSeed(1, (2, -3)).generator()
+
+
+# Bounds where Lemire's method rejects often (just above 2**31), never draws (1), or keeps the
+# whole 32-bit range but one (2**32 − 1); and the small ones ties meet.
+_BOUNDS = [1, 2, 3, 5, 7, 10, 16, 100, 2**31 + 1, 2**32 - 1, 3 * 2**30 + 7]
+
+
+@pytest.mark.parametrize("entropy, key", _FIXED + _random_seeds(40))
+def test_a_seeded_generator_draws_numpys_integers(entropy, key):
+    """`SeededGenerator.integers(n)` in compiled code gives `Generator.integers(n)`'s
+    numbers, through the 32-bit half numpy's PCG64 holds between draws, and a draw of
+    another kind hands over to numpy's generator in the state they left."""
+    ours = SeededGenerator(RunSeed(entropy, key))
+    numpys = np.random.default_rng(np.random.SeedSequence(entropy, spawn_key=key))
+    bounds = _BOUNDS * 3
+    assert [ours.integers(n) for n in bounds] == [numpys.integers(n) for n in bounds]
+    assert type(ours.integers(9)) is type(numpys.integers(9))
+    assert ours.random(5).tobytes() == numpys.random(5).tobytes()  # numpy's from here on
+    assert [ours.integers(n) for n in bounds] == [numpys.integers(n) for n in bounds]
+    assert ours.bit_generator.state == numpys.bit_generator.state
+
+
+@pytest.mark.parametrize("draws", [0, 1, 2, 3])
+def test_a_seeded_generator_hands_over_in_numpys_state(draws):
+    """After an odd or even number of 32-bit draws, numpy's generator takes over with the
+    held half where numpy would hold it; a call numpy's fast path does not cover (a size,
+    another dtype, a bool) is numpy's too."""
+    ours = SeededGenerator(RunSeed(2017, (0, 3, 2, 12345)))
+    numpys = np.random.default_rng(np.random.SeedSequence(2017, spawn_key=(0, 3, 2, 12345)))
+    for _ in range(draws):
+        assert ours.integers(6) == numpys.integers(6)
+    assert ours.integers(6, size=4).tolist() == numpys.integers(6, size=4).tolist()
+    assert ours.bit_generator.state == numpys.bit_generator.state
+    assert ours.integers(True) == numpys.integers(True)
+
+
+def test_a_seeded_generator_is_seeded_at_its_first_draw_and_copies_like_a_plain_object():
+    lazy = SeededGenerator(RunSeed(2017, (0, 3, 2, 12345)))
+    assert lazy._at is None and lazy._numpy is None
+    lazy.integers(7)
+    copied = pickle.loads(pickle.dumps(copy.copy(lazy)))
+    numpys = np.random.default_rng(np.random.SeedSequence(2017, spawn_key=(0, 3, 2, 12345)))
+    numpys.integers(7)
+    assert [copied.integers(1000) for _ in range(5)] == [numpys.integers(1000) for _ in range(5)]
+
+
+def test_bounded_draws_in_plain_python_are_the_compiled_ones():
+    for entropy, key in _FIXED:
+        at = seeded(entropy_words(RunSeed(entropy, key)))
+        plain_at = at.copy()
+        plain = getattr(below, "py_func", below)
+        with np.errstate(over="ignore"):
+            plain_draws = [int(plain(plain_at, n)) for n in _BOUNDS]
+        assert [int(below(at, n)) for n in _BOUNDS] == plain_draws
+        assert at.tolist() == plain_at.tolist()

@@ -165,9 +165,11 @@ class CaseBase:
     """
 
     __slots__ = (
+        "_columns",
         "_final_codes",
         "_owner",
         "_positions",
+        "_scale",
         "_starts",
         "_strides",
         "_times",
@@ -181,9 +183,11 @@ class CaseBase:
         scale = np.array([max(len(c.values) - 1, 1) for c in space.components], dtype=float)
         pairs = [(k, e) for k, case in enumerate(self.cases) for e in case.past]
         n = len(space.components)
+        self._scale = scale
         self._positions = (
             np.array([e.behavior.indices for _, e in pairs], dtype=float).reshape(-1, n) / scale
         )
+        self._columns = np.ascontiguousarray(self._positions.T)  # (n, P): a component's row
         self._times = np.array([e.time_s for _, e in pairs], dtype=float)
         self._owner = np.array([k for k, _ in pairs], dtype=np.int64)
         # Pairs are stored case by case, so each case's pairs start at a known offset.
@@ -223,19 +227,21 @@ class CaseBase:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Every case's set similarity (C,), every (current pair, stored pair) similarity
         (k, P), and each current pair's best match in each case (k, C)."""
-        scale = np.array([max(len(c.values) - 1, 1) for c in self.space.components], float)
-        mine = np.array([e.behavior.indices for e in current], dtype=float) / scale  # (k, n)
+        mine = np.array([e.behavior.indices for e in current], dtype=float) / self._scale  # (k, n)
         my_times = np.array([e.time_s for e in current], dtype=float)  # (k,)
-        # Σ_c |Δpos_c|, one component at a time: no (k, P, n) temporary.
-        gap = np.zeros((len(current), len(self._times)))
-        for c in range(mine.shape[1]):
-            gap += np.abs(mine[:, c, None] - self._positions[None, :, c])
-        behavior_term = 1.0 - gap / mine.shape[1]
+        # Σ_c |Δpos_c|, one component at a time in the space's order: no (k, P, n) temporary.
+        columns, n = self._columns, mine.shape[1]
+        gap = np.abs(mine[:, 0, None] - columns[0])
+        for c in range(1, n):
+            gap += np.abs(mine[:, c, None] - columns[c])
+        behavior_term = 1.0 - gap / n
         pair_sim = behavior_term * _time_factor(
             my_times[:, None], self._times[None, :], time_weight
         )  # (k, P)
         best = np.maximum.reduceat(pair_sim, self._starts, axis=1)  # (k, C)
-        return best.mean(axis=0), pair_sim, best
+        # The mean over the agent's pairs, as `best.mean(axis=0)` takes it (numpy's sum, then
+        # one division), without its wrapper's cost.
+        return np.add.reduce(best, axis=0) / len(current), pair_sim, best
 
     def retrieve(
         self,
@@ -264,12 +270,12 @@ class CaseBase:
             proposed = search(self.space, seen, rng)
             return Retrieval((), None, proposed, fallback, 0, 0)
         scores, pair_sim, best_sim = self.similarities(current, time_weight)
-        seen_codes = np.array(sorted(seen), dtype=np.int64).reshape(-1, len(self._strides))
         # One comparison per behavior seen (a session sees at most max_behaviors of them):
         # cheaper than a membership test's sort for any base.
+        strides = self._strides.tolist()
         usable = np.ones(len(self.cases), dtype=bool)
-        for code in (seen_codes @ self._strides).tolist():
-            usable &= self._final_codes != code
+        for indices in sorted(seen):
+            usable &= self._final_codes != sum(i * s for i, s in zip(indices, strides))
         ranked = self._top(top, scores, pair_sim, best_sim, usable, current)
         if not usable.any():
             proposed = search(self.space, seen, rng)
@@ -300,19 +306,18 @@ class CaseBase:
 
     def _ranked(self, k, scores, pair_sim, best_sim, usable, current) -> RankedCase:
         names = self.space.names
-        scale = np.array([max(len(c.values) - 1, 1) for c in self.space.components], float)
         start = int(self._starts[k])
         stop = start + len(self.cases[k].past)
         per_component = []
         for row in range(len(current)):
-            pair = start + int(np.argmax(pair_sim[row, start:stop]))  # its best match
-            mine = np.array(current[row].behavior.indices, dtype=float) / scale
-            terms = 1.0 - np.abs(mine - self._positions[pair])
-            per_component.append({n: round(float(v), 6) for n, v in zip(names, terms)})
+            pair = start + int(pair_sim[row, start:stop].argmax())  # its best match
+            mine = np.array(current[row].behavior.indices, dtype=float) / self._scale
+            terms = (1.0 - np.abs(mine - self._positions[pair])).tolist()
+            per_component.append({n: round(v, 6) for n, v in zip(names, terms)})
         return RankedCase(
             index=k,
             similarity=float(scores[k]),
-            per_pair=tuple(float(v) for v in best_sim[:, k]),
+            per_pair=tuple(best_sim[:, k].tolist()),
             per_component=tuple(per_component),
             usable=bool(usable[k]),
         )

@@ -159,15 +159,59 @@ def find_explanation(
             raise InputError(f"unknown fallback '{fallback}' (known: {', '.join(FALLBACKS)})")
         if not candidates:
             nearest, candidates = feedback_base.nearest(r)
-    selection = select_feedback(candidates, feedback_base.vocabulary, rng)  # line 6
-    sentence = (
-        None
-        if selection is None
-        else SENTENCE.format(feedback=feedback_base.vocabulary.category(selection.category).phrase)
-    )
+    vocabulary = feedback_base.vocabulary
+    selection = select_feedback(candidates, vocabulary, rng)  # line 6
+    sentence = None if selection is None else _sentence(vocabulary, selection.category)
     return Explanation(
         b_curr, b_adapt, r, candidates, selector, selection, sentence, fallback, nearest
     )
+
+
+def _sentence(vocabulary: FeedbackVocabulary, category: str) -> str:
+    """The explanation for the operator naming `category`'s canonical phrase, made once per
+    vocabulary and type (an evaluation explains thousands of adaptations with a few)."""
+    kept = _SENTENCES.get(id(vocabulary))
+    if kept is None or kept[0] is not vocabulary:
+        if len(_SENTENCES) >= _KEPT:
+            _SENTENCES.clear()
+        kept = _SENTENCES[id(vocabulary)] = (vocabulary, {})
+    sentence = kept[1].get(category)
+    if sentence is None:
+        phrase = vocabulary.category(category).phrase
+        sentence = kept[1][category] = SENTENCE.format(feedback=phrase)
+    return sentence
+
+
+# ---- the selectors -----------------------------------------------------------------------
+#
+# Each built-in selector is the same two steps: its options, the Selections that share the
+# best score (a function of F and the vocabulary alone), then one of them uniformly at
+# random (`_pick`: a lone option draws nothing). F is a tuple the base keeps for each R, and
+# an evaluation asks the same few hundred of them again and again, so a selector's options
+# are made once per (selector, F, vocabulary) and kept (`_options`): what is kept is made
+# of frozen records, and it is found again only for these very objects.
+
+#: Up to how many (selector, F, vocabulary) options, and vocabularies' sentences, are kept.
+_KEPT = 4096
+_OPTIONS: dict[tuple[str, int, int], tuple[Sequence, FeedbackVocabulary, tuple]] = {}
+_SENTENCES: dict[int, tuple[FeedbackVocabulary, dict[str, str]]] = {}
+
+
+def _options(name: str, candidates: Sequence[FeedbackRelationship],
+             vocabulary: FeedbackVocabulary,
+             make: Callable[[Sequence[FeedbackRelationship], FeedbackVocabulary], tuple]
+             ) -> tuple[Selection, ...]:  # fmt: skip
+    """`make(candidates, vocabulary)`, the tied best Selections of selector `name`, kept
+    for a tuple F (a list may change, so its options are made every time)."""
+    if type(candidates) is not tuple:
+        return make(candidates, vocabulary)
+    key = (name, id(candidates), id(vocabulary))
+    kept = _OPTIONS.get(key)
+    if kept is None or kept[0] is not candidates or kept[1] is not vocabulary:
+        if len(_OPTIONS) >= _KEPT:
+            _OPTIONS.clear()
+        kept = _OPTIONS[key] = (candidates, vocabulary, make(candidates, vocabulary))
+    return kept[2]
 
 
 def _pick(options: Sequence, rng: np.random.Generator):
@@ -175,8 +219,14 @@ def _pick(options: Sequence, rng: np.random.Generator):
     return options[0] if len(options) == 1 else options[int(rng.integers(len(options)))]
 
 
-def _by_relationship(fr: FeedbackRelationship, tied: int) -> Selection:
-    return Selection(fr.category, fr.feedback, fr, tied)
+def _by_relationship(frs: Sequence[FeedbackRelationship]) -> tuple[Selection, ...]:
+    """One Selection per FR of `frs`, each saying how many were tied."""
+    return tuple(Selection(fr.category, fr.feedback, fr, len(frs)) for fr in frs)
+
+
+def _highest_count(candidates, vocabulary):
+    best = max(fr.count for fr in candidates)
+    return _by_relationship([fr for fr in candidates if fr.count == best])
 
 
 @SELECTORS.register("highest-count")
@@ -184,9 +234,7 @@ def highest_count(candidates, vocabulary, rng):
     """The FR_i with FR_i.cnt ≥ FR_j.cnt for every FR_j ∈ F; ties uniformly at random."""
     if not candidates:
         return None
-    best = max(fr.count for fr in candidates)
-    tied = [fr for fr in candidates if fr.count == best]
-    return _by_relationship(_pick(tied, rng), len(tied))
+    return _pick(_options("highest-count", candidates, vocabulary, _highest_count), rng)
 
 
 def _partition(candidates: Sequence[FeedbackRelationship]) -> tuple[GroupScore, ...]:
@@ -202,30 +250,46 @@ def _partition(candidates: Sequence[FeedbackRelationship]) -> tuple[GroupScore, 
     return tuple(GroupScore(c, size, total) for c, (size, total) in groups.items())
 
 
-def _best_group(candidates, vocabulary, rng, score: Callable[[GroupScore], float]):
-    if not candidates:
-        return None
+def _best_groups(candidates, vocabulary, score: Callable[[GroupScore], float]):
+    """A Selection per subset of the partition with the best `score`, each with the scores."""
     groups = _partition(candidates)
     scores = [score(g) for g in groups]
     best = max(scores)
     tied = [g for g, s in zip(groups, scores, strict=True) if s == best]
-    group = _pick(tied, rng)
-    return Selection(
-        group.category, vocabulary.category(group.category).phrase, None, len(tied), groups
+    return tuple(
+        Selection(g.category, vocabulary.category(g.category).phrase, None, len(tied), groups)
+        for g in tied
     )
+
+
+def _highest_group_count(candidates, vocabulary):
+    return _best_groups(candidates, vocabulary, lambda g: g.total)
+
+
+def _mean_group_count(candidates, vocabulary):
+    # Equal rationals divide to the same double, so float means tie exactly when they should.
+    return _best_groups(candidates, vocabulary, lambda g: g.mean)
 
 
 @SELECTORS.register("highest-group-count")
 def highest_group_count(candidates, vocabulary, rng):
     """The feedback type whose subset has the largest sum_l = Σ cnt; ties uniformly."""
-    return _best_group(candidates, vocabulary, rng, lambda g: g.total)
+    if not candidates:
+        return None
+    options = _options("highest-group-count", candidates, vocabulary, _highest_group_count)
+    return _pick(options, rng)
 
 
 @SELECTORS.register("mean-group-count")
 def mean_group_count(candidates, vocabulary, rng):
     """The feedback type whose subset has the largest μ_l = sum_l / |P_l|; ties uniformly."""
-    # Equal rationals divide to the same double, so float means tie exactly when they should.
-    return _best_group(candidates, vocabulary, rng, lambda g: g.mean)
+    if not candidates:
+        return None
+    return _pick(_options("mean-group-count", candidates, vocabulary, _mean_group_count), rng)
+
+
+def _every_relationship(candidates, vocabulary):
+    return _by_relationship(candidates)
 
 
 @SELECTORS.register("random")
@@ -233,11 +297,15 @@ def random_relationship(candidates, vocabulary, rng):
     """One FR of F uniformly at random; its f."""
     if not candidates:
         return None
-    return _by_relationship(_pick(candidates, rng), len(candidates))
+    return _pick(_options("random", candidates, vocabulary, _every_relationship), rng)
+
+
+def _every_type(candidates, vocabulary):
+    categories = vocabulary.categories
+    return tuple(Selection(c.name, c.phrase, None, len(categories)) for c in categories)
 
 
 @SELECTORS.register("baseline")
 def baseline(candidates, vocabulary, rng):
     """A feedback type uniformly at random from the scenario's, whatever F holds."""
-    category = _pick(vocabulary.categories, rng)
-    return Selection(category.name, category.phrase, None, len(vocabulary.categories))
+    return _pick(_options("baseline", (), vocabulary, _every_type), rng)

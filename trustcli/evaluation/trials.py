@@ -28,7 +28,7 @@ from trustcli.core.trust import TRUSTWORTHY, UNDECIDED, UNTRUSTWORTHY
 from trustcli.errors import InputError
 from trustcli.evaluation.comparators import COMPARATORS, Comparators, fit_for
 from trustcli.evaluation.experiment import CONTEXT, Experiment, load_experiment
-from trustcli.sim.draws import RunSeed
+from trustcli.sim.draws import RunSeed, SeededGenerator
 from trustcli.sim.engine import simulate_run
 from trustcli.sim.session import observation
 
@@ -51,8 +51,9 @@ def simulate_trial(
     operators = experiment.spec.operators
     operator = operators[k % len(operators)]
     model = patrol.operator(operator)
-    # Generators by `RunSeed`: numpy's SeedSequence's streams, seeded without its cost.
-    rng = RunSeed(seed, (repetition, k, 1)).generator()
+    # Generators by `RunSeed`: numpy's SeedSequence's streams, seeded without its cost (the
+    # agent draws integers alone: B_init, retrieval's ties).
+    rng = SeededGenerator(RunSeed(seed, (repetition, k, 1)))
     b_init = patrol.scenario.space.random_behavior(rng)
     # One behavior until a threshold (or max_runs undecided), then at most one adaptation,
     # with the operator's feedback logged for scoring and never given to the agent.
@@ -105,10 +106,14 @@ def run_trial(experiment: Experiment, repetition: int, k: int) -> dict[str, Any]
     scores = {}
     scored: dict[str | None, Any] = {}  # the trial's feedback scored once per type explained
     for variant in experiment.variants:
-        key = (repetition, k, 2, zlib.crc32(variant.name.encode()))
-        rng = _OnFirstDraw(experiment.seed, key)
+        crc = _CRC.get(variant.name)
+        if crc is None:
+            crc = _CRC[variant.name] = zlib.crc32(variant.name.encode())
+        # Most explanations draw nothing: a variant's generator is numpy's only if needed.
+        variant_seed = RunSeed(experiment.seed, (repetition, k, 2, crc))
+        rng = SeededGenerator(variant_seed)
         if ":" in variant.selector:  # a selector of the user's own gets a Generator itself
-            rng = RunSeed(experiment.seed, key).generator()
+            rng = variant_seed.generator()
         candidates = None
         if variant.selector in COMPARATORS:
             explained = comparators_for(experiment).explain(variant.selector, r)
@@ -141,21 +146,8 @@ def run_trial(experiment: Experiment, repetition: int, k: int) -> dict[str, Any]
     return result
 
 
-class _OnFirstDraw:
-    """A variant's generator (`np.random.default_rng(SeedSequence(seed, spawn_key=key))`,
-    made as `RunSeed` makes it), made when it is first drawn from: the same draws, but most
-    explanations draw nothing (only ties do), and making a generator costs more than
-    explaining."""
-
-    def __init__(self, seed: int, key: tuple):
-        self._seed, self._key, self._rng = seed, key, None
-
-    def __getattr__(self, name: str):  # only names the instance lacks: the generator's
-        if name.startswith("_"):  # not yet set (a copy, an unpickling): no generator's
-            raise AttributeError(name)
-        if self._rng is None:
-            self._rng = RunSeed(self._seed, self._key).generator()
-        return getattr(self._rng, name)
+#: Each variant's name's crc32, its generator's place below the trial's: made once per name.
+_CRC: dict[str, int] = {}
 
 
 _FITTED: dict[str, Comparators] = {}

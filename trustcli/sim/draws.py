@@ -69,6 +69,64 @@ class RunSeed:
         return np.random.Generator(np.random.PCG64(_Words(seed_words(entropy_words(self)))))
 
 
+class SeededGenerator:
+    """The generator of a `RunSeed` (`seed.generator()`), made only if needed: `integers(n)`,
+    all that ties and random behaviors draw, comes from the seed's PCG64 stepped in compiled
+    code (`below`, seeded at the first draw); anything else is asked of numpy's `Generator`,
+    put in the state those draws left, and every draw from then on is numpy's. Either way
+    the numbers are `seed.generator()`'s, bit for bit, at a fraction of its cost (making
+    numpy's generator costs more than an explanation; most explanations draw nothing).
+
+    Attributes:
+        seed: the seed of the generator it stands for.
+    """
+
+    __slots__ = ("_at", "_numpy", "seed")
+
+    def __init__(self, seed: RunSeed):
+        self.seed = seed
+        self._at: np.ndarray | None = None
+        self._numpy: np.random.Generator | None = None
+
+    def integers(self, low, high=None, size=None, dtype=np.int64, endpoint=False):
+        """`Generator.integers`; one int64 below an int 1 ≤ low < 2**32 drawn in compiled code."""
+        if (
+            self._numpy is None
+            and high is None
+            and size is None
+            and dtype is np.int64
+            and not endpoint
+            and type(low) is int
+            and 0 < low < _TWO32
+        ):
+            if self._at is None:
+                self._at = seeded(entropy_words(self.seed))
+            return np.int64(below(self._at, low))
+        return self.generator().integers(low, high, size, dtype, endpoint)
+
+    def generator(self) -> np.random.Generator:
+        """numpy's generator, in the state the draws so far left (made once)."""
+        if self._numpy is None:
+            rng = self.seed.generator()
+            if self._at is not None:
+                hi, lo, inc_hi, inc_lo = (int(w) for w in self._at[STATE:].view(np.uint64))
+                state = rng.bit_generator.state
+                state["state"] = {"state": hi << 64 | lo, "inc": inc_hi << 64 | inc_lo}
+                state["has_uint32"] = int(self._at[HAS_HALF])
+                state["uinteger"] = int(self._at[HALF])
+                rng.bit_generator.state = state
+            self._numpy = rng
+        return self._numpy
+
+    def __getattr__(self, name: str):  # what a Generator has and this lacks: numpy's
+        if name.startswith("_"):  # a slot not yet set (a copy, an unpickling)
+            raise AttributeError(name)
+        return getattr(self.generator(), name)
+
+
+_TWO32 = 1 << 32
+
+
 class _Words:
     """A seed sequence that gives the words it was made with (PCG64 asks for four 64-bit
     words once). It cannot spawn: a run's generator never does."""
@@ -237,16 +295,60 @@ def drawn(u, at, end):
     if end > u.shape[0]:
         return False
     pcg = at[STATE:].view(np.uint64)
-    s58, s11, m63 = np.uint64(58), np.uint64(11), np.uint64(63)
+    s11 = np.uint64(11)
     last = min(max(end, filled + BATCH), u.shape[0])
     for k in range(filled, last):
-        _step(pcg)
-        x = pcg[0] ^ pcg[1]
-        rot = pcg[0] >> s58
-        out = (x >> rot) | (x << ((np.uint64(64) - rot) & m63))
-        u[k] = float(out >> s11) * 1.1102230246251565e-16  # 2**-53
+        u[k] = float(_next64(pcg) >> s11) * 1.1102230246251565e-16  # 2**-53
     at[FILLED] = last
     return True
+
+
+@kernel(wrapping=True, inline=True)
+def _next64(pcg):
+    """PCG64's next output (uint64): a step, then XSL RR, the state's two words xor-ed and
+    rotated right by its top six bits."""
+    _step(pcg)
+    x = pcg[0] ^ pcg[1]
+    rot = pcg[0] >> np.uint64(58)
+    return (x >> rot) | (x << ((np.uint64(64) - rot) & np.uint64(63)))
+
+
+# An integer stream's `at` (`SeededGenerator`): PCG64's state where a run's stream has it,
+# and in the two counters' places, as numpy's PCG64 keeps them, whether the high half of its
+# last output is held for the next 32-bit draw, and that half.
+HAS_HALF, HALF = USED, FILLED
+
+
+@kernel(wrapping=True)
+def _next32(at):
+    """numpy's PCG64 `next_uint32`: the half held, or the low half of the next output
+    (holding its high half)."""
+    if at[HAS_HALF]:
+        at[HAS_HALF] = 0
+        return np.uint64(at[HALF])
+    out = _next64(at[STATE:].view(np.uint64))
+    at[HAS_HALF], at[HALF] = 1, np.int64(out >> np.uint64(32))
+    return out & np.uint64(_MASK32)
+
+
+@kernel(wrapping=True)
+def below(at, n):
+    """numpy's `Generator.integers(n)` (int64, 1 ≤ n < 2**32) from the stream in `at`:
+    n = 1 draws nothing; otherwise Lemire's multiply-and-shift of a 32-bit draw, drawing
+    again while the product's low half falls below (2**32 − n) mod n
+    (`buffered_bounded_lemire_uint32` of numpy's distributions.c)."""
+    if n == 1:
+        return 0
+    excl = np.uint64(n)
+    m32 = np.uint64(_MASK32)
+    m = _next32(at) * excl
+    leftover = m & m32
+    if leftover < excl:
+        threshold = (m32 - (excl - np.uint64(1))) % excl
+        while leftover < threshold:
+            m = _next32(at) * excl
+            leftover = m & m32
+    return np.int64(m >> np.uint64(32))
 
 
 # numpy's SeedSequence (numpy/random/bit_generator.pyx): its pool of four 32-bit words, and

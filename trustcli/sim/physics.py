@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import math
 import threading
-from contextlib import contextmanager
 
 import numba
 import numpy as np
@@ -380,23 +379,26 @@ class PymunkShapes:
         self.busy = False
 
     @classmethod
-    @contextmanager
-    def lent(cls, patrol):
+    def lent(cls, patrol) -> PymunkShapes:
         """This thread's shapes of `patrol`'s world for one run (a set of its own when a run
-        of this thread holds them), given back when it ends, even by an exception, with any
-        space it left taken down."""
+        of this thread holds them), to use as `with PymunkShapes.lent(patrol) as record:`
+        (the shapes' record, `record`), given back when the block ends, even by an
+        exception, with any space it left taken down."""
         key = ("pymunk shapes", threading.get_ident())
         shapes = patrol._arrays.get(key)
         if shapes is None:
             shapes = patrol._arrays[key] = cls(patrol)
         elif shapes.busy:
             shapes = cls(patrol)
-        shapes.busy = True
-        try:
-            yield shapes.record
-        finally:
-            close_space(shapes.record)
-            shapes.busy = False
+        shapes.busy = True  # from here, not from `with`: two lendings never share a set
+        return shapes
+
+    def __enter__(self) -> np.ndarray:
+        return self.record
+
+    def __exit__(self, *exc) -> None:
+        close_space(self.record)
+        self.busy = False
 
 
 def _callbacks() -> tuple[int, int]:
