@@ -246,7 +246,7 @@ def relationship(b_i: Behavior, b_j: Behavior) -> str:
     if b_i.space is not b_j.space and b_i.space.names != b_j.space.names:
         raise InputError("the two behaviors are of different behavior spaces")
     return "".join(
-        ROSE if j > i else FELL if j < i else SAME for i, j in zip(b_i.indices, b_j.indices)
+        [ROSE if j > i else FELL if j < i else SAME for i, j in zip(b_i.indices, b_j.indices)]
     )
 
 

@@ -168,12 +168,13 @@ def explain_in_context(
     kth = -np.partition(-sims, min(k, len(sims)) - 1)[min(k, len(sims)) - 1]
     chosen = np.flatnonzero(sims >= kth)
     chosen = chosen[np.argsort(-sims[chosen], kind="stable")]
+    neighbours, similarities = chosen.tolist(), sims[chosen].tolist()
     counts: dict[str, int] = {}
     totals: dict[str, float] = {}
-    for i in chosen:
+    for i, sim in zip(neighbours, similarities):
         category = cases.categories[i]
         counts[category] = counts.get(category, 0) + 1
-        totals[category] = totals.get(category, 0.0) + float(sims[i])
+        totals[category] = totals.get(category, 0.0) + sim
     votes = sorted(
         (ContextVote(c, counts[c], totals[c]) for c in counts),
         key=lambda v: (-v.cases, -v.similarity),
@@ -183,8 +184,8 @@ def explain_in_context(
     pick = tied[0] if len(tied) == 1 else tied[int(rng.integers(len(tied)))]
     return ContextExplanation(
         k,
-        tuple(int(i) for i in chosen),
-        tuple(float(sims[i]) for i in chosen),
+        tuple(neighbours),
+        tuple(similarities),
         tuple(votes),
         pick.category,
         len(tied),
