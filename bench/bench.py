@@ -223,25 +223,32 @@ def bench_run(figures: dict, trials: int) -> None:
     run_trial(experiment, 1, 0)  # kernels loaded from numba's cache outside the timing
 
     def trials_cpu() -> tuple[float, int]:
-        start = time.process_time()
-        runs = sum(run_trial(experiment, 0, k)["runs"] for k in range(trials))
-        return time.process_time() - start, runs
+        # As `run_experiment` runs trials: the loaded experiment out of the collector's passes.
+        with trial_module.collector_spared():
+            start = time.process_time()
+            runs = sum(run_trial(experiment, 0, k)["runs"] for k in range(trials))
+            return time.process_time() - start, runs
 
     cpu, runs = trials_cpu()
     figures["run_ms"] = round(1000 * cpu / runs, 3)
     figures["trial_cpu_ms"] = round(1000 * cpu / trials, 2)
     figures["kernels_compiled"] = int(not compiled.PURE_PYTHON)
 
+    # The parts are shares of a second pass with the kernel and `simulate_run` timed, made
+    # into milliseconds of the first. They are timed by the wall clock: a reading of it costs
+    # 0.06 µs where one of the CPU clock costs about 1 µs in this VM (a system call), and
+    # four of those a run would be counted as the rest. Under other load both parts are
+    # interrupted alike, so their shares are not biased by it.
     spent: dict[str, float] = {}
     patches = [(engine, "execute", "run_kernel"), (trial_module, "simulate_run", "simulate_run")]
 
     def timed(function, part):
         def wrapper(*args, **kwargs):
-            start = time.process_time()
+            start = time.perf_counter()
             try:
                 return function(*args, **kwargs)
             finally:
-                spent[part] = spent.get(part, 0.0) + time.process_time() - start
+                spent[part] = spent.get(part, 0.0) + time.perf_counter() - start
 
         return wrapper
 
@@ -249,19 +256,21 @@ def bench_run(figures: dict, trials: int) -> None:
     for owner, name, part in patches:
         setattr(owner, name, timed(getattr(owner, name), part))
     try:
-        timed_cpu, _ = trials_cpu()
+        start = time.perf_counter()
+        trials_cpu()
+        timed_wall = time.perf_counter() - start
     finally:
         for owner, name, function in originals:
             setattr(owner, name, function)
     kernel = spent.get("run_kernel", 0.0)
     parts = {
         "run_kernel": kernel,
-        "rest": timed_cpu - kernel,
+        "rest": timed_wall - kernel,
         "rest_simulator": spent.get("simulate_run", 0.0) - kernel,
-        "rest_trial": timed_cpu - spent.get("simulate_run", 0.0),
+        "rest_trial": timed_wall - spent.get("simulate_run", 0.0),
     }
     for part, seconds in parts.items():
-        figures[f"run_ms_{part}"] = round(seconds / timed_cpu * figures["run_ms"], 3)
+        figures[f"run_ms_{part}"] = round(seconds / timed_wall * figures["run_ms"], 3)
 
 
 def bench_retrieval(figures: dict, queries: int = 50) -> None:

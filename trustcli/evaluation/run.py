@@ -30,7 +30,7 @@ from trustcli.evaluation.executors import (
 from trustcli.evaluation.experiment import Experiment
 from trustcli.evaluation.resume import prepare_folder, save_repetition
 from trustcli.evaluation.summary import repetition_metrics, summarise
-from trustcli.evaluation.trials import fit_chunk, keep_loaded, run_chunk
+from trustcli.evaluation.trials import collector_spared, fit_chunk, keep_loaded, run_chunk
 from trustcli.files.write import write_atomic
 from trustcli.stopping import Terminated, exit_code, signal_name
 
@@ -132,7 +132,7 @@ def run_experiment(
     started = time.perf_counter()
     path = str(experiment.path.resolve())
     keep_loaded(path, overrides, experiment)  # before the pool's workers fork from this process
-    with executor_for(workers, scheduler) as (pool, client):
+    with collector_spared(), executor_for(workers, scheduler) as (pool, client):
         out.mkdir(exist_ok=True)
         with folder_lock(out):
             folder.mkdir(exist_ok=True)

@@ -15,7 +15,10 @@ every trial.
 
 from __future__ import annotations
 
+import gc
 import zlib
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -103,38 +106,29 @@ def run_trial(experiment: Experiment, repetition: int, k: int) -> dict[str, Any]
         return result
     feedback = result["feedback"]
     r = relationship(b_init, b_adapt)
+    seed = experiment.seed
     scores = {}
     scored: dict[str | None, Any] = {}  # the trial's feedback scored once per type explained
-    for variant in experiment.variants:
-        crc = _CRC.get(variant.name)
-        if crc is None:
-            crc = _CRC[variant.name] = zlib.crc32(variant.name.encode())
-        # Most explanations draw nothing: a variant's generator is numpy's only if needed.
-        variant_seed = RunSeed(experiment.seed, (repetition, k, 2, crc))
-        rng = SeededGenerator(variant_seed)
-        if ":" in variant.selector:  # a selector of the user's own gets a Generator itself
-            rng = variant_seed.generator()
+    for name, crc, kind, selector, base, fallback in _explainers(experiment):
+        # Most explanations draw nothing: a variant's generator is numpy's only if needed,
+        # and a selector of the user's own gets numpy's at once.
+        variant_seed = RunSeed(seed, (repetition, k, 2, crc))
+        rng = variant_seed.generator() if kind is _OWN else SeededGenerator(variant_seed)
         candidates = None
-        if variant.selector in COMPARATORS:
-            explained = comparators_for(experiment).explain(variant.selector, r)
-        elif variant.selector == CONTEXT:
+        if kind is _COMPARATOR:
+            explained = comparators_for(experiment).explain(selector, r)
+        elif kind is _CONTEXT:
             context = explain_in_context(
                 b_init, b_adapt, experiment.feedback_cases, experiment.spec.context.k, rng
             )
             explained, candidates = context.expected_category, len(context.neighbours)
         else:
-            if variant.feedback_base is None:
-                base = next(iter(experiment.feedback_bases.values()))  # Baseline ignores it
-            else:
-                base = experiment.feedback_bases[variant.feedback_base]
-            explanation = find_explanation(
-                b_init, b_adapt, base, variant.selector, rng, variant.fallback
-            )
+            explanation = find_explanation(b_init, b_adapt, base, selector, rng, fallback)
             explained, candidates = explanation.expected_category, len(explanation.candidates)
         s = scored.get(explained)
         if s is None:
             s = scored[explained] = score(explained, feedback)
-        scores[variant.name] = {
+        scores[name] = {
             "explained": explained,
             "most_common": s.most_common,
             "most_common_strict": s.most_common_strict,
@@ -146,8 +140,38 @@ def run_trial(experiment: Experiment, repetition: int, k: int) -> dict[str, Any]
     return result
 
 
-#: Each variant's name's crc32, its generator's place below the trial's: made once per name.
-_CRC: dict[str, int] = {}
+# How a variant explains: Algorithm 1 with a built-in selector, with a selector of the user's
+# own ("module:function"), a comparator, or the context-aware retrieval.
+_ALGORITHM_1, _OWN, _COMPARATOR, _CONTEXT = "algorithm 1", "own", "comparator", "context"
+_EXPLAINERS: dict[int, tuple[Experiment, tuple]] = {}
+
+
+def _explainers(experiment: Experiment) -> tuple:
+    """Per variant, what its explanation needs, found once per experiment: its name, the
+    crc32 of its name (its generator's place below the trial's), how it explains, its
+    selector, its feedback base and its fallback."""
+    kept = _EXPLAINERS.get(id(experiment))
+    if kept is None or kept[0] is not experiment:
+        made = []
+        for variant in experiment.variants:
+            selector = variant.selector
+            kind = (
+                _COMPARATOR if selector in COMPARATORS
+                else _CONTEXT if selector == CONTEXT
+                else _OWN if ":" in selector
+                else _ALGORITHM_1
+            )  # fmt: skip
+            base = None  # a comparator's and the context's: they read no feedback base
+            if kind is _ALGORITHM_1 or kind is _OWN:
+                bases = experiment.feedback_bases
+                # Baseline ignores the base it is given.
+                wanted = variant.feedback_base
+                base = next(iter(bases.values())) if wanted is None else bases[wanted]
+            crc = zlib.crc32(variant.name.encode())
+            made.append((variant.name, crc, kind, selector, base, variant.fallback))
+        _EXPLAINERS.clear()  # one experiment at a time, as a worker runs them
+        kept = _EXPLAINERS[id(experiment)] = (experiment, tuple(made))
+    return kept[1]
 
 
 _FITTED: dict[str, Comparators] = {}
@@ -210,6 +234,21 @@ def keep_loaded(path: str, overrides: tuple, experiment: Experiment) -> None:
     spawned process, a Dask worker) loads it itself, as before."""
     _LOADED.clear()
     _LOADED[(path, overrides, experiment.digest)] = experiment
+
+
+@contextmanager
+def collector_spared() -> Iterator[None]:
+    """The objects this process holds now (the loaded experiment above all: its bases, their
+    indexes and kept arrays, about 140,000 objects for the paper's) left out of the cyclic
+    garbage collector's passes for the block (`gc.freeze`), and given back to it after
+    (`gc.unfreeze`). They live as long as the trials do; without this every full collection
+    reads them all again, about 2 % of a trial's time. A worker forked inside the block
+    inherits it, and leaves the pages it shares with the parent unwritten."""
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
 
 
 def run_chunk(task: tuple) -> list[dict[str, Any]]:
