@@ -106,13 +106,10 @@ def simulate(
     estimator_params: EstimatorParamsOption = None,
 ) -> None:
     """Run the patrol command N times with one behavior, watched by one simulated operator."""
-    from trustcli.files.records import run_record
-    from trustcli.report import print_simulation, print_trust, progress_bar
+    from trustcli.report import print_simulation, print_trust
     from trustcli.report_estimators import print_estimates
     from trustcli.sim.campaign import Summary
-    from trustcli.sim.campaign import simulate as run_campaign
     from trustcli.sim.engine import compile_kernels
-    from trustcli.sim.session import observation
     from trustcli.sim.world import load_patrol
 
     if not 1 <= runs <= MAX_RUNS:
@@ -145,16 +142,42 @@ def simulate(
     chosen = load_behavior(behavior, patrol.scenario, "--behavior")
     compile_kernels(note=lambda text: print(text, file=sys.stderr))
 
-    # Each run's record is written (and printed, with --json) as it is made; SIGTERM or
-    # Ctrl-C keeps the complete records so far and says how many.
-    after = trust.assessing(band=render_trust is not None)
+    results, assessments = _stream_runs(
+        patrol, chosen, operator, runs, seed, trust, out, as_json, show_trust,
+        record_paths=render is not None, band=render_trust is not None,
+    )  # fmt: skip
+    estimates = [a.estimate for a in assessments]
+    _draw(patrol, results, assessments, trust, render, render_trust, width,
+          f"Trust of one behavior over {runs} run{'s' if runs != 1 else ''}"
+          f" ({operator} operator, seed {seed})")  # fmt: skip
+    if as_json:
+        return
+    print_simulation(Summary.of(results), chosen, patrol.operator(operator), seed)
+    if show_trust and trust.name == "inverse-trust":
+        print_trust(estimates, trust)
+    elif show_trust:
+        print_estimates(assessments, trust)
+    written = [str(p) for p in (out, render, render_trust) if p is not None]
+    if written:
+        print(f"→ {', '.join(written)}")
+
+
+def _stream_runs(patrol, chosen, operator, runs, seed, trust, out, as_json, show_trust, *,
+                 record_paths, band):  # fmt: skip
+    """The campaign's runs and each one's trust assessment. Each run's record is written
+    (and printed, with --json) as it is made; SIGTERM or Ctrl-C keeps the complete records
+    so far and says how many."""
+    from trustcli.files.records import run_record
+    from trustcli.report import progress_bar
+    from trustcli.sim.campaign import simulate as run_campaign
+    from trustcli.sim.session import observation
+
+    after = trust.assessing(band=band)
     results, assessments = [], []
     stream = LineStream(out) if out is not None else None
     try:
         with sigterm_raises(), progress_bar("runs", runs, quiet=as_json) as advance:
-            campaign = run_campaign(
-                patrol, chosen, operator, runs, seed, record_paths=render is not None
-            )
+            campaign = run_campaign(patrol, chosen, operator, runs, seed, record_paths=record_paths)
             for result in campaign:
                 results.append(result)
                 assessments.append(after(observation(result).command))
@@ -178,30 +201,22 @@ def simulate(
         raise
     if stream is not None:
         stream.close()
+    return results, assessments
+
+
+def _draw(patrol, results, assessments, trust, render, render_trust, width, title) -> None:
+    """The first run over the map (--render) and the trust estimate over the runs
+    (--render-trust)."""
     if render is not None:
         from trustcli.render import render_run
 
         render_run(patrol, results[0], render, width)
-    estimates = [a.estimate for a in assessments]
-    title = (
-        f"Trust of one behavior over {runs} run{'s' if runs != 1 else ''}"
-        f" ({operator} operator, seed {seed})"
-    )
     if render_trust is not None and trust.name == "inverse-trust":
         from trustcli.render import render_trust_estimate
 
+        estimates = [a.estimate for a in assessments]
         render_trust_estimate(estimates, trust, render_trust, title=title, width_in=width)
     elif render_trust is not None:
         from trustcli.render_estimators import render_estimates
 
         render_estimates({trust.name: (trust, assessments)}, render_trust, title=title)
-    if as_json:
-        return
-    print_simulation(Summary.of(results), chosen, patrol.operator(operator), seed)
-    if show_trust and trust.name == "inverse-trust":
-        print_trust(estimates, trust)
-    elif show_trust:
-        print_estimates(assessments, trust)
-    written = [str(p) for p in (out, render, render_trust) if p is not None]
-    if written:
-        print(f"→ {', '.join(written)}")
