@@ -82,6 +82,10 @@ Selector = Callable[
     [Sequence[FeedbackRelationship], FeedbackVocabulary, np.random.Generator], Selection | None
 ]
 
+#: What a built-in selector chooses among: the tied best Selections for F and the vocabulary.
+Options = Callable[[Sequence[FeedbackRelationship], FeedbackVocabulary], tuple[Selection, ...]]
+
+
 #: selectFeedback implementations by name. A selector gets the candidate set F, the
 #: scenario's vocabulary and a generator, and returns None when it has nothing to choose from.
 SELECTORS: Registry[Selector] = Registry("selector")
@@ -199,8 +203,7 @@ _SENTENCES: dict[int, tuple[FeedbackVocabulary, dict[str, str]]] = {}
 
 def _options(name: str, candidates: Sequence[FeedbackRelationship],
              vocabulary: FeedbackVocabulary,
-             make: Callable[[Sequence[FeedbackRelationship], FeedbackVocabulary], tuple]
-             ) -> tuple[Selection, ...]:  # fmt: skip
+             make: Options) -> tuple[Selection, ...]:  # fmt: skip
     """`make(candidates, vocabulary)`, the tied best Selections of selector `name`, kept
     for a tuple F (a list may change, so its options are made every time)."""
     if type(candidates) is not tuple:
@@ -224,17 +227,26 @@ def _by_relationship(frs: Sequence[FeedbackRelationship]) -> tuple[Selection, ..
     return tuple(Selection(fr.category, fr.feedback, fr, len(frs)) for fr in frs)
 
 
+def _selector(name: str, options: Options, *, needs_f: bool = True) -> Selector:
+    """The selector `name`, registered: one of `options(F, vocabulary)` uniformly at random
+    (kept per F, `_options`), or None for an empty F when it `needs_f`. Its docstring is
+    its options'."""
+
+    def select(candidates, vocabulary, rng):
+        if needs_f and not candidates:
+            return None
+        # A selector that ignores F keeps its options under the one empty tuple.
+        return _pick(_options(name, candidates if needs_f else (), vocabulary, options), rng)
+
+    select.__name__ = select.__qualname__ = name.replace("-", "_")
+    select.__doc__ = options.__doc__
+    return SELECTORS.register(name)(select)
+
+
 def _highest_count(candidates, vocabulary):
+    """The FR_i with FR_i.cnt ≥ FR_j.cnt for every FR_j ∈ F; ties uniformly at random."""
     best = max(fr.count for fr in candidates)
     return _by_relationship([fr for fr in candidates if fr.count == best])
-
-
-@SELECTORS.register("highest-count")
-def highest_count(candidates, vocabulary, rng):
-    """The FR_i with FR_i.cnt ≥ FR_j.cnt for every FR_j ∈ F; ties uniformly at random."""
-    if not candidates:
-        return None
-    return _pick(_options("highest-count", candidates, vocabulary, _highest_count), rng)
 
 
 def _partition(candidates: Sequence[FeedbackRelationship]) -> tuple[GroupScore, ...]:
@@ -263,49 +275,29 @@ def _best_groups(candidates, vocabulary, score: Callable[[GroupScore], float]):
 
 
 def _highest_group_count(candidates, vocabulary):
+    """The feedback type whose subset has the largest sum_l = Σ cnt; ties uniformly."""
     return _best_groups(candidates, vocabulary, lambda g: g.total)
 
 
 def _mean_group_count(candidates, vocabulary):
+    """The feedback type whose subset has the largest μ_l = sum_l / |P_l|; ties uniformly."""
     # Equal rationals divide to the same double, so float means tie exactly when they should.
     return _best_groups(candidates, vocabulary, lambda g: g.mean)
 
 
-@SELECTORS.register("highest-group-count")
-def highest_group_count(candidates, vocabulary, rng):
-    """The feedback type whose subset has the largest sum_l = Σ cnt; ties uniformly."""
-    if not candidates:
-        return None
-    options = _options("highest-group-count", candidates, vocabulary, _highest_group_count)
-    return _pick(options, rng)
-
-
-@SELECTORS.register("mean-group-count")
-def mean_group_count(candidates, vocabulary, rng):
-    """The feedback type whose subset has the largest μ_l = sum_l / |P_l|; ties uniformly."""
-    if not candidates:
-        return None
-    return _pick(_options("mean-group-count", candidates, vocabulary, _mean_group_count), rng)
-
-
 def _every_relationship(candidates, vocabulary):
+    """One FR of F uniformly at random; its f."""
     return _by_relationship(candidates)
 
 
-@SELECTORS.register("random")
-def random_relationship(candidates, vocabulary, rng):
-    """One FR of F uniformly at random; its f."""
-    if not candidates:
-        return None
-    return _pick(_options("random", candidates, vocabulary, _every_relationship), rng)
-
-
 def _every_type(candidates, vocabulary):
+    """A feedback type uniformly at random from the scenario's, whatever F holds."""
     categories = vocabulary.categories
     return tuple(Selection(c.name, c.phrase, None, len(categories)) for c in categories)
 
 
-@SELECTORS.register("baseline")
-def baseline(candidates, vocabulary, rng):
-    """A feedback type uniformly at random from the scenario's, whatever F holds."""
-    return _pick(_options("baseline", (), vocabulary, _every_type), rng)
+highest_count = _selector("highest-count", _highest_count)
+highest_group_count = _selector("highest-group-count", _highest_group_count)
+mean_group_count = _selector("mean-group-count", _mean_group_count)
+random_relationship = _selector("random", _every_relationship)
+baseline = _selector("baseline", _every_type, needs_f=False)
