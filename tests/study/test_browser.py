@@ -272,22 +272,51 @@ def test_a_run_watched_to_the_end_and_the_questionnaire_completes(page, tmp_path
         server.stop()
 
 
+#: Run before the page's own scripts: every EventSource the page opens is kept where the test
+#: can read it. A closed one (readyState 2) dispatches no more events (the HTML standard's
+#: EventSource queues each event only while the source is not closed).
+KEEP_STREAMS = """
+window.studyStreams = [];
+window.EventSource = class extends window.EventSource {
+  constructor(...args) { super(...args); window.studyStreams.push(this); }
+};
+"""
+
+#: (streams opened, streams still open) of the page.
+STREAMS = """() => [window.studyStreams.length,
+                    window.studyStreams.filter((s) => s.readyState !== 2).length]"""
+
+
+def set_hidden(page, hidden: bool) -> None:
+    """The page told that it is hidden (or shown again), as a browser tells it."""
+    page.evaluate(
+        """(hidden) => { Object.defineProperty(document, 'hidden', {value: hidden,
+                                                                   configurable: true});
+                         document.dispatchEvent(new Event('visibilitychange')); }""",
+        hidden,
+    )
+
+
 def test_a_hidden_page_pauses_the_stream(page, server):
+    page.add_init_script(KEEP_STREAMS)
     open_session(page, server)
     phase(page, "practice")
     wait_for_time(page, 1)
-    page.evaluate("""() => { Object.defineProperty(document, 'hidden', {value: true,
-                              configurable: true});
-                             document.dispatchEvent(new Event('visibilitychange')); }""")
+    set_hidden(page, True)
     paused = frame_time(page)
-    # Nothing may move while hidden: an absence, so it is watched for a while (closing the
-    # stream above is synchronous, so no frame of it can arrive after `paused` was read).
-    page.wait_for_timeout(1500)
+    # Nothing may move while hidden: the page's every stream is closed (closing is
+    # synchronous, and a closed stream dispatches nothing more, so no frame can arrive after
+    # `paused` was read), and what could make it open one again while still hidden (another
+    # visibility change, a resize) opens none.
+    opened, still_open = page.evaluate(STREAMS)
+    assert opened >= 1 and still_open == 0, (opened, still_open)
+    set_hidden(page, True)
+    page.evaluate("() => window.dispatchEvent(new Event('resize'))")
+    assert page.evaluate(STREAMS) == [opened, 0]
     assert frame_time(page) == paused and page.locator("#note").inner_text() == "Paused"
-    page.evaluate("""() => { Object.defineProperty(document, 'hidden', {value: false,
-                              configurable: true});
-                             document.dispatchEvent(new Event('visibilitychange')); }""")
+    set_hidden(page, False)
     wait_for_time(page, paused + 2)
+    assert page.evaluate(STREAMS) == [opened + 1, 1]  # one stream again, from where it was
 
 
 # ---- the page survives ------------------------------------------------------------------------
