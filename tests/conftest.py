@@ -194,9 +194,10 @@ def once(tmp_path_factory, name: str, make: Callable[[Path], None]) -> Path:
 @pytest.fixture(scope="session")
 def dask_cluster():
     """A local Dask cluster of two single-threaded worker processes, shared by the tests
-    that only run evaluations on it (one that kills a worker makes its own). Its users are
-    marked `xdist_group("dask")`, so that they run on one pytest-xdist worker and it is
-    made once."""
+    that run evaluations on it, and by the one that kills a worker mid-run (the worker's
+    nanny starts it again: the cluster still runs evaluations, which is all the others ask
+    of it). Its users are marked `xdist_group("dask")`, so that they run on one
+    pytest-xdist worker and it is made once."""
     distributed = pytest.importorskip("distributed")
     cluster = distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import shutil
-import time
 from pathlib import Path
 
 import pytest
@@ -188,21 +187,30 @@ def test_resume_keeps_finished_repetitions(served, small_two, tmp_path):
         ),
     ],
 )
-def test_bad_experiments_are_one_line(trust, cli, tmp_path, change, args, problem):
-    """Refused before any trial: in this process, within seconds of its CPU time; a Dask
-    client in a subprocess (it would leave its threads in this one), within a minute."""
+def test_bad_experiments_are_one_line(trust, cli, tmp_path, change, args, problem, monkeypatch):
+    """Refused before any trial: in this process, before the kernels are even asked for (a
+    call of `compile_kernels` or `run_experiment` fails the test); a Dask client in a
+    subprocess (it would leave its threads in this one), once its wait for the scheduler
+    (`Client(timeout=5)`) is over."""
     text = SMALL if change is None else SMALL.replace(*change)
     path = tmp_path / "bad.yaml"
     path.write_text(text)
     out = tmp_path / "out"
     if "--scheduler" in args:
-        started = time.monotonic()
         done = trust("evaluate", path, "--out", out, *args)
-        assert time.monotonic() - started < 60
     else:
-        started = time.process_time()
+        from trustcli.evaluation import run
+        from trustcli.sim import engine
+
+        def reached(name):
+            def fail(*args, **kwargs):
+                raise AssertionError(f"{name} was called: the input was not refused first")
+
+            return fail
+
+        monkeypatch.setattr(engine, "compile_kernels", reached("compile_kernels"))
+        monkeypatch.setattr(run, "run_experiment", reached("run_experiment"))
         done = cli("evaluate", path, "--out", out, *args)
-        assert time.process_time() - started < 10
     assert done.code == 2, (done.stdout, done.stderr)
     assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr
     assert problem in done.stderr, done.stderr

@@ -259,17 +259,16 @@ def test_a_dask_cluster_never_answers_from_an_edited_experiment(
 
 
 @pytest.mark.slow
-def test_losing_one_dask_worker_gives_the_same_results(tmp_path):
+@pytest.mark.xdist_group("dask")
+def test_losing_one_dask_worker_gives_the_same_results(tmp_path, dask_cluster):
+    """On the shared cluster: the killed worker's nanny starts it again, and the tests that
+    use the cluster after this one need only a cluster that runs evaluations."""
     distributed = pytest.importorskip("distributed")
-    cluster = distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-    )
-    client = distributed.Client(cluster)
+    client = distributed.Client(dask_cluster)
     try:
-        lose_a_worker_mid_run(tmp_path, cluster, client)
+        lose_a_worker_mid_run(tmp_path, dask_cluster, client)
     finally:
         client.close()
-        cluster.close()
 
 
 def lose_a_worker_mid_run(tmp_path, cluster, client):
@@ -361,7 +360,6 @@ def test_a_cluster_without_workers_stops_after_the_timeout(tmp_path):
     distributed = pytest.importorskip("distributed")
     cluster = distributed.LocalCluster(n_workers=0, processes=True, dashboard_address=None)
     try:
-        started = time.monotonic()
         done = subprocess.run(
             [
                 *trust_executable(),
@@ -374,12 +372,12 @@ def test_a_cluster_without_workers_stops_after_the_timeout(tmp_path):
             ],
             capture_output=True,
             text=True,
-            timeout=300,
-            env={**os.environ, "TRUST_NO_WORKERS_TIMEOUT_S": "3"},
+            timeout=DEADLINE_S,  # a bound for a run that never stops, not a measure
+            env={**os.environ, "TRUST_NO_WORKERS_TIMEOUT_S": "1"},
         )
     finally:
         cluster.close()
-    assert time.monotonic() - started < 60
+    # It stopped on its own, and for the reason the variable gives (the default is 60 s).
     assert done.returncode == 1, done.stderr
     lines = done.stderr.strip().splitlines()
-    assert len(lines) == 1 and "has had no worker for 3 s" in lines[0], done.stderr
+    assert len(lines) == 1 and "has had no worker for 1 s" in lines[0], done.stderr
