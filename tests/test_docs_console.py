@@ -98,9 +98,20 @@ def test_an_unknown_option_is_refused():
         tool.parse_options("tall=3", "page.md:1")
 
 
-def test_the_blocks_that_do_not_simulate_say_what_the_commands_print():
-    done = run_tool("--check", "--quick")
-    assert done.returncode == 0, done.stdout + done.stderr
+def test_the_blocks_that_do_not_simulate_say_what_the_commands_print(request):
+    """Every page's blocks but the slow ones (`--quick`): what `make test-quick` checks of
+    them. A page whose `test_every_block_says_what_the_commands_print` is in this run (as in
+    `make test`) is left to it: that test reruns all of the page's blocks, these too, so
+    none of them runs twice."""
+    rerun = {
+        item.callspec.params["page"]
+        for item in request.session.items
+        if getattr(item, "originalname", None) == "test_every_block_says_what_the_commands_print"
+    }
+    pages = [page for page in _pages_to_rerun() if page not in rerun]
+    if pages:
+        done = run_tool("--check", "--quick", *(ROOT / page for page in pages))
+        assert done.returncode == 0, done.stdout + done.stderr
 
 
 def _pages_to_rerun() -> list[str]:
