@@ -51,7 +51,7 @@ try:
     main({args!r})
 except SystemExit as done:
     code = done.code
-heavy = sorted(m for m in ("numba", "pymunk", "matplotlib") if m in sys.modules)
+heavy = sorted(m for m in ("numba", "pymunk", "matplotlib", "scipy") if m in sys.modules)
 print({{"code": code, "heavy": heavy}})
 """
 
@@ -67,7 +67,9 @@ def _imports(args: list[str]) -> dict:
     return eval(done.stdout.strip().splitlines()[-1])  # a dict literal we printed
 
 
-def test_adapt_explain_and_learn_feedback_import_neither_numba_nor_pymunk(tmp_path):
+def test_adapt_explain_and_learn_feedback_import_no_simulator_figures_or_scipy(tmp_path):
+    """Neither numba nor pymunk (the simulator), matplotlib (figures) nor scipy (the
+    evaluation's statistics): each is imported only by a command that needs it."""
     log = tmp_path / "log.jsonl"
     log.write_text("".join(json.dumps(e) + "\n" for e in SESSION_LOG))
     commands = [
@@ -81,3 +83,9 @@ def test_adapt_explain_and_learn_feedback_import_neither_numba_nor_pymunk(tmp_pa
     for args in commands:
         seen = _imports(args)
         assert seen == {"code": 0, "heavy": []}, (args, seen)
+
+
+def test_the_help_of_evaluate_imports_no_simulator_figures_or_scipy():
+    """`trust evaluate --help` reads the command's options only: what a run needs (the
+    simulator, matplotlib, scipy) is imported when it runs."""
+    assert _imports(["evaluate", "--help"]) == {"code": 0, "heavy": []}
