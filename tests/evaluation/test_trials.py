@@ -24,3 +24,23 @@ def test_a_variants_generator_is_made_on_its_first_draw_and_draws_as_the_generat
     assert [int(lazy.integers(7)) for _ in range(20)] == [int(real.integers(7)) for _ in range(20)]
     assert lazy._at is not None
     assert int(copied.integers(1000)) == int(generator().integers(1000))
+
+
+def test_trials_run_with_the_loaded_objects_out_of_the_collectors_reach_and_give_them_back():
+    """`collector_spared` freezes what the process holds for the block (`gc.freeze`) and
+    gives it back to the collector after, even when the block raises."""
+    import gc
+
+    from trustcli.evaluation.trials import collector_spared
+
+    gc.unfreeze()
+    assert gc.get_freeze_count() == 0
+    with collector_spared():
+        assert gc.get_freeze_count() > 0
+    assert gc.get_freeze_count() == 0
+    try:
+        with collector_spared():
+            raise KeyError("stop")
+    except KeyError:
+        pass
+    assert gc.get_freeze_count() == 0
