@@ -248,3 +248,20 @@ def test_an_unknown_fallback_is_refused():
         find_explanation(
             B_CURR, B_ADAPT, NEAR, "highest-count", np.random.default_rng(0), "closest"
         )
+
+
+@pytest.mark.parametrize("selector", ["highest-count", "highest-group-count", "mean-group-count"])
+def test_a_selectors_options_are_kept_for_a_tuple_and_made_again_for_a_list(selector):
+    """A base's candidate tuple gets the very Selection again (its options are kept); a list
+    F, which its owner may change, is read afresh at every call."""
+    select = SELECTORS.get(selector)
+    vocabulary = SMALL.vocabulary
+    rng = np.random.default_rng(0)
+    candidates = DISAGREE.with_relationship(R)
+    assert type(candidates) is tuple
+    first = select(candidates, vocabulary, rng)
+    assert select(candidates, vocabulary, rng) is first
+    changing = list(candidates)
+    assert select(changing, vocabulary, rng) == first
+    changing[:] = [FeedbackRelationship("do k2", "k2", R, 50)]
+    assert select(changing, vocabulary, rng).category == "k2"
