@@ -311,7 +311,7 @@ def test_losing_the_scheduler_is_one_line_and_keeps_finished_repetitions(tmp_pat
         "import sys\n"
         "from distributed import LocalCluster\n"
         "c = LocalCluster(n_workers=1, threads_per_worker=1, processes=True,"
-        " dashboard_address=None)\n"
+        " dashboard_address=':0')\n"
         "print(c.scheduler_address, flush=True)\n"
         "sys.stdin.read()\n"  # until the test is done with it
     )
@@ -358,7 +358,7 @@ def test_losing_the_scheduler_is_one_line_and_keeps_finished_repetitions(tmp_pat
 @pytest.mark.slow
 def test_a_cluster_without_workers_stops_after_the_timeout(tmp_path):
     distributed = pytest.importorskip("distributed")
-    cluster = distributed.LocalCluster(n_workers=0, processes=True, dashboard_address=None)
+    cluster = distributed.LocalCluster(n_workers=0, processes=True, dashboard_address=":0")
     try:
         done = subprocess.run(
             [
