@@ -174,16 +174,11 @@ def find_explanation(
 def _sentence(vocabulary: FeedbackVocabulary, category: str) -> str:
     """The explanation for the operator naming `category`'s canonical phrase, made once per
     vocabulary and type (an evaluation explains thousands of adaptations with a few)."""
-    kept = _SENTENCES.get(id(vocabulary))
-    if kept is None or kept[0] is not vocabulary:
-        if len(_SENTENCES) >= _KEPT:
-            _SENTENCES.clear()
-        kept = _SENTENCES[id(vocabulary)] = (vocabulary, {})
-    sentence = kept[1].get(category)
-    if sentence is None:
-        phrase = vocabulary.category(category).phrase
-        sentence = kept[1][category] = SENTENCE.format(feedback=phrase)
-    return sentence
+    return _kept(
+        ("sentence", category, id(vocabulary)),
+        (vocabulary,),
+        lambda: SENTENCE.format(feedback=vocabulary.category(category).phrase),
+    )
 
 
 # ---- the selectors -----------------------------------------------------------------------
@@ -195,10 +190,21 @@ def _sentence(vocabulary: FeedbackVocabulary, category: str) -> str:
 # are made once per (selector, F, vocabulary) and kept (`_options`): what is kept is made
 # of frozen records, and it is found again only for these very objects.
 
-#: Up to how many (selector, F, vocabulary) options, and vocabularies' sentences, are kept.
+#: Up to how many selectors' options and vocabularies' sentences are kept.
 _KEPT = 4096
-_OPTIONS: dict[tuple[str, int, int], tuple[Sequence, FeedbackVocabulary, tuple]] = {}
-_SENTENCES: dict[int, tuple[FeedbackVocabulary, dict[str, str]]] = {}
+_MADE: dict[tuple, tuple[tuple, object]] = {}
+
+
+def _kept(key: tuple, owners: tuple, make: Callable[[], object]):
+    """`make()`, kept under `key`, which holds the ids of `owners`. The entry holds the owners
+    too, so while it is kept no other object can have their ids: a key found is always
+    these very objects'."""
+    kept = _MADE.get(key)
+    if kept is None:
+        if len(_MADE) >= _KEPT:
+            _MADE.clear()
+        kept = _MADE[key] = (owners, make())
+    return kept[1]
 
 
 def _options(name: str, candidates: Sequence[FeedbackRelationship],
@@ -208,13 +214,11 @@ def _options(name: str, candidates: Sequence[FeedbackRelationship],
     for a tuple F (a list may change, so its options are made every time)."""
     if type(candidates) is not tuple:
         return make(candidates, vocabulary)
-    key = (name, id(candidates), id(vocabulary))
-    kept = _OPTIONS.get(key)
-    if kept is None or kept[0] is not candidates or kept[1] is not vocabulary:
-        if len(_OPTIONS) >= _KEPT:
-            _OPTIONS.clear()
-        kept = _OPTIONS[key] = (candidates, vocabulary, make(candidates, vocabulary))
-    return kept[2]
+    return _kept(
+        (name, id(candidates), id(vocabulary)),
+        (candidates, vocabulary),
+        lambda: make(candidates, vocabulary),
+    )
 
 
 def _pick(options: Sequence, rng: np.random.Generator):
