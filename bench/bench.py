@@ -19,10 +19,11 @@ Figures:
     run_ms_<part>          its breakdown by part, from a second pass with each part timed:
                            run_kernel (the compiled run, `mission.execute`: placing the objects,
                            planning, the controller, the camera, building and stepping pymunk's
-                           space, the operator, the log), rest (Python between kernel calls),
-                           itself in two: rest_simulator (`simulate_run` around the kernel:
-                           the run's inputs, draws and result) and rest_trial (the trial's own:
-                           its generators, trust estimates, adaptation and explanations)
+                           space, the operator, the log; a trial's runs up to a possible verdict
+                           are one call), rest (Python between kernel calls), itself in two:
+                           rest_simulator (`simulate_runs` around the kernel: the runs' inputs,
+                           seeds and outcomes) and rest_trial (the trial's own: its generators,
+                           trust estimates, adaptation and explanations)
     trial_cpu_ms           mean CPU milliseconds per trial of the same trials, one process: a
                            figure the machine's other load moves less than wall time
     kernels_compiled       1 when the kernels ran compiled (numba), 0 in plain Python
@@ -240,7 +241,7 @@ def bench_run(figures: dict, trials: int) -> None:
     # four of those a run would be counted as the rest. Under other load both parts are
     # interrupted alike, so their shares are not biased by it.
     spent: dict[str, float] = {}
-    patches = [(engine, "execute", "run_kernel"), (trial_module, "simulate_run", "simulate_run")]
+    patches = [(engine, "execute", "run_kernel"), (trial_module, "simulate_runs", "simulate")]
 
     def timed(function, part):
         def wrapper(*args, **kwargs):
@@ -266,8 +267,8 @@ def bench_run(figures: dict, trials: int) -> None:
     parts = {
         "run_kernel": kernel,
         "rest": timed_wall - kernel,
-        "rest_simulator": spent.get("simulate_run", 0.0) - kernel,
-        "rest_trial": timed_wall - spent.get("simulate_run", 0.0),
+        "rest_simulator": spent.get("simulate", 0.0) - kernel,
+        "rest_trial": timed_wall - spent.get("simulate", 0.0),
     }
     for part, seconds in parts.items():
         figures[f"run_ms_{part}"] = round(seconds / timed_wall * figures["run_ms"], 3)

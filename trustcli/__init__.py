@@ -15,7 +15,8 @@ modules they live in may move, these names stay. docs/api.md says what each is f
   `load_feedback_base`, `load_pairs`, `read_session_logs`, `write_document`,
   `write_feedback_base`, `behavior_data`, `case_base_data`, `explanation_data`.
 - The simulator (§5.1; imports numba and pymunk when first used): `load_patrol`, `Patrol`,
-  `simulate_run`, `RunResult`, `run_session`, `learn_case_base`.
+  `simulate_run`, `RunResult`, `simulate_runs`, `RunOutcome`, `run_session`,
+  `learn_case_base`.
 - The evaluation (§5.2): `load_experiment`, `run_experiment`.
 """
 
@@ -78,6 +79,8 @@ _HOMES = {
     "Patrol": "trustcli.sim.world",
     "simulate_run": "trustcli.sim.engine",
     "RunResult": "trustcli.sim.engine",
+    "simulate_runs": "trustcli.sim.engine",
+    "RunOutcome": "trustcli.sim.engine",
     "run_session": "trustcli.sim.session",
     "learn_case_base": "trustcli.sim.session",
     "load_experiment": "trustcli.evaluation.experiment",
@@ -152,6 +155,6 @@ if TYPE_CHECKING:  # what a type checker and an editor see: the same names, eage
         read_session_logs,
         write_feedback_base,
     )
-    from trustcli.sim.engine import RunResult, simulate_run
+    from trustcli.sim.engine import RunOutcome, RunResult, simulate_run, simulate_runs
     from trustcli.sim.session import learn_case_base, run_session
     from trustcli.sim.world import Patrol, load_patrol

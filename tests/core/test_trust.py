@@ -57,3 +57,42 @@ def test_bad_settings_are_refused():
         InverseTrust(weights="mood")
     with pytest.raises(InputError, match="τ_U < 0 < τ_T"):
         InverseTrust(trustworthy=-1.0)
+
+
+ENDS = [
+    Command("completed"),
+    Command("failed", "stuck"),
+    *(Command("interrupted", r) for r in ("late", "contact", "false_positive", "missed")),
+]
+ESTIMATORS = [
+    InverseTrust(),
+    InverseTrust(trustworthy=3.5, untrustworthy=-2.0),
+    InverseTrust(weights="per-reason", reason_weights={"contact": 2.5, "completed": 0.5}),
+    InverseTrust(weights="per-reason", untrustworthy=-1.0, reason_weights={"late": 0.0}),
+]
+
+
+@pytest.mark.parametrize("trust", ESTIMATORS, ids=lambda t: f"{t.weights}-{t.trustworthy}")
+@given(
+    st.lists(st.sampled_from(ENDS), max_size=12),
+    st.lists(st.lists(st.sampled_from(ENDS), min_size=30, max_size=30), min_size=8, max_size=8),
+)
+def test_fewest_to_verdict_is_a_bound_and_a_tight_one(trust, commands, futures):
+    """No further commands fewer than `fewest_to_verdict` reach a verdict, whichever they
+    are (random ones, and the extremes: all completed, all of the heaviest end); with the
+    behavior still undecided, the extremes reach one in exactly that many."""
+    fewest = trust.fewest_to_verdict(commands)
+    assert fewest >= 1
+    heaviest = min(ENDS[1:], key=lambda c: trust.estimate([c]))  # the one weighing most
+    extremes = [[Command("completed")] * 30, [heaviest] * 30]
+    undecided = trust.verdict(trust.estimate(commands)) == "undecided"
+    for future in [*futures, *extremes]:
+        for n in range(1, min(fewest, 30)):
+            assert trust.verdict(trust.estimate(commands + future[:n])) == "undecided"
+    if undecided and fewest < 30:
+        reached = [trust.verdict(trust.estimate(commands + e[: int(fewest)])) for e in extremes]
+        assert set(reached) != {"undecided"}
+
+
+def test_recency_weights_give_no_bound():
+    assert InverseTrust(weights="recency").fewest_to_verdict([Command("completed")] * 3) == 1

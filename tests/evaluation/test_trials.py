@@ -4,6 +4,7 @@ import copy
 import pickle
 
 import numpy as np
+import pytest
 
 from trustcli.sim.draws import RunSeed, SeededGenerator
 
@@ -44,3 +45,28 @@ def test_trials_run_with_the_loaded_objects_out_of_the_collectors_reach_and_give
     except KeyError:
         pass
     assert gc.get_freeze_count() == 0
+
+
+@pytest.mark.usefixtures("kernels")
+def test_a_trials_runs_come_in_calls_up_to_each_possible_verdict(monkeypatch):
+    """A trial of the paper's protocol (τ = ±5, uniform weights) asks for its runs in one
+    call up to each point where a verdict is possible: five at first, then as many as the
+    estimate is from the nearer threshold; never a run the agent does not read."""
+    from tests.conftest import ROOT
+    from trustcli.evaluation import trials
+    from trustcli.evaluation.experiment import load_experiment
+
+    experiment = load_experiment(ROOT / "scenarios" / "paper.yaml", trials=12, repetitions=1)
+    calls = []
+    original = trials.simulate_runs
+
+    def counted(patrol, behavior, operator, seeds, **kwargs):
+        calls.append(len(seeds))
+        return original(patrol, behavior, operator, seeds, **kwargs)
+
+    monkeypatch.setattr(trials, "simulate_runs", counted)
+    for k in range(12):
+        calls.clear()
+        result, _, _ = trials.simulate_trial(experiment, 0, k)
+        assert calls[0] == 5 and sum(calls) == result["runs"], (calls, result["runs"])
+        assert len(calls) < result["runs"] or result["runs"] == 5

@@ -220,8 +220,8 @@ def test_the_lent_shapes_step_as_new_ones(world):
     touching = next(r for r in range(4) if '"contact"' in first[r])
     original = engine.execute
 
-    def failing(inputs, log_rows, path_rows, pym, u, at):
-        objects = original(inputs, log_rows, path_rows, pym, u, at)[3]
+    def failing(inputs, log_rows, path_rows, pym, u, at, seeds, ended):
+        objects = original(inputs, log_rows, path_rows, pym, u, at, seeds, ended)[1].objects
         # Interrupted with its space up (Ctrl-C in plain-Python mode, inside a step).
         physics.open_space(pym, objects, world.robot.mass_kg, *world.world.start)
         raise KeyboardInterrupt
@@ -249,3 +249,46 @@ def test_a_remade_operator_model_is_never_taken_for_an_old_one(world):
         del model
     assert records[0] == records[2] and records[1] == records[3]
     assert records[0] != records[1]
+
+
+def key(run):
+    """What an agent is told of a run, and which run it was."""
+    i = run.interruption
+    said = None if i is None else (i.reason, i.at_s, i.category, i.phrase)
+    return run.run, run.seed, run.outcome, run.duration_s, run.failure, said
+
+
+@pytest.mark.parametrize("room", ["as shipped", "too little"])
+def test_runs_in_one_call_are_the_runs_one_at_a_time(world, room, monkeypatch):
+    """`simulate_runs` gives each run's outcome as `simulate_run` of its seed would, bit for
+    bit, for behaviors that complete, get interrupted for every reason and fail; with too
+    little room for draws and for the log (so most runs stop short inside the call and run
+    again alone), and with seeds whose words are of different sizes (run alone)."""
+    if room == "too little":
+        monkeypatch.setattr(engine, "CHUNK", 16)
+        monkeypatch.setattr(engine, "_LOG_ROWS", 4)
+    alone = []  # the runs that stopped short inside the call, run again alone
+    monkeypatch.setattr(
+        engine, "simulate_run", lambda *a, **k: alone.append(a[3]) or simulate_run(*a, **k)
+    )
+    rng = np.random.default_rng(5)
+    space = world.scenario.space
+    ways = set()
+    for b in [
+        behavior(world, speed=8.0, padding=0.1),
+        *(space.random_behavior(rng) for _ in range(5)),
+    ]:
+        for name in world.operators:
+            model = world.operator(name)
+            seeds = [engine.RunSeed(31, (4, 9, 0, n)) for n in range(5)]
+            seeds += [engine.RunSeed(2**40, (4, 9, 0, 5)), engine.RunSeed(31, (6,))]
+            many = engine.simulate_runs(world, b, model, seeds, run=3, seed=31)
+            one = [
+                simulate_run(world, b, model, s, run=3 + n, seed=31) for n, s in enumerate(seeds)
+            ]
+            assert [key(r) for r in many] == [key(r) for r in one]
+            ways |= {
+                (r.outcome, r.interruption.reason if r.interruption else r.failure) for r in one
+            }
+    assert {w[0] for w in ways} == {"completed", "interrupted", "failed"}, ways
+    assert (len(alone) > 50) if room == "too little" else not alone

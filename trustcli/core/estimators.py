@@ -65,6 +65,7 @@ __all__ = [
     "TrustEstimator",
     "beta_cdf",
     "beta_quantile",
+    "fewest_to_verdict",
     "make_estimator",
 ]
 
@@ -99,6 +100,16 @@ class TrustEstimator(Protocol):
     def describe(self) -> dict[str, Any]:
         """The estimator's name and parameters, as a record prints them."""
         ...
+
+
+def fewest_to_verdict(estimator: TrustEstimator, commands: Sequence[Command]) -> float:
+    """How many more commands, at the fewest, B runs before `estimator` could give it a
+    verdict, after `commands`: the estimator's own `fewest_to_verdict(commands)` where it
+    has one (`InverseTrust`), else 1. A loop that knows its commands' outcomes do not depend
+    on one another may run that many at once (the evaluation's trials do). The bound is
+    only a saving: one too high runs commands never read, never changes a result."""
+    bound = getattr(estimator, "fewest_to_verdict", None)
+    return 1 if bound is None else bound(commands)
 
 
 # ---- the Beta distribution, computed here (the core imports no scipy) --------------------

@@ -165,6 +165,29 @@ class InverseTrust:
                     f" of one behavior (Trust_B can only reach {bound:g})"
                 )
 
+    def fewest_to_verdict(self, commands: Sequence[Command]) -> float:
+        """The fewest further commands after which Trust_B could be at τ_T or τ_U, from
+        Trust_B after `commands`: 1 or more (math.inf when neither can be reached). With
+        uniform or per-reason weights a command moves Trust_B by at most its largest weight
+        either way; recency weights shrink the past too, and give 1 (no bound)."""
+        if self.weights == "uniform":
+            up = down = 1.0
+        elif self.weights == "per-reason":
+            table = self.reason_weights
+            up = table.get("completed", 1.0)
+            down = max(table.get(key, 1.0) for key in (*REASONS, "failed"))
+        else:
+            return 1
+        estimate = self.estimate(commands)
+        fewest = math.inf
+        for distance, step in ((self.trustworthy - estimate, up),
+                               (estimate - self.untrustworthy, down)):  # fmt: skip
+            if distance <= 0:
+                return 1
+            if step > 0:
+                fewest = min(fewest, math.ceil(distance / step))
+        return max(1, fewest)
+
     def estimates(self, commands: Sequence[Command]) -> list[float]:
         """Trust_B after each of `commands` in turn (the first k of them for the k-th)."""
         after = self.running()

@@ -25,6 +25,7 @@ from typing import Any
 from trustcli.core.agent import SessionSettings, TrustGuidedAgent
 from trustcli.core.behavior import relationship
 from trustcli.core.context import explain_in_context
+from trustcli.core.estimators import fewest_to_verdict
 from trustcli.core.explanation import find_explanation
 from trustcli.core.metrics import score
 from trustcli.core.trust import TRUSTWORTHY, UNDECIDED, UNTRUSTWORTHY
@@ -32,7 +33,7 @@ from trustcli.errors import InputError
 from trustcli.evaluation.comparators import COMPARATORS, Comparators, fit_for
 from trustcli.evaluation.experiment import CONTEXT, Experiment, load_experiment
 from trustcli.sim.draws import RunSeed, SeededGenerator
-from trustcli.sim.engine import simulate_run
+from trustcli.sim.engine import simulate_runs
 from trustcli.sim.session import observation
 
 TRUSTWORTHY_TRIAL, UNTRUSTWORTHY_TRIAL, UNDECIDED_TRIAL = (
@@ -68,10 +69,19 @@ def simulate_trial(
     )
     agent = TrustGuidedAgent(experiment.case_base, settings, rng, b_init)
     feedback: list[str] = []
+    ahead: list = []  # runs made before the agent is told of them, the next one last
     while True:
-        n = len(agent.commands)
-        run = simulate_run(patrol, b_init, model, RunSeed(seed, (repetition, k, 0, n)), run=n,
-                           seed=seed)  # fmt: skip
+        if not ahead:
+            # Every run up to the first after which the estimator could give a verdict is
+            # run whatever the others say, so they are made in one call of the compiled run
+            # (`simulate_runs`): the same runs as one at a time, each from its own seed.
+            n = len(agent.commands)
+            fewest = fewest_to_verdict(experiment.trust, agent.commands)
+            count = max(1, int(min(fewest, settings.max_commands - n)))
+            seeds = [RunSeed(seed, (repetition, k, 0, n + i)) for i in range(count)]
+            ahead = simulate_runs(patrol, b_init, model, seeds, run=n, seed=seed)
+            ahead.reverse()
+        run = ahead.pop()
         if run.interruption is not None:
             feedback.append(run.interruption.category)
         step = agent.observe(observation(run))

@@ -18,6 +18,10 @@ engine: one compiled run"). Python gives it three things, each an object of its 
 
 and `RunResult` reads what the kernel returns, each field when it is first asked for.
 
+Runs of one behavior and one operator that are known to be needed can be one call of
+`mission.execute` too (`simulate_runs`, each seeded from its `RunSeed`): `RunOutcome` then
+says how each ended, all an evaluation's trial reads of a run.
+
 Every random draw comes from the run's stream of uniforms, drawn from its generator in a
 fixed order, so a run is a function of (scenario, behavior, operator, seed), the same on
 every machine.
@@ -30,6 +34,7 @@ import hashlib
 import os
 import subprocess
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -39,8 +44,18 @@ import numpy as np
 from trustcli.core.behavior import Behavior
 from trustcli.sim import physics
 from trustcli.sim import state as st
-from trustcli.sim.draws import Draws, RunSeed
-from trustcli.sim.mission import DETOUR_MARGIN_M, execute
+from trustcli.sim.draws import AT_SIZE, CHUNK, Draws, RunSeed, entropy_words
+from trustcli.sim.mission import (
+    DETOUR_MARGIN_M,
+    ENDED_AT,
+    ENDED_COLUMNS,
+    ENDED_END,
+    ENDED_FAILURE,
+    ENDED_PHRASE,
+    ENDED_REASON,
+    ENDED_T,
+    execute,
+)
 from trustcli.sim.motion import BRAKE_SHARE
 from trustcli.sim.operator import (
     COMPLETED,
@@ -66,11 +81,13 @@ __all__ = [
     "INTERRUPTED",
     "Interruption",
     "RunInputs",
+    "RunOutcome",
     "RunResult",
     "RunSeed",
     "SuspiciousObject",
     "run_generator",
     "simulate_run",
+    "simulate_runs",
 ]
 
 #: What the log calls the classifier's two answers (`state.SAID`).
@@ -137,9 +154,11 @@ class RunInputs:
         function of its draws, so it comes out as it would have at once. Returns the
         kernel's arrays (`state.Result`)."""
         log_rows, path_rows = _LOG_ROWS, self.path_rows
+        ended = np.empty((1, ENDED_COLUMNS))
         while True:
             with HELD:  # a signal's exception never lands inside the compiled run
-                arrays = execute(self.arrays, log_rows, path_rows, pym, draws.u, draws.at)
+                _, arrays = execute(self.arrays, log_rows, path_rows, pym, draws.u, draws.at,
+                                    _NO_SEEDS, ended)  # fmt: skip
             needs = arrays.ints[st.NEEDS]
             if needs == 0:
                 draws.leave()
@@ -152,6 +171,20 @@ class RunInputs:
                 path_rows *= 2
             else:  # pragma: no cover - the scenario check guarantees room
                 raise RuntimeError("no room for the objects")
+
+    def runs(self, seeds: np.ndarray, pym: np.ndarray) -> tuple[int, np.ndarray]:
+        """Runs seeded from the rows of `seeds` (`draws.entropy_words`), one after another
+        in one call of the compiled `mission.execute`, up to the first that stops short.
+        Returns how many were done and how each ended (`mission.ENDED_*`, a row each)."""
+        ended = np.empty((seeds.shape[0], ENDED_COLUMNS))
+        with HELD:
+            done, _ = execute(self.arrays, _LOG_ROWS, self.path_rows, pym, np.empty(CHUNK),
+                              np.empty(AT_SIZE, dtype=np.int64), seeds, ended)  # fmt: skip
+        return done, ended
+
+
+#: `execute`'s seeds for one run from the stream given.
+_NO_SEEDS = np.zeros((0, 1), dtype=np.int64)
 
 
 def _watching(patrol: Patrol, operator: OperatorModel) -> tuple[np.ndarray, dict]:
@@ -242,45 +275,61 @@ class _Read:
         return value
 
 
-class RunResult:
+class RunOutcome:
+    """How one run ended: what the agent is told of it (`session.observation`), and all an
+    evaluation's trial reads. `simulate_runs` gives these; `RunResult` is one too.
+
+    Fields: run, seed, behavior, operator (the model's name), outcome, duration_s [s],
+    interruption (or None), failure (or None)."""
+
+    def __init__(self, inputs: RunInputs, run: int, seed: int, ended: list) -> None:
+        """The outcome of run `run` of a campaign seeded `seed`, from its row of
+        `mission.execute`'s `ended` (`mission.ENDED_*`, as Python numbers)."""
+        self.run, self.seed, self.behavior = run, seed, inputs.behavior
+        self.operator = inputs.operator.name
+        end = int(ended[ENDED_END])
+        self.outcome = ENDS[end]
+        self.duration_s = ended[ENDED_T]
+        self.interruption: Interruption | None = None
+        if end == END_INTERRUPTED:
+            reason = REASONS[int(ended[ENDED_REASON])]
+            category, said = inputs.feedback[reason]
+            phrase = said[int(ended[ENDED_PHRASE])]
+            self.interruption = Interruption(reason, ended[ENDED_AT], category, phrase)
+        self.failure = FAILURES[int(ended[ENDED_FAILURE])] if end == END_FAILED else None
+
+    def __repr__(self) -> str:
+        return (f"{type(self).__name__}(run={self.run}, seed={self.seed},"
+                f" outcome={self.outcome!r}, duration_s={self.duration_s!r})")  # fmt: skip
+
+    @property
+    def completed(self) -> bool:
+        return self.outcome == COMPLETED
+
+
+class RunResult(RunOutcome):
     """What happened in one run, read from the compiled run's arrays: how it ended at once,
     every other field when it is first asked for (an evaluation's trial reads its outcome,
     duration and interruption, and nothing else). `record()` is its JSON line; `path` is
     kept for pictures.
 
-    Fields: run, seed, behavior, operator (the model's name), outcome, duration_s [s],
-    contacts, missed, false_positives, false_negatives, classified, interruption, failure,
-    log (the compiled run's log and how to read it), objects, said (object → what the robot
-    called it), path ((t [s], x, y [m]) per control period when recorded, else empty),
-    stepped_s [s], pymunk_steps (pymunk steps the run took: the rest of its stepped time was
-    integrated here)."""
+    Fields: those of `RunOutcome`, and contacts, missed, false_positives, false_negatives,
+    classified, log (the compiled run's log and how to read it), objects, said (object →
+    what the robot called it), path ((t [s], x, y [m]) per control period when recorded,
+    else empty), stepped_s [s], pymunk_steps (pymunk steps the run took: the rest of its
+    stepped time was integrated here)."""
 
     def __init__(self, inputs: RunInputs, arrays: st.Result, run: int, seed: int):
         self._inputs = inputs
         self._S, self._N, self._marks, self._objects, self._log_i, self._log_f, self._path = arrays
-        self.run, self.seed, self.behavior = run, seed, inputs.behavior
-        self.operator = inputs.operator.name
-        # What every caller reads (the agent's observation), read at once; the rest when
-        # first asked for.
-        end = int(self._N[st.END])
-        self.outcome = ENDS[end]
-        self.duration_s = float(self._S[st.T])
-        self.interruption: Interruption | None = None
-        if end == END_INTERRUPTED:
-            reason = REASONS[self._N[st.REASON]]
-            category, said = inputs.feedback[reason]
-            self.interruption = Interruption(
-                reason, float(self._S[st.INTERRUPTED_AT]), category, said[self._N[st.PHRASE]]
-            )
-        self.failure = FAILURES[self._N[st.FAILURE]] if end == END_FAILED else None
-
-    def __repr__(self) -> str:
-        return (f"RunResult(run={self.run}, seed={self.seed}, outcome={self.outcome!r},"
-                f" duration_s={self.duration_s!r})")  # fmt: skip
-
-    @property
-    def completed(self) -> bool:
-        return self.outcome == COMPLETED
+        # How it ended (what every caller reads) at once, as `execute` writes it for a run
+        # of many; the rest when first asked for.
+        S, N = self._S, self._N
+        ended = [0.0] * ENDED_COLUMNS
+        ended[ENDED_END], ended[ENDED_REASON] = int(N[st.END]), int(N[st.REASON])
+        ended[ENDED_PHRASE], ended[ENDED_FAILURE] = int(N[st.PHRASE]), int(N[st.FAILURE])
+        ended[ENDED_T], ended[ENDED_AT] = float(S[st.T]), float(S[st.INTERRUPTED_AT])
+        super().__init__(inputs, run, seed, ended)
 
     stepped_s = _Read("_S", st.STEPPED, float)
     contacts = _Read("_N", st.CONTACTS, int)
@@ -359,6 +408,40 @@ def simulate_run(
     return RunResult(inputs, arrays, run, seed)
 
 
+def simulate_runs(
+    patrol: Patrol,
+    behavior: Behavior,
+    operator: OperatorModel,
+    seeds: Sequence[RunSeed],
+    *,
+    run: int = 0,
+    seed: int = 0,
+) -> list[RunOutcome]:
+    """Commands of one behavior watched by one operator, run i seeded `seeds[i]`: how each
+    ended, as `simulate_run(patrol, behavior, operator, seeds[i])` would say, bit for bit
+    (a run depends on its seed alone). They run one after another in one call of the
+    compiled run, so each costs its simulation and little else: an evaluation's trial runs
+    its commands up to the first one a verdict could follow this way. `run` and `seed`: the
+    first run's number (the others follow it) and the campaign's seed, recorded."""
+    inputs = RunInputs.of(patrol, behavior, operator, False)
+    outcomes: list[RunOutcome] = []
+    words = [entropy_words(s) for s in seeds]
+    while len(outcomes) < len(seeds):
+        first = len(outcomes)
+        rest = words[first:]
+        if len({w.shape[0] for w in rest}) != 1:  # seeds of other sizes: one run alone
+            rest = rest[:1]
+        with PymunkShapes.lent(patrol) as pym:
+            done, ended = inputs.runs(np.stack(rest), pym)
+        outcomes += [RunOutcome(inputs, run + first + i, seed, row)
+                     for i, row in enumerate(ended[:done].tolist())]  # fmt: skip
+        if done < len(rest):  # it stopped short: this one run alone, given what it needs
+            n = len(outcomes)
+            outcomes.append(simulate_run(patrol, behavior, operator, seeds[n], run=run + n,
+                                         seed=seed))  # fmt: skip
+    return outcomes
+
+
 def run_generator(seed: int, run: int) -> np.random.Generator:
     """The generator of run number `run` of a campaign seeded `seed`: independent of every
     other run and of how many workers share the campaign."""
@@ -422,9 +505,16 @@ def compile_kernels(note=None) -> bool:
     helper = None
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     if (cores or 1) > 1:
-        code = "from trustcli.sim.engine import _compile_apart; _compile_apart('plan')"
+        # The helper imports the trustcli this process runs, whatever its working folder
+        # holds: with this process's module path, and -P (no folder of its own first).
+        code = (
+            f"import sys; sys.path[:] = {sys.path!r}\n"
+            "from trustcli.sim.engine import _compile_apart; _compile_apart('plan')"
+        )
         helper = subprocess.Popen(
-            [sys.executable, "-c", code], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+            [sys.executable, "-P", "-c", code],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
         )
     try:
         _compile_apart("follow", checked=False)  # the planner's kernels: the helper's

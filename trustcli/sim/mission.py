@@ -16,7 +16,7 @@ import numpy as np
 from trustcli.sim import state as st
 from trustcli.sim.arith import atan2, cos, hypot, normal_pair, sin
 from trustcli.sim.compiled import kernel
-from trustcli.sim.draws import drawn
+from trustcli.sim.draws import drawn, seeded
 from trustcli.sim.motion import (
     ARRIVE_M,
     FOLLOW_ARRIVED,
@@ -203,8 +203,45 @@ def at_goal(run, mut, u, at):
     N[st.END] = END_COMPLETED
 
 
+#: A run's row in `execute`'s `ended` (float64, whose integers here are exact): how it ended
+#: (`state.END`), the interruption's reason and phrase, the failure, its time [s], and when
+#: it was interrupted [s]: what `engine.RunOutcome` reads.
+ENDED_END, ENDED_REASON, ENDED_PHRASE, ENDED_FAILURE, ENDED_T, ENDED_AT = range(6)
+ENDED_COLUMNS = 6
+
+
 @kernel
-def execute(inputs, log_rows, path_rows, pym, u, at):
+def execute(inputs, log_rows, path_rows, pym, u, at, seeds, ended):
+    """Runs of one behavior watched by one operator, one after another, as many as `ended`
+    has rows: each from the stream seeded from its row of `seeds` (`draws.entropy_words`,
+    a row a run, all of one length), or, given no rows of seeds, one run from the stream as
+    given (`u`, `at`). Each run is `run_one`, and how it ended goes into its row of `ended`
+    (ENDED_*). A trial's runs up to its first possible verdict are one call: the call's
+    cost, and the Python between runs, are paid once for them all.
+
+    Returns (the runs done, the last run's `state.Result`). It stops at the first run that
+    stopped short (`Result.ints[NEEDS]`), which is not counted as done: its result is the
+    one returned, and Python runs it again with what it needs (`engine.RunInputs.run`)."""
+    runs, seeded_runs = ended.shape[0], seeds.shape[0] > 0
+    done = 0
+    while True:
+        if seeded_runs:
+            at[:] = seeded(seeds[done])
+        result = run_one(inputs, log_rows, path_rows, pym, u, at)
+        S, N = result.floats, result.ints
+        if N[st.NEEDS] != 0:
+            return done, result
+        row = ended[done]
+        row[ENDED_END], row[ENDED_REASON] = N[st.END], N[st.REASON]
+        row[ENDED_PHRASE], row[ENDED_FAILURE] = N[st.PHRASE], N[st.FAILURE]
+        row[ENDED_T], row[ENDED_AT] = S[st.T], S[st.INTERRUPTED_AT]
+        done += 1
+        if done == runs:
+            return done, result
+
+
+@kernel(inline=True)
+def run_one(inputs, log_rows, path_rows, pym, u, at):
     """The run, start to end, from what Python made for it (`engine.RunInputs`): its objects
     placed (`place_objects`), its state made (`state.fresh`, a log of `log_rows` events and
     a path of `path_rows` points), the command (`command`), and any pymunk space it built
