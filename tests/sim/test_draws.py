@@ -17,6 +17,7 @@ from trustcli.sim.draws import (
     SeededGenerator,
     below,
     drawn,
+    entropy_rows,
     entropy_words,
     seed_words,
     seeded,
@@ -162,3 +163,16 @@ def test_bounded_draws_in_plain_python_are_the_compiled_ones():
             plain_draws = [int(plain(plain_at, n)) for n in _BOUNDS]
         assert [int(below(at, n)) for n in _BOUNDS] == plain_draws
         assert at.tolist() == plain_at.tolist()
+
+
+def test_entropy_rows_are_each_seeds_entropy_words():
+    """The rows a run of many is seeded from are each seed's own words; seeds of other key
+    lengths, an empty key or a word past 32 bits give None (each is then seeded alone)."""
+    seeds = [RunSeed(2015, (3, k, 0, n)) for k in (0, 7) for n in range(4)]
+    rows = entropy_rows(seeds)
+    assert rows.dtype == np.int64
+    assert [r.tolist() for r in rows] == [entropy_words(s).tolist() for s in seeds]
+    assert entropy_rows([RunSeed(1, (2,)), RunSeed(1, (2, 3))]) is None
+    assert entropy_rows([RunSeed(1, ())]) is None
+    assert entropy_rows([RunSeed(2**32, (1,))]) is None
+    assert entropy_rows([RunSeed(1, (2**33,))]) is None

@@ -390,6 +390,20 @@ def entropy_words(seed: RunSeed) -> np.ndarray:
     return np.array(run + spawn, dtype=np.int64)
 
 
+def entropy_rows(seeds: list[RunSeed]) -> np.ndarray | None:
+    """`entropy_words` of each of `seeds`, a row each, made at once: None unless every seed
+    and key word fits one 32-bit word and all the keys are of one length."""
+    sizes = {len(seed.spawn_key) for seed in seeds}
+    if len(sizes) != 1 or not sizes.pop():
+        return None
+    pad = (0,) * (_POOL - 1)
+    try:
+        rows = np.array([(s.entropy, *pad, *s.spawn_key) for s in seeds], dtype=np.uint32)
+    except OverflowError:
+        return None
+    return rows.astype(np.int64)
+
+
 @kernel(inline=True)
 def _hashmix(value, h, mult):
     """SeedSequence's hashmix: `value` mixed with the hash constant `h`, which it steps by

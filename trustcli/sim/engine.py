@@ -44,7 +44,7 @@ import numpy as np
 from trustcli.core.behavior import Behavior
 from trustcli.sim import physics
 from trustcli.sim import state as st
-from trustcli.sim.draws import AT_SIZE, CHUNK, Draws, RunSeed, entropy_words
+from trustcli.sim.draws import AT_SIZE, CHUNK, Draws, RunSeed, entropy_rows, entropy_words
 from trustcli.sim.mission import (
     DETOUR_MARGIN_M,
     ENDED_AT,
@@ -425,14 +425,12 @@ def simulate_runs(
     first run's number (the others follow it) and the campaign's seed, recorded."""
     inputs = RunInputs.of(patrol, behavior, operator, False)
     outcomes: list[RunOutcome] = []
-    words = [entropy_words(s) for s in seeds]
+    words = entropy_rows(seeds)  # all at once, or (seeds of other sizes) a run at a time
     while len(outcomes) < len(seeds):
         first = len(outcomes)
-        rest = words[first:]
-        if len({w.shape[0] for w in rest}) != 1:  # seeds of other sizes: one run alone
-            rest = rest[:1]
+        rest = words[first:] if words is not None else entropy_words(seeds[first])[None, :]
         with PymunkShapes.lent(patrol) as pym:
-            done, ended = inputs.runs(np.stack(rest), pym)
+            done, ended = inputs.runs(rest, pym)
         outcomes += [RunOutcome(inputs, run + first + i, seed, row)
                      for i, row in enumerate(ended[:done].tolist())]  # fmt: skip
         if done < len(rest):  # it stopped short: this one run alone, given what it needs
