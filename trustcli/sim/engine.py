@@ -177,6 +177,8 @@ class RunInputs:
         in one call of the compiled `mission.execute`, up to the first that stops short.
         Returns how many were done and how each ended (`mission.ENDED_*`, a row each)."""
         ended = np.empty((seeds.shape[0], ENDED_COLUMNS))
+        if not seeds.shape[0]:  # (`execute` given no seeds runs once from the stream given)
+            return 0, ended
         with HELD:
             done, _ = execute(self.arrays, _LOG_ROWS, self.path_rows, pym, np.empty(CHUNK),
                               np.empty(AT_SIZE, dtype=np.int64), seeds, ended)  # fmt: skip
