@@ -87,14 +87,15 @@ def test_each_estimators_trials_are_the_evaluations_trials(tmp_path):
 
 @pytest.fixture(scope="session")
 def small_run(tmp_path_factory):
-    """The small comparison, run once per test run through the real command line (a
-    subprocess: it may fork a pool), by whichever pytest-xdist worker asks first: its output
-    folder and what it printed."""
-    from tests.conftest import once, run_trust
+    """The small comparison, run once per test run through the real command line (by the
+    worker's served process: it may fork a pool, and what is checked is the comparison, not
+    a process's start), by whichever pytest-xdist worker asks first: its output folder and
+    what it printed."""
+    from tests.conftest import once, run_served
 
     def make(folder):
         # wide enough that the table's column headings stay on one line each
-        result = run_trust(
+        result = run_served(
             "evaluate", str(SMALL), "--out", str(folder / "out"), "--workers", "1",
             env={"COLUMNS": "200"},
         )  # fmt: skip
@@ -151,11 +152,13 @@ def test_the_small_comparison_writes_its_table_figure_and_trials(small_run):
 
 @pytest.mark.slow
 def test_the_same_seed_gives_the_same_bytes_with_one_worker_or_two(small_run, tmp_path):
-    from tests.conftest import run_trust
+    """Two workers (a pool forked by the worker's served process) against the fixture's one:
+    the bytes depend on the seed alone, not on how the trials were spread."""
+    from tests.conftest import run_served
 
     out, _ = small_run
     again = tmp_path / "again"
-    result = run_trust("evaluate", str(SMALL), "--out", str(again), "--workers", "2")
+    result = run_served("evaluate", str(SMALL), "--out", str(again), "--workers", "2")
     assert result.code == 0, result.stderr
     for name in ("results.json", "trials.jsonl", "report.md", "estimates.png"):
         assert (again / name).read_bytes() == (out / name).read_bytes(), name
