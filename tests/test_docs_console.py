@@ -3,14 +3,16 @@
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
+import io
 import subprocess
 import sys
 import textwrap
 
 import pytest
 
-from tests.conftest import ROOT, run_trust
+from tests.conftest import ROOT, run_cli
 
 TOOL = ROOT / "tools" / "console_blocks.py"
 
@@ -24,10 +26,22 @@ def _tool():
 
 
 def run_tool(*args):
+    """The tool as a script, in a process of its own: what a person runs."""
     return subprocess.run(
         [sys.executable, str(TOOL), *map(str, args)],
         capture_output=True, text=True, cwd=ROOT, timeout=3600,  # a bound for a hang
     )  # fmt: skip
+
+
+def run_tool_here(*args) -> subprocess.CompletedProcess:
+    """The tool's `main` in this process (the commands of the blocks still each run in a
+    `bash` of their own, as from the script): the same exit code and output as `run_tool`
+    without a Python process's start, for the tests of what the tool does with a page rather
+    than of the script."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = _tool().main([str(a) for a in args])
+    return subprocess.CompletedProcess(args, code, out.getvalue(), err.getvalue())
 
 
 PAGE = """\
@@ -37,7 +51,7 @@ PAGE = """\
 ```console
 $ trust schema | head -n 2
 stale output
-$ trust schema feedback-base
+$ echo hidden output
 ```
 
 <!-- console: head=1 -->
@@ -59,20 +73,24 @@ whatever was written
 
 
 def test_write_reruns_each_block_and_check_then_agrees(tmp_path):
+    """The page's one `trust` command is the checkout's (first on PATH); the others are the
+    shell's, since what is checked is what the tool writes of a command's output."""
     page = tmp_path / "page.md"
     page.write_text(PAGE)
-    assert run_tool("--check", page).returncode == 1  # "stale output" differs
-    done = run_tool("--write", page)
+    assert run_tool_here("--check", page).returncode == 1  # "stale output" differs
+    done = run_tool_here("--write", page)
     assert done.returncode == 0, done.stderr
     text = page.read_text()
     after = text.split("$ trust schema | head -n 2\n")[1]
-    first_two = after.split("$ trust schema feedback-base")[0]
-    assert first_two.splitlines() == run_trust("schema").stdout.splitlines()[:2]
-    assert "$ trust schema feedback-base\n```" in text  # hidden: the command alone
+    first_two = after.split("$ echo hidden output")[0]
+    # the tool's terminal is 80 columns wide, where `trust schema` wraps its descriptions
+    schema = run_cli("schema", env={"COLUMNS": "80"}).stdout
+    assert first_two.splitlines() == schema.splitlines()[:2]
+    assert "$ echo hidden output\n```" in text  # hidden: the command alone
     assert "$ printf 'one\\ntwo\\nthree\\n'\none\n…\n```" in text  # head=1
     assert "$ echo a \\\n    b\na b\n```" in text  # a command continued on the next line
     assert "whatever was written" in text  # skipped: untouched
-    assert run_tool("--check", page).returncode == 0
+    assert run_tool_here("--check", page).returncode == 0
 
 
 def test_a_command_that_fails_stops_the_tool_and_writes_nothing(tmp_path):
@@ -88,7 +106,7 @@ def test_a_command_that_fails_stops_the_tool_and_writes_nothing(tmp_path):
 def test_an_expected_exit_code_is_written_like_any_output(tmp_path):
     page = tmp_path / "page.md"
     page.write_text("<!-- console: exit=2 -->\n```console\n$ trust schema nothing\n```\n")
-    assert run_tool("--write", page).returncode == 0
+    assert run_tool_here("--write", page).returncode == 0
     assert "error: KIND: unknown file kind 'nothing'" in page.read_text()
 
 
@@ -110,7 +128,7 @@ def test_the_blocks_that_do_not_simulate_say_what_the_commands_print(request):
     }
     pages = [page for page in _pages_to_rerun() if page not in rerun]
     if pages:
-        done = run_tool("--check", "--quick", *(ROOT / page for page in pages))
+        done = run_tool_here("--check", "--quick", *(ROOT / page for page in pages))
         assert done.returncode == 0, done.stdout + done.stderr
 
 
@@ -129,7 +147,7 @@ def _pages_to_rerun() -> list[str]:
 @pytest.mark.slow
 @pytest.mark.parametrize("page", _pages_to_rerun())
 def test_every_block_says_what_the_commands_print(kernels, page):
-    done = run_tool("--check", ROOT / page)
+    done = run_tool_here("--check", ROOT / page)
     assert done.returncode == 0, done.stdout + done.stderr
 
 
