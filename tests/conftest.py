@@ -192,18 +192,48 @@ def once(tmp_path_factory, name: str, make: Callable[[Path], None]) -> Path:
 
 
 @pytest.fixture(scope="session")
-def dask_cluster():
+def dask_cluster(request):
     """A local Dask cluster of two single-threaded worker processes, shared by the tests
     that run evaluations on it, and by the one that kills a worker mid-run (the worker's
     nanny starts it again: the cluster still runs evaluations, which is all the others ask
     of it). Its users are marked `xdist_group("dask")`, so that they run on one
-    pytest-xdist worker and it is made once."""
+    pytest-xdist worker and it is made once; it is closed after the last of them
+    (`pytest_runtest_teardown`)."""
     distributed = pytest.importorskip("distributed")
     cluster = distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
     )
+    _dask["users"] = {
+        item.nodeid for item in request.session.items if "dask_cluster" in item.fixturenames
+    }
+    _dask["cluster"] = cluster
     yield cluster
-    cluster.close()
+    _close_dask_cluster()
+
+
+#: The shared cluster, while it is open, and the tests of this process yet to use it.
+_dask: dict = {}
+
+
+def _close_dask_cluster() -> None:
+    cluster = _dask.pop("cluster", None)
+    if cluster is not None:
+        cluster.close()
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_teardown(item, nextitem):
+    """Close the shared Dask cluster once the last of its users in this process is done,
+    rather than at the end of the session: idle, its scheduler and two workers with their
+    nannies still spend some 6 s of CPU a minute on heartbeats, minutes of which would be
+    taken from the tests that run after them. (Its users are one xdist group, so all of them
+    run in the process that made it; one sent elsewhere would only keep it open to the end.)"""
+    yield
+    users = _dask.get("users")
+    if users is not None and "cluster" in _dask:
+        users.discard(item.nodeid)
+        if not users:
+            _close_dask_cluster()
 
 
 # ---- the scenario and bases --------------------------------------------------------------
