@@ -5,6 +5,8 @@ JSON-like value, a list emptied or nested), written as YAML or as JSON."""
 from __future__ import annotations
 
 import contextlib
+import copy
+import functools
 import json
 from pathlib import Path
 
@@ -109,6 +111,15 @@ BEHAVIOR = {
 
 
 def original(kind: str):
+    """A fresh copy of the valid data of `kind`, for an example to mutate."""
+    return copy.deepcopy(_original(kind))
+
+
+@functools.cache
+def _original(kind: str):
+    """The valid data of `kind`, parsed once per process: an example mutates a copy of it
+    (PyYAML's pure-Python parse of the case base alone takes some 80 ms, which each of a
+    test's examples would otherwise spend again on the same file)."""
     source = LOADERS[kind][0]
     if source is None:
         return json.loads(json.dumps(BEHAVIOR))
