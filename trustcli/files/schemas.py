@@ -42,8 +42,10 @@ BehaviorRef = dict[str, Value] | str
 
 class _Model(BaseModel):
     # NaN and ±inf are refused in every number of every file (`time_s: .inf` would
-    # otherwise pass `ge=0` and poison every similarity it enters).
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    # otherwise pass `ge=0` and poison every similarity it enters). defer_build: a model's
+    # validator is built when it first validates, so a command builds those of the kinds it
+    # reads, not all of them at import (46 ms of the 350 ms `import trustcli.cli` took).
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, defer_build=True)
 
 
 class _File(_Model):
