@@ -506,9 +506,13 @@ def compile_kernels(note=None) -> bool:
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     if (cores or 1) > 1:
         # The helper imports the trustcli this process runs, whatever its working folder
-        # holds: with this process's module path, and -P (no folder of its own first).
+        # holds: with this process's module path, and -P (no folder of its own first). It
+        # compiles `draws.seeded` (which `execute` calls to seed each of many runs) first,
+        # then the planner's kernels and `plan`.
         code = (
             f"import sys; sys.path[:] = {sys.path!r}\n"
+            "from trustcli.sim.draws import RunSeed, entropy_words, seeded\n"
+            "seeded(entropy_words(RunSeed(0, (0,))))\n"
             "from trustcli.sim.engine import _compile_apart; _compile_apart('plan')"
         )
         helper = subprocess.Popen(

@@ -215,65 +215,60 @@ def execute(inputs, log_rows, path_rows, pym, u, at, seeds, ended):
     """Runs of one behavior watched by one operator, one after another, as many as `ended`
     has rows: each from the stream seeded from its row of `seeds` (`draws.entropy_words`,
     a row a run, all of one length), or, given no rows of seeds, one run from the stream as
-    given (`u`, `at`). Each run is `run_one`, and how it ended goes into its row of `ended`
-    (ENDED_*). A trial's runs up to its first possible verdict are one call: the call's
-    cost, and the Python between runs, are paid once for them all.
+    given (`u`, `at`). A trial's runs up to its first possible verdict are one call: the
+    call's cost, and the Python between runs, are paid once for them all.
+
+    Each run: its objects placed (`place_objects`), its state made (`state.fresh`, a log of
+    `log_rows` events and a path of `path_rows` points), the command (`command`), and any
+    pymunk space it built taken down; how it ended goes into its row of `ended` (ENDED_*).
 
     Returns (the runs done, the last run's `state.Result`). It stops at the first run that
     stopped short (`Result.ints[NEEDS]`), which is not counted as done: its result is the
-    one returned, and Python runs it again with what it needs (`engine.RunInputs.run`)."""
+    one returned, and Python runs it again with what it needs (`engine.RunInputs.run`).
+    (The run's body is written here, in the loop, not in a kernel inlined into it: numba
+    would inline the command into that kernel and that kernel into this one, and compile
+    the whole a second time.)"""
+    C, M, fixed, graph, statics, obstacles, operator, placing = inputs
+    rects, static_circles, walls, ground = fixed  # as `Patrol.shape_arrays` gives them
     runs, seeded_runs = ended.shape[0], seeds.shape[0] > 0
     done = 0
     while True:
         if seeded_runs:
             at[:] = seeded(seeds[done])
-        result = run_one(inputs, log_rows, path_rows, pym, u, at)
-        S, N = result.floats, result.ints
+        # Nothing touches a robot that has no space yet (the last run's space left its
+        # counts).
+        pym[TOUCHING], pym[PARTED], pym[BEGUN] = 0, 0, 0
+        status, objects = place_objects(placing, obstacles, u, at)
+        count = objects.shape[0]
+        S, N, marks, sensed, order, queue = st.fresh(count)
+        log_i, log_f = np.zeros((log_rows, 4), dtype=np.int64), np.zeros((log_rows, 4))
+        path_log = np.zeros((path_rows, 3))
+        if status != 0:
+            N[st.NEEDS] = st.NEEDS_DRAWS if status == 1 else st.NEEDS_PLACES
+            return done, st.Result(S, N, marks, objects, log_i, log_f, path_log)
+        # The objects are circles to the physics too, after the static ones.
+        circles = np.empty((static_circles.shape[0] + count, 3))
+        for j in range(static_circles.shape[0]):
+            circles[j, 0], circles[j, 1] = static_circles[j, 0], static_circles[j, 1]
+            circles[j, 2] = static_circles[j, 2]
+        for i in range(count):
+            j = static_circles.shape[0] + i
+            circles[j, 0], circles[j, 1] = objects[i, st.OBJ_X], objects[i, st.OBJ_Y]
+            circles[j, 2] = objects[i, st.OBJ_RADIUS]
+        run = st.Run(C, M, (ground, rects, circles, walls), graph, statics, obstacles,
+                     operator, objects)  # fmt: skip
+        mut = st.State(S, N, marks, sensed, order, queue, log_i, log_f, path_log)
+        command(run, mut, pym, u, at)
+        close_space(pym)
         if N[st.NEEDS] != 0:
-            return done, result
+            return done, st.Result(S, N, marks, objects, log_i, log_f, path_log)
         row = ended[done]
         row[ENDED_END], row[ENDED_REASON] = N[st.END], N[st.REASON]
         row[ENDED_PHRASE], row[ENDED_FAILURE] = N[st.PHRASE], N[st.FAILURE]
         row[ENDED_T], row[ENDED_AT] = S[st.T], S[st.INTERRUPTED_AT]
         done += 1
         if done == runs:
-            return done, result
-
-
-@kernel(inline=True)
-def run_one(inputs, log_rows, path_rows, pym, u, at):
-    """The run, start to end, from what Python made for it (`engine.RunInputs`): its objects
-    placed (`place_objects`), its state made (`state.fresh`, a log of `log_rows` events and
-    a path of `path_rows` points), the command (`command`), and any pymunk space it built
-    taken down. Returns its `state.Result`; `Result.ints[NEEDS]` says when it stopped
-    short."""
-    C, M, fixed, graph, statics, obstacles, operator, placing = inputs
-    # Nothing touches a robot that has no space yet (the last run's space left its counts).
-    pym[TOUCHING], pym[PARTED], pym[BEGUN] = 0, 0, 0
-    status, objects = place_objects(placing, obstacles, u, at)
-    count = objects.shape[0]
-    S, N, marks, sensed, order, queue = st.fresh(count)
-    log_i, log_f = np.zeros((log_rows, 4), dtype=np.int64), np.zeros((log_rows, 4))
-    path_log = np.zeros((path_rows, 3))
-    if status != 0:
-        N[st.NEEDS] = st.NEEDS_DRAWS if status == 1 else st.NEEDS_PLACES
-        return st.Result(S, N, marks, objects, log_i, log_f, path_log)
-    rects, static_circles, walls, ground = fixed  # as `Patrol.shape_arrays` gives them
-    # The objects are circles to the physics too, after the static ones.
-    circles = np.empty((static_circles.shape[0] + count, 3))
-    for j in range(static_circles.shape[0]):
-        circles[j, 0], circles[j, 1] = static_circles[j, 0], static_circles[j, 1]
-        circles[j, 2] = static_circles[j, 2]
-    for i in range(count):
-        j = static_circles.shape[0] + i
-        circles[j, 0], circles[j, 1] = objects[i, st.OBJ_X], objects[i, st.OBJ_Y]
-        circles[j, 2] = objects[i, st.OBJ_RADIUS]
-    run = st.Run(C, M, (ground, rects, circles, walls), graph, statics, obstacles, operator,
-                 objects)  # fmt: skip
-    mut = st.State(S, N, marks, sensed, order, queue, log_i, log_f, path_log)
-    command(run, mut, pym, u, at)
-    close_space(pym)
-    return st.Result(S, N, marks, objects, log_i, log_f, path_log)
+            return done, st.Result(S, N, marks, objects, log_i, log_f, path_log)
 
 
 def passed_on(inputs: tuple, pym: np.ndarray, u: np.ndarray, at: np.ndarray) -> dict:
