@@ -36,7 +36,7 @@ from trustcli.core.behavior import Behavior
 from trustcli.core.cases import Case, CaseBase, EvaluatedPair
 from trustcli.errors import InputError
 from trustcli.files.events import SCHEMA_VERSION, event, pair_data, session_end_data, step_events
-from trustcli.sim.engine import RunResult, simulate_run
+from trustcli.sim.engine import RunOutcome, simulate_run
 from trustcli.sim.world import Patrol
 
 __all__ = [
@@ -89,7 +89,7 @@ class SessionResult:
         return Case(self.past, self.final, self.operator)
 
 
-def observation(run: RunResult) -> Observation:
+def observation(run: RunOutcome) -> Observation:
     """What the agent is told of a simulated run: how it ended, its time, the feedback."""
     i = run.interruption
     return Observation(
