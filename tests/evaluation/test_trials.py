@@ -70,3 +70,19 @@ def test_a_trials_runs_come_in_calls_up_to_each_possible_verdict(monkeypatch):
         result, _, _ = trials.simulate_trial(experiment, 0, k)
         assert calls[0] == 5 and sum(calls) == result["runs"], (calls, result["runs"])
         assert len(calls) < result["runs"] or result["runs"] == 5
+
+
+@pytest.mark.usefixtures("kernels")
+def test_a_trial_is_the_same_with_its_runs_made_one_at_a_time(monkeypatch):
+    """The runs made ahead in one call (up to each possible verdict) are the runs made one
+    at a time: the trial's record is the same with a bound of 1, and with one too high (the
+    runs past the verdict are never read)."""
+    from tests.conftest import ROOT
+    from trustcli.evaluation import trials
+    from trustcli.evaluation.experiment import load_experiment
+
+    experiment = load_experiment(ROOT / "scenarios" / "paper.yaml", trials=12, repetitions=1)
+    batched = [trials.simulate_trial(experiment, 0, k)[0] for k in range(12)]
+    for bound in (1, 40):
+        monkeypatch.setattr(trials, "fewest_to_verdict", lambda trust, commands, b=bound: b)
+        assert [trials.simulate_trial(experiment, 0, k)[0] for k in range(12)] == batched
