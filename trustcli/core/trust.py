@@ -92,6 +92,12 @@ def weight_key(command: Command) -> str:
     return command.outcome
 
 
+#: The weightings whose w_i depends on command i alone (not on the commands after it).
+_PER_COMMAND = ("uniform", "per-reason")
+#: Every way a command can end other than completed, for the bounds on Trust_B.
+_BAD_ENDS = (Command("failed"), *(Command("interrupted", r) for r in REASONS))
+
+
 @dataclass(frozen=True, slots=True)
 class InverseTrust:
     """The agent's estimate of its operator's trust in its current behavior.
@@ -153,8 +159,7 @@ class InverseTrust:
         never reach τ_T (even if every command completed) or τ_U (even if every one ended
         the worst way): a session would only ever stop at the command cap."""
         best = self.estimate([Command("completed")] * max_commands)
-        ends = [Command("failed"), *(Command("interrupted", r) for r in REASONS)]
-        worst = min(self.estimate([end] * max_commands) for end in ends)
+        worst = min(self.estimate([end] * max_commands) for end in _BAD_ENDS)
         for name, threshold, reached, bound in (
             ("τ_T", self.trustworthy, best >= self.trustworthy, best),
             ("τ_U", self.untrustworthy, worst <= self.untrustworthy, worst),
@@ -170,14 +175,11 @@ class InverseTrust:
         Trust_B after `commands`: 1 or more (math.inf when neither can be reached). With
         uniform or per-reason weights a command moves Trust_B by at most its largest weight
         either way; recency weights shrink the past too, and give 1 (no bound)."""
-        if self.weights == "uniform":
-            up = down = 1.0
-        elif self.weights == "per-reason":
-            table = self.reason_weights
-            up = table.get("completed", 1.0)
-            down = max(table.get(key, 1.0) for key in (*REASONS, "failed"))
-        else:
+        if self.weights not in _PER_COMMAND:
             return 1
+        weigh = WEIGHTS.get(self.weights)
+        up = weigh([Command("completed")], self)[0]
+        down = max(weigh([end], self)[0] for end in _BAD_ENDS)
         estimate = self.estimate(commands)
         fewest = math.inf
         for distance, step in ((self.trustworthy - estimate, up),
@@ -200,7 +202,7 @@ class InverseTrust:
         campaign of 100,000 runs is not quadratic); otherwise it weighs them all again."""
         weigh = WEIGHTS.get(self.weights)
         commands: list[Command] = []
-        if self.weights not in ("uniform", "per-reason"):
+        if self.weights not in _PER_COMMAND:
 
             def again(command: Command) -> float:
                 commands.append(command)

@@ -379,8 +379,7 @@ def entropy_words(seed: RunSeed) -> np.ndarray:
     size when there is a spawn key, then each key's words."""
     entropy, key = seed.entropy, seed.spawn_key
     try:  # one word each (every seed and key of the project's), made at once
-        words = (entropy, *(0,) * (_POOL - 1), *key) if key else (entropy,)
-        return np.array(words, dtype=np.uint32).astype(np.int64)
+        return np.array(_one_word_each(seed), dtype=np.uint32).astype(np.int64)
     except OverflowError:  # numpy refuses a number no uint32 holds: a negative or a long one
         pass
     run = _words(entropy)
@@ -396,12 +395,17 @@ def entropy_rows(seeds: list[RunSeed]) -> np.ndarray | None:
     sizes = {len(seed.spawn_key) for seed in seeds}
     if len(sizes) != 1 or not sizes.pop():
         return None
-    pad = (0,) * (_POOL - 1)
     try:
-        rows = np.array([(s.entropy, *pad, *s.spawn_key) for s in seeds], dtype=np.uint32)
+        rows = np.array([_one_word_each(s) for s in seeds], dtype=np.uint32)
     except OverflowError:
         return None
     return rows.astype(np.int64)
+
+
+def _one_word_each(seed: RunSeed) -> tuple[int, ...]:
+    """`entropy_words` of a seed whose entropy and key numbers each fit one 32-bit word."""
+    key = seed.spawn_key
+    return (seed.entropy, *(0,) * (_POOL - 1), *key) if key else (seed.entropy,)
 
 
 @kernel(inline=True)
