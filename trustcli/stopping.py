@@ -16,11 +16,13 @@ class Terminated(Exception):
 
 
 class _Held:
-    """`with HELD:` around a call that must not be interrupted by an exception: the
-    simulator's compiled run, which steps Chipmunk through C callbacks. A Python exception
-    raised by a signal handler inside it crashed the process (a segfault, seen on SIGTERM
-    during `trust simulate`); a signal that arrives while held is kept and raised as soon as
-    the call returns. Cheap enough for every run (no allocation, two attribute updates)."""
+    """`with HELD:` around work that must not be interrupted by an exception: the
+    simulator's compiled run, which steps Chipmunk through C callbacks (a Python exception
+    raised by a signal handler inside it crashed the process, a segfault seen on SIGTERM
+    during `trust simulate`), and a record written together with its count (a stop between
+    the two made the line that says what was kept one short). A signal that arrives while
+    held is kept and raised as soon as the work is done. Cheap enough for every run (no
+    allocation, two attribute updates)."""
 
     __slots__ = ("depth", "pending")
 

@@ -179,3 +179,32 @@ def test_a_validators_own_words_are_quoted_without_pydantics_prefix(tmp_path):
         document.validate(Scale)
     assert refused.value.problem.startswith("a scale needs min < max, not 3 … 1")
     assert "alue error" not in str(refused.value)
+
+
+def test_a_stop_during_a_streamed_line_waits_until_it_is_counted(tmp_path):
+    # A signal's handler runs at the first bytecode after the line reaches the file; before,
+    # it could land between the write and the count, and `trust simulate` said "120 of …
+    # runs written" over a file of 121 (seen once under load in CI).
+    import signal
+
+    from trustcli.files.write import LineStream
+    from trustcli.stopping import sigterm_raises
+
+    class SignalsAfterWriting:
+        def __init__(self, handle):
+            self.handle = handle
+
+        def write(self, text):
+            self.handle.write(text)
+            signal.raise_signal(signal.SIGINT)  # its handler runs before this returns
+
+        def __getattr__(self, name):
+            return getattr(self.handle, name)
+
+    stream = LineStream(tmp_path / "runs.jsonl")
+    stream.write("{}\n")
+    stream._handle = SignalsAfterWriting(stream._handle)
+    with sigterm_raises(), pytest.raises(KeyboardInterrupt):
+        stream.write("{}\n")
+    stream.close()
+    assert stream.lines == len((tmp_path / "runs.jsonl").read_text().splitlines()) == 2

@@ -32,7 +32,7 @@ from trustcli.evaluation.resume import prepare_folder, save_repetition
 from trustcli.evaluation.summary import repetition_metrics, summarise
 from trustcli.evaluation.trials import collector_spared, fit_chunk, keep_loaded, run_chunk
 from trustcli.files.write import write_atomic
-from trustcli.stopping import Terminated, exit_code, signal_name
+from trustcli.stopping import HELD, Terminated, exit_code, signal_name
 
 #: Trials per task: enough that handing a task over (pickling it and its results, in the
 #: parent and in the worker) costs little beside the trials (about 1.5 ms of the parent's
@@ -288,6 +288,7 @@ def _collect(pool: Executor, client, path, overrides, todo, done, folder, experi
                 progress(len(chunk))
             if len(pending[r]) == experiment.trials:
                 trials = sorted(pending.pop(r), key=lambda t: t["trial"])
-                save_repetition(folder, experiment, r, trials)
-                done[r] = trials  # counted as saved once it is
+                with HELD:  # a stop waits until the file is saved and counted
+                    save_repetition(folder, experiment, r, trials)
+                    done[r] = trials
         submit_more()

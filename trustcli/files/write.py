@@ -17,6 +17,7 @@ import yaml
 from trustcli.errors import WriteFailed
 from trustcli.files.preconditions import check_writable
 from trustcli.files.read import file_format
+from trustcli.stopping import HELD
 
 #: When this process started [s since the epoch]: temporary files of ours older than this
 #: are left over from a killed write and are cleaned up when the same file is next written.
@@ -136,13 +137,16 @@ class LineStream:
         self.lines = 0
 
     def write(self, line: str) -> None:
-        """One line (its newline included)."""
-        try:
-            self._handle.write(line)
-        except OSError as error:
-            self.discard()
-            raise WriteFailed(str(self.path), error.strerror or str(error)) from None
-        self.lines += 1
+        """One line (its newline included). A stop (SIGTERM, Ctrl-C) that arrives during it
+        waits until the line is written and counted, so `lines` is what the file holds: a
+        stop raised between the two once made `trust simulate` report one line fewer."""
+        with HELD:
+            try:
+                self._handle.write(line)
+            except OSError as error:
+                self.discard()
+                raise WriteFailed(str(self.path), error.strerror or str(error)) from None
+            self.lines += 1
 
     def close(self) -> None:
         """Flush, sync, and put the file in its place."""
