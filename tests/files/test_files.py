@@ -208,3 +208,18 @@ def test_a_stop_during_a_streamed_line_waits_until_it_is_counted(tmp_path):
         stream.write("{}\n")
     stream.close()
     assert stream.lines == len((tmp_path / "runs.jsonl").read_text().splitlines()) == 2
+
+
+def test_a_discarded_stream_closed_after_leaves_the_old_file(tmp_path):
+    # A stop that lands after a failed write closes the stream the failure discarded: the
+    # file stays as it was, and the stream says that none of its lines is there.
+    from trustcli.files.write import LineStream
+
+    path = tmp_path / "runs.jsonl"
+    path.write_text("old\n")
+    stream = LineStream(path)
+    stream.write("{}\n")
+    stream.discard()
+    stream.close()
+    assert stream.lines == 0 and path.read_text() == "old\n"
+    assert not list(tmp_path.glob(".runs.jsonl.*.tmp"))

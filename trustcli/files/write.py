@@ -149,7 +149,9 @@ class LineStream:
             self.lines += 1
 
     def close(self) -> None:
-        """Flush, sync, and put the file in its place."""
+        """Flush, sync, and put the file in its place (nothing, once discarded)."""
+        if self._handle.closed:
+            return
         try:
             try:
                 mode = stat.S_IMODE(os.stat(self.path).st_mode)
@@ -165,10 +167,12 @@ class LineStream:
             raise WriteFailed(str(self.path), error.strerror or str(error)) from None
 
     def discard(self) -> None:
-        """Drop what was written; the file at `path` stays as it was."""
+        """Drop what was written; the file at `path` stays as it was (and `lines` is 0: none
+        of them was written there)."""
         with contextlib.suppress(OSError):
             self._handle.close()
         Path(self._tmp).unlink(missing_ok=True)
+        self.lines = 0
 
 
 def write_atomic(path: str | Path, text: str) -> None:
