@@ -148,11 +148,12 @@ class RunInputs:
             kept[key] = inputs
         return inputs
 
-    def run(self, draws: Draws, pym: np.ndarray) -> st.Result:
+    def run(self, draws: Draws, pym: np.ndarray) -> tuple[st.Result, list]:
         """The run by the compiled `mission.execute`, run again from its start with what it
         asked for when it stopped short (more draws, more room in its log): a run is a
         function of its draws, so it comes out as it would have at once. Returns the
-        kernel's arrays (`state.Result`)."""
+        kernel's arrays (`state.Result`) and how the run ended (its row of `execute`'s
+        `ended`, `mission.ENDED_*`, as Python numbers)."""
         log_rows, path_rows = _LOG_ROWS, self.path_rows
         ended = np.empty((1, ENDED_COLUMNS))
         while True:
@@ -162,7 +163,7 @@ class RunInputs:
             needs = arrays.ints[st.NEEDS]
             if needs == 0:
                 draws.leave()
-                return arrays
+                return arrays, ended[0].tolist()
             if needs == st.NEEDS_DRAWS:
                 draws.again()  # from the first draw again, with more room for them
             elif needs == st.NEEDS_ROOM:
@@ -321,16 +322,12 @@ class RunResult(RunOutcome):
     else empty), stepped_s [s], pymunk_steps (pymunk steps the run took: the rest of its
     stepped time was integrated here)."""
 
-    def __init__(self, inputs: RunInputs, arrays: st.Result, run: int, seed: int):
+    def __init__(self, inputs: RunInputs, arrays: st.Result, run: int, seed: int,
+                 ended: list):  # fmt: skip
+        """Run `run` of a campaign seeded `seed`: the kernel's arrays, and how it ended (its
+        row of `mission.execute`'s `ended`, read at once; the rest when first asked for)."""
         self._inputs = inputs
         self._S, self._N, self._marks, self._objects, self._log_i, self._log_f, self._path = arrays
-        # How it ended (what every caller reads) at once, as `execute` writes it for a run
-        # of many; the rest when first asked for.
-        S, N = self._S, self._N
-        ended = [0.0] * ENDED_COLUMNS
-        ended[ENDED_END], ended[ENDED_REASON] = int(N[st.END]), int(N[st.REASON])
-        ended[ENDED_PHRASE], ended[ENDED_FAILURE] = int(N[st.PHRASE]), int(N[st.FAILURE])
-        ended[ENDED_T], ended[ENDED_AT] = float(S[st.T]), float(S[st.INTERRUPTED_AT])
         super().__init__(inputs, run, seed, ended)
 
     stepped_s = _Read("_S", st.STEPPED, float)
@@ -406,8 +403,8 @@ def simulate_run(
     inputs = RunInputs.of(patrol, behavior, operator, record_path)
     draws = Draws.of(rng)
     with PymunkShapes.lent(patrol) as pym:
-        arrays = inputs.run(draws, pym)
-    return RunResult(inputs, arrays, run, seed)
+        arrays, ended = inputs.run(draws, pym)
+    return RunResult(inputs, arrays, run, seed, ended)
 
 
 def simulate_runs(
