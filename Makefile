@@ -20,27 +20,38 @@ INSTALLED_DOCS := $(VENV)/.installed-docs
 
 .PHONY: demo test test-quick bench lint docs docs-serve install-docs casebases budget reproduce clean
 
-$(BIN)/python:
-	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-
+# The installer: uv (from PyPI), which installs the project and its dependencies in about 5 s
+# where pip takes about 35 s (a fresh venv, measured: docs/decisions.md), or pip where uv
+# cannot be had or cannot install (uv reaches PyPI only, not an index that only pip is set up
+# for). $(call install,ARGS) installs ARGS into the venv.
+#
 # pip shows a build backend's warnings even under --quiet, and setuptools ends every editable
 # install of a package-dir layout like ours (scenarios/ installed as trustcli/shipped/…) with an
 # informational "Editable installation." box (setuptools.warnings.InformationOnly: folders of
 # the working directory named like the package may shadow it; here that folder is the package
-# itself). That notice alone is filtered; any other warning still shows.
-PIP_INSTALL := PYTHONWARNINGS='ignore:Editable installation' $(BIN)/python -m pip install --quiet
+# itself). That notice alone is filtered; any other warning still shows. uv's --quiet shows no
+# build output.
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	-$(BIN)/python -m pip install --quiet uv
+
+pip_install = PYTHONWARNINGS='ignore:Editable installation' $(BIN)/python -m pip install --quiet $(1)
+install = echo "installing $(1) into $(VENV)"; \
+	if [ -x $(BIN)/uv ]; then $(BIN)/uv pip install --quiet --python $(BIN)/python $(1) \
+	|| { echo "uv could not install; pip installs instead"; $(call pip_install,$(1)); }; \
+	else $(call pip_install,$(1)); fi
 
 $(INSTALLED): pyproject.toml | $(BIN)/python
-	$(PIP_INSTALL) -e .
+	@$(call install,-e .)
 	touch $@
 
 $(INSTALLED_TEST): pyproject.toml | $(BIN)/python
-	$(PIP_INSTALL) -e '.[test]'
+	@$(call install,-e '.[test]')
 	touch $@ $(INSTALLED)
 
 $(INSTALLED_DOCS): pyproject.toml | $(BIN)/python
-	$(PIP_INSTALL) -e '.[docs]'
+	@$(call install,-e '.[docs]')
 	touch $@ $(INSTALLED)
 
 demo: $(INSTALLED)

@@ -129,12 +129,10 @@ def kernels() -> None:
 def pytest_collection_modifyitems(config, items):
     """The order the tests are handed out in (pytest-xdist follows it):
 
-    1. `FIRST`, the longest chain on a fresh clone: its run compiles numba's generic target
-       (tests/test_portable.py) alongside the kernels' compile, then it waits for them.
-    2. The tests that need no simulator: the other worker runs them while the kernels compile.
-    3. The slow ones, longest first (`SLOW_FIRST`), so that no worker is left running a long
+    1. The tests that need no simulator: the workers run them while the kernels compile.
+    2. The slow ones, longest first (`SLOW_FIRST`), so that no worker is left running a long
        test alone at the end.
-    4. The rest, in file order.
+    3. The rest, in file order.
 
     A parameter of a test can be marked `simulated` (pytest.param's marks cannot name a
     fixture): its test then asks for the kernels too."""
@@ -143,19 +141,15 @@ def pytest_collection_modifyitems(config, items):
             item.fixturenames.append("kernels")
 
     def rank(item) -> tuple[int, int]:
-        if item.nodeid in FIRST:
-            return (0, FIRST.index(item.nodeid))
         if "kernels" not in item.fixturenames:
-            return (1, 0)
+            return (0, 0)
         if item.get_closest_marker("slow") is None:
-            return (3, 0)
+            return (2, 0)
         path = item.nodeid.split("::")[0]
-        return (2, SLOW_FIRST.index(path) if path in SLOW_FIRST else len(SLOW_FIRST))
+        return (1, SLOW_FIRST.index(path) if path in SLOW_FIRST else len(SLOW_FIRST))
 
     items.sort(key=rank)  # stable: file order within each rank
 
-
-FIRST = ["tests/test_portable.py::test_results_are_byte_identical[all-and-numba-generic]"]
 
 #: Files of slow tests, the longest first (README.md's console blocks, about 30 s of one
 #: core; the portable run in plain Python, 15 s; the Dask tests, 10-15 s each; the regular

@@ -6,7 +6,7 @@ only: no BLAS, no libm transcendental, no SIMD numpy ufunc in a result's path
 (tests/data/portable.yaml: every feedback base, selector, fallback, the context-aware
 explanation, the comparators and the baseline, on 2 × 24 trials and an 8-trial comparators'
 campaign, which reach every arc of the simulator's code that a 40-trial campaign did) is run
-once as it runs here (the reference: compiled for this CPU, none of the variables below set),
+once as it runs here (the reference: none of the variables below set),
 then again in a subprocess under each of:
 
 - `NPY_DISABLE_CPU_FEATURES`: numpy's dispatched SIMD paths off. Only the features of the
@@ -15,7 +15,7 @@ then again in a subprocess under each of:
 - `OPENBLAS_CORETYPE=Prescott`: OpenBLAS's oldest x86-64 kernels;
 - `GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA,-AVX512F`: libm's (and libc's) non-FMA,
   non-AVX2 variants;
-- all of these and `NUMBA_CPU_NAME=generic` (the kernels compiled for a generic x86-64);
+- all of these and `NUMBA_CPU_NAME=generic`;
 - `TRUST_PURE_PYTHON=1`: the kernels' source run uncompiled by CPython (~3-4× the reference).
 
 Each must write a results.json byte-identical to the reference's, and the same repetition
@@ -23,18 +23,16 @@ files (every trial's record, with more digits than results.json's rounded metric
 
 The variables run together, in one case, and with `TRUST_PURE_PYTHON=1` in another: whatever
 one of them changes, the combined run changes too. When the combined run differs, each
-variable is then run alone, and the message names the ones whose run differs too (a
-difference in the combined case alone points at numba's generic target, whose kernels are
-compiled only there).
+variable is then run alone, and the message names the ones whose run differs too.
 
-The generic target's kernels are compiled by the first run that needs them (on a fresh clone
-about as long as this CPU's, on one core; a few seconds to load afterwards). That run uses a
-byte-for-byte copy of trustcli's sources kept in pytest's cache folder (`generic_copy`), so
-that its kernels go to a numba cache of their own: it can compile them while the suite
-compiles this CPU's, which two processes could not do in one cache (each rewrites the index
-of a kernel's entries). Each case starts its run before it waits for the reference (which
-needs this CPU's kernels); the reference is run once per test run, by whichever worker asks
-first (`tests.conftest.once`).
+numba's generic target is no longer a variant of its own: the kernels are compiled for it on
+every machine (`trustcli.sim.compiled._pin_target`; tests/sim/test_kernels.py holds them to
+it), so `NUMBA_CPU_NAME=generic` names the target the reference runs too, and the combined
+case loads the same cached kernels. Until that change this module compiled the generic
+target beside this CPU's and held the two to the same bytes, which they were.
+
+The reference is run once per test run, by whichever worker asks first
+(`tests.conftest.once`); each case starts its run before it waits for the reference.
 
 Before running, a probe in the same environment checks that the variables do change what
 they should here (numpy's active features, OpenBLAS's core, glibc's active AVX2/FMA bits,
@@ -49,12 +47,10 @@ pytest-xdist).
 from __future__ import annotations
 
 import difflib
-import fcntl
 import hashlib
 import itertools
 import json
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -129,9 +125,8 @@ if leaf is not None:
     one, seven = leaf(0).contents, leaf(1).contents
     out["glibc"] = {"FMA": one[6] >> 12 & 1, "AVX2": seven[5] >> 5 & 1,
                     "AVX512F": seven[5] >> 16 & 1}
-from numba.core.registry import cpu_target
-out["numba"] = cpu_target.target_context.codegen().magic_tuple()[1]
 from trustcli.sim import compiled
+out["numba"] = None if compiled.PURE_PYTHON else list(compiled.target())
 out["pure"] = compiled.PURE_PYTHON
 out["trustcli"] = compiled.__file__
 print(json.dumps(out))
@@ -252,7 +247,7 @@ def baseline() -> dict:
 
 @pytest.fixture(scope="session")
 def reference(kernels, tmp_path_factory) -> tuple[Path, str]:
-    """The default run, compiled for this CPU (once per test run), and the digest of
+    """The default run (once per test run), and the digest of
     trustcli's sources it ran."""
 
     def make(folder):
@@ -261,37 +256,6 @@ def reference(kernels, tmp_path_factory) -> tuple[Path, str]:
 
     folder = once(tmp_path_factory, "portable-reference", make)
     return folder / "reference", (folder / "sources").read_text()
-
-
-@pytest.fixture(scope="session")
-def generic_copy(request, tmp_path_factory) -> Path:
-    """A folder holding a copy of trustcli's sources (`trustcli/`), for the generic target's
-    run: the same code, with a numba cache of its own. In pytest's cache folder, under the
-    sources' digest, so that its compiled kernels outlive the test run (else a temporary
-    folder, and a compile every run)."""
-    cache = getattr(request.config, "cache", None)
-    root = (
-        cache.mkdir("trust-generic-target")
-        if cache is not None
-        else tmp_path_factory.mktemp("generic-target")
-    )
-    digest = _sources()[:16]
-    folder = root / digest
-    with open(root / ".lock", "a") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        for other in root.iterdir():
-            if other.is_dir() and other.name != digest:
-                shutil.rmtree(other, ignore_errors=True)  # another version's
-        if not (folder / "trustcli").is_dir():
-            partial = root / f".{digest}.partial"
-            shutil.rmtree(partial, ignore_errors=True)
-            shutil.copytree(
-                ROOT / "trustcli",
-                partial / "trustcli",
-                ignore=shutil.ignore_patterns("__pycache__"),
-            )
-            partial.rename(folder)
-    return folder
 
 
 def _acting(extra: dict[str, str], baseline: dict, env: dict[str, str]) -> tuple[list, dict]:
@@ -317,22 +281,28 @@ def _alone(expected: Path, baseline: dict, tmp_path: Path) -> list[str]:
     return said
 
 
-@pytest.mark.parametrize("extra", list(CASES.values()), ids=list(CASES))
+#: The compiled case loads the suite's cached kernels, so it waits for their compile (the
+#: `simulated` mark) instead of compiling them beside it into the same cache; the
+#: plain-Python one needs none and starts at once.
+PARAMETERS = [
+    pytest.param(
+        extra, id=name, marks=[] if "TRUST_PURE_PYTHON" in extra else pytest.mark.simulated
+    )
+    for name, extra in CASES.items()
+]
+
+
+@pytest.mark.parametrize("extra", PARAMETERS)
 def test_results_are_byte_identical(extra, baseline, request, tmp_path):
     env = _environment(extra)
-    copy = request.getfixturevalue("generic_copy") if "NUMBA_CPU_NAME" in extra else None
-    if copy is not None:
-        env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(copy), env.get("PYTHONPATH")]))
     # A variable this machine ignores proves nothing; one the probe cannot read (None) runs.
     acting, probed = _acting(extra, baseline, env)
     if not acting:
         shown = {v: probed[EFFECT[v]] for v in extra}
         pytest.skip(f"{' '.join(extra)} change nothing on this machine: {shown}")
-    if copy is not None:
-        assert Path(probed["trustcli"]).is_relative_to(copy), probed["trustcli"]
 
     before = _sources()
-    run = _start(tmp_path / "run", env)  # before waiting for this CPU's kernels
+    run = _start(tmp_path / "run", env)  # before waiting for the kernels' compile
     expected, sources = request.getfixturevalue("reference")
     got = _finish(run)
     found = _difference(_outputs(got), _outputs(expected))
@@ -353,7 +323,7 @@ def test_results_are_byte_identical(extra, baseline, request, tmp_path):
             "the reference, run again now, differs from the first reference too: trustcli"
             " changed during the module, or runs are not reproducible."
         )
-    if "NUMBA_CPU_NAME" in extra:
+    if len(extra) > 1:
         notes.append("each variable alone: " + "; ".join(_alone(expected, baseline, tmp_path)))
     compared = ""
     if name == "results.json":

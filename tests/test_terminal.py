@@ -348,8 +348,6 @@ def test_a_regular_install_works_from_any_folder(kernels, tmp_path):
         ).stdout
     )
     trust("simulate", "-b", FROM, "--operator", "speed-focused", "-n", "2")
-    trust("evaluate", "--trials", "4", "--repetitions", "1", "-w", "1", "--out", "ev")
-    assert (elsewhere / "ev" / "results.json").exists()
     trust("init", "copy")
     assert (elsewhere / "copy" / "scenarios" / "paper.yaml").exists()
     shipped = [
@@ -361,6 +359,16 @@ def test_a_regular_install_works_from_any_folder(kernels, tmp_path):
     assert sorted(p.relative_to(elsewhere / "copy") for p in (elsewhere / "copy").rglob("*.*")) == (
         sorted(shipped)
     )
+    # The evaluation of an experiment over the copied files: the paper's protocol reduced
+    # (tests/data/portable.yaml, fewer trials), as the shipped paper.yaml's 4,000-trial
+    # comparators' campaign would take this test half a minute of CPU.
+    small = (ROOT / "tests" / "data" / "portable.yaml").read_text().replace("../../", "../")
+    small = re.sub(r"(?m)^trials: .*$", "trials: 4", small)
+    small = re.sub(r"(?m)^repetitions: .*$", "repetitions: 1", small)
+    (elsewhere / "copy" / "scenarios" / "small.yaml").write_text(small)
+    trust("evaluate", "copy/scenarios/small.yaml", "-w", "1", "--out", "ev")
+    results = json.loads((elsewhere / "ev" / "results.json").read_text())
+    assert (results["trials_per_repetition"], len(results["repetitions"])) == (4, 1)
 
 
 # -- issue 21's "Terminal": what a researcher's terminal shows

@@ -230,6 +230,41 @@ def test_every_kernel_runs_as_plain_python_too():
         assert callable(function.py_func), name
 
 
+_TARGET = (
+    "import sys\n"
+    "if sys.argv[1] == 'numba-first':\n"
+    "    import numba\n"
+    "    numba.njit(lambda x: x)(1)\n"
+    "from trustcli.sim import compiled\n"
+    "print(*compiled.target())\n"
+)
+
+
+def _target(*how: str, **env: str) -> list[str]:
+    clean = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_CPU", "TRUST_PURE"))}
+    done = subprocess.run(
+        [sys.executable, "-c", _TARGET, *(how or ["plain"])],
+        capture_output=True, text=True, env={**clean, **env}, timeout=120,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    return done.stdout.split()
+
+
+def test_the_kernels_are_compiled_for_the_generic_target_unless_told_otherwise():
+    """The same machine code on every machine of an architecture (`compiled._pin_target`):
+    numba's generic CPU with no feature of this one's, whatever this CPU is. A CPU named in
+    NUMBA_CPU_NAME wins, and so does a target numba set up before trustcli was imported (it
+    cannot be changed then: the process keeps the host's)."""
+    import llvmlite.binding as ll
+
+    host = ll.get_host_cpu_name()
+    assert _target() == ["generic"]  # the name, and no features
+    assert _target(NUMBA_CPU_NAME=host)[0] == host
+    assert _target("numba-first")[0] == host
+    if not compiled.PURE_PYTHON:
+        assert compiled.target() == ("generic", "")
+
+
 def test_the_kernel_cache_is_named_for_every_source_of_the_simulator(tmp_path, monkeypatch):
     """numba checks a cached kernel against its own file only, though its machine code holds
     the kernels it calls from other modules: the cache folder is named for all the sources,

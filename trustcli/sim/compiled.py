@@ -31,6 +31,41 @@ import numpy as np
 #: Plain-Python mode: every kernel runs uncompiled (the same source).
 PURE_PYTHON = bool(os.environ.get("TRUST_PURE_PYTHON"))
 
+
+def _pin_target() -> None:
+    """Compile for numba's generic target (the architecture's baseline instructions, no
+    feature of this CPU's), not for this machine's CPU: the kernels' machine code is then
+    the same on every machine of an architecture, so it cannot follow the CPU, and their
+    cache entries are the same on all of them. Measured with `make bench`, by turns on this
+    machine kind, the generic kernels run as fast as the host's (docs/simulator.md).
+
+    numba has one target per process: this pins it for the process, so a user's own numba
+    functions compiled in it are generic too. `NUMBA_CPU_NAME` (or `NUMBA_CPU_FEATURES`)
+    in the environment wins, as does a target numba set up before trustcli was imported
+    (it compiled something already); the results are the same bits either way
+    (tests/test_portable.py), only the cache entries differ."""
+    if "NUMBA_CPU_NAME" in os.environ or "NUMBA_CPU_FEATURES" in os.environ:
+        return
+    from numba.core.registry import cpu_target
+
+    if "_toplevel_target_context" in vars(cpu_target):  # set up: its target is fixed
+        return
+    numba.config.CPU_NAME = "generic"
+    numba.config.CPU_FEATURES = ""
+
+
+def target() -> tuple[str, str]:
+    """The CPU name and features numba compiles this process's kernels for (see
+    `_pin_target`): ("generic", "") unless the environment said otherwise."""
+    from numba.core.registry import cpu_target
+
+    _, name, features = cpu_target.target_context.codegen().magic_tuple()
+    return name, features
+
+
+if not PURE_PYTHON:
+    _pin_target()
+
 #: Cache folders not touched for this long are another version's, and removed [s].
 _STALE_CACHE_S = 7 * 24 * 3600
 
