@@ -21,7 +21,7 @@ INSTALLED_DOCS := $(VENV)/.installed-docs
 .PHONY: demo test test-quick bench lint docs docs-serve install-docs casebases budget reproduce clean
 
 # The installer: uv (from PyPI), which installs the project and its dependencies in about 5 s
-# where pip takes about 35 s (a fresh venv, measured: docs/decisions.md), or pip where uv
+# where pip takes about 35 s (a fresh venv, measured: docs/development.md), or pip where uv
 # cannot be had or cannot install (uv reaches PyPI only, not an index that only pip is set up
 # for). $(call install,ARGS) installs ARGS into the venv.
 #

@@ -36,6 +36,7 @@ nav:
       - The user study: study.md
       - File formats: formats.md
       - The library: api.md
+      - Working on trust: development.md
   - Reference:
       - File kinds: reference/files.md
       - Commands: reference/commands.md
