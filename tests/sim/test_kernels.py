@@ -231,11 +231,14 @@ def test_every_kernel_runs_as_plain_python_too():
 
 
 _TARGET = (
-    "import sys\n"
+    "import os, sys\n"
+    "import numba\n"
     "if sys.argv[1] == 'numba-first':\n"
-    "    import numba\n"
     "    numba.njit(lambda x: x)(1)\n"
     "from trustcli.sim import compiled\n"
+    "if sys.argv[1] == 'then-a-numba-variable':\n"
+    "    os.environ['NUMBA_CACHE_DIR'] = sys.argv[2]  # numba reloads its config at a compile\n"
+    "    numba.njit(lambda x: x)(1)\n"
     "print(*compiled.target())\n"
 )
 
@@ -250,7 +253,7 @@ def _target(*how: str, **env: str) -> list[str]:
     return done.stdout.split()
 
 
-def test_the_kernels_are_compiled_for_the_generic_target_unless_told_otherwise():
+def test_the_kernels_are_compiled_for_the_generic_target_unless_told_otherwise(tmp_path):
     """The same machine code on every machine of an architecture (`compiled._pin_target`):
     numba's generic CPU with no feature of this one's, whatever this CPU is. A CPU named in
     NUMBA_CPU_NAME wins, and so does a target numba set up before trustcli was imported (it
@@ -259,6 +262,9 @@ def test_the_kernels_are_compiled_for_the_generic_target_unless_told_otherwise()
 
     host = ll.get_host_cpu_name()
     assert _target() == ["generic"]  # the name, and no features
+    # A NUMBA_ variable set later changes neither the code nor the cache's key for it (the
+    # key once named the host then, and every kernel was compiled again under it).
+    assert _target("then-a-numba-variable", str(tmp_path)) == ["generic"]
     assert _target(NUMBA_CPU_NAME=host)[0] == host
     assert _target("numba-first")[0] == host
     if not compiled.PURE_PYTHON:

@@ -50,8 +50,20 @@ def _pin_target() -> None:
 
     if "_toplevel_target_context" in vars(cpu_target):  # set up: its target is fixed
         return
-    numba.config.CPU_NAME = "generic"
-    numba.config.CPU_FEATURES = ""
+    config = numba.config
+    saved = config.CPU_NAME, config.CPU_FEATURES
+    config.CPU_NAME, config.CPU_FEATURES = "generic", ""
+    try:
+        # The target machine is made now, for the generic CPU, and stays for the process.
+        codegen = cpu_target.target_context.codegen()
+    finally:
+        config.CPU_NAME, config.CPU_FEATURES = saved
+    # The cache's key names the CPU by reading numba's config at each look-up, and numba
+    # reloads its config from the environment whenever a NUMBA_ variable changes (a user's
+    # NUMBA_CACHE_DIR set later): the key would then name this host while the code is still
+    # the generic one, and every kernel would be compiled again under it. The name is the
+    # target machine's, fixed with it.
+    codegen._get_host_cpu_name = lambda: "generic"
 
 
 def target() -> tuple[str, str]:
