@@ -20,10 +20,12 @@ INSTALLED_DOCS := $(VENV)/.installed-docs
 
 .PHONY: demo test test-quick bench lint docs docs-serve install-docs casebases budget reproduce clean
 
-# The installer: uv (from PyPI), which installs the project and its dependencies in about 5 s
+# The installer: uv (from PyPI), which installs the project and its dependencies in about 12 s
 # where pip takes about 35 s (a fresh venv, measured: docs/development.md), or pip where uv
 # cannot be had or cannot install (uv reaches PyPI only, not an index that only pip is set up
-# for). $(call install,ARGS) installs ARGS into the venv.
+# for). $(call install,ARGS) installs ARGS into the venv. Like pip, uv is asked to compile the
+# modules' bytecode at install: where PYTHONDONTWRITEBYTECODE is set (as on this machine kind)
+# Python writes none itself, and every process would compile each module it imports again.
 #
 # pip shows a build backend's warnings even under --quiet, and setuptools ends every editable
 # install of a package-dir layout like ours (scenarios/ installed as trustcli/shipped/…) with an
@@ -38,7 +40,7 @@ $(BIN)/python:
 
 pip_install = PYTHONWARNINGS='ignore:Editable installation' $(BIN)/python -m pip install --quiet $(1)
 install = echo "installing $(1) into $(VENV)"; \
-	if [ -x $(BIN)/uv ]; then $(BIN)/uv pip install --quiet --python $(BIN)/python $(1) \
+	if [ -x $(BIN)/uv ]; then $(BIN)/uv pip install --quiet --compile-bytecode --python $(BIN)/python $(1) \
 	|| { echo "uv could not install; pip installs instead"; $(call pip_install,$(1)); }; \
 	else $(call pip_install,$(1)); fi
 

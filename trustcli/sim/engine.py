@@ -458,12 +458,10 @@ _WARM_UP = (
 
 
 def _machine() -> str:
-    """What numba compiles for: the CPU it targets and its features."""
-    import llvmlite.binding
-    import numba
+    """What numba compiles for: the CPU it targets and its features (`compiled.target`)."""
+    from trustcli.sim.compiled import target
 
-    cpu = numba.config.CPU_NAME or llvmlite.binding.get_host_cpu_name()
-    features = numba.config.CPU_FEATURES or llvmlite.binding.get_host_cpu_features().flatten()
+    cpu, features = target()
     return hashlib.sha256(f"{cpu} {features}".encode()).hexdigest()[:16]
 
 
