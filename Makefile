@@ -35,12 +35,14 @@ INSTALLED_DOCS := $(VENV)/.installed-docs
 # build output.
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
 	-$(BIN)/python -m pip install --quiet uv
 
-pip_install = PYTHONWARNINGS='ignore:Editable installation' $(BIN)/python -m pip install --quiet $(1)
+# Each also brings the venv's pip up to date (the tests build a wheel with it).
+pip_install = $(BIN)/python -m pip install --quiet --upgrade pip \
+	&& PYTHONWARNINGS='ignore:Editable installation' $(BIN)/python -m pip install --quiet $(1)
 install = echo "installing $(1) into $(VENV)"; \
-	if [ -x $(BIN)/uv ]; then $(BIN)/uv pip install --quiet --compile-bytecode --python $(BIN)/python $(1) \
+	if [ -x $(BIN)/uv ]; then $(BIN)/uv pip install --quiet --compile-bytecode --python $(BIN)/python \
+	--upgrade-package pip pip $(1) \
 	|| { echo "uv could not install; pip installs instead"; $(call pip_install,$(1)); }; \
 	else $(call pip_install,$(1)); fi
 
