@@ -13,7 +13,9 @@ and the functions of `trustcli.sim.arith`, which the project computes itself fro
 operations: no libm, no SIMD ufunc, no BLAS in a result's path (docs/simulator.md, "Portable
 arithmetic"). The run's random numbers are a stream the kernels draw from explicitly
 (`trustcli.sim.draws`: an array of uniforms and, beside it, the state of the PCG64 they are
-drawn from), never hidden state.
+drawn from), never hidden state. The machine code is the same on every machine of an
+architecture too: the kernels are compiled for numba's generic target, not the host's CPU
+(`_pin_target`).
 """
 
 from __future__ import annotations
@@ -62,8 +64,11 @@ def _pin_target() -> None:
     # reloads its config from the environment whenever a NUMBA_ variable changes (a user's
     # NUMBA_CACHE_DIR set later): the key would then name this host while the code is still
     # the generic one, and every kernel would be compiled again under it. The name is the
-    # target machine's, fixed with it.
-    codegen._get_host_cpu_name = lambda: "generic"
+    # target machine's, fixed with it. (numba's private names: checked, so that another
+    # numba's codegen made for the host is never named generic; tests/sim/test_kernels.py
+    # fails when the pin does not hold.)
+    if getattr(codegen, "_tm_features", None) == "" and hasattr(codegen, "_get_host_cpu_name"):
+        codegen._get_host_cpu_name = lambda: "generic"
 
 
 def target() -> tuple[str, str]:
