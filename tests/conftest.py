@@ -151,9 +151,9 @@ def pytest_collection_modifyitems(config, items):
     items.sort(key=rank)  # stable: file order within each rank
 
 
-#: Files of slow tests, the longest first (README.md's console blocks, about 30 s of one
-#: core; the portable run in plain Python, 15 s; the Dask tests, 10-15 s each; the regular
-#: install, 25 s).
+#: Files of slow tests, the longest first (CPU on a fresh clone, docs/development.md:
+#: README.md's console blocks about 30 s of one core; the portable run in plain Python 24 s;
+#: the Dask tests up to 12 s each; the regular install 13 s).
 SLOW_FIRST = [
     "tests/test_docs_console.py",
     "tests/test_portable.py",
