@@ -48,13 +48,24 @@ def sigterm_raises():
     """While inside: SIGTERM raises Terminated and Ctrl-C KeyboardInterrupt, so a command
     stops as on Ctrl-C, saying what it kept (exit 143 or 130 from the command line); inside
     `HELD` either waits until the held call returns. The previous handlers come back after.
-    Outside the main thread (where Python takes no signal handlers) this does nothing."""
+    Outside the main thread (where Python takes no signal handlers) this does nothing.
+
+    A signal's handler runs at the next bytecode, whatever runs then: also a destructor
+    (pymunk frees a body through a cffi callback) or a finalizer, where Python cannot raise
+    and only prints "Exception ignored", and the command went on as if never stopped (seen
+    under load: `trust simulate -n 100000` ran on after SIGTERM). Such a stop is sent again
+    (`sys.unraisablehook`), from another thread, so that its handler runs again in code that
+    can raise it."""
+    import os
     import signal
+    import sys
     import threading
 
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+
+    active = True
 
     def stop(signum, frame):
         error = Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
@@ -63,11 +74,29 @@ def sigterm_raises():
             return
         raise error
 
+    def send_again(signum):
+        if active:
+            os.kill(os.getpid(), signum)
+
+    def unraisable(info):
+        if active and isinstance(info.exc_value, (Terminated, KeyboardInterrupt)):
+            signum = signal.SIGTERM if isinstance(info.exc_value, Terminated) else signal.SIGINT
+            # A millisecond later: by then the destructor has returned (were it still
+            # running, the stop would land in it again, and be sent again from here).
+            again = threading.Timer(0.001, send_again, (signum,))
+            again.daemon = True
+            again.start()
+            return
+        previous_hook(info)
+
     previous = signal.signal(signal.SIGTERM, stop)
     previous_int = signal.signal(signal.SIGINT, stop)
+    previous_hook, sys.unraisablehook = sys.unraisablehook, unraisable
     try:
         yield
     finally:
+        active = False
+        sys.unraisablehook = previous_hook
         signal.signal(signal.SIGTERM, previous)
         signal.signal(signal.SIGINT, previous_int)
         HELD.pending = None

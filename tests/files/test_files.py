@@ -210,6 +210,30 @@ def test_a_stop_during_a_streamed_line_waits_until_it_is_counted(tmp_path):
     assert stream.lines == len((tmp_path / "runs.jsonl").read_text().splitlines()) == 2
 
 
+@pytest.mark.parametrize("sent", ["SIGTERM", "SIGINT"])
+def test_a_stop_that_lands_in_a_destructor_is_raised_after_it(capfd, sent):
+    # A handler that runs inside a destructor (pymunk frees a body through a cffi callback)
+    # raises where Python only prints "Exception ignored": `trust simulate` ran on after
+    # SIGTERM (seen under load). The stop is sent again, and raised in code that can.
+    import signal
+    import threading
+
+    from trustcli.stopping import Terminated, sigterm_raises
+
+    signum = getattr(signal, sent)
+
+    class StopsWhenFreed:
+        def __del__(self):
+            signal.raise_signal(signum)  # its handler runs before this returns: in here
+
+    expected = Terminated if sent == "SIGTERM" else KeyboardInterrupt
+    with sigterm_raises(), pytest.raises(expected):
+        StopsWhenFreed()  # freed at once
+        # The stop sent again interrupts the wait; 60 s bounds a failure, never a pass.
+        threading.Event().wait(60)
+    assert "Exception ignored" not in capfd.readouterr().err
+
+
 def test_a_discarded_stream_closed_after_leaves_the_old_file(tmp_path):
     # A stop that lands after a failed write closes the stream the failure discarded: the
     # file stays as it was, and the stream says that none of its lines is there.
