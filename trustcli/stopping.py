@@ -56,10 +56,12 @@ def sigterm_raises():
     under load: `trust simulate -n 100000` ran on after SIGTERM). Such a stop is sent again
     (`sys.unraisablehook`), from another thread, so that its handler runs again in code that
     can raise it."""
+    import _thread
     import os
     import signal
     import sys
     import threading
+    import time
 
     if threading.current_thread() is not threading.main_thread():
         yield
@@ -72,20 +74,27 @@ def sigterm_raises():
         if HELD.depth:
             HELD.pending = HELD.pending or error
             return
+        if _running(unraisable.__code__, frame):
+            # Landed in the hook below, which would only print it: sent again, once it returns.
+            send_again_later(signum)
+            return
         raise error
 
     def send_again(signum):
+        # A millisecond later, from another thread: by then the destructor or hook has
+        # returned; were it still running, the stop lands there again and is sent again.
+        time.sleep(0.001)
         if active:
             os.kill(os.getpid(), signum)
 
+    def send_again_later(signum):
+        # A bare thread: threading.Thread.start() waits in Python for the thread to begin,
+        # and the stop could land in that wait (seen under load in CI), and be lost there.
+        _thread.start_new_thread(send_again, (signum,))
+
     def unraisable(info):
         if active and isinstance(info.exc_value, (Terminated, KeyboardInterrupt)):
-            signum = signal.SIGTERM if isinstance(info.exc_value, Terminated) else signal.SIGINT
-            # A millisecond later: by then the destructor has returned (were it still
-            # running, the stop would land in it again, and be sent again from here).
-            again = threading.Timer(0.001, send_again, (signum,))
-            again.daemon = True
-            again.start()
+            send_again_later(signal.SIGTERM if isinstance(info.exc_value, Terminated) else signal.SIGINT)
             return
         previous_hook(info)
 
@@ -100,6 +109,15 @@ def sigterm_raises():
         signal.signal(signal.SIGTERM, previous)
         signal.signal(signal.SIGINT, previous_int)
         HELD.pending = None
+
+
+def _running(code, frame) -> bool:
+    """Whether `code` runs in `frame` or in one of the frames that called it."""
+    while frame is not None:
+        if frame.f_code is code:
+            return True
+        frame = frame.f_back
+    return False
 
 
 def signal_name(stop: BaseException) -> str:

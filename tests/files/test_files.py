@@ -234,6 +234,43 @@ def test_a_stop_that_lands_in_a_destructor_is_raised_after_it(capfd, sent):
     assert "Exception ignored" not in capfd.readouterr().err
 
 
+@pytest.mark.parametrize("sent", ["SIGTERM", "SIGINT"])
+def test_a_stop_sent_again_that_lands_in_the_hook_is_sent_once_more(capfd, monkeypatch, sent):
+    # The worst timing for the stop sent again: it lands while the hook that sends it still
+    # runs (in CI, under load, it landed in threading's wait for a new thread to start, inside
+    # the hook, and was lost there). Here the first sending is made to happen at once, in the
+    # hook; the stop must be deferred, sent once more, and raised after.
+    import _thread
+    import signal
+    import threading
+
+    from trustcli.stopping import Terminated, sigterm_raises
+
+    signum = getattr(signal, sent)
+    start = _thread.start_new_thread
+    calls = []
+
+    def at_once_the_first_time(function, args):
+        calls.append(args)
+        if len(calls) == 1:
+            signal.raise_signal(*args)  # its handler runs here, inside the hook
+            return None
+        return start(function, args)
+
+    monkeypatch.setattr(_thread, "start_new_thread", at_once_the_first_time)
+
+    class StopsWhenFreed:
+        def __del__(self):
+            signal.raise_signal(signum)
+
+    expected = Terminated if sent == "SIGTERM" else KeyboardInterrupt
+    with sigterm_raises(), pytest.raises(expected):
+        StopsWhenFreed()
+        threading.Event().wait(60)  # interrupted by the stop sent once more; 60 s bounds a failure
+    assert calls == [(signum,), (signum,)]
+    assert "Exception ignored" not in capfd.readouterr().err
+
+
 def test_a_discarded_stream_closed_after_leaves_the_old_file(tmp_path):
     # A stop that lands after a failed write closes the stream the failure discarded: the
     # file stays as it was, and the stream says that none of its lines is there.
