@@ -41,7 +41,8 @@ skipped, never passed vacuously. When a run differs, the message says whether th
 files (their digests in results.json) or trustcli's sources changed meanwhile, and the
 reference is run once more: if the two references differ too, something changed while the
 module ran (or runs are not reproducible). Every run uses `--workers 1` (the suite runs under
-pytest-xdist).
+pytest-xdist) and `--format none`: the figures are drawn from results.json, which is compared,
+and would be most of a run's time.
 """
 
 from __future__ import annotations
@@ -172,7 +173,7 @@ def _start(out: Path, env: dict[str, str]) -> tuple[subprocess.Popen, Path]:
     -P: trustcli is the one `env` names (PYTHONPATH), never the one in the working folder."""
     process = subprocess.Popen(
         [sys.executable, "-P", "-m", "trustcli", "evaluate", str(EXPERIMENT), "--out", str(out),
-         "--workers", "1"],
+         "--workers", "1", "--format", "none"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT,
     )  # fmt: skip
     return process, out

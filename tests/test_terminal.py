@@ -49,7 +49,9 @@ def evaluated(kernels, tmp_path_factory):
 
     def make(folder):
         (folder / "narrow.yaml").write_text(EXPERIMENT)
-        done = narrow("evaluate", folder / "narrow.yaml", "--out", folder / "out", "-w", "1")
+        done = narrow(
+            "evaluate", folder / "narrow.yaml", "--out", folder / "out", "-w", "1", "--format", "none"
+        )
         assert done.code == 0, done.stderr
         (folder / "stdout.txt").write_text(done.stdout)
 
@@ -98,7 +100,7 @@ def test_fewer_than_three_repetitions_and_the_paper_reference(kernels, tmp_path)
         EXPERIMENT.replace("repetitions: 3", "repetitions: 2")
         + "reference:\n  expert: {most_common: 75, matched_one: 91, source: the paper}\n"
     )
-    done = narrow("evaluate", path, "--out", tmp_path / "out", "-w", "1")
+    done = narrow("evaluate", path, "--out", tmp_path / "out", "-w", "1", "--format", "none")
     assert done.code == 0, done.stderr
     assert "intervals are not meaningful with fewer than 3" in done.stdout
     assert "±" not in done.stdout
@@ -430,7 +432,7 @@ def test_sentences_wrap_between_words_at_80_columns():
 @pytest.mark.parametrize(
     ("args", "says"),
     [
-        (["evaluate", "--format", "jpg"], "--format: must be one of png, svg, pdf, not 'jpg'"),
+        (["evaluate", "--format", "jpg"], "--format: must be one of png, svg, pdf, none, not 'jpg'"),
         (["simulate", "--runs", "x"], "--runs: must be a whole number, not 'x'"),
         (["simulate", "--tau-t", "high"], "--tau-t: must be a number, not 'high'"),
         (["explain", "--fro", FROM], "no such option --fro (did you mean --from?)"),

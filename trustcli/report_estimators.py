@@ -141,9 +141,9 @@ def _command(results: dict[str, Any]) -> str:
     )
 
 
-def print_comparison(results: dict[str, Any], out) -> None:
+def print_comparison(results: dict[str, Any], out, figure: bool = True) -> None:
     """The comparison's table (one line per estimator and operator), its legend, and where
-    the files are."""
+    the files are (`figure`: whether estimates.* was drawn)."""
     console = _console()
     for n, (headings, rows) in enumerate(table_rows(results)):
         table = Table(title=_command(results) if n == 0 else None, title_justify="left")
@@ -153,11 +153,13 @@ def print_comparison(results: dict[str, Any], out) -> None:
             table.add_row(*cells)
         console.print(table)
     console.print(Text(LEGEND, style="dim"))
-    console.print(f"→ {out}/results.json, trials.jsonl, report.md, estimates.*")
+    drawn = ", estimates.*" if figure else ""
+    console.print(f"→ {out}/results.json, trials.jsonl, report.md{drawn}")
 
 
-def comparison_markdown(results: dict[str, Any], figure: str) -> str:
-    """report.md of a comparison: what was run, the table, its legend and the figure."""
+def comparison_markdown(results: dict[str, Any], figure: str | None) -> str:
+    """report.md of a comparison: what was run, the table, its legend and the figure (None:
+    none was drawn)."""
     tables = []
     for headings, rows in table_rows(results, newline="<br>"):
         tables += [
@@ -181,7 +183,6 @@ def comparison_markdown(results: dict[str, Any], figure: str) -> str:
         *tables,
         LEGEND,
         "",
-        f"![each estimate over one behavior's runs]({figure})",
-        "",
+        *([f"![each estimate over one behavior's runs]({figure})", ""] if figure else []),
     ]
     return "\n".join(lines)

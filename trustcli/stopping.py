@@ -94,7 +94,8 @@ def sigterm_raises():
 
     def unraisable(info):
         if active and isinstance(info.exc_value, (Terminated, KeyboardInterrupt)):
-            send_again_later(signal.SIGTERM if isinstance(info.exc_value, Terminated) else signal.SIGINT)
+            lost = info.exc_value
+            send_again_later(signal.SIGTERM if isinstance(lost, Terminated) else signal.SIGINT)
             return
         previous_hook(info)
 

@@ -150,6 +150,16 @@ def test_the_small_comparison_writes_its_table_figure_and_trials(small_run):
     assert "runs to leave" in stdout and "trusted left" in stdout
 
 
+def test_a_comparison_without_a_figure_links_none(small_run):
+    # `trust evaluate --format none` of a comparison: report.md without the figure's link.
+    from trustcli.report_estimators import comparison_markdown
+
+    results = json.loads((small_run[0] / "results.json").read_text())
+    assert "![" in comparison_markdown(results, "estimates.png")
+    without = comparison_markdown(results, None)
+    assert "![" not in without and "| inverse-trust | all |" in without
+
+
 @pytest.mark.slow
 def test_the_same_seed_gives_the_same_bytes_with_one_worker_or_two(small_run, tmp_path):
     """Two workers (a pool forked by the worker's served process) against the fixture's one:

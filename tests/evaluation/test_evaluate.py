@@ -105,14 +105,16 @@ def small_one(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="session")
 def small_two(tmp_path_factory) -> Path:
-    """SMALL evaluated on two workers."""
-    return evaluated(tmp_path_factory, "small-two", SMALL, "--workers", "2")
+    """SMALL evaluated on two workers, without figures (small_one has them)."""
+    return evaluated(tmp_path_factory, "small-two", SMALL, "--workers", "2", "--format", "none")
 
 
 @pytest.fixture(scope="session")
 def every_kind(tmp_path_factory) -> Path:
-    """EVERY_KIND evaluated on one worker."""
-    return evaluated(tmp_path_factory, "every-kind", EVERY_KIND, "--workers", "1")
+    """EVERY_KIND evaluated on one worker, without figures."""
+    return evaluated(
+        tmp_path_factory, "every-kind", EVERY_KIND, "--workers", "1", "--format", "none"
+    )
 
 
 def test_the_same_seed_gives_the_same_results_with_one_worker_or_two(small_one, small_two):
@@ -142,11 +144,15 @@ def test_the_same_seed_gives_the_same_results_with_one_worker_or_two(small_one, 
 @pytest.mark.xdist_group("dask")
 def test_the_same_results_on_a_dask_cluster(trust, small_two, dask_cluster, tmp_path):
     small = small_two.parent / "experiment.yaml"
-    dask = evaluate(trust, small, tmp_path / "dask", "--scheduler", dask_cluster.scheduler_address)
+    address = dask_cluster.scheduler_address
+    dask = evaluate(trust, small, tmp_path / "dask", "--scheduler", address, "--format", "none")
     assert dask == (small_two / "results.json").read_bytes()
 
 
 def test_resume_keeps_finished_repetitions(served, small_two, tmp_path):
+    # small_two was run with --format none: no figure, and report.md links none. Resumed
+    # with a format, every repetition is kept (no trial runs) and the figures are drawn.
+    assert not list(small_two.glob("fig*")) and "![" not in (small_two / "report.md").read_text()
     out = tmp_path / "run"
     shutil.copytree(small_two, out)
     first = (out / "results.json").read_bytes()
@@ -155,7 +161,10 @@ def test_resume_keeps_finished_repetitions(served, small_two, tmp_path):
         served, small_two.parent / "experiment.yaml", out, "--workers", "2", "--resume"
     )
     assert again == first
-    assert json.loads((out / "timing.json").read_text())["resumed_repetitions"] == [0, 1]
+    timing = json.loads((out / "timing.json").read_text())
+    assert timing["resumed_repetitions"] == [0, 1] and timing["trials_run"] == 0
+    assert sorted(p.name for p in out.glob("fig*")) == ["fig1.png", "fig2.png"]
+    assert "![fig1](fig1.png) ![fig2](fig2.png)" in (out / "report.md").read_text()
 
 
 @pytest.mark.parametrize(

@@ -64,7 +64,8 @@ def edit_case_base(folder: Path) -> None:
 
 
 def evaluate(trust, path, out, *extra, code=0):
-    done = trust("evaluate", path, "--out", out, *extra)
+    # No figures: these tests read results.json and the repetitions, never a picture.
+    done = trust("evaluate", path, "--out", out, "--format", "none", *extra)
     assert done.code == code, done.stderr
     return done
 
@@ -282,6 +283,8 @@ def lose_a_worker_mid_run(tmp_path, cluster, client):
             str(tmp_path / "dask"),
             "--scheduler",
             cluster.scheduler_address,
+            "--format",
+            "none",
         ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,

@@ -29,7 +29,8 @@ seed: 4
 
 def evaluate(capsys, path: Path, out: Path, *extra: str) -> str:
     with pytest.raises(SystemExit) as done:
-        main(["evaluate", str(path), "--out", str(out), "--workers", "1", "--json", *extra])
+        main(["evaluate", str(path), "--out", str(out), "-w", "1", "--format", "none", "--json",
+              *extra])  # fmt: skip
     captured = capsys.readouterr()
     assert done.value.code == 0, captured.err
     return captured.err

@@ -81,7 +81,9 @@ def evaluate(
         FigureFormat,
         typer.Option(
             "--format",
-            help="Format of the figures (fig1, fig2, fig3): png (300 dpi), svg or pdf.",
+            help="Format of the figures (fig1, fig2, fig3): png (300 dpi), svg or pdf; or"
+            " none: no figures (drawing them is most of a small evaluation's time; --resume"
+            " with a format draws them later without running a trial again).",
             rich_help_panel=OUTPUT,
         ),
     ] = FigureFormat.png,
@@ -176,7 +178,9 @@ def _compare(path: Path, overrides: tuple, workers: int, out: Path, figure_forma
     from trustcli.stopping import sigterm_raises
 
     comparison = load_comparison(path, overrides)
-    written = ["results.json", "trials.jsonl", "report.md", f"estimates.{figure_format.value}"]
+    written = ["results.json", "trials.jsonl", "report.md"]
+    if figure_format is not figure_format.none:
+        written.append(f"estimates.{figure_format.value}")
     refuse_overwriting_inputs(
         {str(out / name): out / name for name in written},
         [path, *comparison.protocol.files.values()],
@@ -194,4 +198,4 @@ def _compare(path: Path, overrides: tuple, workers: int, out: Path, figure_forma
         return
     from trustcli.report_estimators import print_comparison
 
-    print_comparison(results, out)
+    print_comparison(results, out, figure=figure_format is not figure_format.none)

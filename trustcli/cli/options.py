@@ -33,6 +33,7 @@ class FigureFormat(StrEnum):
     png = "png"
     svg = "svg"
     pdf = "pdf"
+    none = "none"  # no figures: a sweep's many evaluations, a script reading results.json
 
 
 FILES = "Files"

@@ -458,8 +458,8 @@ def write_comparison(
     figure_format: str = "png",
 ) -> dict[str, Any]:
     """results.json, trials.jsonl (every trial under every estimator, with its truth),
-    report.md (the tables) and the figure of each estimate (`draw_sessions`), written
-    atomically into `out`."""
+    report.md (the tables) and the figure of each estimate (`draw_sessions`; none for
+    `figure_format` "none"), written atomically into `out`."""
     from trustcli.files.write import write_atomic
     from trustcli.report_estimators import comparison_markdown
 
@@ -468,9 +468,10 @@ def write_comparison(
     write_atomic(out / "results.json", json.dumps(results, indent=1) + "\n")
     lines = "".join(json.dumps(t) + "\n" for t in trials)
     write_atomic(out / "trials.jsonl", lines)
-    figure = out / f"estimates.{figure_format}"
-    draw_sessions(comparison, trials, figure)
-    write_atomic(out / "report.md", comparison_markdown(results, figure.name))
+    figure = None if figure_format == "none" else out / f"estimates.{figure_format}"
+    if figure is not None:
+        draw_sessions(comparison, trials, figure)
+    write_atomic(out / "report.md", comparison_markdown(results, figure and figure.name))
     return results
 
 

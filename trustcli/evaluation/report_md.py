@@ -18,10 +18,14 @@ from trustcli.files.write import write_atomic
 def write_report(results: dict, out: Path, fmt: str = "png", options=None) -> list[Path]:
     """The evaluation's pictures (fig1, fig2 and, when there is a budget curve, fig3, in
     `fmt`, drawn as `options` say: trustcli.evaluation.figures.FigureOptions) and report.md,
-    which links exactly those, into `out`. Returns the pictures written."""
-    from trustcli.render import render_evaluation
+    which links exactly those, into `out`. Returns the pictures written: none for `fmt`
+    "none" (matplotlib is then not even imported)."""
+    if fmt == "none":
+        drawn = []
+    else:
+        from trustcli.render import render_evaluation
 
-    drawn = render_evaluation(results, out, fmt, options)
+        drawn = render_evaluation(results, out, fmt, options)
     write_atomic(out / "report.md", evaluation_markdown(results, [p.name for p in drawn]))
     return drawn
 

@@ -51,7 +51,8 @@ def check_outputs(experiment: Experiment, out: Path, figure_format: str = "png")
     from trustcli.files.preconditions import refuse_overwriting_inputs
 
     written = ["results.json", "timing.json", "report.md", ".lock"]
-    written += [f"fig{n}.{figure_format}" for n in (1, 2, 3)]
+    if figure_format != "none":
+        written += [f"fig{n}.{figure_format}" for n in (1, 2, 3)]
     outputs = {str(out / name): out / name for name in written}
     refuse_overwriting_inputs(outputs, experiment.files.values())
     folder = (out / "repetitions").resolve()
