@@ -49,9 +49,8 @@ def evaluated(kernels, tmp_path_factory):
 
     def make(folder):
         (folder / "narrow.yaml").write_text(EXPERIMENT)
-        done = narrow(
-            "evaluate", folder / "narrow.yaml", "--out", folder / "out", "-w", "1", "--format", "none"
-        )
+        path, out = folder / "narrow.yaml", folder / "out"
+        done = narrow("evaluate", path, "--out", out, "-w", "1", "--format", "none")
         assert done.code == 0, done.stderr
         (folder / "stdout.txt").write_text(done.stdout)
 
@@ -432,7 +431,10 @@ def test_sentences_wrap_between_words_at_80_columns():
 @pytest.mark.parametrize(
     ("args", "says"),
     [
-        (["evaluate", "--format", "jpg"], "--format: must be one of png, svg, pdf, none, not 'jpg'"),
+        (
+            ["evaluate", "--format", "jpg"],
+            "--format: must be one of png, svg, pdf, none, not 'jpg'",
+        ),
         (["simulate", "--runs", "x"], "--runs: must be a whole number, not 'x'"),
         (["simulate", "--tau-t", "high"], "--tau-t: must be a number, not 'high'"),
         (["explain", "--fro", FROM], "no such option --fro (did you mean --from?)"),

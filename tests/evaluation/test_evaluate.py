@@ -180,9 +180,8 @@ def test_resume_keeps_finished_repetitions(served, small_two, tmp_path):
         (None, ["--trials", "0"], "--trials: must be in 1 … 1,000,000, not 0"),
         pytest.param(
             None,
-            ["--scheduler", "tcp://127.0.0.1:9"],
-            "cannot reach the scheduler",
-            marks=pytest.mark.slow,
+            ["--scheduler", "tcp://127.0.0.1:9"],  # nothing listens: refused, said at once
+            "cannot reach the scheduler (ConnectionRefusedError",
             id="unreachable-scheduler",
         ),
         (("seed: 4\n", "seed: 4\ncomparators: {seed: 4, trials: 5}\n"), [], "evaluation's seed"),
@@ -224,6 +223,59 @@ def test_bad_experiments_are_one_line(trust, cli, tmp_path, change, args, proble
     assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr
     assert problem in done.stderr, done.stderr
     assert not out.exists()  # nothing half-written: not even the folder
+
+
+@pytest.mark.slow
+def test_a_scheduler_that_never_answers_is_one_line_after_its_timeout(trust, tmp_path):
+    # Something listens at the address but never answers: distributed's client gives up after
+    # the timeout (1 s here, 5 s by default), and that is one line too.
+    import socket
+
+    path = tmp_path / "small.yaml"
+    path.write_text(SMALL)
+    with socket.create_server(("127.0.0.1", 0)) as silent:
+        address = f"tcp://127.0.0.1:{silent.getsockname()[1]}"
+        done = trust(
+            "evaluate", path, "--out", tmp_path / "out", "--scheduler", address,
+            env={"TRUST_SCHEDULER_TIMEOUT_S": "1"},
+        )  # fmt: skip
+    assert done.code == 2, (done.stdout, done.stderr)
+    assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr
+    assert "cannot reach the scheduler" in done.stderr, done.stderr
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.slow
+def test_sigterm_while_the_scheduler_is_awaited_is_one_line(tmp_path):
+    # Stopped before any trial ran (here: waiting for the scheduler to answer): one line and
+    # 143, not an internal error. The stop is sent once trust's connection is accepted.
+    import os
+    import signal
+    import socket
+    import subprocess
+
+    from tests.conftest import trust_executable
+
+    path = tmp_path / "small.yaml"
+    path.write_text(SMALL)
+    with socket.create_server(("127.0.0.1", 0)) as silent:
+        silent.settimeout(120)  # bounds a failure; a pass never waits on it
+        address = f"tcp://127.0.0.1:{silent.getsockname()[1]}"
+        process = subprocess.Popen(
+            [*trust_executable(), "evaluate", str(path), "--out", str(tmp_path / "out"),
+             "--scheduler", address],
+            stderr=subprocess.PIPE, text=True,
+            env={**os.environ, "TRUST_SCHEDULER_TIMEOUT_S": "600"},
+        )  # fmt: skip
+        try:
+            connection, _ = silent.accept()  # trust is now waiting for a first byte
+            process.send_signal(signal.SIGTERM)
+            _, err = process.communicate(timeout=120)
+            connection.close()
+        finally:
+            process.kill()
+    assert process.returncode == 143, err
+    assert err.strip() == "error: terminated", err
 
 
 def test_an_out_that_is_a_file_is_refused(cli, tmp_path):

@@ -31,6 +31,7 @@ from trustcli.cli.simulate import simulate
 from trustcli.cli.study import study_app
 from trustcli.core.registry import FILE_CODE_ALLOWED
 from trustcli.errors import InputError, Stopped, one_line
+from trustcli.stopping import Terminated
 
 app = typer.Typer(
     name="trust",
@@ -156,6 +157,8 @@ def main(argv: list[str] | None = None) -> Any:
         fail(usage_message(error), 2)
     except (KeyboardInterrupt, _Interrupted):
         fail("interrupted", 130)
+    except Terminated:  # SIGTERM where no command says what it kept (before any trial ran)
+        fail("terminated", 143)
     except (BrokenPipeError, _PipeClosed):
         # The reader went away (`trust … | head`): it has what it wanted; nothing left to say.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

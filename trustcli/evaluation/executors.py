@@ -14,6 +14,10 @@ from trustcli.errors import Stopped
 #: (the environment variable TRUST_NO_WORKERS_TIMEOUT_S sets another).
 NO_WORKERS_TIMEOUT_S = 60.0
 
+#: How long `--scheduler` may take to answer before the run gives up [s] (the environment
+#: variable TRUST_SCHEDULER_TIMEOUT_S sets another). A refused connection is said at once.
+SCHEDULER_TIMEOUT_S = 5.0
+
 
 class EvaluationStopped(Stopped):
     """The run stopped before its end (a signal, a lost cluster); finished repetitions are
@@ -108,8 +112,10 @@ def executor_for(workers: int, scheduler: str | None):
         for name in [*quiet, *logging.root.manager.loggerDict]:
             if name.startswith(quiet):
                 logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+    timeout = float(os.environ.get("TRUST_SCHEDULER_TIMEOUT_S", SCHEDULER_TIMEOUT_S))
     try:
-        client = Client(scheduler, timeout=5)
+        _reachable(scheduler, timeout)
+        client = Client(scheduler, timeout=timeout)
     except (OSError, TimeoutError) as error:
         raise InputError(
             f"cannot reach the scheduler ({type(error).__name__}: {error})", source="--scheduler"
@@ -119,6 +125,33 @@ def executor_for(workers: int, scheduler: str | None):
     finally:
         with suppress(Exception):  # a scheduler already gone: nothing left to close
             client.close(timeout=5)
+
+
+def _reachable(scheduler: str, timeout: float) -> None:
+    """OSError unless something listens at a TCP-based scheduler address (tcp, tls, ws, wss)
+    and, for tcp, speaks within `timeout` [s].
+
+    A refused connection is final, and said at once, where distributed's client would retry
+    it for its whole timeout. A peer that accepts and stays silent (a server of another kind)
+    would hold the client forever: its timeout bounds the connection, not the handshake
+    (dask/distributed#7698). A scheduler speaks first, its handshake, so on tcp the first
+    byte is waited for here; over tls and ws the client speaks first, and that is left to it.
+    """
+    import socket
+    from urllib.parse import urlsplit
+
+    parts = urlsplit(scheduler if "://" in scheduler else f"tcp://{scheduler}")
+    if parts.scheme not in ("tcp", "tls", "ws", "wss"):
+        return
+    with socket.create_connection((parts.hostname, parts.port), timeout=timeout) as probe:
+        if parts.scheme != "tcp":
+            return
+        try:
+            said = probe.recv(1)
+        except TimeoutError:
+            raise OSError(f"nothing answered within {timeout:g} s: not a Dask scheduler") from None
+        if not said:
+            raise OSError("it closed the connection without a word: not a Dask scheduler")
 
 
 def dask_workers(client) -> int:
