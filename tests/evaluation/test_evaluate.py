@@ -7,6 +7,7 @@ process."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import shutil
 from pathlib import Path
@@ -181,7 +182,7 @@ def test_resume_keeps_finished_repetitions(served, small_two, tmp_path):
         pytest.param(
             None,
             ["--scheduler", "tcp://127.0.0.1:9"],  # nothing listens: refused, said at once
-            "cannot reach the scheduler (ConnectionRefusedError",
+            "cannot reach the scheduler at tcp://127.0.0.1:9 (ConnectionRefusedError",
             id="unreachable-scheduler",
         ),
         (("seed: 4\n", "seed: 4\ncomparators: {seed: 4, trials: 5}\n"), [], "evaluation's seed"),
@@ -225,23 +226,59 @@ def test_bad_experiments_are_one_line(trust, cli, tmp_path, change, args, proble
     assert not out.exists()  # nothing half-written: not even the folder
 
 
+#: Peers of another kind at a --scheduler address, by what they do once a client connects.
+PEERS = {
+    "silent": lambda connection: None,  # accepts and never speaks (a server of another kind)
+    "ssh-banner": lambda connection: connection.sendall(b"SSH-2.0-OpenSSH_9.6\r\n"),
+    "one-byte": lambda connection: connection.sendall(b"\x3a"),  # a start, then nothing
+}
+
+
 @pytest.mark.slow
-def test_a_scheduler_that_never_answers_is_one_line_after_its_timeout(trust, tmp_path):
-    # Something listens at the address but never answers: distributed's client gives up after
-    # the timeout (1 s here, 5 s by default), and that is one line too.
+@pytest.mark.parametrize("peer", sorted(PEERS))
+def test_a_peer_that_is_no_scheduler_is_one_line(trust, tmp_path, peer):
+    # distributed's client would wait forever for a silent peer's handshake (its timeout
+    # bounds the connection only), and read an SSH banner as a message 2.8 EiB long ("out of
+    # memory"). The probe before it says what the peer is, within the timeout (1 s here).
     import socket
+    import threading
 
     path = tmp_path / "small.yaml"
     path.write_text(SMALL)
-    with socket.create_server(("127.0.0.1", 0)) as silent:
-        address = f"tcp://127.0.0.1:{silent.getsockname()[1]}"
+    held = []
+
+    def serve(server):
+        with contextlib.suppress(OSError):
+            connection, _ = server.accept()
+            held.append(connection)  # kept open until the test ends
+            PEERS[peer](connection)
+
+    with socket.create_server(("127.0.0.1", 0)) as server:
+        threading.Thread(target=serve, args=(server,), daemon=True).start()
+        address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
         done = trust(
             "evaluate", path, "--out", tmp_path / "out", "--scheduler", address,
             env={"TRUST_SCHEDULER_TIMEOUT_S": "1"},
         )  # fmt: skip
+    for connection in held:
+        connection.close()
     assert done.code == 2, (done.stdout, done.stderr)
     assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr
-    assert "cannot reach the scheduler" in done.stderr, done.stderr
+    assert f"{address} is not a Dask scheduler" in done.stderr, done.stderr
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("value", ["abc", "-1", "0", "inf", "nan"])
+@pytest.mark.parametrize("name", ["TRUST_SCHEDULER_TIMEOUT_S", "TRUST_NO_WORKERS_TIMEOUT_S"])
+def test_a_time_to_wait_that_is_no_number_of_seconds_is_refused_first(cli, tmp_path, name, value):
+    path = tmp_path / "small.yaml"
+    path.write_text(SMALL)
+    done = cli(
+        "evaluate", path, "--out", tmp_path / "out", "--scheduler", "tcp://127.0.0.1:9",
+        env={name: value},
+    )  # fmt: skip
+    assert done.code == 2, (done.stdout, done.stderr)
+    assert done.stderr == f"error: {name}: must be a number of seconds above 0, not '{value}'\n"
     assert not (tmp_path / "out").exists()
 
 

@@ -82,8 +82,8 @@ def evaluate(
         typer.Option(
             "--format",
             help="Format of the figures (fig1, fig2, fig3): png (300 dpi), svg or pdf; or"
-            " none: no figures (drawing them is most of a small evaluation's time; --resume"
-            " with a format draws them later without running a trial again).",
+            " none: no figures (drawing them is most of a small evaluation's time; for an"
+            " experiment, --resume with a format draws them later, running no trial again).",
             rich_help_panel=OUTPUT,
         ),
     ] = FigureFormat.png,

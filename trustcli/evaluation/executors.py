@@ -25,7 +25,8 @@ class EvaluationStopped(Stopped):
 
 
 def check_scheduler(address: str) -> None:
-    """InputError unless `address` reads as a Dask scheduler address: [proto://]host:port."""
+    """InputError unless `address` reads as a Dask scheduler address, [proto://]host:port,
+    and the times a run on it waits for (`seconds_from_environment`) are numbers."""
     from urllib.parse import urlsplit
 
     from trustcli.errors import InputError
@@ -44,6 +45,8 @@ def check_scheduler(address: str) -> None:
         raise InputError(
             f"'{address}' is not an address of the form tcp://HOST:PORT", source="--scheduler"
         )
+    seconds_from_environment("TRUST_SCHEDULER_TIMEOUT_S", SCHEDULER_TIMEOUT_S)
+    seconds_from_environment("TRUST_NO_WORKERS_TIMEOUT_S", NO_WORKERS_TIMEOUT_S)
 
 
 def _worker_start(parent: int) -> None:
@@ -112,13 +115,18 @@ def executor_for(workers: int, scheduler: str | None):
         for name in [*quiet, *logging.root.manager.loggerDict]:
             if name.startswith(quiet):
                 logging.getLogger(name).setLevel(logging.CRITICAL + 1)
-    timeout = float(os.environ.get("TRUST_SCHEDULER_TIMEOUT_S", SCHEDULER_TIMEOUT_S))
+    timeout = seconds_from_environment("TRUST_SCHEDULER_TIMEOUT_S", SCHEDULER_TIMEOUT_S)
+    _reachable(scheduler, timeout)
     try:
-        _reachable(scheduler, timeout)
         client = Client(scheduler, timeout=timeout)
     except (OSError, TimeoutError) as error:
         raise InputError(
-            f"cannot reach the scheduler ({type(error).__name__}: {error})", source="--scheduler"
+            f"cannot reach the scheduler at {scheduler} ({type(error).__name__}: {error})",
+            source="--scheduler",
+        ) from None
+    except (TypeError, ValueError) as error:  # tls:// without dask's TLS settings, say
+        raise InputError(
+            f"cannot connect to the scheduler at {scheduler}: {error}", source="--scheduler"
         ) from None
     try:
         yield client.get_executor(), client
@@ -127,31 +135,91 @@ def executor_for(workers: int, scheduler: str | None):
             client.close(timeout=5)
 
 
+def seconds_from_environment(name: str, default: float) -> float:
+    """The environment variable `name` as a number of seconds above 0, or `default` when it
+    is not set; InputError naming it otherwise."""
+    import math
+    import os
+
+    from trustcli.errors import InputError
+
+    text = os.environ.get(name)
+    if not text:  # unset, or set to nothing
+        return default
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not 0 < value < math.inf:
+        raise InputError(f"must be a number of seconds above 0, not '{text}'", source=name)
+    return value
+
+
+#: The longest first message a Dask scheduler's handshake could plausibly be [bytes]; it is
+#: about 60 bytes (the comm's settings, compression and pickle protocol).
+_HANDSHAKE_BYTES = 1 << 20
+
+
 def _reachable(scheduler: str, timeout: float) -> None:
-    """OSError unless something listens at a TCP-based scheduler address (tcp, tls, ws, wss)
-    and, for tcp, speaks within `timeout` [s].
+    """InputError unless something listens at a TCP-based scheduler address (tcp, tls, ws,
+    wss) and, for tcp, speaks as a Dask scheduler does within `timeout` [s].
 
     A refused connection is final, and said at once, where distributed's client would retry
-    it for its whole timeout. A peer that accepts and stays silent (a server of another kind)
-    would hold the client forever: its timeout bounds the connection, not the handshake
-    (dask/distributed#7698). A scheduler speaks first, its handshake, so on tcp the first
-    byte is waited for here; over tls and ws the client speaks first, and that is left to it.
-    """
+    it for its whole timeout. A peer of another kind would hold the client forever when it
+    stays silent, since the client's timeout bounds the connection, not the handshake
+    (dask/distributed#7698), and would make it allocate whatever its first bytes read as a
+    length (an SSH server's banner: 2.8 EiB, "out of memory"). A scheduler speaks first over
+    tcp: its handshake, one message of distributed's framing (the message's length in 8
+    bytes, then the message), read here in full before the client is made. Over tls and ws
+    the client speaks first; that is left to it. `timeout` bounds the whole probe."""
     import socket
+    import struct
+    import time
     from urllib.parse import urlsplit
+
+    from trustcli.errors import InputError
 
     parts = urlsplit(scheduler if "://" in scheduler else f"tcp://{scheduler}")
     if parts.scheme not in ("tcp", "tls", "ws", "wss"):
         return
-    with socket.create_connection((parts.hostname, parts.port), timeout=timeout) as probe:
-        if parts.scheme != "tcp":
-            return
-        try:
-            said = probe.recv(1)
-        except TimeoutError:
-            raise OSError(f"nothing answered within {timeout:g} s: not a Dask scheduler") from None
-        if not said:
-            raise OSError("it closed the connection without a word: not a Dask scheduler")
+    deadline = time.monotonic() + timeout
+
+    def not_a_scheduler(what: str) -> InputError:
+        return InputError(f"{scheduler} is not a Dask scheduler: {what}", source="--scheduler")
+
+    def read(probe, n: int) -> bytes:
+        data = b""
+        while len(data) < n:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise TimeoutError
+            probe.settimeout(left)
+            more = probe.recv(n - len(data))
+            if not more:
+                raise not_a_scheduler("it closed the connection before its handshake")
+            data += more
+        return data
+
+    try:
+        with socket.create_connection((parts.hostname, parts.port), timeout=timeout) as probe:
+            if parts.scheme != "tcp":
+                return
+            header = read(probe, 8)
+            (length,) = struct.unpack("<Q", header)
+            if not 0 < length <= _HANDSHAKE_BYTES:
+                raise not_a_scheduler("what it sends first is not a Dask message")
+            # Its handshake given back, as ours: a probe that closed before handshaking
+            # would be logged by the scheduler ("closed before handshake completed").
+            probe.sendall(header + read(probe, length))
+    except TimeoutError:
+        raise not_a_scheduler(
+            f"no handshake within {timeout:g} s (TRUST_SCHEDULER_TIMEOUT_S sets another time)"
+        ) from None
+    except OSError as error:
+        raise InputError(
+            f"cannot reach the scheduler at {scheduler} ({type(error).__name__}: {error})",
+            source="--scheduler",
+        ) from None
 
 
 def dask_workers(client) -> int:
@@ -170,9 +238,8 @@ def check_cluster(client, since: float | None) -> float | None:
         raise EvaluationStopped("lost the Dask scheduler", 1)
     if dask_workers(client):
         return None
-    import os
 
-    limit = float(os.environ.get("TRUST_NO_WORKERS_TIMEOUT_S", NO_WORKERS_TIMEOUT_S))
+    limit = seconds_from_environment("TRUST_NO_WORKERS_TIMEOUT_S", NO_WORKERS_TIMEOUT_S)
     now = time.monotonic()
     if since is None:
         return now
