@@ -152,6 +152,25 @@ def test_a_closed_pipe_exits_0_quietly(kernels):
     assert done.stderr == ""
 
 
+def test_ctrl_c_during_the_commands_imports_is_one_line():
+    # Ctrl-C in the first second, while the commands are imported (before `main` could catch
+    # anything), was a traceback of the import. Made to land there every time: the import of
+    # trustcli.cli.app raises KeyboardInterrupt, as Ctrl-C during it would.
+    code = (
+        "import sys\n"
+        "class Interrupts:\n"
+        "    @staticmethod\n"
+        "    def find_spec(name, path=None, target=None):\n"
+        "        if name == 'trustcli.cli.app':\n"
+        "            raise KeyboardInterrupt\n"
+        "sys.meta_path.insert(0, Interrupts)\n"
+        "from trustcli.cli import main\n"
+        "main(['--version'])\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert (done.returncode, done.stderr, done.stdout) == (130, "error: interrupted\n", "")
+
+
 def test_version_help_and_python_dash_m():
     from trustcli import __version__
 
