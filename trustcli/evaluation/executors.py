@@ -14,9 +14,11 @@ from trustcli.errors import Stopped
 #: (the environment variable TRUST_NO_WORKERS_TIMEOUT_S sets another).
 NO_WORKERS_TIMEOUT_S = 60.0
 
-#: How long `--scheduler` may take to answer before the run gives up [s] (the environment
-#: variable TRUST_SCHEDULER_TIMEOUT_S sets another). A refused connection is said at once.
-SCHEDULER_TIMEOUT_S = 5.0
+#: How long `--scheduler` may take to connect and handshake before the run gives up [s]
+#: (the environment variable TRUST_SCHEDULER_TIMEOUT_S sets another). A refused connection
+#: is said at once. A scheduler answers in milliseconds; the margin is for one whose event
+#: loop is busy (distributed's own connect timeout was the 5 s this used to be).
+SCHEDULER_TIMEOUT_S = 10.0
 
 
 class EvaluationStopped(Stopped):
