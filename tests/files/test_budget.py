@@ -36,7 +36,7 @@ PROBE = textwrap.dedent(
     """
     import contextlib, io, json, resource, sys, tracemalloc
     import trustcli.files.read as read
-    from trustcli.cli import main
+    from trustcli.cli.app import main  # the commands imported before the peak is measured
 
     counts = {"events": 0, "built": 0}
     probed, counting = sys.argv.pop(1), []
