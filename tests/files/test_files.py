@@ -210,11 +210,10 @@ def test_a_stop_during_a_streamed_line_waits_until_it_is_counted(tmp_path):
     assert stream.lines == len((tmp_path / "runs.jsonl").read_text().splitlines()) == 2
 
 
-@pytest.mark.parametrize("sent", ["SIGTERM", "SIGINT"])
-def test_a_stop_that_lands_in_a_destructor_is_raised_after_it(capfd, sent):
-    # A handler that runs inside a destructor (pymunk frees a body through a cffi callback)
-    # raises where Python only prints "Exception ignored": `trust simulate` ran on after
-    # SIGTERM (seen under load). The stop is sent again, and raised in code that can.
+def stopped_in_a_destructor(sent: str) -> None:
+    """Inside `sigterm_raises`: signal `sent` raised by a destructor (its handler runs there,
+    where Python cannot raise), then a wait that only the stop sent again interrupts; passes
+    when the stop is raised (60 s bounds a failure, never a pass)."""
     import signal
     import threading
 
@@ -229,8 +228,15 @@ def test_a_stop_that_lands_in_a_destructor_is_raised_after_it(capfd, sent):
     expected = Terminated if sent == "SIGTERM" else KeyboardInterrupt
     with sigterm_raises(), pytest.raises(expected):
         StopsWhenFreed()  # freed at once
-        # The stop sent again interrupts the wait; 60 s bounds a failure, never a pass.
         threading.Event().wait(60)
+
+
+@pytest.mark.parametrize("sent", ["SIGTERM", "SIGINT"])
+def test_a_stop_that_lands_in_a_destructor_is_raised_after_it(capfd, sent):
+    # A handler that runs inside a destructor (pymunk frees a body through a cffi callback)
+    # raises where Python only prints "Exception ignored": `trust simulate` ran on after
+    # SIGTERM (seen under load). The stop is sent again, and raised in code that can.
+    stopped_in_a_destructor(sent)
     assert "Exception ignored" not in capfd.readouterr().err
 
 
@@ -242,9 +248,6 @@ def test_a_stop_sent_again_that_lands_in_the_hook_is_sent_once_more(capfd, monke
     # hook; the stop must be deferred, sent once more, and raised after.
     import _thread
     import signal
-    import threading
-
-    from trustcli.stopping import Terminated, sigterm_raises
 
     signum = getattr(signal, sent)
     start = _thread.start_new_thread
@@ -258,15 +261,7 @@ def test_a_stop_sent_again_that_lands_in_the_hook_is_sent_once_more(capfd, monke
         return start(function, args)
 
     monkeypatch.setattr(_thread, "start_new_thread", at_once_the_first_time)
-
-    class StopsWhenFreed:
-        def __del__(self):
-            signal.raise_signal(signum)
-
-    expected = Terminated if sent == "SIGTERM" else KeyboardInterrupt
-    with sigterm_raises(), pytest.raises(expected):
-        StopsWhenFreed()
-        threading.Event().wait(60)  # interrupted by the stop sent once more; 60 s bounds a failure
+    stopped_in_a_destructor(sent)
     assert calls == [(signum,), (signum,)]
     assert "Exception ignored" not in capfd.readouterr().err
 

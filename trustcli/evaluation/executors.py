@@ -122,10 +122,7 @@ def executor_for(workers: int, scheduler: str | None):
     try:
         client = Client(scheduler, timeout=timeout)
     except (OSError, TimeoutError) as error:
-        raise InputError(
-            f"cannot reach the scheduler at {scheduler} ({type(error).__name__}: {error})",
-            source="--scheduler",
-        ) from None
+        raise _unreachable(scheduler, error) from None
     except (TypeError, ValueError) as error:  # tls:// without dask's TLS settings, say
         raise InputError(
             f"cannot connect to the scheduler at {scheduler}: {error}", source="--scheduler"
@@ -218,10 +215,17 @@ def _reachable(scheduler: str, timeout: float) -> None:
             f"no handshake within {timeout:g} s (TRUST_SCHEDULER_TIMEOUT_S sets another time)"
         ) from None
     except OSError as error:
-        raise InputError(
-            f"cannot reach the scheduler at {scheduler} ({type(error).__name__}: {error})",
-            source="--scheduler",
-        ) from None
+        raise _unreachable(scheduler, error) from None
+
+
+def _unreachable(scheduler: str, error: Exception):
+    """The one line for a scheduler address that could not be reached, and why."""
+    from trustcli.errors import InputError
+
+    return InputError(
+        f"cannot reach the scheduler at {scheduler} ({type(error).__name__}: {error})",
+        source="--scheduler",
+    )
 
 
 def dask_workers(client) -> int:
