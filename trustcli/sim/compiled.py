@@ -199,6 +199,10 @@ def kernel(function=None, *, inline: bool = False, wrapping: bool = False):
             cache=CACHE is not None,  # no folder takes a file: compiled in memory each time
             fastmath=False,
             error_model="numpy",
+            # No C-callable wrapper: numba makes one per kernel by default (for first-class
+            # function use, which no kernel has), and every caller links it in and translates
+            # it again; without them a cold compile spends about a tenth less CPU.
+            no_cfunc_wrapper=True,
             inline="always" if inline else "never",
         )(function)
     finally:

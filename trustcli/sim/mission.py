@@ -234,7 +234,12 @@ def execute(inputs, log_rows, path_rows, pym, u, at, seeds, ended):
     done = 0
     while True:
         if seeded_runs:
-            at[:] = seeded(seeds[done])
+            # An element loop, not `at[:] = …`: numba compiles a slice assignment with
+            # numpy's shape-mismatch error and its message's formatting (2-3 s of a cold
+            # compile, for a copy whose shapes always match).
+            fresh_at = seeded(seeds[done])
+            for i in range(at.shape[0]):
+                at[i] = fresh_at[i]
         # Nothing touches a robot that has no space yet (the last run's space left its
         # counts).
         pym[TOUCHING], pym[PARTED], pym[BEGUN] = 0, 0, 0
@@ -370,7 +375,10 @@ def _octagon(cx, cy, clearance, cos8, sin8):
     return vertices.reshape(1, 8, 2), axes.reshape(1, 8, 2), below_at, above_at, box
 
 
-@kernel(inline=True)
+# A kernel of its own although it has one caller: inlined, numba copied its body (with the
+# whole scope of every block) again at each level of the chain it sits at the bottom of
+# (`around_objects` → `route` → `plan_path` → `plan`), 8-9 s of a cold compile's CPU.
+@kernel
 def detour(ax, ay, bx, by, cx, cy, clearance, statics):
     """The way a → b round the octagon circumscribing `clearance` about (cx, cy):
     (found, the points to pass through). None to pass when the segment a → b is clear of
