@@ -351,7 +351,7 @@ def test_bad_numbers_in_experiment_files(kernels, capsys, tmp_path, extra, expec
         (["--workers", "0"], "--workers"),
         (["--scheduler", "not an address"], "--scheduler"),
         (["--scheduler", "tcp://host"], "--scheduler"),
-        (["--scheduler", "tcp://127.0.0.1:99999"], "--scheduler"),
+        (["--scheduler", "tcp://127.0.0.1:99999"], "--scheduler: 'tcp://127.0.0.1:99999' is not"),
     ],
 )
 def test_bad_evaluate_options(capsys, tmp_path, args, expected):

@@ -9,7 +9,14 @@ from typing import Any
 from rich.table import Table
 from rich.text import Text
 
+from trustcli.evaluation.table import MIN_REPETITIONS_FOR_INTERVALS
 from trustcli.report import _console
+
+#: The legend's last sentence, on the intervals.
+INTERVALS = (
+    "[low, high]: 95% t interval across repetitions; Δ: the paired difference from"
+    " inverse-trust on the same trials."
+)
 
 #: The comparison's columns: (key in a row, heading, unit).
 DECISION_COLUMNS = (
@@ -30,8 +37,7 @@ LEGEND = (
     " need). runs to keep: runs until it said trustworthy, over the trusted B it kept."
     " undecided: trials still undecided at max_runs. MC / MO: Most Common (lenient) and"
     " Matched One of the explanation of the adaptation, % of the adapted trials."
-    " [low, high]: 95% t interval across repetitions; Δ: the paired difference from"
-    " inverse-trust on the same trials."
+    " " + INTERVALS
 )
 
 
@@ -92,15 +98,39 @@ def shown_variants(results: dict[str, Any]) -> list[str]:
     return chosen + [n for n in names if n == "baseline"]
 
 
-def _cell(entry: dict | None, newline: str) -> str:
-    """mean [low, high], and on a line of its own the paired Δ from inverse-trust."""
+def _cell(entry: dict | None, newline: str, intervals: bool = True) -> str:
+    """mean [low, high], and on a line of its own the paired Δ from inverse-trust; the means
+    alone when there are too few repetitions for an interval to say anything."""
     if not entry or entry.get("mean") is None:
         return "–"
-    text = f"{entry['mean']:.1f} [{entry['ci_low']:.1f}, {entry['ci_high']:.1f}]"
+    text = f"{entry['mean']:.1f}"
+    if intervals:
+        text += f" [{entry['ci_low']:.1f}, {entry['ci_high']:.1f}]"
     d = entry.get("vs_inverse_trust")
     if d and d.get("mean") is not None:
-        text += f"{newline}Δ {d['mean']:+.1f} [{d['ci_low']:+.1f}, {d['ci_high']:+.1f}]"
+        text += f"{newline}Δ {d['mean']:+.1f}"
+        if intervals:
+            text += f" [{d['ci_low']:+.1f}, {d['ci_high']:+.1f}]"
     return text
+
+
+def _intervals(results: dict[str, Any]) -> bool:
+    """Whether the comparison has repetitions enough for its intervals to be shown (as an
+    experiment's table decides: `MIN_REPETITIONS_FOR_INTERVALS`)."""
+    return len(results["repetitions"]) >= MIN_REPETITIONS_FOR_INTERVALS
+
+
+def _legend(results: dict[str, Any]) -> str:
+    """LEGEND, its last sentence saying why there are no intervals when there are none."""
+    if _intervals(results):
+        return LEGEND
+    n = len(results["repetitions"])
+    return LEGEND.replace(
+        INTERVALS,
+        f"Means of {n} repetition{'s' if n != 1 else ''}: intervals are not meaningful with"
+        f" fewer than {MIN_REPETITIONS_FOR_INTERVALS}; Δ: the paired difference from"
+        " inverse-trust on the same trials.",
+    )
 
 
 def table_rows(
@@ -116,17 +146,17 @@ def table_rows(
     for v in variants:
         explanations += [f"{v} MC (%)", f"{v} MO (%)"]
     decided, explained = [], []
+    intervals = _intervals(results)
     for row in results["rows"]:
         cells = [row["estimator"], row["operator"]]
         counts = f"{row['not_trusted']} / {row['trusted']} / {row['borderline']}"
-        decided.append(
-            [*cells, counts, *(_cell(row[key], newline) for key, _, _ in DECISION_COLUMNS)]
-        )
+        figures = (_cell(row[key], newline, intervals) for key, _, _ in DECISION_COLUMNS)
+        decided.append([*cells, counts, *figures])
         metrics = []
         for v in variants:
             metrics += [
-                _cell(row.get(f"{v}.most_common"), newline),
-                _cell(row.get(f"{v}.matched_one"), newline),
+                _cell(row.get(f"{v}.most_common"), newline, intervals),
+                _cell(row.get(f"{v}.matched_one"), newline, intervals),
             ]
         explained.append([*cells, *metrics])
     return (decisions, decided), (explanations, explained)
@@ -152,7 +182,7 @@ def print_comparison(results: dict[str, Any], out, figure: bool = True) -> None:
         for cells in rows:
             table.add_row(*cells)
         console.print(table)
-    console.print(Text(LEGEND, style="dim"))
+    console.print(Text(_legend(results), style="dim"))
     drawn = ", estimates.*" if figure else ""
     console.print(f"→ {out}/results.json, trials.jsonl, report.md{drawn}")
 
@@ -181,7 +211,7 @@ def comparison_markdown(results: dict[str, Any], figure: str | None) -> str:
         + ".",
         "",
         *tables,
-        LEGEND,
+        _legend(results),
         "",
         *([f"![each estimate over one behavior's runs]({figure})", ""] if figure else []),
     ]

@@ -299,3 +299,24 @@ def test_adapt_learn_with_another_estimator_says_so_in_the_case_base(cli, tmp_pa
     runs = [json.loads(line) for line in log.read_text().splitlines()]
     estimates = [e["trust"] for e in runs if e["event"] == "run"]
     assert estimates and all(0.0 < x < 1.0 for x in estimates)
+
+
+def test_too_few_repetitions_show_means_without_intervals(small_run):
+    # An experiment's table shows no interval below MIN_REPETITIONS_FOR_INTERVALS (two give
+    # t = 12.7 × the SEM, one none at all); nor does the comparison's, and its legend says why.
+    from trustcli.evaluation.table import MIN_REPETITIONS_FOR_INTERVALS
+    from trustcli.report_estimators import comparison_markdown, table_rows
+
+    results = json.loads((small_run[0] / "results.json").read_text())
+    assert len(results["repetitions"]) < MIN_REPETITIONS_FOR_INTERVALS
+    (_, decided), (_, explained) = table_rows(results)
+    cells = [c for row in decided + explained for c in row[3:]]
+    assert any(c != "–" for c in cells) and not any("[" in c for c in cells)
+    report = comparison_markdown(results, None)
+    assert "intervals are not meaningful with fewer than 3" in report
+    assert "95% t interval" not in report
+
+    enough = {**results, "repetitions": [results["repetitions"][0]] * 3}
+    (_, decided), _ = table_rows(enough)
+    assert any("[" in c for row in decided for c in row[3:])
+    assert "95% t interval" in comparison_markdown(enough, None)

@@ -38,7 +38,7 @@ def check_scheduler(address: str) -> None:
         parts = urlsplit(text)
         port = parts.port
     except ValueError as error:
-        raise InputError(f"not an address ({error})", source="--scheduler") from None
+        raise InputError(f"'{address}' is not an address ({error})", source="--scheduler") from None
     if parts.scheme not in ("tcp", "tls", "ws", "wss", "inproc", "ucx") or not parts.hostname:
         raise InputError(
             f"'{address}' is not an address of the form tcp://HOST:PORT", source="--scheduler"
