@@ -168,6 +168,33 @@ def test_resume_keeps_finished_repetitions(served, small_two, tmp_path):
     assert "![fig1](fig1.png) ![fig2](fig2.png)" in (out / "report.md").read_text()
 
 
+def test_figures_of_other_results_go_and_those_of_the_same_stay(served, small_two, tmp_path):
+    # A figure in OUT shows the results beside it. Resumed, no trial runs and results.json is
+    # the same bytes: figures drawn from it earlier, in any format, still show it and stay.
+    # Run afresh with other trials, the results change: every earlier figure goes, whatever
+    # its format (fig3 too, which a later run may not draw), and what is not a figure stays.
+    out = tmp_path / "run"
+    shutil.copytree(small_two, out)
+    first = (out / "results.json").read_bytes()
+    earlier = ("fig1.svg", "fig2.png", "fig3.pdf")
+    for name in (*earlier, "notes.txt"):
+        (out / name).write_text("drawn from the results beside it")
+    experiment = small_two.parent / "experiment.yaml"
+    again = evaluate(served, experiment, out, "-w", "1", "--resume", "--format", "none")
+    assert again == first and all((out / name).exists() for name in earlier)
+    other = evaluate(served, experiment, out, "-w", "1", "--trials", "4", "--format", "none")
+    assert other != first
+    assert not list(out.glob("fig*")) and (out / "notes.txt").exists()
+
+
+def test_the_figure_formats_are_the_renderers(served):
+    # report_md names the figures without importing matplotlib; the renderer draws them.
+    from trustcli.evaluation.report_md import FIGURE_FORMATS
+    from trustcli.render.common import FORMATS
+
+    assert FIGURE_FORMATS == FORMATS
+
+
 @pytest.mark.parametrize(
     ("change", "args", "problem"),
     [

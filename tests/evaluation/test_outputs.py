@@ -72,3 +72,17 @@ def test_a_files_own_code_runs_only_with_allow_code(capsys, tmp_path, monkeypatc
     err = refused(capsys, "--allow-code", "evaluate", path, "--out", tmp_path / "out")
     assert "cannot import the selector 'evil:f' (RuntimeError: ran)" in err
     assert (tmp_path / "ran").exists()
+
+
+def test_an_input_linked_as_a_figure_of_another_format_is_refused(capsys, tmp_path):
+    # A run removes an earlier run's figures in every format when its results change, so a
+    # case base that OUT/fig1.svg is a hard link of is refused even when the run draws PNG.
+    out = tmp_path / "F"
+    out.mkdir()
+    base = tmp_path / "base.json"
+    base.write_text(json.dumps(yaml.safe_load((ROOT / "casebases/patrol-random.yaml").read_text())))
+    (out / "fig1.svg").hardlink_to(base)
+    path = tmp_path / "e.json"
+    path.write_text(json.dumps(experiment(case_base=str(base))))
+    assert "would replace the input" in refused(capsys, "evaluate", path, "--out", out)
+    assert (out / "fig1.svg").exists() and sorted(p.name for p in out.iterdir()) == ["fig1.svg"]

@@ -279,3 +279,20 @@ def test_a_discarded_stream_closed_after_leaves_the_old_file(tmp_path):
     stream.close()
     assert stream.lines == 0 and path.read_text() == "old\n"
     assert not list(tmp_path.glob(".runs.jsonl.*.tmp"))
+
+
+def test_replacing_a_file_removes_what_was_drawn_from_other_contents(tmp_path):
+    from trustcli.files.write import write_atomic_replacing
+
+    results, drawn, folder = tmp_path / "results.json", tmp_path / "fig1.png", tmp_path / "fig2.png"
+    folder.mkdir()  # not a file the tool wrote: left alone
+    results.write_text("{}\n")
+    drawn.write_text("a picture of {}")
+    write_atomic_replacing(results, "{}\n", [drawn, folder])  # the same contents
+    assert drawn.exists() and results.read_text() == "{}\n"
+    write_atomic_replacing(results, '{"a": 1}\n', [drawn, folder, tmp_path / "fig3.png"])
+    assert not drawn.exists() and folder.is_dir() and results.read_text() == '{"a": 1}\n'
+    results.unlink()
+    drawn.write_text("a picture of what was there")
+    write_atomic_replacing(results, '{"a": 1}\n', [drawn])  # nothing to compare with
+    assert not drawn.exists() and results.exists()

@@ -133,7 +133,7 @@ def evaluate(
         )
         return
     loaded = load_experiment(shipped(experiment), trials=trials, repetitions=repetitions, seed=seed)
-    check_outputs(loaded, out, figure_format.value)
+    check_outputs(loaded, out)
     from trustcli.evaluation.figures import FigureOptions, select_variants
     from trustcli.evaluation.figures import figure_width as width_in
 
@@ -172,15 +172,16 @@ def evaluate(
 def _compare(path: Path, overrides: tuple, workers: int, out: Path, figure_format, as_json):
     """`trust evaluate` of a file of kind estimator-comparison (docs/estimators.md)."""
     from trustcli.evaluation.estimators import load_comparison, run_comparison, write_comparison
+    from trustcli.evaluation.report_md import FIGURE_FORMATS
     from trustcli.files.preconditions import refuse_overwriting_inputs
     from trustcli.report import progress_bar
     from trustcli.sim.engine import compile_kernels
     from trustcli.stopping import sigterm_raises
 
     comparison = load_comparison(path, overrides)
+    # estimates.* in every format: one of another format is removed when the results change
     written = ["results.json", "trials.jsonl", "report.md"]
-    if figure_format is not figure_format.none:
-        written.append(f"estimates.{figure_format.value}")
+    written += [f"estimates.{fmt}" for fmt in FIGURE_FORMATS]
     refuse_overwriting_inputs(
         {str(out / name): out / name for name in written},
         [path, *comparison.protocol.files.values()],

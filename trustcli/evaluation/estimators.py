@@ -460,12 +460,15 @@ def write_comparison(
     """results.json, trials.jsonl (every trial under every estimator, with its truth),
     report.md (the tables) and the figure of each estimate (`draw_sessions`; none for
     `figure_format` "none"), written atomically into `out`."""
-    from trustcli.files.write import write_atomic
+    from trustcli.evaluation.report_md import FIGURE_FORMATS
+    from trustcli.files.write import write_atomic, write_atomic_replacing
     from trustcli.report_estimators import comparison_markdown
 
     out.mkdir(parents=True, exist_ok=True)
     results = comparison_results(comparison, trials)
-    write_atomic(out / "results.json", json.dumps(results, indent=1) + "\n")
+    # An earlier comparison's figure (any format) goes when the results change.
+    estimates = [out / f"estimates.{fmt}" for fmt in FIGURE_FORMATS]
+    write_atomic_replacing(out / "results.json", json.dumps(results, indent=1) + "\n", estimates)
     lines = "".join(json.dumps(t) + "\n" for t in trials)
     write_atomic(out / "trials.jsonl", lines)
     figure = None if figure_format == "none" else out / f"estimates.{figure_format}"

@@ -14,6 +14,13 @@ from trustcli.evaluation.table import (
 )
 from trustcli.files.write import write_atomic
 
+#: The formats a figure is drawn in (`trustcli.render.common.FORMATS`, which imports
+#: matplotlib; a test holds the two to each other).
+FIGURE_FORMATS = ("png", "svg", "pdf")
+
+#: Every name an evaluation's figures may have in OUT (fig3 only with a budget curve).
+FIGURES = tuple(f"fig{n}.{fmt}" for n in (1, 2, 3) for fmt in FIGURE_FORMATS)
+
 
 def write_report(results: dict, out: Path, fmt: str = "png", options=None) -> list[Path]:
     """The evaluation's pictures (fig1, fig2 and, when there is a budget curve, fig3, in

@@ -28,10 +28,11 @@ from trustcli.evaluation.executors import (
     task_result,
 )
 from trustcli.evaluation.experiment import Experiment
+from trustcli.evaluation.report_md import FIGURES
 from trustcli.evaluation.resume import prepare_folder, save_repetition
 from trustcli.evaluation.summary import repetition_metrics, summarise
 from trustcli.evaluation.trials import collector_spared, fit_chunk, keep_loaded, run_chunk
-from trustcli.files.write import write_atomic
+from trustcli.files.write import write_atomic, write_atomic_replacing
 from trustcli.stopping import HELD, Terminated, exit_code, signal_name
 
 #: Trials per task: enough that handing a task over (pickling it and its results, in the
@@ -43,16 +44,16 @@ TRIALS_PER_TASK = 10
 IN_FLIGHT_PER_WORKER = 2
 
 
-def check_outputs(experiment: Experiment, out: Path, figure_format: str = "png") -> None:
+def check_outputs(experiment: Experiment, out: Path) -> None:
     """InputError when a file the run writes, or a repetition file it may remove, is one of
     the files the experiment reads (an experiment saved as OUT/results.json, a case base as
     OUT/timing.json, a base kept in OUT/repetitions/), by path or by inode."""
     from trustcli.errors import InputError
     from trustcli.files.preconditions import refuse_overwriting_inputs
 
-    written = ["results.json", "timing.json", "report.md", ".lock"]
-    if figure_format != "none":
-        written += [f"fig{n}.{figure_format}" for n in (1, 2, 3)]
+    # Every figure's name, whatever the format asked for: one of another format is removed
+    # when the results change (`write_atomic_replacing`).
+    written = ["results.json", "timing.json", "report.md", ".lock", *FIGURES]
     outputs = {str(out / name): out / name for name in written}
     refuse_overwriting_inputs(outputs, experiment.files.values())
     folder = (out / "repetitions").resolve()
@@ -187,7 +188,10 @@ def _write_results(experiment, out, done, todo, started, workers, scheduler):
         "repetitions": repetitions,
         **summarise(experiment, repetitions),
     }
-    write_atomic(out / "results.json", json.dumps(results, indent=1) + "\n")
+    # Figures drawn from other results (an earlier run into this folder, in any format) go
+    # with them; the same results keep theirs (a --resume that draws another format).
+    text = json.dumps(results, indent=1) + "\n"
+    write_atomic_replacing(out / "results.json", text, [out / name for name in FIGURES])
     trials = sum(len(done[r]) for r in todo)
     write_atomic(
         out / "timing.json",

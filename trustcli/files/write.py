@@ -180,6 +180,25 @@ def write_atomic(path: str | Path, text: str) -> None:
     write_bytes_atomic(path, text.encode("utf-8"))
 
 
+def write_atomic_replacing(path: str | Path, text: str, derived) -> None:
+    """`text` into `path` atomically, as `write_atomic`; when that changes what `path` held,
+    the files of `derived` (paths drawn from its old contents: an evaluation's figures) are
+    removed first, so that none of them is left showing other results than `path` holds.
+    When the contents are the same, they still show them and are kept. Removed before the
+    write: a run stopped in between leaves fewer files, never a stale one."""
+    path = Path(path)
+    try:
+        same = path.read_bytes() == text.encode("utf-8")
+    except OSError:  # not there (or unreadable): whatever was drawn from it is unknown
+        same = False
+    if not same:
+        for stale in derived:
+            # a folder of that name is not a file this tool wrote: left alone
+            with contextlib.suppress(IsADirectoryError):
+                Path(stale).unlink(missing_ok=True)
+    write_atomic(path, text)
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
