@@ -324,6 +324,34 @@ def test_plan_and_follow_are_compiled_apart_for_the_signatures_execute_calls(wor
         assert cached == [tuple(numba.typeof(a) for a in passed[name])], name
 
 
+@pytest.mark.skipif(compiled.PURE_PYTHON, reason="nothing is compiled in plain Python")
+def test_the_signatures_from_plain_python_are_those_of_the_compiled_world(world):
+    """`compile_kernels` compiles `follow` for the signature a plain-Python process gives
+    (`engine._write_signatures`: the patrol built without compiling what builds it): it must
+    be the one this process's compiled world gives, for `plan` too."""
+    import pickle
+
+    from trustcli.sim import engine
+
+    done = subprocess.run(
+        [sys.executable, "-P", "-c", f"import sys; sys.path[:] = {sys.path!r}\n"
+         "from trustcli.sim.engine import _write_signatures; _write_signatures()"],
+        capture_output=True, env={**os.environ, "TRUST_PURE_PYTHON": "1"}, timeout=300,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr.decode()[-2000:]
+    assert pickle.loads(done.stdout) == engine._signatures()
+
+
+def test_a_lost_signature_process_falls_back_to_the_world_built_here(monkeypatch):
+    """A signature process that fails (or prints what does not unpickle) is no signature:
+    `follow` is then compiled from a patrol built in this process, as before."""
+    from trustcli.sim import engine
+
+    for code in ("raise SystemExit(3)", "print('no pickle')"):
+        process = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE)
+        assert engine._read_signatures(process) is None, code
+
+
 def test_a_damaged_kernel_cache_is_removed_and_compiled_again(tmp_path, monkeypatch):
     """numba's own loading of a cache entry emptied, truncated or with flipped bytes fails
     with EOFError or UnpicklingError (seen by hand: `trust simulate` then repaired each and

@@ -475,6 +475,7 @@ def compile_kernels(note=None) -> bool:
     each other's: with more than one core, another process (the helper) compiles the
     planner's kernels and `plan` into the cache while this one compiles `follow`
     (`_compile_apart`), and `execute`, compiled last here, loads them from the cache."""
+    from trustcli.sim import motion
     from trustcli.sim.compiled import CACHE, PURE_PYTHON
 
     if PURE_PYTHON:
@@ -497,7 +498,7 @@ def compile_kernels(note=None) -> bool:
                     )
         elif note is not None:
             note("compiling the simulator, first run only")
-    helper = None
+    helper = typer = None
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     if (cores or 1) > 1:
         # The helper imports the trustcli this process runs, whatever its working folder
@@ -515,8 +516,23 @@ def compile_kernels(note=None) -> bool:
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
         )
+        # `follow`'s signature from a third, short process that builds the shipped patrol
+        # in plain Python (about a second): built here, compiled, the kernels that build it
+        # would be compiled first (3-4 s before `follow` could start, on the path the wall
+        # time waits on). The helper compiles them meanwhile, for the runs.
+        typer = subprocess.Popen(
+            [sys.executable, "-P", "-c", f"import sys; sys.path[:] = {sys.path!r}\n"
+             "from trustcli.sim.engine import _write_signatures; _write_signatures()"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL,
+            env={**os.environ, "TRUST_PURE_PYTHON": "1"},
+        )  # fmt: skip
     try:
-        _compile_apart("follow", checked=False)  # the planner's kernels: the helper's
+        signatures = _read_signatures(typer) if typer is not None else None
+        if signatures is not None:
+            motion.follow.compile(signatures["follow"])
+        else:
+            _compile_apart("follow", checked=False)  # the planner's kernels: the helper's
         if helper is not None:  # whatever became of it, what it did not compile is done here
             try:
                 helper.wait(timeout=_HELPER_TIMEOUT_S)
@@ -525,9 +541,10 @@ def compile_kernels(note=None) -> bool:
                 helper.wait()
         _warm_up(runs=3)
     finally:
-        if helper is not None and helper.poll() is None:
-            helper.kill()
-            helper.wait()
+        for process in (helper, typer):
+            if process is not None and process.poll() is None:
+                process.kill()
+                process.wait()
     if CACHE is not None:
         try:
             CACHE.mkdir(parents=True, exist_ok=True)
@@ -563,8 +580,18 @@ def _compile_apart(name: str, checked: bool = True) -> None:
     for the signature `execute` calls it by (`mission.passed_on`), from the shipped patrol:
     loaded with its checks, which compile the planner's kernels, unless not `checked` (the
     other process compiles them meanwhile)."""
-    from trustcli.files.shipped_files import shipped
     from trustcli.sim import mission, motion
+
+    kernel = {"plan": mission.plan, "follow": motion.follow}[name]
+    kernel.compile(_signatures(checked)[name])
+
+
+def _signatures(checked: bool = False) -> dict[str, tuple]:
+    """{"plan": …, "follow": …}: the numba types `mission.execute` calls each by, from the
+    shipped patrol (loaded with its checks when `checked`). The same in plain-Python mode,
+    where building the patrol compiles nothing (a test holds the two to each other)."""
+    from trustcli.files.shipped_files import shipped
+    from trustcli.sim import mission
     from trustcli.sim.world import load_patrol
 
     patrol = load_patrol(shipped("scenarios/patrol.yaml"), check=checked)
@@ -572,6 +599,26 @@ def _compile_apart(name: str, checked: bool = True) -> None:
     inputs = RunInputs.of(patrol, behavior, patrol.operator("speed-focused"), False)
     draws = Draws.of(np.random.default_rng(0))
     with PymunkShapes.lent(patrol) as pym:
-        args = mission.passed_on(inputs.arrays, pym, draws.u, draws.at)[name]
-    kernel = {"plan": mission.plan, "follow": motion.follow}[name]
-    kernel.compile(tuple(numba.typeof(a) for a in args))
+        passed = mission.passed_on(inputs.arrays, pym, draws.u, draws.at)
+    return {name: tuple(numba.typeof(a) for a in args) for name, args in passed.items()}
+
+
+def _write_signatures() -> None:
+    """`_signatures()` pickled to stdout (the process `compile_kernels` starts, in
+    plain-Python mode)."""
+    import pickle
+
+    sys.stdout.buffer.write(pickle.dumps(_signatures()))
+    sys.stdout.buffer.flush()
+
+
+def _read_signatures(process: subprocess.Popen) -> dict[str, tuple] | None:
+    """What `_write_signatures` printed in `process`, or None when it did not finish well
+    within the helper's time (then `follow` is compiled from a patrol built here)."""
+    import pickle
+
+    try:
+        out, _ = process.communicate(timeout=_HELPER_TIMEOUT_S)
+        return pickle.loads(out) if process.returncode == 0 else None
+    except Exception:  # a hung, killed or garbled process: the slower way still works
+        return None
