@@ -473,8 +473,9 @@ def compile_kernels(note=None) -> bool:
 
     The two largest kernels below `mission.execute`, `plan` and `follow`, call nothing of
     each other's: with more than one core, another process (the helper) compiles the
-    planner's kernels and `plan` into the cache while this one compiles `follow`
-    (`_compile_apart`), and `execute`, compiled last here, loads them from the cache."""
+    planner's kernels and `plan` into the cache while this one compiles `follow` (for the
+    signature a short plain-Python process gives, `_write_signatures`), and `execute`,
+    compiled last here, loads them from the cache."""
     from trustcli.sim import motion
     from trustcli.sim.compiled import CACHE, PURE_PYTHON
 
