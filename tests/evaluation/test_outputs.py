@@ -86,3 +86,19 @@ def test_an_input_linked_as_a_figure_of_another_format_is_refused(capsys, tmp_pa
     path.write_text(json.dumps(experiment(case_base=str(base))))
     assert "would replace the input" in refused(capsys, "evaluate", path, "--out", out)
     assert (out / "fig1.svg").exists() and sorted(p.name for p in out.iterdir()) == ["fig1.svg"]
+
+
+def test_an_output_that_cannot_be_written_is_refused_before_any_trial(capsys, tmp_path):
+    # A FIFO where results.json goes: refused at once (it was refused only after every
+    # trial had run), and nothing in OUT changes, the earlier figure included.
+    import os
+
+    out = tmp_path / "O"
+    out.mkdir()
+    os.mkfifo(out / "results.json")
+    (out / "fig1.png").write_text("drawn earlier")
+    path = tmp_path / "e.json"
+    path.write_text(json.dumps(experiment()))
+    err = refused(capsys, "evaluate", path, "--out", out)
+    assert "results.json: cannot be written: not a regular file" in err
+    assert sorted(p.name for p in out.iterdir()) == ["fig1.png", "results.json"]

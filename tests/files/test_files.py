@@ -296,3 +296,18 @@ def test_replacing_a_file_removes_what_was_drawn_from_other_contents(tmp_path):
     drawn.write_text("a picture of what was there")
     write_atomic_replacing(results, '{"a": 1}\n', [drawn])  # nothing to compare with
     assert not drawn.exists() and results.exists()
+
+
+def test_replacing_a_fifo_is_refused_before_anything_is_removed(tmp_path):
+    # A FIFO where the results go is never opened (nor waited on): the write is refused
+    # first, and what was drawn beside it stays.
+    import os
+
+    from trustcli.files.write import write_atomic_replacing
+
+    results, drawn = tmp_path / "results.json", tmp_path / "fig1.png"
+    os.mkfifo(results)
+    drawn.write_text("a picture")
+    with pytest.raises(InputError, match="not a regular file"):
+        write_atomic_replacing(results, "{}\n", [drawn])
+    assert drawn.read_text() == "a picture"

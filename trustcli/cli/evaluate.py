@@ -173,7 +173,7 @@ def _compare(path: Path, overrides: tuple, workers: int, out: Path, figure_forma
     """`trust evaluate` of a file of kind estimator-comparison (docs/estimators.md)."""
     from trustcli.evaluation.estimators import load_comparison, run_comparison, write_comparison
     from trustcli.evaluation.report_md import FIGURE_FORMATS
-    from trustcli.files.preconditions import refuse_overwriting_inputs
+    from trustcli.files.preconditions import check_writable, refuse_overwriting_inputs
     from trustcli.report import progress_bar
     from trustcli.sim.engine import compile_kernels
     from trustcli.stopping import sigterm_raises
@@ -186,6 +186,9 @@ def _compare(path: Path, overrides: tuple, workers: int, out: Path, figure_forma
         {str(out / name): out / name for name in written},
         [path, *comparison.protocol.files.values()],
     )
+    if out.is_dir():  # before any trial: a FIFO or a folder where a file goes is refused
+        for name in ("results.json", "trials.jsonl", "report.md"):
+            check_writable(out / name)
     compile_kernels(note=lambda text: print(text, file=sys.stderr))
     spec = comparison.spec
     with (

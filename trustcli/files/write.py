@@ -14,7 +14,8 @@ from typing import Any
 
 import yaml
 
-from trustcli.errors import WriteFailed
+from trustcli.errors import InputError, WriteFailed
+from trustcli.files.opener import read_bytes
 from trustcli.files.preconditions import check_writable
 from trustcli.files.read import file_format
 from trustcli.stopping import HELD
@@ -186,10 +187,10 @@ def write_atomic_replacing(path: str | Path, text: str, derived) -> None:
     removed first, so that none of them is left showing other results than `path` holds.
     When the contents are the same, they still show them and are kept. Removed before the
     write: a run stopped in between leaves fewer files, never a stale one."""
-    path = Path(path)
-    try:
-        same = path.read_bytes() == text.encode("utf-8")
-    except OSError:  # not there (or unreadable): whatever was drawn from it is unknown
+    path = check_writable(path)  # a refused write removes nothing
+    try:  # through the opener: a FIFO or a /proc file in its place is never waited on
+        same = read_bytes(path) == text.encode("utf-8")
+    except InputError:  # not there, or no file: whatever was drawn from it is unknown
         same = False
     if not same:
         for stale in derived:
