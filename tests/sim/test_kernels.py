@@ -334,8 +334,7 @@ def test_the_signatures_from_plain_python_are_those_of_the_compiled_world(world)
     from trustcli.sim import engine
 
     done = subprocess.run(
-        [sys.executable, "-P", "-c", f"import sys; sys.path[:] = {sys.path!r}\n"
-         "from trustcli.sim.engine import _write_signatures; _write_signatures()"],
+        engine._python("from trustcli.sim.engine import _write_signatures; _write_signatures()"),
         capture_output=True, env={**os.environ, "TRUST_PURE_PYTHON": "1"}, timeout=300,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr.decode()[-2000:]

@@ -171,9 +171,13 @@ def evaluate(
 
 def _compare(path: Path, overrides: tuple, workers: int, out: Path, figure_format, as_json):
     """`trust evaluate` of a file of kind estimator-comparison (docs/estimators.md)."""
-    from trustcli.evaluation.estimators import load_comparison, run_comparison, write_comparison
-    from trustcli.evaluation.report_md import FIGURE_FORMATS
-    from trustcli.files.preconditions import check_writable, refuse_overwriting_inputs
+    from trustcli.evaluation.estimators import (
+        ESTIMATES,
+        load_comparison,
+        run_comparison,
+        write_comparison,
+    )
+    from trustcli.files.preconditions import check_outputs_writable, refuse_overwriting_inputs
     from trustcli.report import progress_bar
     from trustcli.sim.engine import compile_kernels
     from trustcli.stopping import sigterm_raises
@@ -181,14 +185,11 @@ def _compare(path: Path, overrides: tuple, workers: int, out: Path, figure_forma
     comparison = load_comparison(path, overrides)
     # estimates.* in every format: one of another format is removed when the results change
     written = ["results.json", "trials.jsonl", "report.md"]
-    written += [f"estimates.{fmt}" for fmt in FIGURE_FORMATS]
     refuse_overwriting_inputs(
-        {str(out / name): out / name for name in written},
+        {str(out / name): out / name for name in (*written, *ESTIMATES)},
         [path, *comparison.protocol.files.values()],
     )
-    if out.is_dir():  # before any trial: a FIFO or a folder where a file goes is refused
-        for name in ("results.json", "trials.jsonl", "report.md"):
-            check_writable(out / name)
+    check_outputs_writable(out, written)
     compile_kernels(note=lambda text: print(text, file=sys.stderr))
     spec = comparison.spec
     with (

@@ -44,6 +44,7 @@ from trustcli.evaluation.experiment import (
     file_hash,
     load_experiment,
 )
+from trustcli.evaluation.report_md import FIGURE_FORMATS
 from trustcli.evaluation.stats import interval
 from trustcli.evaluation.summary import repetition_metrics
 from trustcli.evaluation.trials import UNTRUSTWORTHY_TRIAL, run_trial
@@ -451,6 +452,10 @@ def comparison_results(comparison: Comparison, trials: list[dict[str, Any]]) -> 
     }
 
 
+#: Every name the figure of each estimate may have in OUT (`write_comparison`).
+ESTIMATES = tuple(f"estimates.{fmt}" for fmt in FIGURE_FORMATS)
+
+
 def write_comparison(
     comparison: Comparison,
     trials: list[dict[str, Any]],
@@ -460,14 +465,13 @@ def write_comparison(
     """results.json, trials.jsonl (every trial under every estimator, with its truth),
     report.md (the tables) and the figure of each estimate (`draw_sessions`; none for
     `figure_format` "none"), written atomically into `out`."""
-    from trustcli.evaluation.report_md import FIGURE_FORMATS
     from trustcli.files.write import write_atomic, write_atomic_replacing
     from trustcli.report_estimators import comparison_markdown
 
     out.mkdir(parents=True, exist_ok=True)
     results = comparison_results(comparison, trials)
     # An earlier comparison's figure (any format) goes when the results change.
-    estimates = [out / f"estimates.{fmt}" for fmt in FIGURE_FORMATS]
+    estimates = [out / name for name in ESTIMATES]
     write_atomic_replacing(out / "results.json", json.dumps(results, indent=1) + "\n", estimates)
     lines = "".join(json.dumps(t) + "\n" for t in trials)
     write_atomic(out / "trials.jsonl", lines)

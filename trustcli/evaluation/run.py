@@ -45,20 +45,19 @@ IN_FLIGHT_PER_WORKER = 2
 
 
 def check_outputs(experiment: Experiment, out: Path) -> None:
-    """InputError when a file the run writes, or a repetition file it may remove, is one of
-    the files the experiment reads (an experiment saved as OUT/results.json, a case base as
-    OUT/timing.json, a base kept in OUT/repetitions/), by path or by inode."""
+    """InputError when a file the run writes, or a repetition file or figure it may remove,
+    is one of the files the experiment reads (an experiment saved as OUT/results.json, a
+    case base as OUT/timing.json, a base kept in OUT/repetitions/), by path or by inode; or
+    when a file it writes cannot be written (a FIFO, a folder in its place)."""
     from trustcli.errors import InputError
-    from trustcli.files.preconditions import check_writable, refuse_overwriting_inputs
+    from trustcli.files.preconditions import check_outputs_writable, refuse_overwriting_inputs
 
     # Every figure's name, whatever the format asked for: one of another format is removed
     # when the results change (`write_atomic_replacing`).
     written = ["results.json", "timing.json", "report.md", ".lock", *FIGURES]
     outputs = {str(out / name): out / name for name in written}
     refuse_overwriting_inputs(outputs, experiment.files.values())
-    if out.is_dir():  # before any trial: a FIFO or a folder named results.json is refused
-        for name in ("results.json", "timing.json", "report.md"):
-            check_writable(out / name)
+    check_outputs_writable(out, ("results.json", "timing.json", "report.md"))
     folder = (out / "repetitions").resolve()
     for role, path in experiment.files.items():
         if path.parent == folder:

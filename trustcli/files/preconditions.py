@@ -55,6 +55,15 @@ def check_folder_writable(folder: Path, source: str) -> None:
     os.unlink(probe)
 
 
+def check_outputs_writable(out: Path, names: Iterable[str]) -> None:
+    """`check_writable` for each file `names` of the output folder `out`, when it exists
+    already (a new folder takes any file): a run that writes them only at its end refuses a
+    FIFO or a folder in their place before doing any work."""
+    if out.is_dir():
+        for name in names:
+            check_writable(out / name)
+
+
 def refuse_overwriting_inputs(outputs: dict[str, Path | None], inputs: Iterable[Any]) -> None:
     """InputError when an output would replace one of the command's inputs, or another
     output: the same path once resolved (links followed), or the same file by another name

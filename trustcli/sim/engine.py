@@ -502,18 +502,14 @@ def compile_kernels(note=None) -> bool:
     helper = typer = None
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     if (cores or 1) > 1:
-        # The helper imports the trustcli this process runs, whatever its working folder
-        # holds: with this process's module path, and -P (no folder of its own first). It
-        # compiles `draws.seeded` (which `execute` calls to seed each of many runs) first,
-        # then the planner's kernels and `plan`.
-        code = (
-            f"import sys; sys.path[:] = {sys.path!r}\n"
-            "from trustcli.sim.draws import RunSeed, entropy_words, seeded\n"
-            "seeded(entropy_words(RunSeed(0, (0,))))\n"
-            "from trustcli.sim.engine import _compile_apart; _compile_apart('plan')"
-        )
+        # The helper compiles `draws.seeded` (which `execute` calls to seed each of many
+        # runs) first, then the planner's kernels and `plan`.
         helper = subprocess.Popen(
-            [sys.executable, "-P", "-c", code],
+            _python(
+                "from trustcli.sim.draws import RunSeed, entropy_words, seeded\n"
+                "seeded(entropy_words(RunSeed(0, (0,))))\n"
+                "from trustcli.sim.engine import _compile_apart; _compile_apart('plan')"
+            ),
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
         )
@@ -522,12 +518,11 @@ def compile_kernels(note=None) -> bool:
         # would be compiled first (3-4 s before `follow` could start, on the path the wall
         # time waits on). The helper compiles them meanwhile, for the runs.
         typer = subprocess.Popen(
-            [sys.executable, "-P", "-c", f"import sys; sys.path[:] = {sys.path!r}\n"
-             "from trustcli.sim.engine import _write_signatures; _write_signatures()"],
+            _python("from trustcli.sim.engine import _write_signatures; _write_signatures()"),
             stdout=subprocess.PIPE,
             stderr=subprocess.DEVNULL,
             env={**os.environ, "TRUST_PURE_PYTHON": "1"},
-        )  # fmt: skip
+        )
     try:
         signatures = _read_signatures(typer) if typer is not None else None
         if signatures is not None:
@@ -553,6 +548,13 @@ def compile_kernels(note=None) -> bool:
         except OSError:  # a cache that cannot be written: numba compiles in memory every time
             pass
     return True
+
+
+def _python(code: str) -> list[str]:
+    """The command that runs `code` in a new Python importing the trustcli this process
+    runs, whatever its working folder holds: this process's module path, and -P (no folder
+    of its own first)."""
+    return [sys.executable, "-P", "-c", f"import sys; sys.path[:] = {sys.path!r}\n{code}"]
 
 
 def _warm_up(runs: int) -> None:
