@@ -33,6 +33,9 @@ import numpy as np
 #: Plain-Python mode: every kernel runs uncompiled (the same source).
 PURE_PYTHON = bool(os.environ.get("TRUST_PURE_PYTHON"))
 
+#: The LLVM optimisation level the kernels are compiled at (see `kernel`).
+OPT_LEVEL = 1
+
 
 def _pin_target() -> None:
     """Compile for numba's generic target (the architecture's baseline instructions, no
@@ -53,13 +56,19 @@ def _pin_target() -> None:
     if "_toplevel_target_context" in vars(cpu_target):  # set up: its target is fixed
         return
     config = numba.config
-    saved = config.CPU_NAME, config.CPU_FEATURES
+    saved = config.CPU_NAME, config.CPU_FEATURES, config.OPT
     config.CPU_NAME, config.CPU_FEATURES = "generic", ""
+    # Its machine-code generator at LLVM's level 1 too (numba's default is 3; `kernel` sets
+    # the optimisation passes' level the same way): a cold compile takes about a sixth less
+    # time, and the kernels run as fast (docs/simulator.md, "Where the compilation's time
+    # goes"). It changes no result: the generator may not fuse or reorder floating-point
+    # operations at any level without fastmath, and the generic target has no FMA.
+    config.OPT = type(config.OPT)(OPT_LEVEL)
     try:
         # The target machine is made now, for the generic CPU, and stays for the process.
         codegen = cpu_target.target_context.codegen()
     finally:
-        config.CPU_NAME, config.CPU_FEATURES = saved
+        config.CPU_NAME, config.CPU_FEATURES, config.OPT = saved
     # The cache's key names the CPU by reading numba's config at each look-up, and numba
     # reloads its config from the environment whenever a NUMBA_ variable changes (a user's
     # NUMBA_CACHE_DIR set later): the key would then name this host while the code is still
@@ -148,9 +157,6 @@ def _prune(folder: Path) -> None:
 CACHE = _cache_folder(
     settings=f"numba {numba.__version__} numpy {np.__version__} python {sys.version}"
 )
-
-#: The LLVM optimisation level the kernels are compiled at (see `kernel`).
-OPT_LEVEL = 1
 
 #: Every kernel, by name (for `warm` and the tests that hold each to its oracle).
 KERNELS: dict[str, object] = {}
