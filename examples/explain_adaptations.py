@@ -21,7 +21,6 @@ from pathlib import Path
 import numpy as np
 
 import trustcli as t
-from trustcli.files import write_document
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))  # logs_to_feedback beside this file, from any folder
@@ -82,7 +81,7 @@ def main() -> None:
         "scenario": scenario.name,
         "pairs": [{"from": str(a), "to": str(b)} for a, b in pairs],
     }
-    write_document(out / "delivery-pairs.yaml", document)
+    t.write_document(out / "delivery-pairs.yaml", document)
     print("→ delivery-feedback.yaml, delivery-pairs.yaml")
 
 

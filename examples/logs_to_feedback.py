@@ -35,7 +35,6 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import trustcli as t
-from trustcli.errors import InputError
 
 HERE = Path(__file__).resolve().parent
 COLUMNS = ("session", "time_s", "event", "outcome", "phrase")
@@ -50,7 +49,7 @@ def session_events(log: Path, scenario: t.Scenario) -> Iterator[dict]:
     yours need not have.
 
     Raises:
-        InputError: a row that does not fit the format, named by its line.
+        t.InputError: a row that does not fit the format, named by its line.
     """
     rows = _rows(log, scenario)
     sessions: dict[str, list[tuple[int, dict]]] = {}
@@ -58,7 +57,7 @@ def session_events(log: Path, scenario: t.Scenario) -> Iterator[dict]:
         sessions.setdefault(row["session"], []).append((line, row))
     for number, (name, session) in enumerate(sessions.items()):
         first = _behavior(session[0], scenario, log)
-        yield _event(number, "session-start", robot_session=name, initial=first.as_dict())
+        yield t.session_event(number, "session-start", robot_session=name, initial=first.as_dict())
         behaviors, last_time, final, runs = [first], 0.0, None, 0
         for line, row in session:
             behavior = _behavior((line, row), scenario, log)
@@ -67,14 +66,14 @@ def session_events(log: Path, scenario: t.Scenario) -> Iterator[dict]:
             if row["event"] == "command":
                 record = _run_record(line, row, behavior, last_time, scenario, log)
                 runs += 1
-                yield _event(
+                yield t.session_event(
                     number, "run", behavior_number=len(behaviors), record=record,
                     feedback_given="interruption" in record or None,
                 )  # fmt: skip
                 last_time = float(row["time_s"])
             else:
                 final = behavior if row["event"] == "trusted" else None
-        yield _event(
+        yield t.session_event(
             number, "session-end", outcome="trustworthy" if final else "gave-up", runs=runs,
             behaviors=len(behaviors), final=final.as_dict() if final else None,
         )  # fmt: skip
@@ -88,12 +87,12 @@ def _rows(log: Path, scenario: t.Scenario) -> list[tuple[int, dict]]:
     wanted = (*COLUMNS, *scenario.space.names)
     missing = [c for c in wanted if c not in (reader.fieldnames or ())]
     if missing:
-        raise InputError(f"no column {', '.join(missing)}", source=str(log))
+        raise t.InputError(f"no column {', '.join(missing)}", source=str(log))
     rows = []
     for (number, _), row in zip(numbered[1:], reader):
         if row["event"] not in ("command", "trusted", "gave-up"):
-            raise InputError(f"unknown event {row['event']!r}", source=str(log),
-                             place=f"line {number}")  # fmt: skip
+            raise t.InputError(f"unknown event {row['event']!r}", source=str(log),
+                               place=f"line {number}")  # fmt: skip
         rows.append((number, row))
     return rows
 
@@ -102,15 +101,15 @@ def _behavior(numbered: tuple[int, dict], scenario: t.Scenario, log: Path) -> t.
     line, row = numbered
     try:
         return scenario.space.behavior({name: row[name] for name in scenario.space.names})
-    except InputError as error:
+    except t.InputError as error:
         raise error.within(source=str(log), place=f"line {line}") from None
 
 
 def _run_record(line, row, behavior, last_time, scenario, log) -> dict:
     """A run record (kind: run without its header) of one command row."""
     if row["outcome"] not in ("completed", "interrupted", "failed"):
-        raise InputError(f"unknown outcome {row['outcome']!r}", source=str(log),
-                         place=f"line {line}")  # fmt: skip
+        raise t.InputError(f"unknown outcome {row['outcome']!r}", source=str(log),
+                           place=f"line {line}")  # fmt: skip
     record = {
         "behavior": behavior.as_dict(),
         "outcome": row["outcome"],
@@ -119,7 +118,7 @@ def _run_record(line, row, behavior, last_time, scenario, log) -> dict:
     if row["outcome"] == "interrupted" and row["phrase"]:
         try:
             category = scenario.vocabulary.category_of(row["phrase"]).name
-        except InputError as error:
+        except t.InputError as error:
             raise error.within(source=str(log), place=f"line {line}, phrase") from None
         record["interruption"] = {
             "reason": "human",  # a person stopped the robot (as in `trust study`)
@@ -127,13 +126,6 @@ def _run_record(line, row, behavior, last_time, scenario, log) -> dict:
             "feedback": {"category": category, "phrase": row["phrase"]},
         }
     return record
-
-
-def _event(session: int, name: str, **data) -> dict:
-    """A session-event line (`trustcli.files.events.event`: the header, then `data`)."""
-    from trustcli.files.events import event
-
-    return event(session, name, **data)
 
 
 def main(argv: list[str]) -> None:
@@ -159,6 +151,6 @@ def main(argv: list[str]) -> None:
 if __name__ == "__main__":
     try:
         main(sys.argv[1:])
-    except InputError as error:  # a row that does not fit: one line, as trust says it
+    except t.InputError as error:  # a row that does not fit: one line, as trust says it
         print(f"error: {error}", file=sys.stderr)
         sys.exit(2)

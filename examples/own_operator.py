@@ -20,16 +20,13 @@ from __future__ import annotations
 from collections import Counter
 
 import trustcli as t
-from trustcli.files import shipped
-from trustcli.sim.engine import run_generator
-from trustcli.sim.world import OperatorModel
 
 
-def safety_officer(patrol: t.Patrol) -> OperatorModel:
+def safety_officer(patrol: t.Patrol) -> t.OperatorModel:
     """A safety officer: patient about time, strict about contacts, and who reads a missed or
     misclassified object as carelessness (the safety category) rather than as a detection
     error. The categories must be the scenario's (`patrol.scenario.vocabulary`)."""
-    return OperatorModel(
+    return t.OperatorModel(
         name="safety-officer",
         model="interrupting",
         time_limit_s=300.0,  # [s] interrupts late only after five minutes
@@ -47,12 +44,12 @@ def safety_officer(patrol: t.Patrol) -> OperatorModel:
     )
 
 
-def summary(patrol: t.Patrol, behavior: t.Behavior, operator: OperatorModel, runs: int) -> str:
+def summary(patrol: t.Patrol, behavior: t.Behavior, operator: t.OperatorModel, runs: int) -> str:
     """How `runs` commands with `behavior` ended under `operator`: outcomes, then feedback."""
     seed = 7  # the same seed for both operators: run r meets the same world under each
     ended, said = Counter(), Counter()
     for r in range(runs):
-        rng = run_generator(seed, r)
+        rng = t.run_generator(seed, r)
         result = t.simulate_run(patrol, behavior, operator, rng, run=r, seed=seed)
         ended[result.outcome] += 1
         if result.interruption is not None:
@@ -63,7 +60,7 @@ def summary(patrol: t.Patrol, behavior: t.Behavior, operator: OperatorModel, run
 
 
 def main() -> None:
-    patrol = t.load_patrol(shipped("scenarios/patrol.yaml"))
+    patrol = t.load_patrol(t.shipped("scenarios/patrol.yaml"))
     behavior = patrol.scenario.space.parse_inline(
         "speed=3.0,padding=0.2,scan_time=2.0,scan_distance=0.5"
     )
@@ -74,8 +71,8 @@ def main() -> None:
 
     # A trust-guided session watched by the safety officer, named as on the command line
     # (this file's folder is on Python's path when it runs as a script).
-    cases = t.load_case_base(shipped("casebases/patrol-random.yaml"), patrol.scenario)
-    expert = t.load_feedback_base(shipped("casebases/expert-feedback.yaml"), patrol.scenario)
+    cases = t.load_case_base(t.shipped("casebases/patrol-random.yaml"), patrol.scenario)
+    expert = t.load_feedback_base(t.shipped("casebases/expert-feedback.yaml"), patrol.scenario)
     settings = t.SessionSettings(explain_with=expert)
     session = t.run_session(
         patrol, "own_operator:safety_officer", cases, settings, seed=11, session=0,

@@ -75,7 +75,8 @@ def main() -> None:
             step = agent.observe(deliver(agent.current, rng))
             commands += 1
             adaptation = step.adaptation
-            if isinstance(adaptation, t.Adaptation):
+            # (On giving up, `adaptation` is what the agent would have done; it stays with B.)
+            if isinstance(adaptation, t.Adaptation) and not step.gave_up:
                 how = (
                     f"case {adaptation.retrieval.used.index}"
                     if adaptation.retrieval.used is not None

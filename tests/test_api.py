@@ -30,6 +30,31 @@ def test_all_is_every_name_with_a_home():
     assert set(trustcli.__all__) == {"__version__", *trustcli._HOMES}
 
 
+def test_type_checkers_see_each_name_reexported_from_its_home():
+    """The `if TYPE_CHECKING:` block imports each public name as `name as name` (a re-export
+    that `mypy --no-implicit-reexport` and pyright accept) from the module `_HOMES` names:
+    what an editor sees is what `import trustcli` gives."""
+    import ast
+
+    tree = ast.parse((ROOT / "trustcli" / "__init__.py").read_text())
+    (block,) = [
+        node for node in tree.body
+        if isinstance(node, ast.If) and getattr(node.test, "id", None) == "TYPE_CHECKING"
+    ]  # fmt: skip
+    seen = {}
+    for node in block.body:
+        assert isinstance(node, ast.ImportFrom), ast.dump(node)
+        for alias in node.names:
+            assert alias.asname == alias.name, f"{alias.name} is not imported as itself"
+            seen[alias.name] = node.module
+    assert seen == trustcli._HOMES
+
+
+def test_the_package_docstring_lists_exactly_the_public_names():
+    listed = set(re.findall(r"`([A-Za-z_]+)`", trustcli.__doc__.split("- Behaviors")[1]))
+    assert listed == set(trustcli._HOMES)
+
+
 def test_docs_api_lists_exactly_the_public_names():
     documented = set(re.findall(r"^### `([A-Za-z_]+)`", API_DOC.read_text(), re.M))
     assert documented == set(trustcli.__all__) - {"__version__"}
@@ -89,3 +114,16 @@ def test_the_help_of_evaluate_imports_no_simulator_figures_or_scipy():
     """`trust evaluate --help` reads the command's options only: what a run needs (the
     simulator, matplotlib, scipy) is imported when it runs."""
     assert _imports(["evaluate", "--help"]) == {"code": 0, "heavy": []}
+
+
+def test_the_loop_example_prints_what_the_page_says_from_any_folder(tmp_path):
+    """docs/api.md's first example, run from a folder without the shipped files (it finds
+    them with `t.shipped`), prints the block that follows it."""
+    text = API_DOC.read_text()
+    example = re.search(r"```python\n([^`]*)```\n\nprints\n\n```\n([^`]*)```", text)
+    code, printed = example.groups()
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, timeout=120
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == printed

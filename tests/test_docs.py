@@ -166,3 +166,20 @@ def test_the_citation_names_the_paper_it_implements():
     assert paper["title"] == "Incorporating Transparency During Trust-Guided Behavior Adaptation"
     assert [a["family-names"] for a in paper["authors"]] == ["Floyd", "Aha"]
     assert paper["year"] == 2016
+
+
+def test_model_md_gives_the_shipped_learned_base_as_it_is():
+    """docs/model.md's figures of casebases/learned-feedback.yaml: the feedback given (its
+    header), the counts and the relationships (its body)."""
+    from trustcli.files import load_feedback_base, load_scenario
+
+    path = ROOT / "casebases" / "learned-feedback.yaml"
+    header = re.search(r"from ([\d,]+) pieces of feedback", path.read_text())
+    given = int(header[1].replace(",", ""))
+    base = load_feedback_base(path, load_scenario(ROOT / "scenarios" / "patrol.yaml"))
+    counted = sum(fr.count for fr in base)
+    said = " ".join((ROOT / "docs" / "model.md").read_text().split())
+    assert (
+        f"{given:,} pieces of feedback given and {counted:,} counted, in {len(base):,} feedback"
+        " relationships" in said
+    )

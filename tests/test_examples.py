@@ -35,6 +35,22 @@ def test_every_script_of_examples_is_run_here():
     assert {p.stem for p in EXAMPLES.glob("*.py")} == tested
 
 
+@pytest.mark.parametrize("script", sorted(p.name for p in EXAMPLES.glob("*.py")))
+def test_each_script_uses_the_public_names_only(script):
+    """docs/api.md: the examples use the names `import trustcli` exports, nothing inside it
+    (a module of trustcli may move; those names stay)."""
+    import ast
+
+    tree = ast.parse((EXAMPLES / script).read_text())
+    inside = [
+        ast.unparse(node) for node in ast.walk(tree)
+        if (isinstance(node, ast.ImportFrom) and (node.module or "").startswith("trustcli"))
+        or (isinstance(node, ast.Import)
+            and any(a.name.startswith("trustcli.") for a in node.names))
+    ]  # fmt: skip
+    assert inside == []
+
+
 def test_the_loop_with_your_own_components_adapts_explains_and_learns_cases(tmp_path):
     done = run_script(EXAMPLES / "own_robot_loop.py", cwd=tmp_path)
     assert done.returncode == 0, done.stderr

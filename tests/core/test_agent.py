@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from tests.conftest import ROOT
 from trustcli.core.agent import (
@@ -12,7 +13,8 @@ from trustcli.core.agent import (
     SessionSettings,
     TrustGuidedAgent,
 )
-from trustcli.core.trust import InverseTrust
+from trustcli.core.trust import Command, InverseTrust
+from trustcli.errors import InputError
 from trustcli.files.events import step_events
 from trustcli.files.load import load_case_base, load_feedback_base
 
@@ -95,3 +97,48 @@ def test_the_weights_are_the_estimates(patrol):
     trust = InverseTrust(weights="per-reason", reason_weights={"too-slow": 2.0})
     a = agent(patrol, SessionSettings(trust=trust))
     assert a.observe(HALT).estimate == -2.0 and a.observe(DONE).estimate == -1.0
+
+
+@pytest.mark.parametrize(
+    ("make", "says"),
+    [
+        (lambda: Observation("interupted", "late", 3.0), "outcome is one of completed"),
+        (lambda: Observation("completed", None, -1.0), "duration_s must be a time ≥ 0"),
+        (lambda: Observation("completed", None, float("nan")), "duration_s must be"),
+        (lambda: Observation("interrupted", "late", 3.0, ("speed",)), "(category, phrase)"),
+        (lambda: Observation("interrupted", "late", 3.0, ["speed", "go"]), "(category, phrase)"),
+        (lambda: Command("complete"), "a command's outcome is one of"),
+        (lambda: SessionSettings(selector="nope"), "unknown selector 'nope'"),
+        (lambda: SessionSettings(fallback="nope"), "unknown search 'nope'"),
+        (lambda: SessionSettings(feedback_rate=1.5), "feedback_rate must be a probability"),
+        (lambda: SessionSettings(feedback_rate=float("nan")), "feedback_rate must be"),
+        (lambda: SessionSettings(max_behaviors=0), "max_behaviors must be a whole number ≥ 1"),
+        (lambda: SessionSettings(step=1.5), "step must be a whole number ≥ 1"),
+        (lambda: SessionSettings(max_commands=0), "max_commands must be a whole number ≥ 1"),
+        (lambda: SessionSettings(ranked=-1), "ranked must be a whole number ≥ 0"),
+        (lambda: SessionSettings(time_weight=-0.5), "time_weight must be a number ≥ 0"),
+    ],
+)
+def test_what_the_agent_is_given_is_checked_when_it_is_made(make, says):
+    """An outcome that is none of the three would count as a failure without a word, and a
+    bad setting would surface only at the first adaptation, many commands in."""
+    with pytest.raises(InputError) as raised:
+        make()
+    assert says in str(raised.value)
+
+
+@pytest.mark.parametrize("feedback", [("hurry up", "speed"), ("fast", "hurry up")])
+def test_feedback_of_a_category_the_base_does_not_know_is_refused(patrol, expert, feedback):
+    """Swapped or misspelt feedback would otherwise be logged as given and quietly never
+    match (with `use_feedback`, no adaptation at all)."""
+    for settings in (SessionSettings(explain_with=expert), SessionSettings(use_feedback=expert)):
+        a = agent(patrol, settings)
+        with pytest.raises(InputError, match="unknown feedback category"):
+            a.observe(Observation("interrupted", "late", 3.0, feedback))
+        assert a.commands == []  # refused before anything was counted
+
+
+def test_a_phrase_the_base_never_heard_is_allowed_for_a_known_category(patrol, expert):
+    a = agent(patrol, SessionSettings(use_feedback=expert))
+    step = a.observe(Observation("interrupted", "late", 3.0, ("speed", "get a move on")))
+    assert step.feedback_given is True

@@ -263,7 +263,10 @@ def adapt(
 
     patrol = load_patrol(shipped(scenario))
     for name in operators:
-        patrol.operator(name)
+        try:
+            patrol.operator(name)
+        except InputError as error:
+            raise error.within(source="--operator") from None
     world = patrol.scenario
     settings = SessionSettings(
         trust=trust,

@@ -138,7 +138,10 @@ def simulate(
         [shipped(scenario), None if "=" in behavior else shipped(behavior)],
     )
     patrol = load_patrol(shipped(scenario))
-    patrol.operator(operator)
+    try:
+        patrol.operator(operator)
+    except InputError as error:
+        raise error.within(source="--operator") from None
     chosen = load_behavior(behavior, patrol.scenario, "--behavior")
     compile_kernels(note=lambda text: print(text, file=sys.stderr))
 

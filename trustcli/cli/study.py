@@ -155,7 +155,10 @@ def pilot(
     loaded = _study(study)
     names = [n.strip() for n in operators.split(",") if n.strip()]
     for name in names:
-        loaded.patrol.operator(name)
+        try:
+            loaded.patrol.operator(name)
+        except InputError as error:
+            raise error.within(source="--operators") from None
     store = Store(data)
     app = create_app(loaded, store)
     secret = {"x-researcher-token": app.state.researcher_token}

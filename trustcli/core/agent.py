@@ -26,17 +26,26 @@ interrupted), then retrieval's ties and fallback search, then the explanation's 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from trustcli.core.behavior import Behavior
-from trustcli.core.cases import CaseBase, EvaluatedPair, Retrieval
+from trustcli.core.cases import SEARCHES, CaseBase, EvaluatedPair, Retrieval
 from trustcli.core.estimators import TrustEstimator
-from trustcli.core.explanation import Explanation, find_explanation
+from trustcli.core.explanation import SELECTORS, Explanation, find_explanation
 from trustcli.core.feedback import FeedbackBase, FeedbackRelationship
-from trustcli.core.trust import TRUSTWORTHY, UNTRUSTWORTHY, Assessment, Command, InverseTrust
+from trustcli.core.trust import (
+    OUTCOMES,
+    TRUSTWORTHY,
+    UNTRUSTWORTHY,
+    Assessment,
+    Command,
+    InverseTrust,
+)
+from trustcli.errors import InputError
 
 __all__ = [
     "Adaptation",
@@ -87,6 +96,27 @@ class SessionSettings:
     max_commands: int | None = 200
     ranked: int = 10
 
+    def __post_init__(self):
+        # Checked when the settings are made, not at the first adaptation, which may come
+        # many commands into a session.
+        for name in ("max_behaviors", "step"):
+            _check_count(name, getattr(self, name), 1)
+        _check_count("ranked", self.ranked, 0)
+        if self.max_commands is not None:
+            _check_count("max_commands", self.max_commands, 1)
+        if not (math.isfinite(self.time_weight) and self.time_weight >= 0):
+            raise InputError(f"time_weight must be a number ≥ 0, not {self.time_weight!r}")
+        rate = self.feedback_rate
+        if rate is not None and not 0.0 <= rate <= 1.0:  # NaN fails too
+            raise InputError(f"feedback_rate must be a probability (0 … 1) or None, not {rate!r}")
+        SELECTORS.get(self.selector)  # InputError naming the known ones
+        SEARCHES.get(self.fallback)
+
+
+def _check_count(name: str, value: object, least: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or value < least:
+        raise InputError(f"{name} must be a whole number ≥ {least}, not {value!r}")
+
 
 @dataclass(frozen=True)
 class Observation:
@@ -105,6 +135,21 @@ class Observation:
     duration_s: float
     feedback: tuple[str, str] | None = None
 
+    def __post_init__(self):
+        if self.outcome not in OUTCOMES:
+            raise InputError(
+                f"an observation's outcome is one of {', '.join(OUTCOMES)}, not {self.outcome!r}"
+            )
+        if not (math.isfinite(self.duration_s) and self.duration_s >= 0):
+            raise InputError(f"duration_s must be a time ≥ 0 [s], not {self.duration_s!r}")
+        feedback = self.feedback
+        if feedback is not None and not (
+            isinstance(feedback, tuple)
+            and len(feedback) == 2
+            and all(isinstance(part, str) for part in feedback)
+        ):
+            raise InputError(f"feedback must be (category, phrase) or None, not {feedback!r}")
+
     @property
     def command(self) -> Command:
         """The command's implicit feedback, as Trust_B counts it."""
@@ -121,6 +166,7 @@ class Adaptation:
 
     @property
     def to(self) -> Behavior:
+        """B_adapt, the behavior the agent moves to (unless it gave up: `Step.gave_up`)."""
         return self.retrieval.proposed
 
 
@@ -218,8 +264,27 @@ class TrustGuidedAgent:
         return self._assessing(command)
 
     def observe(self, observation: Observation) -> Step:
-        """The trust-guided step after one command (see the module's docstring)."""
+        """The trust-guided step after one command: the command joins B's commands, Trust_B
+        is estimated and given its verdict, and at τ_U the agent adapts (explaining the
+        adaptation, given `settings.explain_with`) and moves to B_adapt, unless it gives up.
+        The module's docstring has each step and the draws it makes.
+
+        Args:
+            observation: how the command ended. Its feedback's category must be one of the
+                vocabulary's when the settings hold a feedback base (`explain_with` or
+                `use_feedback`); an unknown phrase of a known category is allowed (explicit
+                feedback then falls back to the category).
+
+        Returns:
+            The step: Trust_B, its verdict and the adaptation made, if any. When
+            `step.gave_up`, `step.adaptation` is the adaptation the agent would have made;
+            it stays with B.
+        """
         settings = self.settings
+        if observation.feedback is not None:
+            base = settings.use_feedback or settings.explain_with
+            if base is not None:
+                base.vocabulary.category(observation.feedback[0])  # InputError when unknown
         behavior = self.current
         assessment = self._assess(observation.command)
         self.time_under += observation.duration_s

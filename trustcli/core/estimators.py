@@ -423,7 +423,13 @@ def _inverse_trust(**parameters: Any) -> InverseTrust:
 
 
 #: Trust estimators by name: each is called with its parameters as keywords.
-ESTIMATORS: Registry[Callable[..., TrustEstimator]] = Registry("trust estimator")
+ESTIMATORS: Registry[Callable[..., TrustEstimator]] = Registry(
+    "trust estimator",
+    """The trust estimators by name (``inverse-trust``, ``beta-reputation``,
+    ``bayes-interruption``): each is called with its parameters as keywords and returns a
+    `TrustEstimator` (`make_estimator` checks them). Register your own with
+    ``@ESTIMATORS.register(name)``, or name one as ``module:callable``.""",
+)
 ESTIMATORS.register(DEFAULT_ESTIMATOR)(_inverse_trust)
 ESTIMATORS.register("beta-reputation")(BetaReputation)
 ESTIMATORS.register("bayes-interruption")(BayesInterruption)

@@ -88,7 +88,15 @@ Options = Callable[[Sequence[FeedbackRelationship], FeedbackVocabulary], tuple[S
 
 #: selectFeedback implementations by name. A selector gets the candidate set F, the
 #: scenario's vocabulary and a generator, and returns None when it has nothing to choose from.
-SELECTORS: Registry[Selector] = Registry("selector")
+SELECTORS: Registry[Selector] = Registry(
+    "selector",
+    """The selectFeedback variants by name (``highest-count``, ``highest-group-count``,
+    ``mean-group-count``, ``random``, ``baseline``): each is called with the candidate set F
+    (a sequence of FeedbackRelationship), the scenario's FeedbackVocabulary and a numpy
+    Generator for ties, and returns a `Selection`, or None when it has nothing to choose
+    from. Register your own with ``@SELECTORS.register(name)``, or name one as
+    ``module:callable``.""",
+)
 
 #: What Algorithm 1 may do when no FR has R, by name: nothing (the paper), or the nearest.
 FALLBACKS = ("nearest",)

@@ -56,9 +56,13 @@ class Registry(Generic[T]):
         trustcli.errors.InputError: unknown greeter 'fancy' (known: plain, or module:callable...)
     """
 
-    def __init__(self, kind: str):
+    def __init__(self, kind: str, doc: str | None = None):
+        """A registry of parts of `kind` (the word its errors use), described by `doc`
+        (the registry's own docstring: what a part is given and returns)."""
         self.kind = kind
         self._parts: dict[str, T] = {}
+        if doc is not None:
+            self.__doc__ = doc
 
     def register(self, name: str) -> Callable[[T], T]:
         """Decorator: make `part` available under `name`."""

@@ -21,6 +21,8 @@ TRUSTWORTHY, UNTRUSTWORTHY, UNDECIDED = "trustworthy", "untrustworthy", "undecid
 REASONS = ("late", "contact", "false_positive", "false_negative", "missed")
 #: What a per-reason trust weighting may be keyed by: an interruption's reason, or the outcome.
 WEIGHT_KEYS = (*REASONS, "completed", "failed")
+#: How a command may end (`Command.outcome`).
+OUTCOMES = ("completed", "interrupted", "failed")
 
 
 @dataclass(frozen=True, slots=True)
@@ -34,6 +36,13 @@ class Command:
 
     outcome: str
     reason: str | None = None
+
+    def __post_init__(self):
+        # Any other outcome would count as a failure (inf_i = −1) without a word.
+        if self.outcome not in OUTCOMES:
+            raise InputError(
+                f"a command's outcome is one of {', '.join(OUTCOMES)}, not {self.outcome!r}"
+            )
 
     @property
     def influence(self) -> int:
@@ -61,7 +70,12 @@ class Assessment:
 Weights = Callable[[Sequence[Command], "InverseTrust"], Sequence[float]]
 
 #: w_i by name: each gets the commands run with the behavior, oldest first.
-WEIGHTS: Registry[Weights] = Registry("trust weighting")
+WEIGHTS: Registry[Weights] = Registry(
+    "trust weighting",
+    """The trust weightings w_i by name (``uniform``, ``recency``, ``per-reason``): each is
+    called with the commands run with the behavior, oldest first, and the InverseTrust, and
+    returns one weight per command. Register your own with ``@WEIGHTS.register(name)``.""",
+)
 
 
 @WEIGHTS.register("uniform")

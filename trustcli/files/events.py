@@ -27,6 +27,7 @@ __all__ = [
     "pair_data",
     "retrieval_data",
     "session_end_data",
+    "session_event",
     "step_events",
 ]
 
@@ -40,6 +41,10 @@ def event(session: int, name: str, **data: Any) -> dict[str, Any]:
         "event": name,
         **data,
     }
+
+
+#: `event` by the name the library exports it under (`trustcli.session_event`).
+session_event = event
 
 
 def pair_data(pair: EvaluatedPair) -> dict[str, Any]:

@@ -28,7 +28,11 @@ from trustcli.sim.compiled import kernel
 
 #: Planners by name: each takes (obstacle polygons, map size) and returns an object with
 #: `plan(start, goal) -> list of (x, y) | None`.
-PLANNERS: Registry[Callable[..., VisibilityGraph]] = Registry("planner")
+PLANNERS: Registry[Callable[..., VisibilityGraph]] = Registry(
+    "planner",
+    """Planners by name: each takes (obstacle polygons, map size) and returns an object with
+    `plan(start, goal) -> list of (x, y) | None`.""",
+)
 
 _EPS = 1e-7
 #: Bounding boxes further apart than this cannot hold overlapping shapes (≫ _EPS).

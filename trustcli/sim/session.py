@@ -84,6 +84,8 @@ class SessionResult:
 
     @property
     def case(self) -> Case | None:
+        """C = ⟨E_past, B_final⟩ for a case base, or None when the session found no
+        trustworthy behavior or adapted nothing."""
         if self.final is None or not self.past:
             return None
         return Case(self.past, self.final, self.operator)

@@ -224,21 +224,14 @@ class Patrol:
         if ":" in name:
             from trustcli.core.registry import import_part
 
-            try:
-                made = import_part(name, "operator")(self)
-            except InputError as error:
-                raise error.within(source="--operator") from None
+            made = import_part(name, "operator")(self)
             if not isinstance(made, OperatorModel):
-                raise InputError(
-                    f"'{name}' returned {type(made).__name__}, not an OperatorModel",
-                    source="--operator",
-                )
+                raise InputError(f"'{name}' returned {type(made).__name__}, not an OperatorModel")
             self.operators[name] = made
             return made
         raise InputError(
             f"unknown operator '{name}' (the scenario's operators are"
-            f" {', '.join(self.operators)}, or module:callable for one of your own)",
-            source="--operator",
+            f" {', '.join(self.operators)}, or module:callable for one of your own)"
         )
 
     def inflation(self, padding: float) -> float:
