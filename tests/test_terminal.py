@@ -373,7 +373,7 @@ def test_a_regular_install_works_from_any_folder(kernels, tmp_path):
     shipped = [
         p.relative_to(ROOT)
         for part in ("scenarios", "casebases", "examples")
-        for pattern in ("*.yaml", "*.jsonl")
+        for pattern in ("*.yaml", "*.jsonl", "*.py", "*.csv")  # the tutorial's scripts too
         for p in (ROOT / part).glob(pattern)
     ]
     assert sorted(p.relative_to(elsewhere / "copy") for p in (elsewhere / "copy").rglob("*.*")) == (
@@ -552,3 +552,20 @@ def test_learn_feedback_summarises_and_all_lists_every_relationship(tmp_path):
         short.stdout.split()
     )
     assert "By feedback type" in short.stdout
+
+
+def test_what_init_copies_is_what_the_package_installs():
+    """`copy_shipped`'s patterns per folder are pyproject.toml's package-data for it: a file
+    kind installed but not copied (the examples' scripts, before) or copied but not installed
+    would make `trust init` differ between a clone and a regular install."""
+    import tomllib
+
+    from trustcli.files.shipped_files import SHIPPED
+
+    data = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    installed = {
+        name.removeprefix("trustcli.shipped."): tuple(patterns)
+        for name, patterns in data["package-data"].items()
+        if name.startswith("trustcli.shipped.")
+    }
+    assert installed == SHIPPED

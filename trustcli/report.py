@@ -111,7 +111,8 @@ def print_explanation(explanation: Explanation, base_name: str) -> None:
         chosen = None if selection is None else selection.chosen
         _print_table(
             console,
-            f"Candidates F: {len(explanation.candidates)} feedback relationships with this R",
+            f"Candidates F: {len(explanation.candidates)} feedback"
+            f" relationship{'s' * (len(explanation.candidates) != 1)} with this R",
             ("feedback f", "type", "cnt", ""),
             [
                 (Text(fr.feedback), fr.category, str(fr.count), _mark(fr is chosen))

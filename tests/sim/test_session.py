@@ -195,6 +195,20 @@ def test_adapt_with_an_empty_case_base_falls_back_and_says_so(tmp_path):
     assert "fell back to the 'random-unevaluated' search" in " ".join(done.stdout.split())
 
 
+def _log_with(line: int, value, what: str) -> str:
+    """SESSION_LOG with one value of event `line` (1-based) changed: its feedback's phrase
+    or category, its behavior's speed, or its B_final's speed."""
+    events = json.loads(json.dumps(SESSION_LOG))
+    event = events[line - 1]
+    if what in ("phrase", "category"):
+        event["record"]["interruption"]["feedback"][what] = value
+    elif what == "speed":
+        event["record"]["behavior"]["speed"] = value
+    else:
+        event["final"]["speed"] = value
+    return "".join(json.dumps(e) + "\n" for e in events)
+
+
 @pytest.mark.parametrize(
     ("files", "problem", "place"),
     [
@@ -212,6 +226,26 @@ def test_adapt_with_an_empty_case_base_falls_back_and_says_so(tmp_path):
             "components",
         ),
         ({"log.jsonl": '{"kind": "run", "run": 0}\n'}, "not a session log", "line 1"),
+        (
+            {"log.jsonl": _log_with(2, "be quicker", "phrase")},
+            "'be quicker' is not a phrase of category 'speed'",
+            "line 2, record.interruption.feedback.phrase",
+        ),
+        (
+            {"log.jsonl": _log_with(2, "speeed", "category")},
+            "unknown feedback category 'speeed'",
+            "line 2, record.interruption.feedback.category",
+        ),
+        (
+            {"log.jsonl": _log_with(2, 11.0, "speed")},
+            "11.0 is not one of its values",
+            "line 2, record.behavior.speed",
+        ),
+        (
+            {"log.jsonl": _log_with(6, 0.3, "final")},
+            "0.3 is not one of its values",
+            "line 6, final.speed",
+        ),
         (
             {"log.jsonl": json.dumps(SESSION_LOG[0]) + "\n" + json.dumps(SESSION_LOG[1])[:40]},
             "truncated line",

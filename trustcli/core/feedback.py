@@ -75,6 +75,17 @@ class FeedbackVocabulary:
                 f"unknown feedback category '{name}' (the categories are {', '.join(self.names)})"
             ) from None
 
+    def check_phrase(self, category: str, phrase: str) -> FeedbackCategory:
+        """The category `category`, when `phrase` is one of its phrases (canonical or
+        synonym); InputError otherwise."""
+        found = self.category(category)
+        if phrase not in found.phrases:
+            raise InputError(
+                f"'{phrase}' is not a phrase of category '{category}'"
+                f" ({', '.join(repr(p) for p in found.phrases)})"
+            )
+        return found
+
     def category_of(self, phrase: str) -> FeedbackCategory:
         """The category whose canonical phrase or synonym `phrase` is."""
         try:
@@ -175,15 +186,13 @@ class FeedbackBase:
         if type(fr.count) is not int or fr.count < 1:
             raise InputError(f"count must be a whole number ≥ 1, not {fr.count}", loc=(i, "count"))
         try:
-            category = self.vocabulary.category(fr.category)
+            self.vocabulary.category(fr.category)
         except InputError as error:
             raise error.under(i, "category") from None
-        if fr.feedback not in category.phrases:
-            raise InputError(
-                f"'{fr.feedback}' is not a phrase of category '{fr.category}'"
-                f" ({', '.join(repr(p) for p in category.phrases)})",
-                loc=(i, "feedback"),
-            )
+        try:
+            self.vocabulary.check_phrase(fr.category, fr.feedback)
+        except InputError as error:
+            raise error.under(i, "feedback") from None
 
     def _raise_repeated(self) -> None:
         seen: dict[tuple[str, str], int] = {}

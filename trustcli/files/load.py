@@ -43,6 +43,7 @@ from trustcli.files.schemas import (
     ScenarioFile,
     SessionEvent,
 )
+from trustcli.files.shipped_files import shipped
 from trustcli.files.write import Flow, Quoted, write_document
 
 
@@ -98,6 +99,7 @@ def load_behavior(ref: str, scenario: Scenario, option: str = "behavior") -> Beh
             return scenario.space.parse_inline(ref)
         except InputError as error:
             raise error.within(source=option) from None
+    ref = str(shipped(ref))  # a shipped file from any folder, as every other input
     if not Path(ref).exists():
         inline = ",".join(f"{n}=…" for n in scenario.space.names)
         raise InputError(
@@ -308,6 +310,17 @@ def _feedback_of(record: Any) -> dict[str, str]:
     return {"category": feedback.category, "phrase": feedback.phrase}
 
 
+def _behavior_at(space: BehaviorSpace, event: dict, *loc: str) -> Behavior:
+    """The behavior at `loc` in a session event, located there on error."""
+    values = event
+    for key in loc:
+        values = values[key]
+    try:
+        return space.behavior(values)
+    except InputError as error:
+        raise error.under(*loc) from None
+
+
 def read_session_logs(paths, scenario: Scenario, tally: dict[str, int] | None = None):
     """(f, category, B at the feedback, B_final) for every feedback given to the agent in
     the sessions of these logs (JSON lines, kind: session-event), for `learn_feedback`.
@@ -364,8 +377,16 @@ def read_session_logs(paths, scenario: Scenario, tally: dict[str, int] | None = 
                 kind = event["event"]
                 if kind == "run" and event.get("feedback_given"):
                     feedback = _feedback_of(event["record"])
-                    scenario.vocabulary.category(feedback["category"])
-                    at = space.behavior(event["record"]["behavior"])
+                    where = ("record", "interruption", "feedback")
+                    try:
+                        scenario.vocabulary.category(feedback["category"])
+                    except InputError as error:
+                        raise error.under(*where, "category") from None
+                    try:
+                        scenario.vocabulary.check_phrase(feedback["category"], feedback["phrase"])
+                    except InputError as error:
+                        raise error.under(*where, "phrase") from None
+                    at = _behavior_at(space, event, "record", "behavior")
                     pending.setdefault(session, []).append(
                         (feedback["phrase"], feedback["category"], at)
                     )
@@ -374,13 +395,14 @@ def read_session_logs(paths, scenario: Scenario, tally: dict[str, int] | None = 
                     given = pending.pop(session, [])
                     tally["sessions"] += 1
                     if event.get("final") is not None:
-                        final = space.behavior(event["final"])
+                        final = _behavior_at(space, event, "final")
                         observations.extend((f, c, at, final) for f, c, at in given)
                         tally["trustworthy"] += 1
                     else:
                         tally["unused"] += len(given)
             except InputError as error:
-                raise InputError(error.problem, source=str(path), place=place) from None
+                at_loc = f"{place}, {format_loc(error.loc)}" if error.loc else place
+                raise InputError(error.problem, source=str(path), place=at_loc) from None
             except (KeyError, TypeError, AttributeError) as error:
                 raise InputError(
                     f"a session event without its fields ({type(error).__name__}: {error})",

@@ -42,8 +42,14 @@ def _exists(path: Path) -> bool:
         return False
 
 
-#: The shipped folders, as `copy_shipped` copies them out.
-SHIPPED = ("scenarios", "casebases", "examples")
+#: The shipped folders and the files of each that are installed (pyproject.toml's
+#: package-data, which a test holds to this) and that `copy_shipped` copies out: the
+#: examples' scripts too, so that docs/tutorial.md can be followed from a `trust init` folder.
+SHIPPED = {
+    "scenarios": ("*.yaml",),
+    "casebases": ("*.yaml", "*.jsonl"),
+    "examples": ("*.yaml", "*.csv", "*.py"),
+}
 
 
 def copy_shipped(folder: Path) -> list[str]:
@@ -57,10 +63,10 @@ def copy_shipped(folder: Path) -> list[str]:
     shutil.rmtree(staging, ignore_errors=True)
     copied = []
     try:
-        for part in SHIPPED:
+        for part, patterns in SHIPPED.items():
             (staging / part).mkdir(parents=True)
-            sources = (p for pattern in ("*.yaml", "*.jsonl") for p in (root / part).glob(pattern))
-            for source in sorted(sources):
+            sources = {p for pattern in patterns for p in (root / part).glob(pattern)}
+            for source in sorted(s for s in sources if s.name != "__init__.py"):
                 shutil.copyfile(source, staging / part / source.name)
                 copied.append(f"{part}/{source.name}")
         if folder.exists():
