@@ -142,3 +142,11 @@ def test_a_phrase_the_base_never_heard_is_allowed_for_a_known_category(patrol, e
     a = agent(patrol, SessionSettings(use_feedback=expert))
     step = a.observe(Observation("interrupted", "late", 3.0, ("speed", "get a move on")))
     assert step.feedback_given is True
+
+
+def test_adapting_from_no_evaluated_pair_says_so(patrol):
+    from trustcli.core.agent import adapt
+
+    base = load_case_base(ROOT / "casebases" / "patrol-random.yaml", patrol)
+    with pytest.raises(InputError, match="E_past is empty"):
+        adapt(base, [], [], np.random.default_rng(0), SessionSettings())

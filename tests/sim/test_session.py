@@ -12,6 +12,7 @@ import pytest
 from tests.conftest import ROOT
 from tests.conftest import run_cli as trust
 from trustcli.core.cases import CaseBase
+from trustcli.errors import InputError
 from trustcli.files import load_feedback_base
 from trustcli.sim.session import SessionSettings, run_session
 
@@ -43,6 +44,23 @@ def test_a_session_finds_a_trustworthy_behavior_for_each_operator(world, operato
         if event["event"] == "adapted":
             assert result.events[k - 1]["verdict"] == "untrustworthy"
     assert result.events[-2]["event"] == "trustworthy"
+
+
+def test_a_session_takes_an_operator_model_as_its_name_would_run(world):
+    """An OperatorModel of one's own (here the scenario's own, as an object) runs the
+    session its name runs, and the log names it by its name."""
+    start = world.scenario.space.parse_inline(BAD)
+
+    def session(operator):
+        return run_session(
+            world, operator, CaseBase(world.scenario.space, ()), SessionSettings(),
+            seed=3, session=0, initial=start,
+        )  # fmt: skip
+
+    by_name, by_model = session("speed-focused"), session(world.operator("speed-focused"))
+    assert by_model.events == by_name.events and by_model.operator == "speed-focused"
+    with pytest.raises(InputError, match="a name or an OperatorModel"):
+        session({"name": "speed-focused"})
 
 
 def test_a_session_explains_its_adaptations(world, patrol):
@@ -197,13 +215,16 @@ def test_adapt_with_an_empty_case_base_falls_back_and_says_so(tmp_path):
 
 def _log_with(line: int, value, what: str) -> str:
     """SESSION_LOG with one value of event `line` (1-based) changed: its feedback's phrase
-    or category, its behavior's speed, or its B_final's speed."""
+    or category, its behavior's speed (or that component's name), or its B_final's speed."""
     events = json.loads(json.dumps(SESSION_LOG))
     event = events[line - 1]
     if what in ("phrase", "category"):
         event["record"]["interruption"]["feedback"][what] = value
     elif what == "speed":
         event["record"]["behavior"]["speed"] = value
+    elif what == "component":  # another robot's component in place of speed
+        behavior = event["record"]["behavior"]
+        behavior[value] = behavior.pop("speed")
     else:
         event["final"]["speed"] = value
     return "".join(json.dumps(e) + "\n" for e in events)
@@ -240,6 +261,12 @@ def _log_with(line: int, value, what: str) -> str:
             {"log.jsonl": _log_with(2, 11.0, "speed")},
             "11.0 is not one of its values",
             "line 2, record.behavior.speed",
+        ),
+        (
+            {"log.jsonl": _log_with(2, "clearance", "component")},
+            "unknown component 'clearance' (the components are speed, padding, scan_time,"
+            " scan_distance); a log of another scenario's sessions: name it with --scenario",
+            "line 2, record.behavior.clearance",
         ),
         (
             {"log.jsonl": _log_with(6, 0.3, "final")},

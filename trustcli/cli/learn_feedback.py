@@ -70,7 +70,19 @@ def learn_feedback(
     )
     world = scenario_from(scenario)
     tally: dict[str, int] = {}
-    observations = read_session_logs([shipped(p) for p in logs], world, tally)
+    try:
+        observations = read_session_logs([shipped(p) for p in logs], world, tally)
+    except InputError as error:
+        if scenario == DEFAULT_SCENARIO and error.problem.startswith("unknown component"):
+            # A log of another robot read against the default patrol: say what to name.
+            raise InputError(
+                f"{error.problem}; a log of another scenario's sessions: name it with"
+                " --scenario FILE",
+                error.source,
+                error.place,
+                error.loc,
+            ) from None
+        raise
     learned = FeedbackBase.from_counts(
         world.space.names, world.vocabulary, learn_feedback(observations)
     )

@@ -361,6 +361,8 @@ def adapt(
     """Case-based adaptation (paper §3) from E_past, whose last pair is the behavior left:
     B_adapt retrieved (never one of `evaluated`) and, given `settings.explain_with`,
     explained by Algorithm 1 with `settings.selector`."""
+    if not past:
+        raise InputError("E_past is empty: adapt needs at least the pair of the behavior left")
     left = past[-1]
     retrieval = case_base.retrieve(
         past,

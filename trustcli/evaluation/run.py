@@ -81,7 +81,9 @@ def package_versions() -> dict[str, str]:
 @contextmanager
 def folder_lock(out: Path):
     """Hold `out/.lock` for the run; a second run into the same folder is refused at once,
-    naming the process that holds it. The lock goes with the process, however it ends."""
+    naming the process that holds it. The lock goes with the process, however it ends; the
+    file stays (removed at the end, it could be removed under a run that has just opened it,
+    which would then hold a lock on a file no later run sees)."""
     import fcntl
     import os
     import socket

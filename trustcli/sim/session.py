@@ -37,7 +37,7 @@ from trustcli.core.cases import Case, CaseBase, EvaluatedPair
 from trustcli.errors import InputError
 from trustcli.files.events import SCHEMA_VERSION, event, pair_data, session_end_data, step_events
 from trustcli.sim.engine import RunOutcome, simulate_run
-from trustcli.sim.world import Patrol
+from trustcli.sim.world import OperatorModel, Patrol
 
 __all__ = [
     "GAVE_UP",
@@ -104,7 +104,7 @@ def observation(run: RunOutcome) -> Observation:
 
 def run_session(
     patrol: Patrol,
-    operator: str,
+    operator: str | OperatorModel,
     case_base: CaseBase,
     settings: SessionSettings,
     seed: int,
@@ -114,8 +114,12 @@ def run_session(
     on_run: Callable[[], None] | None = None,
 ) -> SessionResult:
     """One trust-guided session: from `initial` (random if None) until a trustworthy
-    behavior is found or `settings.max_behaviors` have been evaluated."""
+    behavior is found or `settings.max_behaviors` have been evaluated.
+
+    `operator` is the operator's name (the scenario's, or `module:callable`) or an
+    OperatorModel of your own; the log and the result name it by that name."""
     model = patrol.operator(operator)
+    operator = operator if isinstance(operator, str) else model.name
     run_rng, rng = session_generators(seed, session)
     scenario = patrol.scenario
     current = initial if initial is not None else scenario.space.random_behavior(rng)

@@ -216,9 +216,13 @@ class Patrol:
     _planners: dict = field(default_factory=dict, init=False, repr=False, compare=False)
     _arrays: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
-    def operator(self, name: str) -> OperatorModel:
+    def operator(self, name: str | OperatorModel) -> OperatorModel:
         """The scenario's operator `name`, or one of the user's own named `module:callable`
-        (called with this Patrol, it returns an OperatorModel)."""
+        (called with this Patrol, it returns an OperatorModel); an OperatorModel is itself."""
+        if isinstance(name, OperatorModel):
+            return name
+        if not isinstance(name, str):
+            raise InputError(f"an operator is a name or an OperatorModel, not {name!r}")
         if name in self.operators:
             return self.operators[name]
         if ":" in name:
