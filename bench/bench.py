@@ -356,7 +356,7 @@ def main() -> None:
     args = parser.parse_args()
 
     figures: dict[str, float] = {}
-    from trustcli.sim.engine import compile_kernels
+    from trustcli.sim.precompile import compile_kernels
 
     # Compilation (a cold cache's first run) is not simulation: done, and timed, first.
     start = time.perf_counter()

@@ -60,7 +60,7 @@ import sys
 from pathlib import Path
 outcome = Path(sys.argv[1])
 try:
-    from trustcli.sim.engine import compile_kernels
+    from trustcli.sim.precompile import compile_kernels
     compile_kernels()
 except BaseException:
     import traceback
@@ -112,7 +112,7 @@ def kernels() -> None:
     """The simulator's kernels, compiled into their cache (waits for the compiling process)."""
     lock = os.environ.get(_KERNELS)
     if lock is None:  # this conftest's pytest_configure did not run: compile here
-        from trustcli.sim.engine import compile_kernels
+        from trustcli.sim.precompile import compile_kernels
 
         compile_kernels()
         return

@@ -92,7 +92,7 @@ _HOMES = {
     "RunOutcome": "trustcli.sim.engine",
     "RunSeed": "trustcli.sim.draws",
     "run_generator": "trustcli.sim.engine",
-    "compile_kernels": "trustcli.sim.engine",
+    "compile_kernels": "trustcli.sim.precompile",
     "run_session": "trustcli.sim.session",
     "learn_case_base": "trustcli.sim.session",
     "SessionResult": "trustcli.sim.session",
@@ -188,10 +188,10 @@ if TYPE_CHECKING:  # what a type checker and an editor see: the same names, eage
     )
     from trustcli.sim.engine import RunOutcome as RunOutcome
     from trustcli.sim.engine import RunResult as RunResult
-    from trustcli.sim.engine import compile_kernels as compile_kernels
     from trustcli.sim.engine import run_generator as run_generator
     from trustcli.sim.engine import simulate_run as simulate_run
     from trustcli.sim.engine import simulate_runs as simulate_runs
+    from trustcli.sim.precompile import compile_kernels as compile_kernels
     from trustcli.sim.session import SessionResult as SessionResult
     from trustcli.sim.session import learn_case_base as learn_case_base
     from trustcli.sim.session import run_session as run_session

@@ -236,7 +236,7 @@ def test_bad_experiments_are_one_line(trust, cli, tmp_path, change, args, proble
         done = trust("evaluate", path, "--out", out, *args)
     else:
         from trustcli.evaluation import run
-        from trustcli.sim import engine
+        from trustcli.sim import precompile
 
         def reached(name):
             def fail(*args, **kwargs):
@@ -244,7 +244,7 @@ def test_bad_experiments_are_one_line(trust, cli, tmp_path, change, args, proble
 
             return fail
 
-        monkeypatch.setattr(engine, "compile_kernels", reached("compile_kernels"))
+        monkeypatch.setattr(precompile, "compile_kernels", reached("compile_kernels"))
         monkeypatch.setattr(run, "run_experiment", reached("run_experiment"))
         done = cli("evaluate", path, "--out", out, *args)
     assert done.code == 2, (done.stdout, done.stderr)

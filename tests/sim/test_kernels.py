@@ -308,8 +308,9 @@ def test_plan_and_follow_are_compiled_apart_for_the_signatures_execute_calls(wor
     import numba
 
     from trustcli.sim import motion
-    from trustcli.sim.engine import RunInputs, compile_kernels
+    from trustcli.sim.engine import RunInputs
     from trustcli.sim.physics import PymunkShapes
+    from trustcli.sim.precompile import compile_kernels
 
     compile_kernels()
     b = world.scenario.space.parse_inline("speed=10.0,padding=0.1,scan_time=0.5,scan_distance=1.0")
@@ -327,28 +328,30 @@ def test_plan_and_follow_are_compiled_apart_for_the_signatures_execute_calls(wor
 @pytest.mark.skipif(compiled.PURE_PYTHON, reason="nothing is compiled in plain Python")
 def test_the_signatures_from_plain_python_are_those_of_the_compiled_world(world):
     """`compile_kernels` compiles `follow` for the signature a plain-Python process gives
-    (`engine._write_signatures`: the patrol built without compiling what builds it): it must
+    (`precompile._write_signatures`: the patrol built without compiling what builds it): it must
     be the one this process's compiled world gives, for `plan` too."""
     import pickle
 
-    from trustcli.sim import engine
+    from trustcli.sim import precompile
 
     done = subprocess.run(
-        engine._python("from trustcli.sim.engine import _write_signatures; _write_signatures()"),
+        precompile._python(
+            "from trustcli.sim.precompile import _write_signatures; _write_signatures()"
+        ),
         capture_output=True, env={**os.environ, "TRUST_PURE_PYTHON": "1"}, timeout=300,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr.decode()[-2000:]
-    assert pickle.loads(done.stdout) == engine._signatures()
+    assert pickle.loads(done.stdout) == precompile._signatures()
 
 
 def test_a_lost_signature_process_falls_back_to_the_world_built_here(monkeypatch):
     """A signature process that fails (or prints what does not unpickle) is no signature:
     `follow` is then compiled from a patrol built in this process, as before."""
-    from trustcli.sim import engine
+    from trustcli.sim import precompile
 
     for code in ("raise SystemExit(3)", "print('no pickle')"):
         process = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE)
-        assert engine._read_signatures(process) is None, code
+        assert precompile._read_signatures(process) is None, code
 
 
 def test_a_damaged_kernel_cache_is_removed_and_compiled_again(tmp_path, monkeypatch):
@@ -356,11 +359,11 @@ def test_a_damaged_kernel_cache_is_removed_and_compiled_again(tmp_path, monkeypa
     with EOFError or UnpicklingError (seen by hand: `trust simulate` then repaired each and
     gave the same records); compile_kernels tries the cache with one short run and, when it
     fails, empties the folder, says so in one line, and compiles afresh."""
-    from trustcli.sim import engine
+    from trustcli.sim import precompile
 
     cache = tmp_path / "numba-cache"
     cache.mkdir()
-    (cache / f"compiled-{engine._machine()}").touch()
+    (cache / f"compiled-{precompile._machine()}").touch()
     (cache / "mission.execute-1.py311.nbi").write_bytes(b"")
     monkeypatch.setattr(compiled, "CACHE", cache)
     monkeypatch.setattr(compiled, "PURE_PYTHON", False)
@@ -371,14 +374,31 @@ def test_a_damaged_kernel_cache_is_removed_and_compiled_again(tmp_path, monkeypa
         if len(tried) == 1:
             raise EOFError("Ran out of input")
 
-    monkeypatch.setattr(engine, "_warm_up", warm_up)
-    monkeypatch.setattr(engine, "_compile_apart", lambda name, checked=True: None)
-    monkeypatch.setattr(engine.os, "sched_getaffinity", lambda pid: {0}, raising=False)
+    monkeypatch.setattr(precompile, "_warm_up", warm_up)
+    monkeypatch.setattr(precompile, "_compile_apart", lambda name, checked=True: None)
+    monkeypatch.setattr(precompile.os, "sched_getaffinity", lambda pid: {0}, raising=False)
     notes = []
-    assert engine.compile_kernels(note=notes.append) is True
+    assert precompile.compile_kernels(note=notes.append) is True
     assert notes == [
         "the simulator's compiled cache could not be read (EOFError): removed, compiling it"
         f" again ({cache})"
     ]
     assert tried == [1, 3] and not (cache / "mission.execute-1.py311.nbi").exists()
-    assert (cache / f"compiled-{engine._machine()}").exists()  # compiled, stamped again
+    assert (cache / f"compiled-{precompile._machine()}").exists()  # compiled, stamped again
+
+
+@pytest.mark.parametrize("code", ["HELPER", "SIGNATURES"])
+def test_what_the_compile_processes_import_is_there(code):
+    """The helper's and the signature process's errors go nowhere (`compile_kernels` then
+    compiles what they left, more slowly): each name their code imports must exist, or a
+    moved function would only make the first compile slower, silently."""
+    import ast
+    import importlib
+
+    from trustcli.sim import precompile
+
+    for node in ast.walk(ast.parse(getattr(precompile, code))):
+        if isinstance(node, ast.ImportFrom):
+            module = importlib.import_module(node.module)
+            for alias in node.names:
+                assert hasattr(module, alias.name), f"{node.module}.{alias.name}"

@@ -324,7 +324,7 @@ def _learn(patrol, operators, cases, settings, adapt_with, seed, out, log, as_js
     Returns the sessions run."""
     from trustcli.files.load import case_base_data
     from trustcli.report import learning_progress
-    from trustcli.sim.engine import compile_kernels
+    from trustcli.sim.precompile import compile_kernels
     from trustcli.sim.session import learn_case_base
 
     compile_kernels(note=lambda text: print(text, file=sys.stderr))

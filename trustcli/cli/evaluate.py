@@ -140,7 +140,7 @@ def evaluate(
     chosen, preset = select_variants(variants, [v.name for v in loaded.variants])
     figures = FigureOptions(chosen, width_in(figure_width), preset)
     from trustcli.report import progress_bar
-    from trustcli.sim.engine import compile_kernels
+    from trustcli.sim.precompile import compile_kernels
 
     # Once per install, here in the parent: the workers then load the kernels' machine code.
     compile_kernels(note=lambda text: print(text, file=sys.stderr))
@@ -179,7 +179,7 @@ def _compare(path: Path, overrides: tuple, workers: int, out: Path, figure_forma
     )
     from trustcli.files.preconditions import check_outputs_writable, refuse_overwriting_inputs
     from trustcli.report import progress_bar
-    from trustcli.sim.engine import compile_kernels
+    from trustcli.sim.precompile import compile_kernels
     from trustcli.stopping import sigterm_raises
 
     comparison = load_comparison(path, overrides)

@@ -109,7 +109,7 @@ def simulate(
     from trustcli.report import print_simulation, print_trust
     from trustcli.report_estimators import print_estimates
     from trustcli.sim.campaign import Summary
-    from trustcli.sim.engine import compile_kernels
+    from trustcli.sim.precompile import compile_kernels
     from trustcli.sim.world import load_patrol
 
     if not 1 <= runs <= MAX_RUNS:

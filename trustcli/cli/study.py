@@ -109,7 +109,7 @@ def serve(
 
     Closing = _closing_server()
     loaded = _study(study)
-    from trustcli.sim.engine import compile_kernels
+    from trustcli.sim.precompile import compile_kernels
 
     # Before the first participant: else their first patrol waits for the compiler.
     compile_kernels(note=lambda text: print(text, file=sys.stderr, flush=True))

@@ -280,7 +280,7 @@ def passed_on(inputs: tuple, pym: np.ndarray, u: np.ndarray, at: np.ndarray) -> 
     """The arguments `execute` calls `plan` and `follow` with, for its `inputs`: the run and
     its state as `execute` makes them (zeros here), so that either can be compiled apart,
     for the very signature `execute` calls it by, before `execute` is (another process can
-    compile one into the cache meanwhile, `engine.compile_kernels`)."""
+    compile one into the cache meanwhile, `precompile.compile_kernels`)."""
     C, M, fixed, graph, statics, obstacles, operator, placing = inputs
     rects, static_circles, walls, ground = fixed
     count = int(placing[4][0])

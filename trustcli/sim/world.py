@@ -373,7 +373,7 @@ def load_patrol(path: str | Path, *, check: bool = True) -> Patrol:
     """The scenario in `path` with its simulated world; InputError when it cannot be simulated.
     `check=False` leaves out the checks that run the planner (`_check_world`): for a file
     known to pass them, when their kernels are not to be compiled yet
-    (`engine.compile_kernels`)."""
+    (`precompile.compile_kernels`)."""
     document = read_document(path, "scenario")
     spec = document.validate(ScenarioFile)
     scenario = scenario_from(document, spec)

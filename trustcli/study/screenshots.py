@@ -146,7 +146,7 @@ def take(out: Path) -> list[Path]:
     """Every page's screenshots into `out`; the files written."""
     from playwright.sync_api import sync_playwright
 
-    from trustcli.sim.engine import compile_kernels
+    from trustcli.sim.precompile import compile_kernels
     from trustcli.study.spec import load_study
 
     if not CHROMIUM.exists():
