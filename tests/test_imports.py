@@ -152,7 +152,7 @@ def test_the_graph_is_read():
     module_level, function_level = import_graph()
     assert "trustcli.files.load" in module_level["trustcli.files"]
     assert "trustcli.files.read" in module_level["trustcli.files.load"]
-    assert "trustcli.sim.engine" in function_level["trustcli.cli.simulate"]
+    assert "trustcli.sim.precompile" in function_level["trustcli.cli.simulate"]
 
 
 def test_circles_are_found():
