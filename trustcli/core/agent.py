@@ -282,7 +282,9 @@ class TrustGuidedAgent:
         """
         settings = self.settings
         if observation.feedback is not None:
-            base = settings.use_feedback or settings.explain_with
+            base = settings.use_feedback
+            if base is None:
+                base = settings.explain_with
             if base is not None:
                 base.vocabulary.category(observation.feedback[0])  # InputError when unknown
         behavior = self.current

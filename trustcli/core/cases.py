@@ -140,8 +140,6 @@ class Retrieval:
 
 Search = Callable[[BehaviorSpace, set[tuple[int, ...]], np.random.Generator], Behavior]
 
-#: Fallback searches by name: each gets the space, the behaviors already evaluated (as
-#: index tuples) and a generator, and returns a behavior not yet evaluated.
 SEARCHES: Registry[Search] = Registry(
     "search",
     """The fallback searches by name (`SessionSettings.fallback`): each is called with the

@@ -422,7 +422,6 @@ def _inverse_trust(**parameters: Any) -> InverseTrust:
     return InverseTrust(**parameters)
 
 
-#: Trust estimators by name: each is called with its parameters as keywords.
 ESTIMATORS: Registry[Callable[..., TrustEstimator]] = Registry(
     "trust estimator",
     """The trust estimators by name (``inverse-trust``, ``beta-reputation``,

@@ -86,8 +86,6 @@ Selector = Callable[
 Options = Callable[[Sequence[FeedbackRelationship], FeedbackVocabulary], tuple[Selection, ...]]
 
 
-#: selectFeedback implementations by name. A selector gets the candidate set F, the
-#: scenario's vocabulary and a generator, and returns None when it has nothing to choose from.
 SELECTORS: Registry[Selector] = Registry(
     "selector",
     """The selectFeedback variants by name (``highest-count``, ``highest-group-count``,

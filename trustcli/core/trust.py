@@ -69,7 +69,6 @@ class Assessment:
 
 Weights = Callable[[Sequence[Command], "InverseTrust"], Sequence[float]]
 
-#: w_i by name: each gets the commands run with the behavior, oldest first.
 WEIGHTS: Registry[Weights] = Registry(
     "trust weighting",
     """The trust weightings w_i by name (``uniform``, ``recency``, ``per-reason``): each is

@@ -26,8 +26,6 @@ from trustcli.core.registry import Registry
 from trustcli.sim.arith import sincos_turn
 from trustcli.sim.compiled import kernel
 
-#: Planners by name: each takes (obstacle polygons, map size) and returns an object with
-#: `plan(start, goal) -> list of (x, y) | None`.
 PLANNERS: Registry[Callable[..., VisibilityGraph]] = Registry(
     "planner",
     """Planners by name: each takes (obstacle polygons, map size) and returns an object with
