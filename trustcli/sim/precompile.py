@@ -29,8 +29,8 @@ __all__ = ["compile_kernels"]
 
 #: What the helper process runs: `draws.seeded` (which `execute` calls to seed each of many
 #: runs) first, then the planner's kernels and `plan`. (Its errors go nowhere, and
-#: `compile_kernels` then compiles what it left here: a test holds each name it imports to
-#: this module's.)
+#: `compile_kernels` then compiles what it left here: a test checks that each name it
+#: imports exists.)
 HELPER = (
     "from trustcli.sim.draws import RunSeed, entropy_words, seeded\n"
     "seeded(entropy_words(RunSeed(0, (0,))))\n"
