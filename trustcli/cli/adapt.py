@@ -30,6 +30,7 @@ from trustcli.cli.options import (
     WeightsOption,
     check_json_lines,
     check_mode,
+    check_operators,
     check_selector,
     estimator_options,
     file_option,
@@ -262,11 +263,7 @@ def adapt(
     from trustcli.sim.world import load_patrol
 
     patrol = load_patrol(shipped(scenario))
-    for name in operators:
-        try:
-            patrol.operator(name)
-        except InputError as error:
-            raise error.within(source="--operator") from None
+    check_operators(patrol, operators)
     world = patrol.scenario
     settings = SessionSettings(
         trust=trust,

@@ -201,6 +201,16 @@ def check_selector(method: str) -> None:
         raise error.within(source="--method") from None
 
 
+def check_operators(patrol, names, option: str = "--operator") -> None:
+    """Each of `names` is one of `patrol`'s operators (or an importable one of the user's
+    own); InputError naming `option` otherwise."""
+    for name in names:
+        try:
+            patrol.operator(name)
+        except InputError as error:
+            raise error.within(source=option) from None
+
+
 def operator_names(operator: str | None) -> list[str]:
     """The names of --operator (comma-separated); InputError when none is given."""
     names = [name.strip() for name in (operator or "").split(",") if name.strip()]

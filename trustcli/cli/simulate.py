@@ -26,6 +26,7 @@ from trustcli.cli.options import (
     TauUOption,
     WeightsOption,
     check_json_lines,
+    check_operators,
     estimator_options,
     operator_names,
     rng_from,
@@ -138,10 +139,7 @@ def simulate(
         [shipped(scenario), None if "=" in behavior else shipped(behavior)],
     )
     patrol = load_patrol(shipped(scenario))
-    try:
-        patrol.operator(operator)
-    except InputError as error:
-        raise error.within(source="--operator") from None
+    check_operators(patrol, [operator])
     chosen = load_behavior(behavior, patrol.scenario, "--behavior")
     compile_kernels(note=lambda text: print(text, file=sys.stderr))
 

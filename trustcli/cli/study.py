@@ -15,6 +15,7 @@ from typing import Annotated
 
 import typer
 
+from trustcli.cli.options import check_operators
 from trustcli.errors import InputError, missing_extra
 
 study_app = typer.Typer(
@@ -154,11 +155,7 @@ def pilot(
         raise InputError(f"must be 1 … 10000, not {bots}", source="--bots")
     loaded = _study(study)
     names = [n.strip() for n in operators.split(",") if n.strip()]
-    for name in names:
-        try:
-            loaded.patrol.operator(name)
-        except InputError as error:
-            raise error.within(source="--operators") from None
+    check_operators(loaded.patrol, names, "--operators")
     store = Store(data)
     app = create_app(loaded, store)
     secret = {"x-researcher-token": app.state.researcher_token}

@@ -59,10 +59,11 @@ def _pin_target() -> None:
     saved = config.CPU_NAME, config.CPU_FEATURES, config.OPT
     config.CPU_NAME, config.CPU_FEATURES = "generic", ""
     # Its machine-code generator at LLVM's level 1 too (numba's default is 3; `kernel` sets
-    # the optimisation passes' level the same way): a cold compile takes about a sixth less
-    # time, and the kernels run as fast (docs/simulator.md, "Where the compilation's time
-    # goes"). It changes no result: the generator may not fuse or reorder floating-point
-    # operations at any level without fastmath, and the generic target has no FMA.
+    # the optimisation passes' level the same way): about 3 s less of a cold compile's 30 in
+    # the pairs measured, none beyond the noise in a noisier hour, and the kernels run as fast
+    # (docs/simulator.md, "The machine-code generator at level 1"). It changes no result:
+    # the generator may not fuse or reorder floating-point operations at any level without
+    # fastmath, and the generic target has no FMA.
     config.OPT = type(config.OPT)(OPT_LEVEL)
     try:
         # The target machine is made now, for the generic CPU, and stays for the process.

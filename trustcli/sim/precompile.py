@@ -75,11 +75,11 @@ def compile_kernels(note=None) -> bool:
 
     if PURE_PYTHON:
         return False
-    if CACHE is None:
+    stamp = None if CACHE is None else CACHE / f"compiled-{_machine()}"
+    if stamp is None:
         if note is not None:
             note("compiling the simulator (no folder takes its cache: every run compiles)")
     else:
-        stamp = CACHE / f"compiled-{_machine()}"
         if stamp.exists():
             try:  # one short run loads every kernel from the cache
                 _warm_up(runs=1)
@@ -93,7 +93,7 @@ def compile_kernels(note=None) -> bool:
                     )
         elif note is not None:
             note("compiling the simulator, first run only")
-    helper = typer = None
+    helper = signer = None
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     if (cores or 1) > 1:
         helper = subprocess.Popen(
@@ -105,14 +105,14 @@ def compile_kernels(note=None) -> bool:
         # in plain Python (about a second): built here, compiled, the kernels that build it
         # would be compiled first (3-4 s before `follow` could start, on the path the wall
         # time waits on). The helper compiles them meanwhile, for the runs.
-        typer = subprocess.Popen(
+        signer = subprocess.Popen(
             _python(SIGNATURES),
             stdout=subprocess.PIPE,
             stderr=subprocess.DEVNULL,
             env={**os.environ, "TRUST_PURE_PYTHON": "1"},
         )
     try:
-        signatures = _read_signatures(typer) if typer is not None else None
+        signatures = _read_signatures(signer) if signer is not None else None
         if signatures is not None:
             motion.follow.compile(signatures["follow"])
         else:
@@ -125,14 +125,14 @@ def compile_kernels(note=None) -> bool:
                 helper.wait()
         _warm_up(runs=3)
     finally:
-        for process in (helper, typer):
+        for process in (helper, signer):
             if process is not None and process.poll() is None:
                 process.kill()
                 process.wait()
-    if CACHE is not None:
+    if stamp is not None:
         try:
             CACHE.mkdir(parents=True, exist_ok=True)
-            (CACHE / f"compiled-{_machine()}").touch()
+            stamp.touch()
         except OSError:  # a cache that cannot be written: numba compiles in memory every time
             pass
     return True
