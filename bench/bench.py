@@ -15,8 +15,11 @@ Figures:
     sim_vs_pymunk_floor    the first divided by the second (above 1: faster than stepping)
     run_ms                 mean CPU milliseconds per simulated command, over the commands of
                            trials of scenarios/paper.yaml in this process (its planners built
-                           beforehand, as a long evaluation amortises them)
-    run_ms_<part>          its breakdown by part, from a second pass with each part timed:
+                           beforehand, as a long evaluation amortises them); the least of
+                           --run-repeats passes (as timeit reports: another process's load can
+                           only add to a pass, and a single pass on this VM moves by ±15 %)
+    run_ms_<part>          its breakdown by part, from a second pass with each part timed (the
+                           quickest of as many), as shares of run_ms:
                            run_kernel (the compiled run, `mission.execute`: placing the objects,
                            planning, the controller, the camera, building and stepping pymunk's
                            space, the operator, the log; a trial's runs up to a possible verdict
@@ -26,6 +29,7 @@ Figures:
                            trust estimates, adaptation and explanations)
     trial_cpu_ms           mean CPU milliseconds per trial of the same trials, one process: a
                            figure the machine's other load moves less than wall time
+    run_repeats            the passes each of the figures above is the least of
     kernels_compiled       1 when the kernels ran compiled (numba), 0 in plain Python
     compile_s              seconds `compile_kernels` took before anything was timed: the first
                            run's compilation on a cold cache, ~0 on a warm one (never counted
@@ -210,7 +214,7 @@ def bench_sim(figures: dict, runs: int) -> None:
     figures["sim_vs_pymunk_floor"] = round(figures["sim_realtime_factor"] / floor, 2)
 
 
-def bench_run(figures: dict, trials: int) -> None:
+def bench_run(figures: dict, trials: int, repeats: int) -> None:
     from trustcli.evaluation import trials as trial_module
     from trustcli.evaluation.experiment import load_experiment
     from trustcli.evaluation.trials import run_trial
@@ -230,7 +234,8 @@ def bench_run(figures: dict, trials: int) -> None:
             runs = sum(run_trial(experiment, 0, k)["runs"] for k in range(trials))
             return time.process_time() - start, runs
 
-    cpu, runs = trials_cpu()
+    # The same trials each pass (the same seeds): the passes differ only by what else ran.
+    cpu, runs = min(trials_cpu() for _ in range(repeats))
     figures["run_ms"] = round(1000 * cpu / runs, 3)
     figures["trial_cpu_ms"] = round(1000 * cpu / trials, 2)
     figures["kernels_compiled"] = int(not compiled.PURE_PYTHON)
@@ -253,22 +258,27 @@ def bench_run(figures: dict, trials: int) -> None:
 
         return wrapper
 
+    def timed_pass() -> tuple[float, dict[str, float]]:
+        spent.clear()
+        start = time.perf_counter()
+        trials_cpu()
+        return time.perf_counter() - start, dict(spent)
+
     originals = [(owner, name, getattr(owner, name)) for owner, name, _ in patches]
     for owner, name, part in patches:
         setattr(owner, name, timed(getattr(owner, name), part))
     try:
-        start = time.perf_counter()
-        trials_cpu()
-        timed_wall = time.perf_counter() - start
+        timed_wall, quickest = min((timed_pass() for _ in range(repeats)), key=lambda p: p[0])
     finally:
         for owner, name, function in originals:
             setattr(owner, name, function)
-    kernel = spent.get("run_kernel", 0.0)
+    figures["run_repeats"] = repeats
+    kernel = quickest.get("run_kernel", 0.0)
     parts = {
         "run_kernel": kernel,
         "rest": timed_wall - kernel,
-        "rest_simulator": spent.get("simulate", 0.0) - kernel,
-        "rest_trial": timed_wall - spent.get("simulate", 0.0),
+        "rest_simulator": quickest.get("simulate", 0.0) - kernel,
+        "rest_trial": timed_wall - quickest.get("simulate", 0.0),
     }
     for part, seconds in parts.items():
         figures[f"run_ms_{part}"] = round(seconds / timed_wall * figures["run_ms"], 3)
@@ -348,6 +358,9 @@ def main() -> None:
     parser.add_argument("--sim-runs", type=int, default=15, help="runs per behavior and operator")
     parser.add_argument("--run-trials", type=int, default=300, help="trials timed for run_ms")
     parser.add_argument(
+        "--run-repeats", type=int, default=5, help="passes over them (run_ms: the least)"
+    )
+    parser.add_argument(
         "--only",
         choices=["explain", "sim", "run", "retrieval", "evaluate"],
         help="one group of figures",
@@ -367,7 +380,7 @@ def main() -> None:
     if args.only in (None, "sim"):
         bench_sim(figures, args.sim_runs)
     if args.only in (None, "run"):
-        bench_run(figures, args.run_trials)
+        bench_run(figures, args.run_trials, args.run_repeats)
     if args.only in (None, "retrieval"):
         bench_retrieval(figures)
     if args.only in (None, "evaluate"):
