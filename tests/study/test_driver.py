@@ -9,7 +9,7 @@ from trustcli.sim.engine import simulate_run
 from trustcli.sim.session import SessionSettings, run_session
 from trustcli.study.bots import Bot, DriverFace
 from trustcli.study.driver import Driver
-from trustcli.study.live import MAIN, cut_record, precompute, run_rng
+from trustcli.study.live import MAIN, cut_record, precompute, run_seed
 from trustcli.study.phases import StepError
 from trustcli.study.spec import silent
 from trustcli.study.store import Store
@@ -28,7 +28,7 @@ def test_a_silent_run_cut_at_the_interruption_is_the_interrupted_run(world, oper
     )
     model = world.operator(operator)
     live = precompute(world, behavior, silent(model), 11, 0, MAIN, run)
-    real = simulate_run(world, behavior, model, run_rng(11, 0, MAIN, run), run=run, seed=11)
+    real = simulate_run(world, behavior, model, run_seed(11, 0, MAIN, run), run=run, seed=11)
     assert live.result.interruption is None
     if real.interruption is None:
         assert live.result.record() == {**real.record(), "operator": model.name}
@@ -60,7 +60,7 @@ def test_some_of_those_runs_were_interrupted(world):
     )
     model = world.operator("detection-focused")
     interrupted = [
-        simulate_run(world, behavior, model, run_rng(11, 0, MAIN, r), run=r, seed=11).interruption
+        simulate_run(world, behavior, model, run_seed(11, 0, MAIN, r), run=r, seed=11).interruption
         for r in range(6)
     ]
     assert any(i is not None for i in interrupted)

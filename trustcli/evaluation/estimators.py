@@ -492,16 +492,15 @@ def session_assessments(comparison: Comparison, trial: dict[str, Any], runs: int
     `runs` runs of `trial`'s behavior: the runs each estimator's own trial saw (run n of
     trial k of repetition r from SeedSequence(seed, spawn_key=(r, k, 0, n)), `trials`)."""
     from trustcli.sim.engine import simulate_run
-    from trustcli.sim.session import observation
+    from trustcli.sim.session import RUNS, observation, session_seed
 
     protocol, seed = comparison.protocol, comparison.spec.seed
     behavior = protocol.patrol.scenario.space.behavior(trial["initial"])
     model = protocol.patrol.operator(trial["operator"])
     commands = []
     for n in range(runs):
-        key = (trial["repetition"], trial["trial"], 0, n)
-        rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=key))
-        run = simulate_run(protocol.patrol, behavior, model, rng, run=n, seed=seed)
+        run_seed = session_seed(seed, (trial["repetition"], trial["trial"]), RUNS, n)
+        run = simulate_run(protocol.patrol, behavior, model, run_seed, run=n, seed=seed)
         commands.append(observation(run).command)
     series = {}
     for name, estimator in comparison.estimators:

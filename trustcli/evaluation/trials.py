@@ -32,9 +32,9 @@ from trustcli.core.trust import TRUSTWORTHY, UNDECIDED, UNTRUSTWORTHY
 from trustcli.errors import InputError
 from trustcli.evaluation.comparators import COMPARATORS, Comparators, fit_for
 from trustcli.evaluation.experiment import CONTEXT, Experiment, load_experiment
-from trustcli.sim.draws import RunSeed, SeededGenerator
+from trustcli.sim.draws import SeededGenerator
 from trustcli.sim.engine import simulate_runs
-from trustcli.sim.session import observation
+from trustcli.sim.session import AGENT, EXPLAINING, RUNS, observation, session_seed
 
 TRUSTWORTHY_TRIAL, UNTRUSTWORTHY_TRIAL, UNDECIDED_TRIAL = (
     "trustworthy",
@@ -57,7 +57,7 @@ def simulate_trial(
     model = patrol.operator(operator)
     # Generators by `RunSeed`: numpy's SeedSequence's streams, seeded without its cost (the
     # agent draws integers alone: B_init, retrieval's ties).
-    rng = SeededGenerator(RunSeed(seed, (repetition, k, 1)))
+    rng = SeededGenerator(session_seed(seed, (repetition, k), AGENT))
     b_init = patrol.scenario.space.random_behavior(rng)
     # One behavior until a threshold (or max_runs undecided), then at most one adaptation,
     # with the operator's feedback logged for scoring and never given to the agent.
@@ -78,7 +78,7 @@ def simulate_trial(
             n = len(agent.commands)
             fewest = fewest_to_verdict(experiment.trust, agent.commands)
             count = max(1, int(min(fewest, settings.max_commands - n)))
-            seeds = [RunSeed(seed, (repetition, k, 0, n + i)) for i in range(count)]
+            seeds = [session_seed(seed, (repetition, k), RUNS, n + i) for i in range(count)]
             ahead = simulate_runs(patrol, b_init, model, seeds, run=n, seed=seed)
             ahead.reverse()
         run = ahead.pop()
@@ -122,7 +122,7 @@ def run_trial(experiment: Experiment, repetition: int, k: int) -> dict[str, Any]
     for name, crc, kind, selector, base, fallback in _explainers(experiment):
         # Most explanations draw nothing: a variant's generator is numpy's only if needed,
         # and a selector of the user's own gets numpy's at once.
-        variant_seed = RunSeed(seed, (repetition, k, 2, crc))
+        variant_seed = session_seed(seed, (repetition, k), EXPLAINING, crc)
         rng = variant_seed.generator() if kind is _OWN else SeededGenerator(variant_seed)
         candidates = None
         if kind is _COMPARATOR:

@@ -16,11 +16,12 @@ Each step after a run is the agent's (`trustcli.core.agent.TrustGuidedAgent.obse
 each event is built by `trustcli.files.events`: the study's sessions with people take the
 same step and log the same events.
 
-Random streams: session s of a campaign seeded S runs command r with the generator of
-SeedSequence(S, spawn_key=(s, 0, r)) and makes its own decisions (initial behavior,
-retrieval ties, the fallback search, whether feedback is given, explanation ties) with
-SeedSequence(S, spawn_key=(s, 1)). Each session is a function of S, s and the case base it
-is given.
+Random streams (`session_seed`, the one layout a campaign's sessions, a study's sessions
+and an evaluation's trials share): session s of a campaign seeded S runs command r with the
+generator of SeedSequence(S, spawn_key=(s, 0, r)) and makes its own decisions (initial
+behavior, retrieval ties, the fallback search, whether feedback is given, explanation ties)
+with SeedSequence(S, spawn_key=(s, 1)). Each session is a function of S, s and the case base
+it is given.
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ from trustcli.core.behavior import Behavior
 from trustcli.core.cases import Case, CaseBase, EvaluatedPair
 from trustcli.errors import InputError
 from trustcli.files.events import SCHEMA_VERSION, event, pair_data, session_end_data, step_events
+from trustcli.sim.draws import RunSeed
 from trustcli.sim.engine import RunOutcome, simulate_run
 from trustcli.sim.world import OperatorModel, Patrol
 
@@ -50,21 +52,38 @@ __all__ = [
     "observation",
     "run_session",
     "session_generators",
+    "session_seed",
 ]
 
 TRUSTWORTHY_END, GAVE_UP = "trustworthy", "gave-up"
 
 
+#: The streams below a session's key (`session_seed`): its commands' runs (index: the
+#: command), its agent's decisions, and a third: a study's practice runs (index: the practice
+#: run) or, in an evaluation's trial, each variant's explanation (index: crc32 of its name);
+#: a study's bot participant decides with a stream of its own.
+RUNS, AGENT, PRACTICE, EXPLAINING, BOT = 0, 1, 2, 2, 7
+
+
+def session_seed(seed: int, key: int | tuple[int, ...], stream: int, *index: int) -> RunSeed:
+    """The seed of one stream of a session: SeedSequence(seed, spawn_key=(*key, stream,
+    *index)) as numbers. `seed` is the campaign's, the study's or the evaluation's; `key` the
+    session's place below it: n for a campaign's or a study's session n, (r, k) for trial k of
+    an evaluation's repetition r. `stream` is one of RUNS, AGENT, PRACTICE, EXPLAINING, BOT.
+    The one place the layout is written: a study's session replays a campaign's, and a test
+    its trial, only because all of them draw from here."""
+    return RunSeed(seed, ((key,) if isinstance(key, int) else key) + (stream, *index))
+
+
 def session_generators(
     seed: int, session: int
-) -> tuple[Callable[[int], np.random.Generator], np.random.Generator]:
-    """(command r → its generator, the agent's generator) for session `session`."""
+) -> tuple[Callable[[int], RunSeed], np.random.Generator]:
+    """(command r → the seed of its run, the agent's generator) for session `session`."""
 
-    def run(r: int) -> np.random.Generator:
-        return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(session, 0, r)))
+    def run(r: int) -> RunSeed:
+        return session_seed(seed, session, RUNS, r)
 
-    agent = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(session, 1)))
-    return run, agent
+    return run, session_seed(seed, session, AGENT).generator()
 
 
 @dataclass
@@ -120,7 +139,7 @@ def run_session(
     OperatorModel of your own; the log and the result name it by that name."""
     model = patrol.operator(operator)
     operator = operator if isinstance(operator, str) else model.name
-    run_rng, rng = session_generators(seed, session)
+    run_seed, rng = session_generators(seed, session)
     scenario = patrol.scenario
     current = initial if initial is not None else scenario.space.random_behavior(rng)
     agent = TrustGuidedAgent(case_base, settings, rng, current)
@@ -131,7 +150,7 @@ def run_session(
     )
     while True:
         run = simulate_run(
-            patrol, agent.current, model, run_rng(result.runs), run=result.runs, seed=seed
+            patrol, agent.current, model, run_seed(result.runs), run=result.runs, seed=seed
         )
         result.runs += 1
         if on_run is not None:

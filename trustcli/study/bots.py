@@ -12,11 +12,10 @@ from __future__ import annotations
 
 from typing import Any, Protocol
 
-import numpy as np
-
 from trustcli.sim.engine import simulate_run
+from trustcli.sim.session import BOT, PRACTICE, session_seed
 from trustcli.study.driver import Driver
-from trustcli.study.live import MAIN, PRACTICE, run_rng
+from trustcli.study.live import MAIN, run_seed
 from trustcli.study.spec import Study
 
 
@@ -105,7 +104,7 @@ class Bot:
     def __init__(self, study: Study, operator: str, face: Participant, number: int, seed: int = 0):
         self.study, self.face, self.number = study, face, number
         self.operator = study.patrol.operator(operator)
-        self.rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(number, 7)))
+        self.rng = session_seed(seed, number, BOT).generator()
         self.given: list[str] = []
         self.steps = 0
 
@@ -141,7 +140,7 @@ class Bot:
             self.study.patrol,
             behavior,
             self.operator,
-            run_rng(self.study.spec.seed, self.number, stream, index),
+            run_seed(self.study.spec.seed, self.number, stream, index),
             run=index,
             seed=self.study.spec.seed,
         )

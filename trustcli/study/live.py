@@ -15,20 +15,24 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
 from trustcli.core.behavior import Behavior
 from trustcli.errors import InputError
+from trustcli.files.records import run_record
+from trustcli.sim.draws import RunSeed
 from trustcli.sim.engine import RunResult, simulate_run
+from trustcli.sim.operator import Interruption
+from trustcli.sim.placing import SuspiciousObject
+from trustcli.sim.session import RUNS, session_seed
 from trustcli.sim.world import OperatorModel, Patrol
 
-#: Which generator a run draws from: main-session run r uses SeedSequence(seed,
-#: spawn_key=(session, 0, r)) as `trust adapt --learn` does; practice run k (session, 2, k).
-MAIN, PRACTICE = 0, 2
+#: Which stream of its session a live run draws from (`session_seed`): main-session run r
+#: draws as command r of a `trust adapt --learn` session does; practice run k its own.
+MAIN = RUNS
 
 
-def run_rng(seed: int, session: int, stream: int, index: int) -> np.random.Generator:
-    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(session, stream, index)))
+def run_seed(seed: int, session: int, stream: int, index: int) -> RunSeed:
+    """The seed of run `index` of `stream` (MAIN or `session.PRACTICE`) of the study's session."""
+    return session_seed(seed, session, stream, index)
 
 
 @dataclass(frozen=True)
@@ -137,7 +141,7 @@ def precompute(
         patrol,
         behavior,
         operator,
-        run_rng(seed, session, stream, index),
+        run_seed(seed, session, stream, index),
         run=index,
         seed=seed,
         record_path=True,
@@ -192,34 +196,57 @@ def cut_record(
     if text:
         interrupted["text"] = text
     events.append(interrupted)
-    said = {e["object"]: e["said"] for e in events if e["type"] == "classified"}
-    wrong = [e for e in events if e["type"] == "classified" and not e["correct"]]
-    dangerous = {o.index: o.dangerous for o in result.objects}
-    record = result.record()
-    record.update(
-        operator=operator,
-        outcome="interrupted",
-        duration_s=round(t_s, 3),
-        contacts=sum(e["type"] == "contact" for e in events),
-        missed=sum(e["type"] == "missed" for e in events),
-        false_positives=sum(not dangerous[e["object"]] for e in wrong),
-        false_negatives=sum(dangerous[e["object"]] for e in wrong),
-        classified=len(said),
-        interruption={
-            "reason": "human",
-            "at_s": round(t_s, 3),
-            "feedback": {"category": category, "phrase": phrase},
-        },
-    )
-    record.pop("failure", None)
-    for o, data in zip(result.objects, record["objects"]):
-        data["said"] = said.get(o.index)
-    record["events"] = events
-    return record
+    return run_record(CutRun.of(result, events, t_s, category, phrase, operator))
+
+
+@dataclass(frozen=True)
+class CutRun:
+    """A silent run as a participant cut it, read as `run_record` reads a `RunResult`: the
+    events up to the cut (the interruption last), the counts they make, and the feedback.
+    `of` makes one."""
+
+    run: int
+    seed: int
+    behavior: Behavior
+    operator: str
+    duration_s: float
+    contacts: int
+    missed: int
+    false_positives: int
+    false_negatives: int
+    classified: int
+    interruption: Interruption
+    objects: tuple[SuspiciousObject, ...]
+    said: dict[int, str]
+    events: list[dict[str, Any]]
+    outcome: str = "interrupted"
+    failure: None = None
+
+    @classmethod
+    def of(cls, result: RunResult, events: list[dict[str, Any]], t_s: float, category: str,
+           phrase: str, operator: str) -> CutRun:  # fmt: skip
+        """`result` cut at `t_s` [s] with `events` its log up to there, for `operator`."""
+        said = {e["object"]: e["said"] for e in events if e["type"] == "classified"}
+        wrong = [e["object"] for e in events if e["type"] == "classified" and not e["correct"]]
+        dangerous = {o.index: o.dangerous for o in result.objects}
+        return cls(
+            run=result.run,
+            seed=result.seed,
+            behavior=result.behavior,
+            operator=operator,
+            duration_s=t_s,
+            contacts=sum(e["type"] == "contact" for e in events),
+            missed=sum(e["type"] == "missed" for e in events),
+            false_positives=sum(not dangerous[o] for o in wrong),
+            false_negatives=sum(dangerous[o] for o in wrong),
+            classified=len(said),
+            interruption=Interruption("human", t_s, category, phrase),
+            objects=result.objects,
+            said=said,
+            events=events,
+        )
 
 
 def watched_record(live: LiveRun, *, operator: str) -> dict[str, Any]:
     """The record of a run nobody interrupted: the silent run as it ended."""
-    record = live.result.record()
-    record["operator"] = operator
-    return record
+    return run_record(live.result, operator=operator)

@@ -10,8 +10,8 @@ import threading
 from collections import OrderedDict
 
 from trustcli.core.behavior import Behavior
-from trustcli.sim.session import session_generators
-from trustcli.study.live import MAIN, PRACTICE, LiveRun, precompute
+from trustcli.sim.session import PRACTICE, session_generators
+from trustcli.study.live import MAIN, LiveRun, precompute
 from trustcli.study.phases import PRACTICE_RUN, RUN, StepError, one_at_a_time
 from trustcli.study.spec import Study, silent
 
