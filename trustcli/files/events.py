@@ -13,9 +13,9 @@ from collections.abc import Iterable
 from typing import Any
 
 from trustcli.core.agent import Adaptation, ExplicitAdaptation, Step
-from trustcli.core.cases import EvaluatedPair, Retrieval
+from trustcli.core.cases import Retrieval
 from trustcli.core.scenario import Scenario
-from trustcli.files.load import explanation_data
+from trustcli.files.load import explanation_data, pair_data
 
 #: The session log's schema version (`SessionEventRecord`).
 SCHEMA_VERSION = 1
@@ -45,15 +45,6 @@ def event(session: int, name: str, **data: Any) -> dict[str, Any]:
 
 #: `event` by the name the library exports it under (`trustcli.session_event`).
 session_event = event
-
-
-def pair_data(pair: EvaluatedPair) -> dict[str, Any]:
-    """E = ⟨B, t⟩ as logged: the behavior, its time [s] to 1 ms, its commands."""
-    return {
-        "behavior": pair.behavior.as_dict(),
-        "time_s": round(pair.time_s, 3),
-        "commands": pair.commands,
-    }
 
 
 def retrieval_data(retrieval: Retrieval, shown: int = 3) -> dict[str, Any]:
@@ -150,6 +141,12 @@ def step_events(
             )
         )
     return events
+
+
+#: How a session ended (the session-end event's `outcome`): it found a trustworthy behavior,
+#: it gave up (every behavior it may try tried, or one reached its cap of commands), or, a
+#: study's session only, it ran the study's length.
+TRUSTWORTHY_END, GAVE_UP, LENGTH = "trustworthy", "gave-up", "length"
 
 
 def session_end_data(

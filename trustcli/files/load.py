@@ -268,8 +268,19 @@ def load_case_base(path: str | Path, scenario: Scenario) -> CaseBase:
         )
 
 
-def _pair_data(e: EvaluatedPair) -> dict[str, Any]:
-    return Flow(behavior=Flow(e.behavior.as_dict()), time_s=round(e.time_s, 3), commands=e.commands)
+def pair_data(pair: EvaluatedPair) -> dict[str, Any]:
+    """E = ⟨B, t⟩ as logged and as a case base stores it: the behavior, its time [s] to 1 ms,
+    its commands."""
+    return {
+        "behavior": pair.behavior.as_dict(),
+        "time_s": round(pair.time_s, 3),
+        "commands": pair.commands,
+    }
+
+
+def _pair_flow(pair: EvaluatedPair) -> dict[str, Any]:
+    data = pair_data(pair)
+    return Flow(data, behavior=Flow(data["behavior"]))
 
 
 def case_base_data(base: CaseBase, scenario: Scenario) -> dict[str, Any]:
@@ -277,7 +288,7 @@ def case_base_data(base: CaseBase, scenario: Scenario) -> dict[str, Any]:
     cases = []
     for case in base:
         entry: dict[str, Any] = {
-            "past": [_pair_data(e) for e in case.past],
+            "past": [_pair_flow(e) for e in case.past],
             "final": Flow(case.final.as_dict()),
         }
         if case.operator is not None:

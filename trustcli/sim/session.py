@@ -36,7 +36,15 @@ from trustcli.core.agent import Observation, SessionSettings, TrustGuidedAgent
 from trustcli.core.behavior import Behavior
 from trustcli.core.cases import Case, CaseBase, EvaluatedPair
 from trustcli.errors import InputError
-from trustcli.files.events import SCHEMA_VERSION, event, pair_data, session_end_data, step_events
+from trustcli.files.events import (
+    GAVE_UP,
+    SCHEMA_VERSION,
+    TRUSTWORTHY_END,
+    event,
+    session_end_data,
+    step_events,
+)
+from trustcli.files.load import pair_data
 from trustcli.sim.draws import RunSeed
 from trustcli.sim.engine import RunOutcome, simulate_run
 from trustcli.sim.world import OperatorModel, Patrol
@@ -55,7 +63,6 @@ __all__ = [
     "session_seed",
 ]
 
-TRUSTWORTHY_END, GAVE_UP = "trustworthy", "gave-up"
 
 
 #: The streams below a session's key (`session_seed`): its commands' runs (index: the

@@ -23,6 +23,7 @@ from collections import OrderedDict
 from typing import Any
 
 from trustcli.errors import InputError
+from trustcli.files.events import LENGTH
 from trustcli.files.records import ordered
 from trustcli.provenance import code_version
 from trustcli.study.live import LiveRun, cut_record, watched_record
@@ -34,7 +35,6 @@ from trustcli.study.phases import (
     DONE,
     FINAL,
     INSTRUCTIONS,
-    LENGTH,
     PRACTICE_RUN,
     QUESTIONNAIRE,
     RUN,

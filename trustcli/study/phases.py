@@ -29,8 +29,6 @@ PHASES = (
     DONE,
     DECLINED,
 )
-#: How a session's main part ended (the session-end event's outcome).
-TRUSTWORTHY_END, GAVE_UP, LENGTH = "trustworthy", "gave-up", "length"
 
 
 class StepError(Exception):

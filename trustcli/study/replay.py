@@ -15,11 +15,12 @@ from pathlib import Path
 from typing import Any
 
 from trustcli.errors import InputError
+from trustcli.files.events import LENGTH
 from trustcli.files.read import read_text
 from trustcli.files.records import ordered
 from trustcli.study.driver import Driver
 from trustcli.study.live import cut_record, watched_record
-from trustcli.study.phases import LENGTH, RUN
+from trustcli.study.phases import RUN
 from trustcli.study.spec import Study
 from trustcli.study.store import Store
 

@@ -19,18 +19,23 @@ from trustcli.core.agent import (
 )
 from trustcli.core.cases import EvaluatedPair
 from trustcli.core.trust import TRUSTWORTHY, Command
-from trustcli.files.events import event, session_end_data, step_events
+from trustcli.files.events import (
+    GAVE_UP,
+    LENGTH,
+    TRUSTWORTHY_END,
+    event,
+    session_end_data,
+    step_events,
+)
+from trustcli.files.load import pair_data
 from trustcli.sim.session import session_generators
 from trustcli.study.phases import (
     ADAPTATION,
     DONE,
     FINAL,
-    GAVE_UP,
-    LENGTH,
     PRACTICE_RUN,
     QUESTIONNAIRE,
     RUN,
-    TRUSTWORTHY_END,
 )
 from trustcli.study.spec import Study
 from trustcli.study.store import EVENT, STUDY, Store
@@ -213,7 +218,7 @@ class Steps:
         return pending
 
     def _end_event(self, state: dict) -> dict[str, Any]:
-        past = [{"behavior": b, "time_s": round(t, 3), "commands": c} for b, t, c in state["past"]]
+        past = [pair_data(EvaluatedPair(self._behavior(b), t, c)) for b, t, c in state["past"]]
         end = session_end_data(
             state["end"], state["runs"], len(state["evaluated"]), state.get("final"), past
         )
