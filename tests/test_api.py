@@ -127,3 +127,26 @@ def test_the_loop_example_prints_what_the_page_says_from_any_folder(tmp_path):
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout == printed
+
+
+@pytest.mark.parametrize("page", ["README.md", "docs/index.md"])
+def test_the_pages_python_examples_run_from_any_folder(page, tmp_path):
+    """Each Python block of the page runs, as written, from a folder without the shipped
+    files: the names it imports are the public ones (none from inside the package, whose
+    modules may move) and the paths it reads are found."""
+    import ast
+
+    blocks = re.findall(r"```python\n(.*?)```", (ROOT / page).read_text(), re.S)
+    assert blocks, page
+    for code in blocks:
+        inside = [
+            ast.unparse(node) for node in ast.walk(ast.parse(code))
+            if (isinstance(node, ast.ImportFrom) and (node.module or "").startswith("trustcli."))
+            or (isinstance(node, ast.Import)
+                and any(a.name.startswith("trustcli.") for a in node.names))
+        ]  # fmt: skip
+        assert inside == [], (page, code)
+        done = subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, timeout=120
+        )
+        assert done.returncode == 0, (page, code, done.stderr)
