@@ -152,7 +152,7 @@ def test_the_small_comparison_writes_its_table_figure_and_trials(small_run):
 
 def test_a_comparison_without_a_figure_links_none(small_run):
     # `trust evaluate --format none` of a comparison: report.md without the figure's link.
-    from trustcli.report_estimators import comparison_markdown
+    from trustcli.evaluation.report_md import comparison_markdown
 
     results = json.loads((small_run[0] / "results.json").read_text())
     assert "![" in comparison_markdown(results, "estimates.png")
@@ -304,8 +304,9 @@ def test_adapt_learn_with_another_estimator_says_so_in_the_case_base(cli, tmp_pa
 def test_too_few_repetitions_show_means_without_intervals(small_run):
     # An experiment's table shows no interval below MIN_REPETITIONS_FOR_INTERVALS (two give
     # t = 12.7 × the SEM, one none at all); nor does the comparison's, and its legend says why.
+    from trustcli.evaluation.comparison_table import table_rows
+    from trustcli.evaluation.report_md import comparison_markdown
     from trustcli.evaluation.table import MIN_REPETITIONS_FOR_INTERVALS
-    from trustcli.report_estimators import comparison_markdown, table_rows
 
     results = json.loads((small_run[0] / "results.json").read_text())
     assert len(results["repetitions"]) < MIN_REPETITIONS_FOR_INTERVALS

@@ -465,8 +465,8 @@ def write_comparison(
     """results.json, trials.jsonl (every trial under every estimator, with its truth),
     report.md (the tables) and the figure of each estimate (`draw_sessions`; none for
     `figure_format` "none"), written atomically into `out`."""
+    from trustcli.evaluation.report_md import comparison_markdown
     from trustcli.files.write import write_atomic, write_atomic_replacing
-    from trustcli.report_estimators import comparison_markdown
 
     out.mkdir(parents=True, exist_ok=True)
     results = comparison_results(comparison, trials)

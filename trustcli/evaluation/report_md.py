@@ -1,9 +1,12 @@
-"""report.md, an evaluation's summary for people: its tables in Markdown, from results.json."""
+"""report.md, an evaluation's summary for people: its tables in Markdown, from results.json
+(an experiment's, `evaluation_markdown`; an estimator comparison's, `comparison_markdown`)."""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
+from trustcli.evaluation.comparison_table import heading, legend_text, table_rows
 from trustcli.evaluation.table import (
     above_ceilings,
     evaluation_headers,
@@ -117,3 +120,34 @@ def strict_markdown(results: dict, budget: list[str] = ()) -> list[str]:
         ]
     lines += [f"\n![{Path(f).stem}]({f})" for f in budget]
     return [*lines, ""]
+
+
+def comparison_markdown(results: dict[str, Any], figure: str | None) -> str:
+    """report.md of a comparison: what was run, the table, its legend and the figure (None:
+    none was drawn)."""
+    tables = []
+    for headings, rows in table_rows(results, newline="<br>"):
+        tables += [
+            "| " + " | ".join(headings) + " |",
+            "|" + "---|" * len(headings),
+            *("| " + " | ".join(cells) + " |" for cells in rows),
+            "",
+        ]
+    lines = [
+        f"# Trust estimators compared: {results['comparison']['name']}",
+        "",
+        heading(results) + ".",
+        "",
+        "Estimators: "
+        + "; ".join(
+            f"`{n}` ({', '.join(f'{k} = {v}' for k, v in d.items() if k != 'name')})"
+            for n, d in results["estimators"].items()
+        )
+        + ".",
+        "",
+        *tables,
+        legend_text(results),
+        "",
+        *([f"![each estimate over one behavior's runs]({figure})", ""] if figure else []),
+    ]
+    return "\n".join(lines)

@@ -10,7 +10,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from trustcli.render import common
+import trustcli.render.common as common
 
 METRIC_STYLES = {
     "most_common": {"label": "Most Common", "color": "#4c72b0", "hatch": ""},

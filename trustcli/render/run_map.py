@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Rectangle
 
-from trustcli.render import common
+import trustcli.render.common as common
 
 OBSTACLE_COLOURS = {
     "building": "#8d8d8d",

@@ -10,7 +10,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from trustcli.render import common
+import trustcli.render.common as common
 
 TRUST_STYLE = {
     "estimate": {"color": "#1f77b4", "ls": "-", "marker": "o"},
