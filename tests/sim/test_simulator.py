@@ -14,6 +14,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from trustcli.files.records import RUN_KEYS
+from trustcli.files.schemas import RunRecord
 from trustcli.sim import engine, physics
 from trustcli.sim.campaign import simulate
 from trustcli.sim.engine import run_generator, simulate_run
@@ -93,20 +95,10 @@ def test_the_record_has_what_the_log_promises(world):
     results = list(simulate(world, behavior(world, speed=6.0), "speed-focused", runs=20, seed=1))
     for r in results:
         record = r.record()
-        for key in (
-            "run",
-            "seed",
-            "behavior",
-            "operator",
-            "outcome",
-            "duration_s",
-            "contacts",
-            "missed",
-            "false_positives",
-            "false_negatives",
-            "events",
-        ):
-            assert key in record
+        # The one run record type: every field it requires, none it does not know, in the
+        # order it gives.
+        RunRecord.model_validate(record)
+        assert list(record) == [k for k in RUN_KEYS if k in record]
         assert record["outcome"] in ("completed", "interrupted", "failed")
         if record["outcome"] == "interrupted":
             i = record["interruption"]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from tests.study.conftest import STUDY, Clock, click, stream_to, watch
+from trustcli.files.schemas import RunRecord
 from trustcli.sim.engine import simulate_run
 from trustcli.sim.session import SessionSettings, run_session
 from trustcli.study.bots import Bot, DriverFace
@@ -38,6 +39,7 @@ def test_a_silent_run_cut_at_the_interruption_is_the_interrupted_run(world, oper
     record = cut_record(live, i.at_s, k, i.category, i.phrase, operator=operator)
     assert record["events"][:-1] == real.events[:k]
     assert record["events"][-1]["type"] == "interrupted"
+    RunRecord.model_validate(record)  # the one run record type, as a simulated run's
     expected = real.record()
     for key in (
         "behavior",
