@@ -170,19 +170,18 @@ def _stream_runs(patrol, chosen, operator, runs, seed, trust, out, as_json, show
     so far and says how many."""
     from trustcli.files.records import run_record
     from trustcli.report import progress_bar
-    from trustcli.sim.campaign import simulate as run_campaign
-    from trustcli.sim.session import observation
+    from trustcli.sim.campaign import assessed
 
-    after = trust.assessing(band=band)
     results, assessments = [], []
     stream = LineStream(out) if out is not None else None
     try:
         with sigterm_raises(), progress_bar("runs", runs, quiet=as_json) as advance:
-            campaign = run_campaign(patrol, chosen, operator, runs, seed, record_paths=record_paths)
-            for result in campaign:
+            campaign = assessed(patrol, chosen, operator, runs, seed, trust,
+                                record_paths=record_paths, band=band)  # fmt: skip
+            for result, assessment in campaign:
                 results.append(result)
-                assessments.append(after(observation(result).command))
-                extra = {"trust": assessments[-1].estimate, "verdict": assessments[-1].verdict}
+                assessments.append(assessment)
+                extra = {"trust": assessment.estimate, "verdict": assessment.verdict}
                 record = run_record(result, **extra) if show_trust else run_record(result)
                 line = json.dumps(record, ensure_ascii=False) + "\n"
                 if stream is not None:

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from trustcli.core.behavior import Behavior
+from trustcli.core.estimators import Assessment, TrustEstimator
 from trustcli.sim.engine import (
     COMPLETED,
     FAILED,
@@ -50,6 +51,27 @@ def simulate(
         )
         if progress is not None:
             progress(1)
+
+
+def assessed(
+    patrol: Patrol,
+    behavior: Behavior,
+    operator: str,
+    runs: int,
+    seed: int,
+    estimator: TrustEstimator,
+    *,
+    record_paths: bool = False,
+    band: bool = False,
+) -> Iterator[tuple[RunResult, Assessment]]:
+    """The campaign's runs (`simulate`), each with `estimator`'s assessment after it: what
+    the agent would estimate of the behavior, run by run (`trust simulate --trust`; `band`:
+    with the estimator's band where it has one)."""
+    from trustcli.sim.session import observation
+
+    after = estimator.assessing(band=band)
+    for result in simulate(patrol, behavior, operator, runs, seed, record_paths=record_paths):
+        yield result, after(observation(result).command)
 
 
 @dataclass(frozen=True, slots=True)
