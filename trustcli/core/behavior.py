@@ -133,6 +133,7 @@ class BehaviorSpace:
 
     @property
     def names(self) -> tuple[str, ...]:
+        """The components' names, in the space's order (the order of a behavior's values)."""
         return tuple(c.name for c in self.components)
 
     @property
@@ -141,6 +142,11 @@ class BehaviorSpace:
         return int(np.prod([len(c.values) for c in self.components], dtype=object))
 
     def component(self, name: str) -> ModifiableComponent:
+        """The component named `name`.
+
+        Raises:
+            InputError: no component has that name (the message lists those that do).
+        """
         try:
             return self.components[self._position[name]]
         except KeyError:
@@ -212,6 +218,7 @@ class Behavior:
         return tuple(c.values[i] for c, i in zip(self.space.components, self.indices))
 
     def as_dict(self) -> dict[str, Value]:
+        """{component name: value}, in the space's order (as files and logs write it)."""
         return dict(zip(self.space.names, self.values))
 
     def __str__(self) -> str:

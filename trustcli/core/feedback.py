@@ -65,9 +65,15 @@ class FeedbackVocabulary:
 
     @property
     def names(self) -> tuple[str, ...]:
+        """The feedback categories' names, in the vocabulary's order."""
         return tuple(c.name for c in self.categories)
 
     def category(self, name: str) -> FeedbackCategory:
+        """The category named `name`.
+
+        Raises:
+            InputError: no category has that name (the message lists those that do).
+        """
         try:
             return self._by_name[name]
         except (KeyError, TypeError):

@@ -332,22 +332,29 @@ class RunResult(RunOutcome):
 
     @functools.cached_property
     def missed(self) -> int:
+        """Objects the robot drove past without detecting them (so never scanned)."""
         return int(self._marks[:, st.MISSED].sum())
 
     @functools.cached_property
     def said(self) -> dict[int, str]:
+        """What the robot called each object it classified: {object index: "dangerous" or
+        "harmless"}."""
         return {i: _SAID[s] for i, s in enumerate(self._marks[:, st.SAID].tolist()) if s >= 0}
 
     @functools.cached_property
     def classified(self) -> int:
+        """Objects the robot classified (right or wrong)."""
         return len(self.said)
 
     @functools.cached_property
     def objects(self) -> tuple[SuspiciousObject, ...]:
+        """The run's suspicious objects: where each is, how it looks, what it really is."""
         return objects_of(self._inputs.patrol, self._objects)
 
     @functools.cached_property
     def path(self) -> np.ndarray:
+        """(t [s], x [m], y [m]) per control period when the run recorded its path
+        (`record_path`), else an empty (0, 3) array."""
         if not self._inputs.record_path:
             return np.zeros((0, 3))
         return self._path[: self._N[st.PATH]].copy()

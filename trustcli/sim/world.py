@@ -175,6 +175,8 @@ class OperatorModel:
     feedback: dict[str, str]
 
     def p_interrupt(self, reason: str) -> float:
+        """The probability that the operator interrupts when `reason` happens (one of
+        `REASONS` but "human"): lateness, a missed object, a misclassification, a contact."""
         return {
             "late": self.p_late,
             "missed": self.p_missed,
