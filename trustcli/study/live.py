@@ -196,55 +196,31 @@ def cut_record(
     if text:
         interrupted["text"] = text
     events.append(interrupted)
-    return run_record(CutRun.of(result, events, t_s, category, phrase, operator))
+    return run_record(CutRun(result, events, t_s, category, phrase, operator))
 
 
-@dataclass(frozen=True)
 class CutRun:
-    """A silent run as a participant cut it, read as `run_record` reads a `RunResult`: the
-    events up to the cut (the interruption last), the counts they make, and the feedback.
-    `of` makes one."""
+    """A silent run as a participant cut it at `t_s` [s], read as `run_record` reads a
+    `RunResult`: its run, seed, behavior and objects; `events`, its log up to the cut (the
+    interruption last), and the counts they make; the outcome "interrupted", with the
+    participant's feedback (category, phrase), for `operator`."""
 
-    run: int
-    seed: int
-    behavior: Behavior
-    operator: str
-    duration_s: float
-    contacts: int
-    missed: int
-    false_positives: int
-    false_negatives: int
-    classified: int
-    interruption: Interruption
-    objects: tuple[SuspiciousObject, ...]
-    said: dict[int, str]
-    events: list[dict[str, Any]]
-    outcome: str = "interrupted"
-    failure: None = None
-
-    @classmethod
-    def of(cls, result: RunResult, events: list[dict[str, Any]], t_s: float, category: str,
-           phrase: str, operator: str) -> CutRun:  # fmt: skip
-        """`result` cut at `t_s` [s] with `events` its log up to there, for `operator`."""
-        said = {e["object"]: e["said"] for e in events if e["type"] == "classified"}
-        wrong = [e["object"] for e in events if e["type"] == "classified" and not e["correct"]]
-        dangerous = {o.index: o.dangerous for o in result.objects}
-        return cls(
-            run=result.run,
-            seed=result.seed,
-            behavior=result.behavior,
-            operator=operator,
-            duration_s=t_s,
-            contacts=sum(e["type"] == "contact" for e in events),
-            missed=sum(e["type"] == "missed" for e in events),
-            false_positives=sum(not dangerous[o] for o in wrong),
-            false_negatives=sum(dangerous[o] for o in wrong),
-            classified=len(said),
-            interruption=Interruption("human", t_s, category, phrase),
-            objects=result.objects,
-            said=said,
-            events=events,
-        )
+    def __init__(self, result: RunResult, events: list[dict[str, Any]], t_s: float,
+                 category: str, phrase: str, operator: str):  # fmt: skip
+        self.run, self.seed, self.behavior = result.run, result.seed, result.behavior
+        self.objects: tuple[SuspiciousObject, ...] = result.objects
+        self.operator, self.duration_s, self.events = operator, t_s, events
+        self.outcome, self.failure = "interrupted", None
+        self.interruption = Interruption("human", t_s, category, phrase)
+        classified = [e for e in events if e["type"] == "classified"]
+        self.said: dict[int, str] = {e["object"]: e["said"] for e in classified}
+        dangerous = {o.index: o.dangerous for o in self.objects}
+        wrong = [dangerous[e["object"]] for e in classified if not e["correct"]]
+        self.contacts = sum(e["type"] == "contact" for e in events)
+        self.missed = sum(e["type"] == "missed" for e in events)
+        self.false_positives = wrong.count(False)
+        self.false_negatives = wrong.count(True)
+        self.classified = len(self.said)
 
 
 def watched_record(live: LiveRun, *, operator: str) -> dict[str, Any]:
