@@ -176,3 +176,20 @@ def test_function_level_circles_are_counted():
             f"{len(found)} circles closed by function-level imports, not"
             f" {FUNCTION_LEVEL_CIRCLES}:\n" + "\n".join(" ↔ ".join(c) for c in found)
         )
+
+
+def test_the_library_never_imports_the_command_line():
+    """The command line is a layer over the library: no module outside trustcli.cli (but the
+    entry points, `trustcli.__main__`) imports it, at module or function level, so the
+    library works, and is tested, without it."""
+    module_level, function_level = import_graph()
+    entry = {"trustcli.__main__"}
+    upward = sorted(
+        f"{name} → {target}"
+        for edges in (module_level, function_level)
+        for name, targets in edges.items()
+        if not name.startswith("trustcli.cli") and name not in entry
+        for target in targets
+        if target.startswith("trustcli.cli")
+    )
+    assert upward == []

@@ -523,3 +523,13 @@ def _label(name: str, room: int) -> str:
         return name
     base, _, rest = name.partition("/")
     return f"{base}/\n{rest}"
+
+
+def print_pilot(rows: list[dict], title: str) -> None:
+    """`trust study pilot`'s table: a row per bot participant (`study.bots.pilot`)."""
+    table = Table(title=title)
+    for column in ("participant", "operator", "condition", "runs", "behaviors", "end"):
+        table.add_column(column)
+    for row in rows:
+        table.add_row(*(str(value) for value in row.values()))
+    Console(width=max(Console().width, 100)).print(table)

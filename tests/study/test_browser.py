@@ -36,8 +36,8 @@ if not CHROMIUM.exists():
 
 import uvicorn  # noqa: E402
 
-from trustcli.cli.study import bind  # noqa: E402
 from trustcli.study.app import create_app  # noqa: E402
+from trustcli.study.serving import bind  # noqa: E402
 from trustcli.study.spec import load_study  # noqa: E402
 from trustcli.study.store import Store  # noqa: E402
 

@@ -8,7 +8,6 @@ them, so the rest works without the `study` extra.
 from __future__ import annotations
 
 import json
-import socket
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -55,42 +54,6 @@ def _web():
         raise missing_extra("study", error.name) from None
 
 
-def bind(host: str, port: int) -> socket.socket:
-    """A listening socket on host:port (0: a free port); InputError when it is taken."""
-    try:
-        sock = socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET)
-        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-        sock.bind((host, port))
-        sock.listen(128)
-    except OSError as error:
-        raise InputError(
-            f"cannot listen on {host}:{port} ({error.strerror})", source="--port"
-        ) from None
-    return sock
-
-
-#: SIGTERM (or Ctrl-C) ends every open stream, each telling its page, within this [s].
-STOP_WITHIN_S = 2
-
-
-def _closing_server():
-    import uvicorn
-
-    class Closing(uvicorn.Server):
-        """uvicorn's server, telling the app's streams to end as soon as it is asked to stop
-        (uvicorn alone waits for every open connection, and a stream lasts a whole run)."""
-
-        def __init__(self, config, closing):
-            super().__init__(config)
-            self.closing = closing
-
-        def handle_exit(self, sig, frame):
-            self.closing.set()
-            super().handle_exit(sig, frame)
-
-    return Closing
-
-
 @study_app.command()
 def serve(
     study: StudyArg,
@@ -103,12 +66,10 @@ def serve(
 ) -> None:
     """Serve the participants' pages and the researcher's page."""
     _web()
-    import uvicorn
-
     from trustcli.study.app import create_app
+    from trustcli.study.serving import bind, run_server
     from trustcli.study.store import Store
 
-    Closing = _closing_server()
     loaded = _study(study)
     from trustcli.sim.precompile import compile_kernels
 
@@ -123,14 +84,7 @@ def serve(
     # The platform's placeholder, not an ID: opened as it is, the link starts no session.
     print(f"study {loaded.name}: participants at {base}/?{name}={{{{%{name}%}}}}")
     print(f"researcher: {base}/researcher?token={secret}", flush=True)
-    config = uvicorn.Config(
-        app,
-        log_level="warning",
-        access_log=False,
-        timeout_keep_alive=5,
-        timeout_graceful_shutdown=STOP_WITHIN_S,
-    )
-    Closing(config, app.state.closing).run(sockets=[sock])
+    run_server(app, sock)
 
 
 @study_app.command()
@@ -145,10 +99,7 @@ def pilot(
 ) -> None:
     """The simulated operators as participants, through the study's HTTP interface."""
     _web()
-    from starlette.testclient import TestClient
-
-    from trustcli.study.app import create_app
-    from trustcli.study.bots import Bot, HttpFace
+    from trustcli.study.bots import pilot as run_pilot
     from trustcli.study.store import Store
 
     if not 1 <= bots <= 10_000:
@@ -157,48 +108,16 @@ def pilot(
     names = [n.strip() for n in operators.split(",") if n.strip()]
     check_operators(loaded.patrol, names, "--operators")
     store = Store(data)
-    app = create_app(loaded, store)
-    secret = {"x-researcher-token": app.state.researcher_token}
-    rows = []
-    with TestClient(app) as client:
-        first = len(store.sessions())
-        for k in range(bots):
-            operator = names[k % len(names)]
-            who = f"bot-{first + k}"
-            response = client.post(
-                "/api/researcher/bots",
-                headers=secret,
-                json={"participant": who, "operator": operator},
-            )
-            if response.status_code != 200:
-                raise InputError(f"{who}: {response.json()['error']}")
-            token = response.json()["token"]
-            number = app.state.driver.state(token)["number"]
-            Bot(loaded, operator, HttpFace(client, token), number, loaded.spec.seed).take_part()
-            state = app.state.driver.state(token)
-            rows.append(
-                {
-                    "participant": who,
-                    "operator": operator,
-                    "condition": state["condition"],
-                    "runs": state["runs"],
-                    "behaviors": len(state["evaluated"]),
-                    "end": state["end"],
-                }
-            )
-    store.close()
+    try:
+        rows = run_pilot(loaded, store, bots, names)
+    finally:
+        store.close()
     if as_json:
         print(json.dumps(rows))
         return
-    from rich.console import Console
-    from rich.table import Table
+    from trustcli.report import print_pilot
 
-    table = Table(title=f"pilot of {loaded.name}: {bots} bots → {data}")
-    for column in ("participant", "operator", "condition", "runs", "behaviors", "end"):
-        table.add_column(column)
-    for row in rows:
-        table.add_row(*(str(value) for value in row.values()))
-    Console(width=max(Console().width, 100)).print(table)
+    print_pilot(rows, f"pilot of {loaded.name}: {bots} bots → {data}")
 
 
 @study_app.command()

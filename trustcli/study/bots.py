@@ -176,3 +176,49 @@ class Bot:
             )
             agree = would_say == expected
         self.face.answer(page["form"], answers, agree, would_say)
+
+
+def pilot(study: Study, store, bots: int, operators: list[str]) -> list[dict[str, Any]]:
+    """`trust study pilot`: `bots` bot participants, the operator models `operators` in
+    turn, each through the study's HTTP interface (the researcher's route that adds a bot,
+    then the participant's routes, as a browser uses them), into `store`. Returns a row per
+    bot: who, its operator and condition, its runs and behaviors, how its session ended.
+
+    Raises:
+        InputError: the study refused a bot (the route's error).
+    """
+    from starlette.testclient import TestClient
+
+    from trustcli.errors import InputError
+    from trustcli.study.app import create_app
+
+    app = create_app(study, store)
+    secret = {"x-researcher-token": app.state.researcher_token}
+    rows = []
+    with TestClient(app) as client:
+        first = len(store.sessions())
+        for k in range(bots):
+            operator = operators[k % len(operators)]
+            who = f"bot-{first + k}"
+            response = client.post(
+                "/api/researcher/bots",
+                headers=secret,
+                json={"participant": who, "operator": operator},
+            )
+            if response.status_code != 200:
+                raise InputError(f"{who}: {response.json()['error']}")
+            token = response.json()["token"]
+            number = app.state.driver.state(token)["number"]
+            Bot(study, operator, HttpFace(client, token), number, study.spec.seed).take_part()
+            state = app.state.driver.state(token)
+            rows.append(
+                {
+                    "participant": who,
+                    "operator": operator,
+                    "condition": state["condition"],
+                    "runs": state["runs"],
+                    "behaviors": len(state["evaluated"]),
+                    "end": state["end"],
+                }
+            )
+    return rows

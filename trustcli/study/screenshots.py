@@ -52,7 +52,7 @@ class Server:
     def __init__(self, study, folder: Path, token: str = TOKEN):
         import uvicorn
 
-        from trustcli.cli.study import bind
+        from trustcli.study.serving import bind
         from trustcli.study.app import create_app
         from trustcli.study.store import Store
 
