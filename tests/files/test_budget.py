@@ -37,6 +37,7 @@ PROBE = textwrap.dedent(
     import contextlib, io, json, resource, sys, tracemalloc
     import trustcli.files.read as read
     from trustcli.cli.app import main  # the commands imported before the peak is measured
+    import trustcli.report  # and what they print with (its compile is no part of a parse)
 
     counts = {"events": 0, "built": 0}
     probed, counting = sys.argv.pop(1), []
