@@ -38,6 +38,7 @@ from trustcli.core.registry import check_file_code
 from trustcli.core.trust import InverseTrust
 from trustcli.errors import InputError
 from trustcli.evaluation.comparators import COMPARATORS
+from trustcli.evaluation.executors import LoadedOnce
 from trustcli.evaluation.experiment import (
     CONTEXT,
     Experiment,
@@ -231,29 +232,14 @@ def compare_trial(comparison: Comparison, repetition: int, k: int) -> dict[str, 
     }
 
 
-_LOADED: dict[tuple, Comparison] = {}
-
-
-def comparison_for(path: str, overrides: tuple, digest: str) -> Comparison:
-    """The comparison, loaded once per worker process; refused when its files changed."""
-    key = (path, overrides, digest)
-    if key not in _LOADED:
-        loaded = load_comparison(path, overrides)
-        if loaded.digest != digest:
-            raise InputError(
-                "its files differ from those this comparison started with (edited during the"
-                " run?); nothing from it was used",
-                source=path,
-            )
-        _LOADED.clear()
-        _LOADED[key] = loaded
-    return _LOADED[key]
+#: The comparison a worker runs its trials against, loaded once per content of its files.
+LOADED = LoadedOnce(lambda path, overrides: load_comparison(path, overrides), "comparison")
 
 
 def compare_chunk(task: tuple) -> list[dict[str, Any]]:
     """Trials first … last − 1 of one repetition, on whichever worker gets them."""
     path, overrides, digest, repetition, first, last = task
-    comparison = comparison_for(path, overrides, digest)
+    comparison = LOADED.get(path, overrides, digest)
     return [compare_trial(comparison, repetition, k) for k in range(first, last)]
 
 
@@ -278,7 +264,7 @@ def run_comparison(
     ]  # fmt: skip
     done: list[dict[str, Any]] = []
     if workers == 1:
-        _LOADED[(str(comparison.path), overrides, comparison.digest)] = comparison
+        LOADED.keep(str(comparison.path), overrides, comparison)
         for task in tasks:
             done += compare_chunk(task)
             progress(task[5] - task[4])

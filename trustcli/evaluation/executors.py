@@ -4,11 +4,12 @@ how a run notices a lost cluster."""
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager, suppress
 from typing import Any
 
-from trustcli.errors import Stopped
+from trustcli.errors import InputError, Stopped
 
 #: How long a Dask cluster may have no worker at all before the run gives up [s]
 #: (the environment variable TRUST_NO_WORKERS_TIMEOUT_S sets another).
@@ -21,6 +22,45 @@ NO_WORKERS_TIMEOUT_S = 60.0
 SCHEDULER_TIMEOUT_S = 10.0
 
 
+class LoadedOnce:
+    """What a worker process runs its tasks against (an experiment, a comparison), loaded
+    once per content of its files: a task names its file, its overrides and the digest of
+    every input file the parent loaded, so a long-lived worker (a Dask cluster's) never
+    answers from one whose files have since been edited, and a worker that finds other
+    contents than the parent refuses to run. One at a time: an edited one replaces its old
+    self.
+
+    Args:
+        load: (path, overrides) → the loaded object, with its `digest`.
+        what: what it is, for the refusal ("evaluation", "comparison").
+    """
+
+    def __init__(self, load: Callable[[str, tuple], Any], what: str):
+        self._load, self._what = load, what
+        self._held: dict[tuple, Any] = {}
+
+    def get(self, path: str, overrides: tuple, digest: str) -> Any:
+        """The object `path` with `overrides` loads, refused unless its digest is `digest`."""
+        key = (path, overrides, digest)
+        if key not in self._held:
+            loaded = self._load(path, overrides)
+            if loaded.digest != digest:
+                raise InputError(
+                    f"its files differ from those this {self._what} started with (edited"
+                    " during the run, or a worker that sees other files); nothing from it was"
+                    " used",
+                    source=path,
+                )
+            self.keep(path, overrides, loaded)
+        return self._held[key]
+
+    def keep(self, path: str, overrides: tuple, loaded: Any) -> None:
+        """Make `loaded` (loaded by this process from `path` with `overrides`) the one `get`
+        answers with: a worker forked from this process then has it as loaded here."""
+        self._held.clear()
+        self._held[(path, overrides, loaded.digest)] = loaded
+
+
 class EvaluationStopped(Stopped):
     """The run stopped before its end (a signal, a lost cluster); finished repetitions are
     saved. `code` is the exit code the command line gives."""
@@ -30,8 +70,6 @@ def check_scheduler(address: str) -> None:
     """InputError unless `address` reads as a Dask scheduler address, [proto://]host:port,
     and the times a run on it waits for (`seconds_from_environment`) are numbers."""
     from urllib.parse import urlsplit
-
-    from trustcli.errors import InputError
 
     text = address if "://" in address else f"tcp://{address}"
     try:
@@ -98,7 +136,6 @@ def executor_for(workers: int, scheduler: str | None):
         else:
             pool.shutdown(wait=True)
         return
-    from trustcli.errors import InputError
 
     check_scheduler(scheduler)
     try:
@@ -140,8 +177,6 @@ def seconds_from_environment(name: str, default: float) -> float:
     import math
     import os
 
-    from trustcli.errors import InputError
-
     text = os.environ.get(name)
     if not text:  # unset, or set to nothing
         return default
@@ -175,8 +210,6 @@ def _reachable(scheduler: str, timeout: float) -> None:
     import struct
     import time
     from urllib.parse import urlsplit
-
-    from trustcli.errors import InputError
 
     parts = urlsplit(scheduler if "://" in scheduler else f"tcp://{scheduler}")
     if parts.scheme not in ("tcp", "tls", "ws", "wss"):
@@ -220,7 +253,6 @@ def _reachable(scheduler: str, timeout: float) -> None:
 
 def _unreachable(scheduler: str, error: Exception):
     """The one line for a scheduler address that could not be reached, and why."""
-    from trustcli.errors import InputError
 
     return InputError(
         f"cannot reach the scheduler at {scheduler} ({type(error).__name__}: {error})",
@@ -256,7 +288,6 @@ def check_cluster(client, since: float | None) -> float | None:
 
 def task_result(future, client) -> list[dict[str, Any]]:
     """A finished task's trials; a lost scheduler as EvaluationStopped."""
-    from trustcli.errors import InputError
 
     try:
         return future.result()

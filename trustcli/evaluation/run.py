@@ -31,7 +31,7 @@ from trustcli.evaluation.experiment import Experiment
 from trustcli.evaluation.report_md import FIGURES
 from trustcli.evaluation.resume import prepare_folder, save_repetition
 from trustcli.evaluation.summary import repetition_metrics, summarise
-from trustcli.evaluation.trials import collector_spared, fit_chunk, keep_loaded, run_chunk
+from trustcli.evaluation.trials import LOADED, collector_spared, fit_chunk, run_chunk
 from trustcli.files.write import write_atomic, write_atomic_replacing
 from trustcli.stopping import HELD, Terminated, exit_code, signal_name
 
@@ -137,7 +137,7 @@ def run_experiment(
     folder = out / "repetitions"
     started = time.perf_counter()
     path = str(experiment.path.resolve())
-    keep_loaded(path, overrides, experiment)  # before the pool's workers fork from this process
+    LOADED.keep(path, overrides, experiment)  # before the pool's workers fork from this process
     with collector_spared(), executor_for(workers, scheduler) as (pool, client):
         out.mkdir(exist_ok=True)
         with folder_lock(out):

@@ -29,8 +29,8 @@ from trustcli.core.estimators import fewest_to_verdict
 from trustcli.core.explanation import find_explanation
 from trustcli.core.metrics import score
 from trustcli.core.trust import TRUSTWORTHY, UNDECIDED, UNTRUSTWORTHY
-from trustcli.errors import InputError
 from trustcli.evaluation.comparators import COMPARATORS, Comparators, fit_for
+from trustcli.evaluation.executors import LoadedOnce
 from trustcli.evaluation.experiment import CONTEXT, Experiment, load_experiment
 from trustcli.sim.draws import SeededGenerator
 from trustcli.sim.engine import simulate_runs
@@ -210,40 +210,17 @@ def comparators_for(experiment: Experiment) -> Comparators:
     return _FITTED[key]
 
 
-_LOADED: dict[tuple, Experiment] = {}
+def _load(path: str, overrides: tuple) -> Experiment:
+    trials, repetitions, seed = overrides
+    return load_experiment(Path(path), trials=trials, repetitions=repetitions, seed=seed)
 
 
-def experiment_for(path: str, overrides: tuple, digest: str) -> Experiment:
-    """The experiment, loaded once per worker process for each content of its files.
-
-    The cache is keyed by `digest`, the hash of every input file the parent loaded, so a
-    long-lived worker (a Dask cluster's) never answers from an experiment whose files have
-    since been edited; a worker that finds other contents than the parent refuses to run.
-    """
-    key = (path, overrides, digest)
-    if key not in _LOADED:
-        trials, repetitions, seed = overrides
-        loaded = load_experiment(Path(path), trials=trials, repetitions=repetitions, seed=seed)
-        if loaded.digest != digest:
-            raise InputError(
-                "its files differ from those this evaluation started with (edited during the"
-                " run, or a worker that sees other files); nothing from it was used",
-                source=path,
-            )
-        _LOADED.clear()  # one experiment at a time: an edited one replaces its old self
-        _LOADED[key] = loaded
-    return _LOADED[key]
-
-
-def keep_loaded(path: str, overrides: tuple, experiment: Experiment) -> None:
-    """Make `experiment` (loaded by this process from `path` with `overrides`) the one
-    `experiment_for` answers with. Called by the parent before its pool starts: a worker
-    forked from it then has the experiment as the parent loaded it (its files parsed and
-    checked, its case and feedback bases indexed) instead of loading it all again, which
-    every worker would do at once, while no trial runs. A worker that does not inherit it (a
-    spawned process, a Dask worker) loads it itself, as before."""
-    _LOADED.clear()
-    _LOADED[(path, overrides, experiment.digest)] = experiment
+#: The experiment a worker runs its trials against (`LoadedOnce`: once per content of its
+#: files; `run_experiment` keeps the parent's own before its pool forks, so that a forked
+#: worker has it as the parent loaded it: its files parsed and checked, its case and feedback
+#: bases indexed, instead of every worker loading it all again at once while no trial runs;
+#: a spawned process or a Dask worker loads it itself).
+LOADED = LoadedOnce(_load, "evaluation")
 
 
 @contextmanager
@@ -265,7 +242,7 @@ def run_chunk(task: tuple) -> list[dict[str, Any]]:
     """Trials first … last − 1 of one repetition, on whichever worker gets them; with the
     comparators fitted once by the parent (None when the experiment has none)."""
     path, overrides, digest, repetition, first, last, comparators = task
-    experiment = experiment_for(path, overrides, digest)
+    experiment = LOADED.get(path, overrides, digest)
     if comparators is not None:
         _FITTED[digest] = comparators
     return [run_trial(experiment, repetition, k) for k in range(first, last)]
@@ -274,4 +251,4 @@ def run_chunk(task: tuple) -> list[dict[str, Any]]:
 def fit_chunk(task: tuple) -> list:
     """The observations of trials first … last − 1 of the comparators' fitting campaign."""
     path, overrides, digest, first, last = task
-    return fitting_observations(experiment_for(path, overrides, digest), first, last)
+    return fitting_observations(LOADED.get(path, overrides, digest), first, last)

@@ -52,8 +52,8 @@ class Server:
     def __init__(self, study, folder: Path, token: str = TOKEN):
         import uvicorn
 
-        from trustcli.study.serving import bind
         from trustcli.study.app import create_app
+        from trustcli.study.serving import bind
         from trustcli.study.store import Store
 
         self.store = Store(folder)
