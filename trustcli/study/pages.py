@@ -8,17 +8,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from trustcli.study.phases import (
-    ADAPTATION,
-    CONSENT,
-    DONE,
-    FINAL,
-    INSTRUCTIONS,
-    PRACTICE_RUN,
-    QUESTIONNAIRE,
-    RUN,
-    StepError,
-)
+from trustcli.study import phases
+from trustcli.study.phases import StepError
 from trustcli.study.spec import Item, Study
 
 
@@ -29,7 +20,7 @@ class Pages:
 
     def items(self, state: dict) -> tuple[Item, ...]:
         form = state.get("form")
-        if state["phase"] == ADAPTATION:
+        if state["phase"] == phases.ADAPTATION:
             return self.study.questionnaires["per_adaptation"]
         return self.study.questionnaires[form] if form else ()
 
@@ -43,13 +34,13 @@ class Pages:
             state = self.state(token)
         spec, phase = self.study.spec, state["phase"]
         page: dict[str, Any] = {"phase": phase, "title": spec.title or spec.name}
-        if phase == CONSENT:
+        if phase == phases.CONSENT:
             page["text"] = spec.texts.consent
-        elif phase == INSTRUCTIONS:
+        elif phase == phases.INSTRUCTIONS:
             page["text"] = spec.texts.instructions
             page["buttons"] = feedback_buttons(self.study)
-        elif phase in (PRACTICE_RUN, RUN):
-            practice = phase == PRACTICE_RUN
+        elif phase in (phases.PRACTICE_RUN, phases.RUN):
+            practice = phase == phases.PRACTICE_RUN
             page.update(
                 run=self.run_id(state),
                 practice=practice,
@@ -64,12 +55,12 @@ class Pages:
                     "behavior": self.run_behavior(state).as_dict(),
                     "number": state["number"],
                 }
-        elif phase in (QUESTIONNAIRE, FINAL):
+        elif phase in (phases.QUESTIONNAIRE, phases.FINAL):
             page.update(form=state["form"], items=[i.as_dict() for i in self.items(state)])
-        elif phase == ADAPTATION:
+        elif phase == phases.ADAPTATION:
             pending = state["pending"]
             page.update(
-                form=ADAPTATION,
+                form=phases.ADAPTATION,
                 sentence=pending["sentence"],
                 ask=pending["sentence"] is not None and not pending.get("explicit"),
                 change=self._change(pending) if spec.show.change else None,
@@ -79,7 +70,7 @@ class Pages:
                     for c in self.study.patrol.scenario.vocabulary.categories
                 ],
             )
-        elif phase == DONE:
+        elif phase == phases.DONE:
             page.update(text=spec.texts.thanks, code=spec.completion_code)
         return page
 
