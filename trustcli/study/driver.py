@@ -47,6 +47,20 @@ from trustcli.study.store import ANSWER, EVENT, STUDY, Store
 from trustcli.study.stream import Streams
 
 
+def session_state(phase: str, number: int, participant: str, condition: str, by: str,
+                  operator: str) -> dict[str, Any]:  # fmt: skip
+    """A new session's state: the page it is on, its number, who takes it (the participant,
+    a person or a bot, with which operator model) and its condition."""
+    return {
+        "phase": phase,
+        "number": number,
+        "participant": participant,
+        "condition": condition,
+        "by": by,
+        "operator": operator,
+    }
+
+
 class Driver(Streams, Steps, Pages):
     """The sessions of one study, kept in `store`."""
 
@@ -85,14 +99,7 @@ class Driver(Streams, Steps, Pages):
             return min(order, key=lambda name: (counts.get(name, 0), order.index(name)))
 
         def state_of(number: int, condition: str) -> dict[str, Any]:
-            return {
-                "phase": CONSENT,
-                "number": number,
-                "participant": participant,
-                "condition": condition,
-                "by": by,
-                "operator": operator,
-            }
+            return session_state(CONSENT, number, participant, condition, by, operator)
 
         cap = self.study.spec.limits.sessions if by == "human" else None
         created = self.store.create(token, participant, choose, state_of, cap)
@@ -133,7 +140,7 @@ class Driver(Streams, Steps, Pages):
         if self.study.spec.practice.runs > 0:
             state.update(phase=PRACTICE_RUN, practice=0, watched_s=0.0)
         else:
-            self._start_main(state, logged)
+            self.start_main(state, logged)
         self.store.save(token, state, logged)
 
     @one_at_a_time
@@ -149,7 +156,7 @@ class Driver(Streams, Steps, Pages):
         streamed = self.streamed(token, state)[0]
         logged = [
             (STUDY, {"event": "time-up", "run": state["runs"], "watched_s": streamed}),
-            (EVENT, self._end_event(state)),
+            (EVENT, self.end_event(state)),
         ]
         state["queue"] = []
         self._advance(state)

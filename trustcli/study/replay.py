@@ -18,7 +18,7 @@ from trustcli.errors import InputError
 from trustcli.files.events import LENGTH
 from trustcli.files.read import read_text
 from trustcli.files.records import ordered
-from trustcli.study.driver import Driver
+from trustcli.study.driver import Driver, session_state
 from trustcli.study.live import cut_record, watched_record
 from trustcli.study.phases import RUN
 from trustcli.study.spec import Study
@@ -94,16 +94,10 @@ def replay(study: Study, path: str | Path) -> Replay:
 
 
 def _rerun(driver: Driver, start: dict, log: list[dict]) -> list[dict]:
-    state = {
-        "phase": RUN,
-        "number": start["session"],
-        "participant": start["participant"],
-        "condition": start["condition"],
-        "by": start["by"],
-        "operator": start["operator"],
-    }
+    state = session_state(RUN, start["session"], start["participant"], start["condition"],
+                          start["by"], start["operator"])  # fmt: skip
     logged: list = []
-    driver._start_main(state, logged)
+    driver.start_main(state, logged)
     for event in log:
         if event["event"] != "run" or state["end"] is not None:
             continue
@@ -124,12 +118,12 @@ def _rerun(driver: Driver, start: dict, log: list[dict]) -> list[dict]:
             duration = click["click_s"]
         else:
             cut, duration = watched_record(live, operator=state["operator"]), live.duration_s
-        driver._step(state, ordered(cut, by=state["by"]), duration, logged)
+        driver.agent_step(state, ordered(cut, by=state["by"]), duration, logged)
         state["queue"] = []
         if state["end"] is None:
             state["phase"] = RUN
     ended = log[-1]["event"] == "session-end" and log[-1]["outcome"] == LENGTH
     if ended and state["end"] is None:
         state["end"] = LENGTH
-        logged.append((None, driver._end_event(state)))
+        logged.append((None, driver.end_event(state)))
     return [data for _, data in logged]

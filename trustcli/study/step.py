@@ -49,7 +49,11 @@ class Steps:
     store: Store
     version: str
 
-    def _start_main(self, state: dict, logged: list) -> None:
+    def start_main(self, state: dict, logged: list) -> None:
+        """The main part begins: the agent's initial behavior drawn from the session's
+        stream, and the session-start event logged. (`start_main`, `agent_step` and
+        `end_event` are what a session's agent does, which the driver's pages and `trust study
+        replay` take alike.)"""
         _, agent = session_generators(self.study.spec.seed, state["number"])
         space = self.study.patrol.scenario.space
         initial = space.random_behavior(agent)
@@ -99,14 +103,14 @@ class Steps:
             state["practice"] += 1
             state["watched_s"], state["ended_at"] = 0.0, None
             if state["practice"] >= self.study.spec.practice.runs:
-                self._start_main(state, logged)
+                self.start_main(state, logged)
             self.store.save(token, state, logged)
             return record
-        self._step(state, record, duration_s, logged)
+        self.agent_step(state, record, duration_s, logged)
         self.store.save(token, state, logged)
         return record
 
-    def _step(self, state: dict, record: dict, duration_s: float, logged: list) -> None:
+    def agent_step(self, state: dict, record: dict, duration_s: float, logged: list) -> None:
         """After a main run: the agent's trust-guided step (`TrustGuidedAgent.observe`, as
         in `run_session`), restored from the session's state and saved back into it."""
         study = self.study
@@ -185,7 +189,7 @@ class Steps:
             agent=rng.bit_generator.state,
         )
         if state["end"] is not None:
-            logged.append((EVENT, self._end_event(state)))
+            logged.append((EVENT, self.end_event(state)))
         state["queue"] = queue
         self._advance(state)
 
@@ -217,7 +221,8 @@ class Steps:
             )
         return pending
 
-    def _end_event(self, state: dict) -> dict[str, Any]:
+    def end_event(self, state: dict) -> dict[str, Any]:
+        """The session-end event of the session in `state` (`session_end_data`)."""
         past = [pair_data(EvaluatedPair(self._behavior(b), t, c)) for b, t, c in state["past"]]
         end = session_end_data(
             state["end"], state["runs"], len(state["evaluated"]), state.get("final"), past
