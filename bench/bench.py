@@ -29,7 +29,7 @@ Figures:
                            trust estimates, adaptation and explanations)
     trial_cpu_ms           mean CPU milliseconds per trial of the same trials, one process: a
                            figure the machine's other load moves less than wall time
-    run_repeats            the passes each of the figures above is the least of
+    run_repeats            the passes run_ms, trial_cpu_ms and the parts are each the least of
     kernels_compiled       1 when the kernels ran compiled (numba), 0 in plain Python
     compile_s              seconds `compile_kernels` took before anything was timed: the first
                            run's compilation on a cold cache, ~0 on a warm one (never counted
@@ -240,11 +240,11 @@ def bench_run(figures: dict, trials: int, repeats: int) -> None:
     figures["trial_cpu_ms"] = round(1000 * cpu / trials, 2)
     figures["kernels_compiled"] = int(not compiled.PURE_PYTHON)
 
-    # The parts are shares of a second pass with the kernel and `simulate_run` timed, made
-    # into milliseconds of the first. They are timed by the wall clock: a reading of it costs
-    # 0.06 µs where one of the CPU clock costs about 1 µs in this VM (a system call), and
-    # four of those a run would be counted as the rest. Under other load both parts are
-    # interrupted alike, so their shares are not biased by it.
+    # The parts are shares of the quickest of as many passes with the kernel and
+    # `simulate_run` timed, made into milliseconds of run_ms. They are timed by the wall
+    # clock: a reading of it costs 0.06 µs where one of the CPU clock costs about 1 µs in
+    # this VM (a system call), and four of those a run would be counted as the rest. Under
+    # other load both parts are interrupted alike, so their shares are not biased by it.
     spent: dict[str, float] = {}
     patches = [(engine, "execute", "run_kernel"), (trial_module, "simulate_runs", "simulate")]
 
@@ -367,6 +367,8 @@ def main() -> None:
     )
     parser.add_argument("--out", default=str(ROOT / "bench.json"))
     args = parser.parse_args()
+    if args.run_repeats < 1:
+        parser.error(f"--run-repeats must be at least 1, not {args.run_repeats}")
 
     figures: dict[str, float] = {}
     from trustcli.sim.precompile import compile_kernels

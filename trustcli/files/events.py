@@ -21,7 +21,10 @@ from trustcli.files.load import explanation_data, pair_data
 SCHEMA_VERSION = 1
 
 __all__ = [
+    "GAVE_UP",
+    "LENGTH",
     "SCHEMA_VERSION",
+    "TRUSTWORTHY_END",
     "adaptation_record",
     "event",
     "pair_data",

@@ -332,7 +332,8 @@ class RunResult(RunOutcome):
 
     @functools.cached_property
     def missed(self) -> int:
-        """Objects the robot drove past without detecting them (so never scanned)."""
+        """Objects the operator saw missed: driven past undetected, or never classified by the
+        time the robot reached the goal."""
         return int(self._marks[:, st.MISSED].sum())
 
     @functools.cached_property

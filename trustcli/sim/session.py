@@ -57,12 +57,12 @@ __all__ = [
     "SessionResult",
     "SessionSettings",
     "learn_case_base",
+    "numpy_generator",
     "observation",
     "run_session",
     "session_generators",
     "session_seed",
 ]
-
 
 
 #: The streams below a session's key (`session_seed`): its commands' runs (index: the
@@ -77,8 +77,8 @@ def session_seed(seed: int, key: int | tuple[int, ...], stream: int, *index: int
     *index)) as numbers. `seed` is the campaign's, the study's or the evaluation's; `key` the
     session's place below it: n for a campaign's or a study's session n, (r, k) for trial k of
     an evaluation's repetition r. `stream` is one of RUNS, AGENT, PRACTICE, EXPLAINING, BOT.
-    The one place the layout is written: a study's session replays a campaign's, and a test
-    its trial, only because all of them draw from here."""
+    The one place a session's layout is written: a study's session runs its commands as a
+    campaign's session of the same seed and number does because both draw from here."""
     return RunSeed(seed, ((key,) if isinstance(key, int) else key) + (stream, *index))
 
 
@@ -90,7 +90,13 @@ def session_generators(
     def run(r: int) -> RunSeed:
         return session_seed(seed, session, RUNS, r)
 
-    return run, session_seed(seed, session, AGENT).generator()
+    return run, numpy_generator(session_seed(seed, session, AGENT))
+
+
+def numpy_generator(seed: RunSeed) -> np.random.Generator:
+    """`seed`'s generator seeded by numpy itself (its SeedSequence, which `spawn` needs):
+    for a session's long-lived generators; a run's is made from the numbers alone."""
+    return np.random.default_rng(np.random.SeedSequence(seed.entropy, spawn_key=seed.spawn_key))
 
 
 @dataclass

@@ -13,7 +13,7 @@ from __future__ import annotations
 from typing import Any, Protocol
 
 from trustcli.sim.engine import simulate_run
-from trustcli.sim.session import BOT, PRACTICE, session_seed
+from trustcli.sim.session import BOT, PRACTICE, numpy_generator, session_seed
 from trustcli.study.driver import Driver
 from trustcli.study.live import MAIN, run_seed
 from trustcli.study.spec import Study
@@ -104,7 +104,7 @@ class Bot:
     def __init__(self, study: Study, operator: str, face: Participant, number: int, seed: int = 0):
         self.study, self.face, self.number = study, face, number
         self.operator = study.patrol.operator(operator)
-        self.rng = session_seed(seed, number, BOT).generator()
+        self.rng = numpy_generator(session_seed(seed, number, BOT))
         self.given: list[str] = []
         self.steps = 0
 
