@@ -171,12 +171,8 @@ def evaluate(
 
 def _compare(path: Path, overrides: tuple, workers: int, out: Path, figure_format, as_json):
     """`trust evaluate` of a file of kind estimator-comparison (docs/estimators.md)."""
-    from trustcli.evaluation.estimators import (
-        ESTIMATES,
-        load_comparison,
-        run_comparison,
-        write_comparison,
-    )
+    from trustcli.evaluation.comparison_output import ESTIMATES, write_comparison
+    from trustcli.evaluation.estimators import load_comparison, run_comparison
     from trustcli.files.preconditions import check_outputs_writable, refuse_overwriting_inputs
     from trustcli.report import progress_bar
     from trustcli.sim.precompile import compile_kernels

@@ -18,6 +18,10 @@ averaged over the runs, is q_B: the probability that a command with B ends inter
 failed, the event Trust_B counts −1. The operator would trust B when q_B < 1/2 (Trust_B's
 expected step 1 − 2·q_B is positive), will not when q_B > 1/2; a B whose 95% interval
 for q_B holds 1/2 is borderline and counted in neither rate.
+
+Here: the comparison's file and its trials. Its figures across repetitions are
+`comparison_summary`'s, its table's cells `comparison_table`'s, and what it writes
+(results.json, trials.jsonl, report.md, the figure of each estimate) `comparison_output`'s.
 """
 
 from __future__ import annotations
@@ -25,7 +29,6 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -45,10 +48,8 @@ from trustcli.evaluation.experiment import (
     file_hash,
     load_experiment,
 )
-from trustcli.evaluation.report_md import FIGURE_FORMATS
 from trustcli.evaluation.stats import interval
-from trustcli.evaluation.summary import repetition_metrics
-from trustcli.evaluation.trials import UNTRUSTWORTHY_TRIAL, run_trial
+from trustcli.evaluation.trials import run_trial
 from trustcli.files.comparison_schema import EstimatorComparisonFile
 from trustcli.files.read import parse, read_document, read_text
 from trustcli.files.schemas import estimator_parts
@@ -276,243 +277,3 @@ def run_comparison(
                 done += chunk
                 progress(task[5] - task[4])
     return sorted(done, key=lambda t: (t["repetition"], t["trial"]))
-
-
-# ---- figures -----------------------------------------------------------------------------
-
-
-def _share(part: int, whole: int) -> float | None:
-    return 100.0 * part / whole if whole else None
-
-
-def decision_figures(trials: list[dict[str, Any]], name: str) -> dict[str, Any]:
-    """How estimator `name` decided on `trials` (docs/estimators.md): runs until it left a
-    behavior the operator will not trust, the shares of those left and kept, the share of
-    trusted behaviors left, runs until it kept a trusted one, and the share never decided."""
-    not_trusted = [t for t in trials if t["truth"]["class"] == NOT_TRUSTED]
-    trusted = [t for t in trials if t["truth"]["class"] == TRUSTED]
-
-    def outcome(t):
-        return t["estimators"][name]["outcome"]
-
-    left = [t for t in not_trusted if outcome(t) == UNTRUSTWORTHY_TRIAL]
-    kept = [t for t in trusted if outcome(t) == "trustworthy"]
-    return {
-        "trials": len(trials),
-        "not_trusted": len(not_trusted),
-        "trusted": len(trusted),
-        "borderline": len(trials) - len(not_trusted) - len(trusted),
-        "runs_to_leave": (
-            sum(t["estimators"][name]["runs"] for t in left) / len(left) if left else None
-        ),
-        "left_not_trusted": _share(len(left), len(not_trusted)),
-        "kept_not_trusted": _share(
-            sum(outcome(t) == "trustworthy" for t in not_trusted), len(not_trusted)
-        ),
-        "left_trusted": _share(
-            sum(outcome(t) == UNTRUSTWORTHY_TRIAL for t in trusted), len(trusted)
-        ),
-        "runs_to_keep": (
-            sum(t["estimators"][name]["runs"] for t in kept) / len(kept) if kept else None
-        ),
-        "undecided": _share(sum(outcome(t) == "undecided" for t in trials), len(trials)),
-    }
-
-
-def repetition_figures(comparison: Comparison, trials: list[dict[str, Any]]) -> dict[str, Any]:
-    """One repetition's figures, per estimator: overall and per operator, the decisions and
-    the explanation metrics of every variant."""
-    operators = sorted({t["operator"] for t in trials})
-    variants = comparison.protocol.variants
-    out = {}
-    for name, _ in comparison.estimators:
-        own = [t["estimators"][name] for t in trials]
-        explained = repetition_metrics(own, variants)
-        out[name] = {
-            "overall": {
-                **decision_figures(trials, name),
-                "explanations": explained["overall"],
-            },
-            "by_operator": {
-                op: {
-                    **decision_figures([t for t in trials if t["operator"] == op], name),
-                    "explanations": explained["by_operator"].get(op, {}),
-                }
-                for op in operators
-            },
-        }
-    return out
-
-
-#: The range of each figure, to which its interval is clipped (a t interval of a few
-#: repetitions can pass it): shares in %, runs from 1, Mean Rank from 1.
-BOUNDS = {
-    "runs_to_leave": (1.0, math.inf),
-    "runs_to_keep": (1.0, math.inf),
-    "mean_rank": (1.0, math.inf),
-    **{
-        m: (0.0, 100.0)
-        for m in ("left_not_trusted", "kept_not_trusted", "left_trusted", "undecided")
-    },
-    **{m: (0.0, 100.0) for m in EXPLANATION_METRICS[:3]},
-}
-
-
-def _summary(values: list[float | None], metric: str | None = None) -> dict[str, Any]:
-    """Mean, 95% t interval (clipped to `metric`'s range) and the values themselves."""
-    kept = [v for v in values if v is not None]
-    if not kept:
-        return {"mean": None, "ci_low": None, "ci_high": None, "per_repetition": []}
-    i = interval(kept)
-    low, high = BOUNDS.get((metric or "").rpartition(".")[2], (-math.inf, math.inf))
-    return {
-        "mean": round(i.mean, 6),
-        "ci_low": round(max(i.low, low), 6),
-        "ci_high": round(min(i.high, high), 6),
-        "per_repetition": [round(v, 6) for v in kept],
-    }
-
-
-def summarise(comparison: Comparison, repetitions: list[dict[str, Any]]) -> list[dict]:
-    """Rows of the comparison's table: per estimator and scope (all operators, then each),
-    every figure's mean across repetitions with its 95% interval, and beside each the
-    paired difference from inverse-trust (same trials), with its interval."""
-    names = [n for n, _ in comparison.estimators]
-    scopes = ["all", *sorted(repetitions[0][names[0]]["by_operator"])] if repetitions else []
-    variants = [v.name for v in comparison.protocol.variants]
-
-    def figures(rep, name, scope):
-        block = rep[name]["overall"] if scope == "all" else rep[name]["by_operator"][scope]
-        flat = {m: block[m] for m in DECISION_METRICS}
-        for v in variants:
-            for m in EXPLANATION_METRICS:
-                flat[f"{v}.{m}"] = block["explanations"].get(v, {}).get(m)
-        return flat
-
-    rows = []
-    for name in names:
-        for scope in scopes:
-            series = [figures(rep, name, scope) for rep in repetitions]
-            row: dict[str, Any] = {"estimator": name, "operator": scope}
-            counts = [
-                rep[name]["overall" if scope == "all" else "by_operator"] for rep in repetitions
-            ]
-            blocks = [c if scope == "all" else c[scope] for c in counts]
-            for key in ("trials", "not_trusted", "trusted", "borderline"):
-                row[key] = sum(b[key] for b in blocks)
-            for metric in series[0]:
-                entry = _summary([s[metric] for s in series], metric)
-                if name != DEFAULT_ESTIMATOR and DEFAULT_ESTIMATOR in names:
-                    base = [figures(rep, DEFAULT_ESTIMATOR, scope)[metric] for rep in repetitions]
-                    pairs = [
-                        (x - b) for x, b in zip((s[metric] for s in series), base)
-                        if x is not None and b is not None
-                    ]  # fmt: skip
-                    diff = _summary(pairs)
-                    entry["vs_inverse_trust"] = {k: diff[k] for k in ("mean", "ci_low", "ci_high")}
-                row[metric] = entry
-            rows.append(row)
-    return rows
-
-
-def comparison_results(comparison: Comparison, trials: list[dict[str, Any]]) -> dict[str, Any]:
-    """results.json of a comparison: its file, seeds, per-repetition figures and the rows."""
-    spec = comparison.spec
-    repetitions = [
-        repetition_figures(comparison, [t for t in trials if t["repetition"] == r])
-        for r in range(spec.repetitions)
-    ]
-    return {
-        "kind": "estimator-comparison-results",
-        "schema_version": 1,
-        "comparison": json.loads(spec.model_dump_json()),
-        "protocol": str(comparison.protocol.path),
-        "protocol_digest": comparison.protocol.digest,
-        "seed": spec.seed,
-        "truth_seed": spec.truth.seed,
-        "estimators": {n: e.describe() for n, e in comparison.estimators},
-        "variants": [v.name for v in comparison.protocol.variants],
-        "trials_per_repetition": spec.trials,
-        "repetitions": repetitions,
-        "rows": summarise(comparison, repetitions),
-    }
-
-
-#: Every name the figure of each estimate may have in OUT (`write_comparison`).
-ESTIMATES = tuple(f"estimates.{fmt}" for fmt in FIGURE_FORMATS)
-
-
-def write_comparison(
-    comparison: Comparison,
-    trials: list[dict[str, Any]],
-    out: Path,
-    figure_format: str = "png",
-) -> dict[str, Any]:
-    """results.json, trials.jsonl (every trial under every estimator, with its truth),
-    report.md (the tables) and the figure of each estimate (`draw_sessions`; none for
-    `figure_format` "none"), written atomically into `out`."""
-    from trustcli.evaluation.report_md import comparison_markdown
-    from trustcli.files.write import write_atomic, write_atomic_replacing
-
-    out.mkdir(parents=True, exist_ok=True)
-    results = comparison_results(comparison, trials)
-    # An earlier comparison's figure (any format) goes when the results change.
-    estimates = [out / name for name in ESTIMATES]
-    write_atomic_replacing(out / "results.json", json.dumps(results, indent=1) + "\n", estimates)
-    lines = "".join(json.dumps(t) + "\n" for t in trials)
-    write_atomic(out / "trials.jsonl", lines)
-    figure = None if figure_format == "none" else out / f"estimates.{figure_format}"
-    if figure is not None:
-        draw_sessions(comparison, trials, figure)
-    write_atomic(out / "report.md", comparison_markdown(results, figure and figure.name))
-    return results
-
-
-#: Runs drawn in the figure of each estimate: enough for every estimator's decision on most
-#: behaviors, few enough that each run is a visible step.
-FIGURE_RUNS = 60
-
-
-def session_assessments(comparison: Comparison, trial: dict[str, Any], runs: int) -> dict:
-    """{estimator: (estimator, [its Assessment, with band, after each run])} over the first
-    `runs` runs of `trial`'s behavior: the runs each estimator's own trial saw (run n of
-    trial k of repetition r from SeedSequence(seed, spawn_key=(r, k, 0, n)), `trials`)."""
-    from trustcli.sim.engine import simulate_run
-    from trustcli.sim.session import RUNS, observation, session_seed
-
-    protocol, seed = comparison.protocol, comparison.spec.seed
-    behavior = protocol.patrol.scenario.space.behavior(trial["initial"])
-    model = protocol.patrol.operator(trial["operator"])
-    commands = []
-    for n in range(runs):
-        run_seed = session_seed(seed, (trial["repetition"], trial["trial"]), RUNS, n)
-        run = simulate_run(protocol.patrol, behavior, model, run_seed, run=n, seed=seed)
-        commands.append(observation(run).command)
-    series = {}
-    for name, estimator in comparison.estimators:
-        after = estimator.assessing(band=True)
-        series[name] = (estimator, [after(c) for c in commands])
-    return series
-
-
-def draw_sessions(comparison: Comparison, trials: list[dict[str, Any]], out: Path) -> None:
-    """The figure of each estimate with its band over the first `FIGURE_RUNS` runs of the
-    first trial of repetition 0 of each truth (a behavior the operator would trust, a
-    borderline one, one it will not trust; those the repetition has), the truth beside the
-    probability estimates."""
-    from trustcli.render_estimators import render_sessions
-
-    first = [t for t in trials if t["repetition"] == 0]
-    panels = []
-    for kind in (TRUSTED, BORDERLINE, NOT_TRUSTED):
-        trial = next((t for t in first if t["truth"]["class"] == kind), None)
-        if trial is not None:
-            series = session_assessments(comparison, trial, FIGURE_RUNS)
-            decided = {n: trial["estimators"][n]["runs"] for n in series}
-            panels.append((trial, series, decided))
-    render_sessions(
-        panels,
-        out,
-        title=f"{comparison.spec.name}: each estimate over one behavior's runs, the first"
-        f" trial of each truth in repetition 0 (seed {comparison.spec.seed})",
-    )
