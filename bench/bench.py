@@ -42,6 +42,7 @@ Figures:
     comparators_fit_s_all      the comparators' 4,000-trial campaign across every core
     paper_protocol_estimate_s  that plus 25,000 trials at the all-core rate
     parallel_efficiency        the second / (the first × cores)
+    evaluate_repeats           the runs each of the four figures above is the quickest of
 """
 
 from __future__ import annotations
@@ -307,9 +308,10 @@ def bench_retrieval(figures: dict, queries: int = 50) -> None:
     figures["retrieval_ms_100k"] = round((time.perf_counter() - start) / queries * 1000, 2)
 
 
-def bench_evaluate(figures: dict, trials: int = 400) -> None:
+def bench_evaluate(figures: dict, trials: int = 400, repeats: int = 3) -> None:
     """Trials of paper.yaml a second on one worker and on every core, pool start-up included,
-    and the comparators' fitting campaign timed on its own.
+    and the comparators' fitting campaign timed on its own; each the quickest of `repeats`
+    runs (another process's load only slows a run).
 
     The campaign (4,000 trials before paper.yaml's first) is fixed work that would swamp the
     per-trial rate of a short run, so the rates are of paper.yaml's trials with every variant
@@ -334,16 +336,21 @@ def bench_evaluate(figures: dict, trials: int = 400) -> None:
         without.write_text(text + "\n")
         experiment = load_experiment(without, trials=trials, repetitions=1)
         for workers, suffix in ((1, "1"), (cores, "all")):
-            with tempfile.TemporaryDirectory() as tmp:
-                start = time.perf_counter()
-                run_experiment(experiment, Path(tmp), (trials, 1, None), workers=workers)
-                figures[f"evaluate_trials_per_s_{suffix}"] = round(
-                    trials / (time.perf_counter() - start), 2
-                )
-    with ProcessPoolExecutor(cores) as pool:
-        start = time.perf_counter()
-        _fit_comparators(pool, str(paper.resolve()), (trials, 1, None), full)
-        figures["comparators_fit_s_all"] = round(time.perf_counter() - start, 2)
+            quickest = float("inf")
+            for _ in range(repeats):
+                with tempfile.TemporaryDirectory() as tmp:
+                    start = time.perf_counter()
+                    run_experiment(experiment, Path(tmp), (trials, 1, None), workers=workers)
+                    quickest = min(quickest, time.perf_counter() - start)
+            figures[f"evaluate_trials_per_s_{suffix}"] = round(trials / quickest, 2)
+    quickest = float("inf")
+    for _ in range(repeats):
+        with ProcessPoolExecutor(cores) as pool:
+            start = time.perf_counter()
+            _fit_comparators(pool, str(paper.resolve()), (trials, 1, None), full)
+            quickest = min(quickest, time.perf_counter() - start)
+    figures["comparators_fit_s_all"] = round(quickest, 2)
+    figures["evaluate_repeats"] = repeats
     figures["parallel_efficiency"] = round(
         figures["evaluate_trials_per_s_all"] / (figures["evaluate_trials_per_s_1"] * cores), 2
     )
@@ -365,10 +372,15 @@ def main() -> None:
         choices=["explain", "sim", "run", "retrieval", "evaluate"],
         help="one group of figures",
     )
+    parser.add_argument(
+        "--evaluate-repeats", type=int, default=3, help="runs of each evaluation (the quickest)"
+    )
     parser.add_argument("--out", default=str(ROOT / "bench.json"))
     args = parser.parse_args()
-    if args.run_repeats < 1:
-        parser.error(f"--run-repeats must be at least 1, not {args.run_repeats}")
+    for option, value in (("--run-repeats", args.run_repeats),
+                          ("--evaluate-repeats", args.evaluate_repeats)):  # fmt: skip
+        if value < 1:
+            parser.error(f"{option} must be at least 1, not {value}")
 
     figures: dict[str, float] = {}
     from trustcli.sim.precompile import compile_kernels
@@ -386,7 +398,7 @@ def main() -> None:
     if args.only in (None, "retrieval"):
         bench_retrieval(figures)
     if args.only in (None, "evaluate"):
-        bench_evaluate(figures)
+        bench_evaluate(figures, repeats=args.evaluate_repeats)
 
     from rich.console import Console
     from rich.table import Table
