@@ -7,10 +7,10 @@ import pytest
 from tests.study.conftest import STUDY, Clock, click, stream_to, watch
 from trustcli.files.schemas import RunRecord
 from trustcli.sim.engine import simulate_run
-from trustcli.sim.session import SessionSettings, run_session
+from trustcli.sim.session import SessionSettings, run_session, session_seed
 from trustcli.study.bots import Bot, DriverFace
 from trustcli.study.driver import Driver
-from trustcli.study.live import MAIN, cut_record, precompute, run_seed
+from trustcli.study.live import MAIN, cut_record, precompute
 from trustcli.study.phases import StepError
 from trustcli.study.spec import silent
 from trustcli.study.store import Store
@@ -29,7 +29,7 @@ def test_a_silent_run_cut_at_the_interruption_is_the_interrupted_run(world, oper
     )
     model = world.operator(operator)
     live = precompute(world, behavior, silent(model), 11, 0, MAIN, run)
-    real = simulate_run(world, behavior, model, run_seed(11, 0, MAIN, run), run=run, seed=11)
+    real = simulate_run(world, behavior, model, session_seed(11, 0, MAIN, run), run=run, seed=11)
     assert live.result.interruption is None
     if real.interruption is None:
         assert live.result.record() == {**real.record(), "operator": model.name}
@@ -62,7 +62,9 @@ def test_some_of_those_runs_were_interrupted(world):
     )
     model = world.operator("detection-focused")
     interrupted = [
-        simulate_run(world, behavior, model, run_seed(11, 0, MAIN, r), run=r, seed=11).interruption
+        simulate_run(
+            world, behavior, model, session_seed(11, 0, MAIN, r), run=r, seed=11
+        ).interruption
         for r in range(6)
     ]
     assert any(i is not None for i in interrupted)

@@ -15,7 +15,7 @@ from typing import Any, Protocol
 from trustcli.sim.engine import simulate_run
 from trustcli.sim.session import BOT, PRACTICE, numpy_generator, session_seed
 from trustcli.study.driver import Driver
-from trustcli.study.live import MAIN, run_seed
+from trustcli.study.live import MAIN
 from trustcli.study.spec import Study
 
 
@@ -140,7 +140,7 @@ class Bot:
             self.study.patrol,
             behavior,
             self.operator,
-            run_seed(self.study.spec.seed, self.number, stream, index),
+            session_seed(self.study.spec.seed, self.number, stream, index),
             run=index,
             seed=self.study.spec.seed,
         )

@@ -18,7 +18,6 @@ from typing import Any
 from trustcli.core.behavior import Behavior
 from trustcli.errors import InputError
 from trustcli.files.records import run_record
-from trustcli.sim.draws import RunSeed
 from trustcli.sim.engine import RunResult, simulate_run
 from trustcli.sim.operator import Interruption
 from trustcli.sim.placing import SuspiciousObject
@@ -28,11 +27,6 @@ from trustcli.sim.world import OperatorModel, Patrol
 #: Which stream of its session a live run draws from (`session_seed`): main-session run r
 #: draws as command r of a `trust adapt --learn` session does; practice run k its own.
 MAIN = RUNS
-
-
-def run_seed(seed: int, session: int, stream: int, index: int) -> RunSeed:
-    """The seed of run `index` of `stream` (MAIN or `session.PRACTICE`) of the study's session."""
-    return session_seed(seed, session, stream, index)
 
 
 @dataclass(frozen=True)
@@ -141,7 +135,7 @@ def precompute(
         patrol,
         behavior,
         operator,
-        run_seed(seed, session, stream, index),
+        session_seed(seed, session, stream, index),
         run=index,
         seed=seed,
         record_path=True,
