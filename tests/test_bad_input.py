@@ -456,3 +456,33 @@ def test_learning_with_thresholds_out_of_reach_is_refused_and_a_capped_session_s
     ends = [e for e in ends if e["event"] == "session-end"]
     capped = [e for e in ends if "capped_at_commands" in e]
     assert capped and all(e["capped_at_commands"] == 3 and not e["case"] for e in capped)
+
+
+@pytest.mark.parametrize(
+    ("option", "value", "says"),
+    [
+        ("--max-behaviors", "1", "--max-behaviors: must be at least 2 to learn cases, not 1"),
+        ("--max-behaviors", "0", "--max-behaviors: must be at least 2 to learn cases, not 0"),
+        ("--step", "0", "--step: must be a whole number ≥ 1, not 0"),
+        ("--feedback-rate", "1.5", "--feedback-rate: must be a probability (0 … 1), not 1.5"),
+        ("--feedback-rate", "nan", "--feedback-rate: must be a probability (0 … 1), not nan"),
+        ("--cases", "0", "--cases: must be in 1 … 10,000, not 0"),
+        ("--max-commands", "0", "--max-commands: must be in 1 … 100,000, not 0"),
+    ],
+)
+def test_a_learning_setting_out_of_its_range_names_its_option(
+    capsys, monkeypatch, tmp_path, option, value, says
+):
+    """The library's own checks (`SessionSettings`, `check_learning`), named by the option
+    rather than the setting, and made before the scenario is loaded."""
+    import trustcli.sim.world
+
+    def loaded(*args):
+        raise AssertionError("the scenario was loaded before the settings were checked")
+
+    monkeypatch.setattr(trustcli.sim.world, "load_patrol", loaded)
+    out, log = tmp_path / "cb.yaml", tmp_path / "log.jsonl"
+    code, _, err = run(capsys, "adapt", "--learn", "--operator", "speed-focused", option, value,
+                       "--out", out, "--log", log)  # fmt: skip
+    assert_one_line(code, err, says)
+    assert list(tmp_path.iterdir()) == []

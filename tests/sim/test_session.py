@@ -14,7 +14,7 @@ from tests.conftest import run_cli as trust
 from trustcli.core.cases import CaseBase
 from trustcli.errors import InputError
 from trustcli.files import load_feedback_base
-from trustcli.sim.session import SessionSettings, run_session
+from trustcli.sim.session import SessionSettings, learn_case_base, run_session
 
 pytestmark = pytest.mark.usefixtures("kernels")
 
@@ -330,3 +330,18 @@ def test_every_session_event_matches_its_schema(world):
     )
     for event in result.events:
         SessionEvent.model_validate_json(json.dumps(event))
+
+
+def test_learning_that_could_never_make_a_case_is_refused_when_it_is_asked_for():
+    """At the call, not at the first session: a generator's checks would wait for the first
+    `next`, after the caller had, say, compiled the simulator to run it."""
+    patrol = object()  # never read: the refusal comes first
+    for cases, settings, place in (
+        (5, SessionSettings(max_behaviors=1), "max_behaviors"),
+        (0, SessionSettings(), "cases"),
+    ):
+        with pytest.raises(InputError) as raised:
+            learn_case_base(patrol, ["speed-focused"], cases, settings, 0)
+        assert raised.value.place == place
+    with pytest.raises(InputError, match="unknown learning strategy 'guess'"):
+        learn_case_base(patrol, ["speed-focused"], 5, SessionSettings(), 0, adapt_with="guess")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Annotated
 
@@ -241,20 +242,27 @@ def adapt(
     if out is None:
         raise InputError("--learn needs --out CASEBASE", source="trust adapt")
     operators = operator_names(operator)
-    for value, low, high, option in (
-        (cases, 1, MAX_CASES, "--cases"),
-        (max_commands, 1, MAX_RUNS, "--max-commands"),
+    for value, high, option in (
+        (cases, MAX_CASES, "--cases"),
+        (max_commands, MAX_RUNS, "--max-commands"),
     ):
-        if not low <= value <= high:
+        if not 1 <= value <= high:
             raise InputError(f"must be in 1 … {high:,}, not {value}", source=option)
-    if not 0.0 <= feedback_rate <= 1.0:
-        raise InputError(
-            f"must be a probability in [0, 1], not {feedback_rate}", source="--feedback-rate"
+    from trustcli.sim.session import check_learning
+
+    try:  # learning's checks and the settings' own, before the world is loaded
+        check_learning(cases, max_behaviors, str(adapt_with))
+        settings = SessionSettings(
+            trust=trust,
+            max_behaviors=max_behaviors,
+            feedback_rate=feedback_rate,
+            selector=method,
+            step=step,
+            max_commands=max_commands,
         )
-    if step < 1:
-        raise InputError(f"must be at least 1, not {step}", source="--step")
-    if max_behaviors < 2:
-        raise InputError(f"must be at least 2, not {max_behaviors}", source="--max-behaviors")
+    except InputError as error:  # its place is the setting's name: name the option instead
+        option = "--" + error.place.replace("_", "-") if error.place else "trust adapt"
+        raise InputError(error.problem, source=option) from None
     try:
         trust.check_reachable(max_commands)
     except InputError as error:
@@ -265,19 +273,15 @@ def adapt(
     patrol = load_patrol(shipped(scenario))
     check_operators(patrol, operators)
     world = patrol.scenario
-    settings = SessionSettings(
+    settings = replace(
+        settings,
         trust=trust,
-        max_behaviors=max_behaviors,
-        feedback_rate=feedback_rate,
         explain_with=None
         if feedback_base is None
         else load_feedback_base(shipped(feedback_base), world),
-        selector=method,
         use_feedback=None
         if use_feedback is None
         else load_feedback_base(shipped(use_feedback), world),
-        step=step,
-        max_commands=max_commands,
     )
     sessions = _learn(patrol, operators, cases, settings, str(adapt_with), seed, out, log, as_json)
     if render_trust is not None and sessions:

@@ -105,17 +105,19 @@ class SessionSettings:
         if self.max_commands is not None:
             _check_count("max_commands", self.max_commands, 1)
         if not (math.isfinite(self.time_weight) and self.time_weight >= 0):
-            raise InputError(f"time_weight must be a number ≥ 0, not {self.time_weight!r}")
+            raise InputError(f"must be a number ≥ 0, not {self.time_weight!r}", place="time_weight")
         rate = self.feedback_rate
         if rate is not None and not 0.0 <= rate <= 1.0:  # NaN fails too
-            raise InputError(f"feedback_rate must be a probability (0 … 1) or None, not {rate!r}")
+            raise InputError(f"must be a probability (0 … 1), not {rate!r}", place="feedback_rate")
         SELECTORS.get(self.selector)  # InputError naming the known ones
         SEARCHES.get(self.fallback)
 
 
 def _check_count(name: str, value: object, least: int) -> None:
+    """A setting's count: the error's place is the setting's name, for a caller that took it
+    from an option or a file to name that instead (`InputError.problem` is the rest)."""
     if isinstance(value, bool) or not isinstance(value, int) or value < least:
-        raise InputError(f"{name} must be a whole number ≥ {least}, not {value!r}")
+        raise InputError(f"must be a whole number ≥ {least}, not {value!r}", place=name)
 
 
 @dataclass(frozen=True)

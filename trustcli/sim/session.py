@@ -56,6 +56,7 @@ __all__ = [
     "TRUSTWORTHY_END",
     "SessionResult",
     "SessionSettings",
+    "check_learning",
     "learn_case_base",
     "numpy_generator",
     "observation",
@@ -218,9 +219,38 @@ def learn_case_base(
     With `adapt_with="search"` each session adapts by `settings.fallback` alone, as an agent
     without cases would; with "case-base" it retrieves from the cases learned so far (which
     soon makes every session end where the first one did: see docs/model.md).
+
+    The arguments are checked when it is called (`check_learning`), before the first
+    session runs.
     """
+    check_learning(cases, settings.max_behaviors, adapt_with)
+    return _learning(patrol, operators, cases, settings, seed, adapt_with, start, max_sessions,
+                     on_run, on_session)  # fmt: skip
+
+
+def check_learning(cases: int, max_behaviors: int, adapt_with: str = "search") -> None:
+    """Refuse a campaign that could never learn what it is asked to (InputError, its place the
+    argument's name): fewer than one case, an unknown strategy, or sessions of at most one
+    behavior (`SessionSettings.max_behaviors`), which never adapt and so never make a case
+    (`SessionResult.case`)."""
+    if isinstance(cases, bool) or not isinstance(cases, int) or cases < 1:
+        raise InputError(f"must be a whole number ≥ 1, not {cases!r}", place="cases")
     if adapt_with not in LEARNING:
-        raise InputError(f"unknown learning strategy '{adapt_with}' (known: {', '.join(LEARNING)})")
+        raise InputError(
+            f"unknown learning strategy '{adapt_with}' (known: {', '.join(LEARNING)})",
+            place="adapt_with",
+        )
+    if isinstance(max_behaviors, bool) or not isinstance(max_behaviors, int) or max_behaviors < 2:
+        raise InputError(
+            f"must be at least 2 to learn cases, not {max_behaviors!r}: a session of"
+            " one behavior never adapts, so it never makes a case",
+            place="max_behaviors",
+        )
+
+
+def _learning(patrol, operators, cases, settings, seed, adapt_with, start, max_sessions, on_run,
+              on_session) -> Iterator[tuple[SessionResult, CaseBase]]:  # fmt: skip
+    """`learn_case_base`'s sessions, its arguments checked."""
     empty = CaseBase(patrol.scenario.space, ())
     base = start if start is not None else empty
     limit = max_sessions if max_sessions is not None else 50 * cases
