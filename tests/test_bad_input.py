@@ -329,7 +329,7 @@ repetitions: 1
     [
         ("weights: per-reason\nreason_weights: {contact: -2}\n", "reason_weights.contact"),
         ("weights: per-reason\nreason_weights: {coffee: 2}\n", "unknown reason 'coffee'"),
-        ("reason_weights: {contact: 2}\n", "goes with weights: per-reason"),
+        ("reason_weights: {contact: 2}\n", "(reason_weights): goes with the per-reason weighting"),
         ("trustworthy: .inf\n", "trustworthy"),
         ("untrustworthy: 3\n", "τ_U < 0 < τ_T"),
         ("max_runs: 100000000\n", "max_runs"),

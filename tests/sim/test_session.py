@@ -345,3 +345,13 @@ def test_learning_that_could_never_make_a_case_is_refused_when_it_is_asked_for()
         assert raised.value.place == place
     with pytest.raises(InputError, match="unknown learning strategy 'guess'"):
         learn_case_base(patrol, ["speed-focused"], 5, SessionSettings(), 0, adapt_with="guess")
+
+
+def test_a_weight_of_a_reason_the_simulator_never_gives_is_refused_before_a_run():
+    from trustcli.core.trust import InverseTrust
+
+    trust = InverseTrust(weights="per-reason", reason_weights={"contacts": 3.0})
+    with pytest.raises(InputError, match="unknown reason 'contacts'"):
+        run_session(object(), "speed-focused", None, SessionSettings(trust=trust), 0, 0)
+    with pytest.raises(InputError, match="unknown reason 'contacts'"):
+        learn_case_base(object(), ["speed-focused"], 5, SessionSettings(trust=trust), 0)

@@ -207,4 +207,5 @@ def test_per_reason_weights_from_the_command_line(cli):
     assert plain.code == 0 and heavy.code == 0, heavy.stderr
     assert plain.stdout != heavy.stdout  # missed objects weigh double: a different estimate
     bad = cli(*args, "--reason-weights", "missed=2")
-    assert bad.code == 2 and "goes with --weights per-reason" in bad.stderr
+    assert bad.code == 2
+    assert "--reason-weights: goes with the per-reason weighting, not uniform" in bad.stderr

@@ -229,27 +229,24 @@ def trust_options(
     threshold_t: float, threshold_u: float, weights: str, reason_weights: str | None
 ) -> InverseTrust:
     """The InverseTrust of the command line's --tau-t, --tau-u, --weights, --reason-weights."""
-    table = _key_values(reason_weights, "--reason-weights", "reason=weight")
-    if table and weights != "per-reason":
-        raise InputError("goes with --weights per-reason", source="--reason-weights")
     from trustcli.core.trust import WEIGHT_KEYS
 
-    try:
+    table = _key_values(reason_weights, "--reason-weights", "reason=weight")
+    try:  # InverseTrust's own checks, and the simulator's reasons: each named by its option
         trust = InverseTrust(threshold_t, threshold_u, weights, reason_weights=table)
-    except InputError as error:
-        where = (
-            "--reason-weights"
-            if error.loc
-            else "--tau-t/--tau-u"
-            if "threshold" in error.problem
-            else "--weights"
-        )
-        raise InputError(error.problem, source=where) from None
-    try:
         trust.check_reasons(WEIGHT_KEYS)
     except InputError as error:
-        raise InputError(error.problem, source="--reason-weights") from None
+        raise InputError(error.problem, source=_TRUST_OPTIONS[error.loc[0]]) from None
     return trust
+
+
+#: The option of each InverseTrust attribute (its errors' `loc`).
+_TRUST_OPTIONS = {
+    "trustworthy": "--tau-t/--tau-u",
+    "untrustworthy": "--tau-t/--tau-u",
+    "weights": "--weights",
+    "reason_weights": "--reason-weights",
+}
 
 
 def estimator_options(
@@ -265,9 +262,14 @@ def estimator_options(
     from trustcli.core.estimators import DEFAULT_ESTIMATOR, make_estimator
 
     table = _key_values(parameters, "--estimator-params", "name=value")
-    # (5, −5, uniform) are the defaults of --tau-t, --tau-u, --weights: others were asked for
-    inverse_asked = (inverse.trustworthy, inverse.untrustworthy, inverse.weights)
-    if name != DEFAULT_ESTIMATOR and inverse_asked != (5.0, -5.0, "uniform"):
+    # The defaults of --tau-t, --tau-u and --weights are InverseTrust's: others were asked for
+    default = InverseTrust()
+    asked = (inverse.trustworthy, inverse.untrustworthy, inverse.weights)
+    if name != DEFAULT_ESTIMATOR and asked != (
+        default.trustworthy,
+        default.untrustworthy,
+        default.weights,
+    ):
         raise InputError(
             f"--tau-t, --tau-u, --weights and --reason-weights go with --estimator"
             f" inverse-trust, not {name}",

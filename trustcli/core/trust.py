@@ -120,7 +120,13 @@ class InverseTrust:
         untrustworthy: τ_U; Trust_B ≤ τ_U means it is untrustworthy and should change.
         weights: the name of a weighting in `WEIGHTS`.
         decay: the factor of ``recency`` weights, in (0, 1].
-        reason_weights: the table of ``per-reason`` weights, e.g. {"contact": 2.0}.
+        reason_weights: the table of ``per-reason`` weights, e.g. {"contact": 2.0}: keys
+            the robot's interruption reasons or outcomes (the simulator's `WEIGHT_KEYS`:
+            `check_reasons`), weights finite and ≥ 0. Refused with ``uniform`` and
+            ``recency``, which never read it; free with a weighting of your own.
+
+    Every value is checked when the estimate is made: an InputError's `loc` names the
+    attribute at fault (("reason_weights", key) for a weight).
 
     Examples:
         >>> trust = InverseTrust()
@@ -137,30 +143,55 @@ class InverseTrust:
     reason_weights: Mapping[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        WEIGHTS.get(self.weights)
-        if not (math.isfinite(self.untrustworthy) and math.isfinite(self.trustworthy)):
-            raise InputError(
-                f"the thresholds must be finite numbers, not τ_U = {self.untrustworthy},"
-                f" τ_T = {self.trustworthy}"
-            )
+        # Each refusal's `loc` is the attribute at fault (and the key, for a weight), so that
+        # a command line or a file names its own option or field for it.
+        try:
+            WEIGHTS.get(self.weights)
+        except InputError as error:
+            raise InputError(error.problem, loc=("weights",)) from None
+        for name, value in (
+            ("trustworthy", self.trustworthy),
+            ("untrustworthy", self.untrustworthy),
+        ):
+            if not (isinstance(value, int | float) and math.isfinite(value)):
+                raise InputError(
+                    f"the thresholds must be finite numbers, not τ_U = {self.untrustworthy},"
+                    f" τ_T = {self.trustworthy}",
+                    loc=(name,),
+                )
         if not self.untrustworthy < 0 < self.trustworthy:
             raise InputError(
                 f"the thresholds need τ_U < 0 < τ_T, not τ_U = {self.untrustworthy},"
-                f" τ_T = {self.trustworthy}"
+                f" τ_T = {self.trustworthy}",
+                loc=("untrustworthy" if self.untrustworthy >= 0 else "trustworthy",),
             )
         if not 0 < self.decay <= 1:
-            raise InputError(f"the recency decay must be in (0, 1], not {self.decay}")
+            raise InputError(
+                f"the recency decay must be in (0, 1], not {self.decay}", loc=("decay",)
+            )
         for key, w in self.reason_weights.items():
             if not (isinstance(w, int | float) and math.isfinite(w) and w >= 0):
                 raise InputError(
-                    f"the weight of '{key}' must be a finite number ≥ 0, not {w}", loc=(key,)
+                    f"the weight of '{key}' must be a finite number ≥ 0, not {w}",
+                    loc=("reason_weights", key),
                 )
+        # A table the weighting never reads is a mistake, not a setting: it would be ignored
+        # without a word. A weighting of the user's own (`WEIGHTS.register`) reads what it
+        # likes. Which keys a command can have is the robot's (its interruption reasons):
+        # `check_reasons` checks them against those of a robot, the simulator's `WEIGHT_KEYS`.
+        if self.reason_weights and self.weights in ("uniform", "recency"):
+            raise InputError(
+                f"goes with the per-reason weighting, not {self.weights}", loc=("reason_weights",)
+            )
 
     def check_reasons(self, known: Sequence[str]) -> None:
         """InputError naming a key of `reason_weights` that is not in `known`."""
         for key in self.reason_weights:
             if key not in known:
-                raise InputError(f"unknown reason '{key}' (known: {', '.join(known)})", loc=(key,))
+                raise InputError(
+                    f"unknown reason '{key}' (known: {', '.join(known)})",
+                    loc=("reason_weights", key),
+                )
 
     def estimate(self, commands: Sequence[Command]) -> float:
         """Trust_B = Σ w_i · inf_i over the commands run with the behavior, oldest first."""

@@ -149,8 +149,6 @@ def load_experiment(
             SELECTORS.get(name)
         except InputError as error:
             raise document.error(error.problem, ("selectors", i)) from None
-    if spec.reason_weights and spec.weights != "per-reason":
-        raise document.error("goes with weights: per-reason", ("reason_weights",))
     try:
         trust = InverseTrust(
             spec.trustworthy,
@@ -158,12 +156,9 @@ def load_experiment(
             spec.weights,
             reason_weights=dict(spec.reason_weights),
         )
-        trust.check_reasons(WEIGHT_KEYS)
-    except InputError as error:
-        if error.loc:
-            raise document.error(error.problem, ("reason_weights", *error.loc)) from None
-        field = "untrustworthy" if "threshold" in error.problem else "weights"
-        raise document.error(error.problem, (field,)) from None
+        trust.check_reasons(WEIGHT_KEYS)  # the simulator's reasons and outcomes
+    except InputError as error:  # its `loc` is the attribute at fault: the field's name
+        raise document.error(error.problem, error.loc) from None
     trust = estimator_of(document, spec, trust)
     for name in spec.reference:
         if name not in spec.feedback_bases:

@@ -35,6 +35,7 @@ import numpy as np
 from trustcli.core.agent import Observation, SessionSettings, TrustGuidedAgent
 from trustcli.core.behavior import Behavior
 from trustcli.core.cases import Case, CaseBase, EvaluatedPair
+from trustcli.core.trust import WEIGHT_KEYS, InverseTrust
 from trustcli.errors import InputError
 from trustcli.files.events import (
     GAVE_UP,
@@ -57,6 +58,7 @@ __all__ = [
     "SessionResult",
     "SessionSettings",
     "check_learning",
+    "check_trust",
     "learn_case_base",
     "numpy_generator",
     "observation",
@@ -151,6 +153,7 @@ def run_session(
 
     `operator` is the operator's name (the scenario's, or `module:callable`) or an
     OperatorModel of your own; the log and the result name it by that name."""
+    check_trust(settings)
     model = patrol.operator(operator)
     operator = operator if isinstance(operator, str) else model.name
     run_seed, rng = session_generators(seed, session)
@@ -224,8 +227,17 @@ def learn_case_base(
     session runs.
     """
     check_learning(cases, settings.max_behaviors, adapt_with)
+    check_trust(settings)
     return _learning(patrol, operators, cases, settings, seed, adapt_with, start, max_sessions,
                      on_run, on_session)  # fmt: skip
+
+
+def check_trust(settings: SessionSettings) -> None:
+    """Refuse per-reason weights of a reason the simulator's commands never have (InputError
+    at ("reason_weights", key)): such a weight would be left unread, without a word. The
+    estimate itself takes any reasons (a robot of your own has its own)."""
+    if isinstance(settings.trust, InverseTrust):
+        settings.trust.check_reasons(WEIGHT_KEYS)
 
 
 def check_learning(cases: int, max_behaviors: int, adapt_with: str = "search") -> None:

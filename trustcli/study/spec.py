@@ -182,8 +182,8 @@ def load_study(path: str | Path) -> Study:
         )
     try:
         trust = InverseTrust(spec.trustworthy, spec.untrustworthy)
-    except InputError as error:
-        raise document.error(error.problem, ("trustworthy",)) from None
+    except InputError as error:  # its `loc` is the threshold at fault: the field's name
+        raise document.error(error.problem, error.loc) from None
     name, parameters = estimator_parts(spec.estimator)
     try:
         check_file_code(name)
