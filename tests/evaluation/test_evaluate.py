@@ -187,14 +187,6 @@ def test_figures_of_other_results_go_and_those_of_the_same_stay(served, small_tw
     assert not list(out.glob("fig*")) and (out / "notes.txt").exists()
 
 
-def test_the_figure_formats_are_the_renderers(served):
-    # report_md names the figures without importing matplotlib; the renderer draws them.
-    from trustcli.evaluation.report_md import FIGURE_FORMATS
-    from trustcli.render.common import FORMATS
-
-    assert FIGURE_FORMATS == FORMATS
-
-
 @pytest.mark.parametrize(
     ("change", "args", "problem"),
     [

@@ -311,3 +311,19 @@ def test_replacing_a_fifo_is_refused_before_anything_is_removed(tmp_path):
     with pytest.raises(InputError, match="not a regular file"):
         write_atomic_replacing(results, "{}\n", [drawn])
     assert drawn.read_text() == "a picture"
+
+
+@pytest.mark.parametrize(
+    ("name", "refused"), [("a.png", False), ("A.SVG", False), ("b.pdf", False), ("c.jpg", True),
+                          ("png", True)],
+)  # fmt: skip
+def test_a_picture_is_named_by_a_format_it_is_drawn_in(name, refused):
+    from trustcli.files.preconditions import check_picture
+    from trustcli.render.common import figure_format
+
+    if refused:
+        with pytest.raises(InputError, match=r"name it \.png, \.svg or \.pdf"):
+            check_picture(name)
+    else:
+        assert check_picture(name).name == name
+        assert figure_format(name) == name.split(".")[1].lower()  # what the drawing writes

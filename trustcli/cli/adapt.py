@@ -43,7 +43,11 @@ from trustcli.cli.options import (
 from trustcli.core.agent import SessionSettings
 from trustcli.errors import InputError
 from trustcli.files import load_feedback_base, shipped, write_atomic, write_document
-from trustcli.files.preconditions import check_writable, refuse_overwriting_inputs
+from trustcli.files.preconditions import (
+    check_picture,
+    check_writable,
+    refuse_overwriting_inputs,
+)
 
 #: The options that only `--learn` reads, and those only plain retrieval reads.
 ONLY_LEARN = (
@@ -225,8 +229,8 @@ def adapt(
     for path in (out, log, render_trust):
         if path is not None:
             check_writable(path)
-    if render_trust is not None and render_trust.suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise InputError("name it .png, .svg or .pdf", source=str(render_trust))
+    if render_trust is not None:
+        check_picture(render_trust)
     from trustcli.evaluation.figures import figure_width as width_in
 
     width = width_in(figure_width)

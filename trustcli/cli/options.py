@@ -14,6 +14,7 @@ from trustcli.core.scenario import Scenario
 from trustcli.core.trust import InverseTrust
 from trustcli.errors import InputError
 from trustcli.files import load_scenario, shipped
+from trustcli.files.preconditions import PICTURE_FORMATS
 
 DEFAULT_SCENARIO = Path("scenarios/patrol.yaml")
 #: Upper bounds of the counts a command takes: far above any study, low enough that a typo
@@ -29,11 +30,9 @@ class Learning(StrEnum):
     case_base = "case-base"
 
 
-class FigureFormat(StrEnum):
-    png = "png"
-    svg = "svg"
-    pdf = "pdf"
-    none = "none"  # no figures: a sweep's many evaluations, a script reading results.json
+#: --format: a picture format, or none (no figures: a sweep's many evaluations, a script
+#: reading results.json).
+FigureFormat = StrEnum("FigureFormat", {name: name for name in (*PICTURE_FORMATS, "none")})
 
 
 FILES = "Files"

@@ -34,7 +34,7 @@ from trustcli.cli.options import (
 )
 from trustcli.errors import InputError, Stopped
 from trustcli.files import load_behavior, shipped
-from trustcli.files.preconditions import check_writable, refuse_overwriting_inputs
+from trustcli.files.preconditions import check_picture, check_writable, refuse_overwriting_inputs
 from trustcli.files.write import LineStream
 from trustcli.stopping import Terminated, exit_code, signal_name, sigterm_raises
 
@@ -126,14 +126,9 @@ def simulate(
 
     width = width_in(figure_width)
     check_json_lines(out, "the runs")
-    for path, suffixes in (
-        (render, (".png", ".svg", ".pdf")),
-        (render_trust, (".png", ".svg", ".pdf")),
-    ):
+    for path in (render, render_trust):
         if path is not None:
-            check_writable(path)
-            if path.suffix.lower() not in suffixes:
-                raise InputError(f"name it {' or '.join(suffixes)}", source=str(path))
+            check_picture(check_writable(path))
     refuse_overwriting_inputs(
         {"--out": out, "--render": render, "--render-trust": render_trust},
         [shipped(scenario), None if "=" in behavior else shipped(behavior)],

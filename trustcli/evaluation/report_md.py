@@ -15,11 +15,11 @@ from trustcli.evaluation.table import (
     interval_note,
     legend,
 )
+from trustcli.files.preconditions import PICTURE_FORMATS
 from trustcli.files.write import write_atomic
 
-#: The formats a figure is drawn in (`trustcli.render.common.FORMATS`, which imports
-#: matplotlib; a test holds the two to each other).
-FIGURE_FORMATS = ("png", "svg", "pdf")
+#: The formats a figure is drawn in.
+FIGURE_FORMATS = PICTURE_FORMATS
 
 #: Every name an evaluation's figures may have in OUT (fig3 only with a budget curve).
 FIGURES = tuple(f"fig{n}.{fmt}" for n in (1, 2, 3) for fmt in FIGURE_FORMATS)

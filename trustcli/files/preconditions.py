@@ -12,6 +12,20 @@ from typing import Any
 
 from trustcli.errors import InputError
 
+#: The picture formats every figure is drawn in, by file suffix (here rather than with the
+#: drawing, `trustcli.render`, so that a command checks a name without importing matplotlib).
+PICTURE_FORMATS = ("png", "svg", "pdf")
+
+
+def check_picture(path: str | Path) -> Path:
+    """`path` as the name of a picture to draw: InputError unless it ends .png, .svg or .pdf
+    (any case)."""
+    path = Path(path)
+    if path.suffix.lower().lstrip(".") not in PICTURE_FORMATS:
+        *first, last = (f".{f}" for f in PICTURE_FORMATS)
+        raise InputError(f"name it {', '.join(first)} or {last}", source=str(path))
+    return path
+
 
 def check_writable(path: str | Path) -> Path:
     """`path` as an output file: not a folder, in a folder that exists and takes new files.

@@ -11,10 +11,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
+from trustcli.files.preconditions import PICTURE_FORMATS
 from trustcli.files.write import write_bytes_atomic
 
 #: The picture formats written, by file suffix.
-FORMATS = ("png", "svg", "pdf")
+FORMATS = PICTURE_FORMATS
 
 
 def figure_format(path: str | Path) -> str:
