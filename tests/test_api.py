@@ -60,6 +60,20 @@ def test_docs_api_lists_exactly_the_public_names():
     assert documented == set(trustcli.__all__) - {"__version__"}
 
 
+def test_docs_api_says_where_each_name_lives_and_what_it_is():
+    """Each name's line ("kind · `module` — what it is"): the module it is defined in, and
+    its kind, as the package has them (a hand-kept page drifts)."""
+    entries = re.findall(r"^### `([A-Za-z_]+)`\n\n(\w+) · `([\w.]+)` — ", API_DOC.read_text(), re.M)
+    assert {name for name, *_ in entries} == set(trustcli.__all__) - {"__version__"}
+    for name, kind, module in entries:
+        obj = getattr(trustcli, name)
+        assert module == trustcli._HOMES[name], name
+        if kind == "function":
+            assert inspect.isfunction(obj), name
+        elif kind in ("class", "exception", "protocol"):
+            assert inspect.isclass(obj), name
+
+
 def test_an_unknown_name_is_an_attribute_error():
     with pytest.raises(AttributeError, match="no attribute 'simulate'"):
         trustcli.simulate  # noqa: B018
