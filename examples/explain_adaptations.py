@@ -48,8 +48,7 @@ def learned_base(scenario: t.Scenario, folder: Path) -> t.FeedbackBase:
     log = folder / "robot-sessions.jsonl"
     events = session_events(HERE / "robot-log.csv", scenario)
     log.write_text("".join(json.dumps(e) + "\n" for e in events), encoding="utf-8")
-    counts = t.learn_feedback(t.read_session_logs([log], scenario))
-    return t.FeedbackBase.from_counts(scenario.space.names, scenario.vocabulary, counts)
+    return t.FeedbackBase.learned(t.read_session_logs([log], scenario), scenario)
 
 
 def main() -> None:

@@ -139,9 +139,7 @@ def main(argv: list[str]) -> None:
 
     # What `trust learn-feedback` does with them, through the library:
     observations = t.read_session_logs([out], scenario)
-    base = t.FeedbackBase.from_counts(
-        scenario.space.names, scenario.vocabulary, t.learn_feedback(observations)
-    )
+    base = t.FeedbackBase.learned(observations, scenario)
     print(f"{len(base)} feedback relationships from {len(observations)} pieces of feedback,"
           f" R over {', '.join(scenario.space.names)}:")  # fmt: skip
     for fr in list(base)[:8]:

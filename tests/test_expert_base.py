@@ -97,12 +97,12 @@ def test_the_feedback_cases_teach_the_shipped_learned_base(patrol):
     """casebases/patrol-random-feedback.jsonl (tools/feedback_cases.py, `make casebases`) keeps
     every piece of feedback of the Patrol Random sessions: learning from it gives the shipped
     learned base."""
-    from trustcli.core.feedback import FeedbackBase, learn_feedback
+    from trustcli.core.feedback import FeedbackBase
     from trustcli.files import load_feedback_base
     from trustcli.files.load import read_session_logs
 
     cases = read_session_logs([ROOT / "casebases" / "patrol-random-feedback.jsonl"], patrol)
-    learned = FeedbackBase.from_counts(patrol.space.names, patrol.vocabulary, learn_feedback(cases))
+    learned = FeedbackBase.learned(cases, patrol)
     assert len(cases) == 850
     assert learned == load_feedback_base(ROOT / "casebases" / "learned-feedback.yaml", patrol)
 

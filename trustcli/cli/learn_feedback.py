@@ -61,7 +61,7 @@ def learn_feedback(
         raise InputError(
             "name the feedback base to write: --out FILE", source="trust learn-feedback"
         )
-    from trustcli.core.feedback import FeedbackBase, learn_feedback
+    from trustcli.core.feedback import FeedbackBase
     from trustcli.files.load import read_session_logs, write_feedback_base
 
     check_writable(out)
@@ -83,9 +83,7 @@ def learn_feedback(
                 error.loc,
             ) from None
         raise
-    learned = FeedbackBase.from_counts(
-        world.space.names, world.vocabulary, learn_feedback(observations)
-    )
+    learned = FeedbackBase.learned(observations, world)
     if len(learned) == 0 and merge is None:
         raise InputError(nothing_learned(tally, len(observations)), source=" ".join(map(str, logs)))
     if merge is not None:

@@ -10,9 +10,13 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from trustcli.core.behavior import SAME, SYMBOLS, Behavior
 from trustcli.errors import InputError
+
+if TYPE_CHECKING:
+    from trustcli.core.scenario import Scenario
 
 _RELATIONSHIP = re.compile(r"[<>=]+")
 
@@ -269,6 +273,29 @@ class FeedbackBase:
             vocabulary,
             (FeedbackRelationship(f, category, r, cnt) for (f, category, r), cnt in ordered),
         )
+
+    @classmethod
+    def learned(
+        cls,
+        observations: Iterable[tuple[str, str, Behavior, Behavior]],
+        scenario: Scenario,
+    ) -> FeedbackBase:
+        """The base learned from sessions' feedback (`learn_feedback`: each observation is
+        (f, its category, B at the feedback, the session's B_final)), over the scenario's
+        components and feedback vocabulary: what `trust learn-feedback` writes.
+
+        Examples:
+            >>> from trustcli.core.behavior import BehaviorSpace, ModifiableComponent
+            >>> from trustcli.core.scenario import Scenario
+            >>> world = Scenario("lane", BehaviorSpace((ModifiableComponent("speed", (1.0, 2.0)),)),
+            ...                  FeedbackVocabulary((FeedbackCategory("speed", "go faster"),)))
+            >>> slow, fast = (world.space.behavior({"speed": v}) for v in (1.0, 2.0))
+            >>> [(fr.feedback, fr.relationship, fr.count)
+            ...  for fr in FeedbackBase.learned([("go faster", "speed", slow, fast)] * 2, world)]
+            [('go faster', '<', 2)]
+        """
+        counts = learn_feedback(observations)
+        return cls.from_counts(scenario.space.names, scenario.vocabulary, counts)
 
     def merge(self, other: FeedbackBase) -> FeedbackBase:
         """The union of two bases over the same components; counts of a shared (f, R) add."""
