@@ -340,7 +340,7 @@ def bench_evaluate(figures: dict, trials: int = 400, repeats: int = 3) -> None:
             for _ in range(repeats):
                 with tempfile.TemporaryDirectory() as tmp:
                     start = time.perf_counter()
-                    run_experiment(experiment, Path(tmp), (trials, 1, None), workers=workers)
+                    run_experiment(experiment, Path(tmp), workers=workers)
                     quickest = min(quickest, time.perf_counter() - start)
             figures[f"evaluate_trials_per_s_{suffix}"] = round(trials / quickest, 2)
     quickest = float("inf")

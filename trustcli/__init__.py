@@ -19,7 +19,7 @@ modules they live in may move, these names stay. docs/api.md says what each is f
 - The simulator (§5.1; imports numba and pymunk when first used): `load_patrol`, `Patrol`,
   `OperatorModel`, `simulate_run`, `RunResult`, `simulate_runs`, `RunOutcome`, `RunSeed`,
   `run_generator`, `compile_kernels`, `run_session`, `SessionResult`, `learn_case_base`.
-- The evaluation (§5.2): `load_experiment`, `run_experiment`.
+- The evaluation (§5.2): `load_experiment`, `run_experiment`, `write_report`.
 """
 
 from __future__ import annotations
@@ -98,6 +98,7 @@ _HOMES = {
     "SessionResult": "trustcli.sim.session",
     "load_experiment": "trustcli.evaluation.experiment",
     "run_experiment": "trustcli.evaluation.run",
+    "write_report": "trustcli.evaluation.report_md",
 }
 
 __all__ = ["__version__", *_HOMES]
@@ -161,6 +162,7 @@ if TYPE_CHECKING:  # what a type checker and an editor see: the same names, eage
     from trustcli.evaluation.experiment import (
         load_experiment as load_experiment,
     )
+    from trustcli.evaluation.report_md import write_report as write_report
     from trustcli.evaluation.run import (
         run_experiment as run_experiment,
     )

@@ -259,9 +259,7 @@ seed: 4
     )
     experiment = load_experiment(path)
     steps: list[int] = []
-    run_experiment(
-        experiment, tmp_path / "out", (None, None, None), workers=1, progress=steps.append
-    )
+    run_experiment(experiment, tmp_path / "out", workers=1, progress=steps.append)
     assert fitting_trials(experiment) == 12
     # nothing resumed, then the 12 fitting trials (one chunk), then the evaluation's 4
     assert steps == [0, 12, 4]
@@ -270,9 +268,56 @@ seed: 4
     run_experiment(
         experiment,
         tmp_path / "out",
-        (None, None, None),
         workers=1,
         resume=True,
         progress=steps.append,
     )
     assert sum(steps) == 16
+
+
+@pytest.mark.usefixtures("kernels")
+def test_the_overrides_load_experiment_was_given_reach_the_workers(tmp_path):
+    """From Python as from the command line: the experiment keeps its overrides, with which
+    each worker process loads it again (it used to need them passed once more, and other
+    ones were refused as if the files had been edited), and the folder is checked first."""
+    import trustcli as t
+
+    path = tmp_path / "experiment.yaml"
+    path.write_text(
+        f"""kind: experiment
+schema_version: 1
+name: tiny
+scenario: {ROOT}/scenarios/patrol.yaml
+operators: [speed-focused, detection-focused]
+case_base: {ROOT}/casebases/patrol-random.yaml
+feedback_bases:
+  expert: {ROOT}/casebases/expert-feedback.yaml
+selectors: [highest-count]
+trials: 40
+repetitions: 3
+seed: 4
+"""
+    )
+    experiment = t.load_experiment(path, trials=3, repetitions=2, seed=9)
+    results = t.run_experiment(experiment, tmp_path / "out", workers=2)
+    assert (results["trials_per_repetition"], len(results["repetitions"]), results["seed"]) == (
+        3,
+        2,
+        9,
+    )
+    assert t.write_report(results, tmp_path / "out", "none") == []
+    assert (tmp_path / "out" / "report.md").read_text().startswith("# Evaluation: tiny")
+    # An experiment saved as OUT/results.json: refused before anything is written.
+    clash = tmp_path / "clash"
+    clash.mkdir()
+    import json
+
+    import yaml
+
+    (clash / "results.json").write_text(json.dumps(yaml.safe_load(path.read_text())))
+    before = (clash / "results.json").read_text()
+    saved = t.load_experiment(clash / "results.json")
+    with pytest.raises(t.InputError, match=r"results\.json"):
+        t.run_experiment(saved, clash, workers=1)
+    assert sorted(p.name for p in clash.iterdir()) == ["results.json"]
+    assert (clash / "results.json").read_text() == before

@@ -133,7 +133,7 @@ def evaluate(
         )
         return
     loaded = load_experiment(shipped(experiment), trials=trials, repetitions=repetitions, seed=seed)
-    check_outputs(loaded, out)
+    check_outputs(loaded, out)  # run_experiment checks too: here, before the kernels compile
     from trustcli.evaluation.figures import FigureOptions, select_variants
     from trustcli.evaluation.figures import figure_width as width_in
 
@@ -153,7 +153,6 @@ def evaluate(
         results = run_experiment(
             loaded,
             out,
-            (trials, repetitions, seed),
             workers=count,
             scheduler=scheduler,
             resume=resume,

@@ -65,6 +65,9 @@ class Experiment:
     feedback_cases: FeedbackCaseBase | None = None
     #: The same files' paths, by the same roles (resolved).
     files: dict[str, Path] = field(default_factory=dict)
+    #: (trials, repetitions, seed) as `load_experiment` was given them (None: the file's):
+    #: what each worker loads the experiment again with.
+    overrides: tuple[int | None, int | None, int | None] = (None, None, None)
 
     @property
     def trials(self) -> int:
@@ -228,6 +231,7 @@ def load_experiment(
         inputs,
         feedback_cases,
         files,
+        (trials, repetitions, seed),
     )
 
 

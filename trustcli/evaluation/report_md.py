@@ -28,8 +28,9 @@ FIGURES = tuple(f"fig{n}.{fmt}" for n in (1, 2, 3) for fmt in FIGURE_FORMATS)
 def write_report(results: dict, out: Path, fmt: str = "png", options=None) -> list[Path]:
     """The evaluation's pictures (fig1, fig2 and, when there is a budget curve, fig3, in
     `fmt`, drawn as `options` say: trustcli.evaluation.figures.FigureOptions) and report.md,
-    which links exactly those, into `out`. Returns the pictures written: none for `fmt`
-    "none" (matplotlib is then not even imported)."""
+    which links exactly those, into `out`, from `results` (what `run_experiment` returned, or
+    results.json read back). Returns the pictures written: none for `fmt` "none"
+    (matplotlib is then not even imported)."""
     if fmt == "none":
         drawn = []
     else:

@@ -118,7 +118,6 @@ def folder_lock(out: Path):
 def run_experiment(
     experiment: Experiment,
     out: Path,
-    overrides: tuple,
     *,
     workers: int,
     scheduler: str | None = None,
@@ -126,17 +125,27 @@ def run_experiment(
     progress: Callable[[int], None] | None = None,
     note: Callable[[str], None] = lambda text: None,
 ) -> dict[str, Any]:
-    """Run every repetition not already in `out/repetitions`, then write the results.
+    """Run every repetition not already in `out/repetitions`, then write the results
+    (results.json and timing.json; `write_report` draws the figures and report.md from them).
 
-    The executor (and so a Dask scheduler) is reached before anything is written to `out`;
+    `workers` processes on this machine run the trials, or the workers of the Dask cluster
+    whose scheduler is at `scheduler` ("tcp://host:8786"); each loads the experiment from
+    its files, as `load_experiment` loaded it here (its `overrides`), and refuses to run if
+    they changed. `progress` is called with the trials done since its last call; `note`
+    with each line to tell (a repetition file recomputed, say).
+
+    `out` is checked first (`check_outputs`: no file the run writes or removes is one it
+    reads). The executor (and so a Dask scheduler) is reached before anything is written to `out`;
     then `out` is locked, repetition files not part of this run are removed (all of them
     without `resume`; with it, those whose recorded inputs differ), and each repetition is
     saved as soon as its last trial is in. Raises EvaluationStopped when interrupted or when
     the cluster is lost, with the finished repetitions saved.
     """
+    check_outputs(experiment, out)
     folder = out / "repetitions"
     started = time.perf_counter()
     path = str(experiment.path.resolve())
+    overrides = experiment.overrides
     LOADED.keep(path, overrides, experiment)  # before the pool's workers fork from this process
     with collector_spared(), executor_for(workers, scheduler) as (pool, client):
         out.mkdir(exist_ok=True)
