@@ -59,13 +59,19 @@ def session_events(log: Path, scenario: t.Scenario) -> Iterator[dict]:
         first = _behavior(session[0], scenario, log)
         yield t.session_event(number, "session-start", robot_session=name, initial=first.as_dict())
         behaviors, last_time, final, runs = [first], 0.0, None, 0
+        # E_past: each behavior the robot left, with the time [s] and the commands it ran
+        # with it (what a case ⟨E_past, B_final⟩ is retrieved by).
+        past, since, commands = [], 0.0, 0
         for line, row in session:
             behavior = _behavior((line, row), scenario, log)
             if behavior != behaviors[-1]:
+                past.append(t.EvaluatedPair(behaviors[-1], last_time - since, commands))
                 behaviors.append(behavior)
+                since, commands = last_time, 0
             if row["event"] == "command":
                 record = _run_record(line, row, behavior, last_time, scenario, log)
                 runs += 1
+                commands += 1
                 yield t.session_event(
                     number, "run", behavior_number=len(behaviors), record=record,
                     feedback_given="interruption" in record or None,
@@ -73,10 +79,12 @@ def session_events(log: Path, scenario: t.Scenario) -> Iterator[dict]:
                 last_time = float(row["time_s"])
             else:
                 final = behavior if row["event"] == "trusted" else None
-        yield t.session_event(
-            number, "session-end", outcome="trustworthy" if final else "gave-up", runs=runs,
-            behaviors=len(behaviors), final=final.as_dict() if final else None,
-        )  # fmt: skip
+        if final is None:  # given up: the last behavior was left too
+            past.append(t.EvaluatedPair(behaviors[-1], last_time - since, commands))
+        end = t.session_end_data(
+            "trustworthy" if final else "gave-up", runs, len(behaviors), final, past
+        )
+        yield t.session_event(number, "session-end", **end)
 
 
 def _rows(log: Path, scenario: t.Scenario) -> list[tuple[int, dict]]:

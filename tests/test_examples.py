@@ -93,6 +93,15 @@ def test_robot_logs_become_session_events_learn_feedback_reads(tmp_path):
     events = [json.loads(line) for line in (tmp_path / "sessions.jsonl").read_text().splitlines()]
     assert {e["kind"] for e in events} == {"session-event"}
     assert sum(e["event"] == "session-start" for e in events) == 8
+    # Each session's end as docs/formats.md lists it (`session_end_data`): E_past holds
+    # every behavior left, so one per behavior but a trusted B_final.
+    ends = [e for e in events if e["event"] == "session-end"]
+    assert len(ends) == 8
+    for end in ends:
+        trusted = end["outcome"] == "trustworthy"
+        assert len(end["past"]) == end["behaviors"] - trusted
+        assert end["case"] == (trusted and bool(end["past"]))
+        assert sum(p["commands"] for p in end["past"]) <= end["runs"]
     # The command learns what the script learned through the library, count for count.
     learned = run_trust("learn-feedback", tmp_path / "sessions.jsonl", "--scenario", DELIVERY,
                         "--out", tmp_path / "learned.yaml")  # fmt: skip

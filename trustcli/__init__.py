@@ -15,7 +15,8 @@ modules they live in may move, these names stay. docs/api.md says what each is f
 - Files: `shipped`, `load_scenario`, `load_behavior`, `load_case_base`,
   `load_evaluated_pairs`, `load_feedback_base`, `load_pairs`, `read_session_logs`,
   `write_document`, `write_feedback_base`, `behavior_data`, `case_base_data`,
-  `explanation_data`, `session_event`, `step_events`; bad input: `InputError`.
+  `explanation_data`, `session_event`, `step_events`, `session_end_data`; bad input:
+  `InputError`.
 - The simulator (§5.1; imports numba and pymunk when first used): `load_patrol`, `Patrol`,
   `OperatorModel`, `simulate_run`, `RunResult`, `simulate_runs`, `RunOutcome`, `RunSeed`,
   `run_generator`, `compile_kernels`, `run_session`, `SessionResult`, `learn_case_base`.
@@ -82,6 +83,7 @@ _HOMES = {
     "shipped": "trustcli.files.shipped_files",
     "session_event": "trustcli.files.events",
     "step_events": "trustcli.files.events",
+    "session_end_data": "trustcli.files.events",
     "InputError": "trustcli.errors",
     "load_patrol": "trustcli.sim.world",
     "Patrol": "trustcli.sim.world",
@@ -169,6 +171,7 @@ if TYPE_CHECKING:  # what a type checker and an editor see: the same names, eage
     from trustcli.files import (
         write_document as write_document,
     )
+    from trustcli.files.events import session_end_data as session_end_data
     from trustcli.files.events import session_event as session_event
     from trustcli.files.events import step_events as step_events
     from trustcli.files.load import behavior_data as behavior_data

@@ -60,6 +60,17 @@ class Case:
     final: Behavior
     operator: str | None = None
 
+    @classmethod
+    def of_session(
+        cls, past: Sequence[EvaluatedPair], final: Behavior | None, operator: str | None = None
+    ) -> Case | None:
+        """The case a session makes: ⟨E_past, B_final⟩ when it ended with a trustworthy
+        behavior after adapting at least once; None when it found none, or trusted its
+        first behavior (an empty E_past: nothing to retrieve it by)."""
+        if final is None or not past:
+            return None
+        return cls(tuple(past), final, operator)
+
 
 def pair_similarity(a: EvaluatedPair, b: EvaluatedPair, time_weight: float = 1.0) -> float:
     """sim(E_a, E_b) in [0, 1]; 1 for equal behaviors and times.

@@ -13,7 +13,8 @@ from collections.abc import Iterable
 from typing import Any
 
 from trustcli.core.agent import Adaptation, ExplicitAdaptation, Step
-from trustcli.core.cases import Retrieval
+from trustcli.core.behavior import Behavior
+from trustcli.core.cases import Case, EvaluatedPair, Retrieval
 from trustcli.core.scenario import Scenario
 from trustcli.files.load import explanation_data, pair_data
 
@@ -156,17 +157,29 @@ def session_end_data(
     outcome: str,
     runs: int,
     behaviors: int,
-    final: dict[str, Any] | None,
-    past: Iterable[dict[str, Any]],
+    final: Behavior | None,
+    past: Iterable[EvaluatedPair],
 ) -> dict[str, Any]:
-    """The session-end event's data: how it ended, its runs, the behaviors it evaluated,
-    B_final (or None), E_past (each as `pair_data`), and whether it yields a case."""
-    past = list(past)
+    """The session-end event's data (docs/formats.md, "Session logs"): how it ended
+    (`TRUSTWORTHY_END`, `GAVE_UP`, or `LENGTH` for a study's), the commands it ran, the
+    behaviors it evaluated, B_final (or None), E_past (each pair as `pair_data` writes it),
+    and whether it makes a case (`Case.of_session`). A robot of your own logs its sessions'
+    ends with it, as `trust adapt --learn` does.
+
+    Examples:
+        >>> from trustcli.core.behavior import BehaviorSpace, ModifiableComponent
+        >>> space = BehaviorSpace((ModifiableComponent("speed", (1.0, 2.0)),))
+        >>> slow, fast = (space.behavior({"speed": v}) for v in (1.0, 2.0))
+        >>> end = session_end_data("trustworthy", 7, 2, fast, [EvaluatedPair(slow, 31.5, 4)])
+        >>> end["final"], end["past"], end["case"]
+        ({'speed': 2.0}, [{'behavior': {'speed': 1.0}, 'time_s': 31.5, 'commands': 4}], True)
+    """
+    past = tuple(past)
     return {
         "outcome": outcome,
         "runs": runs,
         "behaviors": behaviors,
-        "final": final,
-        "past": past,
-        "case": final is not None and bool(past),
+        "final": None if final is None else final.as_dict(),
+        "past": [pair_data(pair) for pair in past],
+        "case": Case.of_session(past, final) is not None,
     }

@@ -45,7 +45,6 @@ from trustcli.files.events import (
     session_end_data,
     step_events,
 )
-from trustcli.files.load import pair_data
 from trustcli.sim.draws import RunSeed
 from trustcli.sim.engine import RunOutcome, simulate_run
 from trustcli.sim.world import OperatorModel, Patrol
@@ -120,10 +119,8 @@ class SessionResult:
     @property
     def case(self) -> Case | None:
         """C = ⟨E_past, B_final⟩ for a case base, or None when the session found no
-        trustworthy behavior or adapted nothing."""
-        if self.final is None or not self.past:
-            return None
-        return Case(self.past, self.final, self.operator)
+        trustworthy behavior or adapted nothing (`Case.of_session`)."""
+        return Case.of_session(self.past, self.final, self.operator)
 
 
 def observation(run: RunOutcome) -> Observation:
@@ -188,8 +185,8 @@ def run_session(
         result.outcome,
         result.runs,
         len(agent.evaluated),
-        None if result.final is None else result.final.as_dict(),
-        (pair_data(e) for e in result.past),
+        result.final,
+        result.past,
     )
     if result.capped:
         end["capped_at_commands"] = settings.max_commands

@@ -27,7 +27,6 @@ from trustcli.files.events import (
     session_end_data,
     step_events,
 )
-from trustcli.files.load import pair_data
 from trustcli.sim.session import session_generators
 from trustcli.study.phases import (
     ADAPTATION,
@@ -223,9 +222,14 @@ class Steps:
 
     def end_event(self, state: dict) -> dict[str, Any]:
         """The session-end event of the session in `state` (`session_end_data`)."""
-        past = [pair_data(EvaluatedPair(self._behavior(b), t, c)) for b, t, c in state["past"]]
+        past = [EvaluatedPair(self._behavior(b), t, c) for b, t, c in state["past"]]
+        final = state.get("final")
         end = session_end_data(
-            state["end"], state["runs"], len(state["evaluated"]), state.get("final"), past
+            state["end"],
+            state["runs"],
+            len(state["evaluated"]),
+            None if final is None else self._behavior(final),
+            past,
         )
         return self._event(state, "session-end", **end)
 
