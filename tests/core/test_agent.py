@@ -150,3 +150,24 @@ def test_adapting_from_no_evaluated_pair_says_so(patrol):
     base = load_case_base(ROOT / "casebases" / "patrol-random.yaml", patrol)
     with pytest.raises(InputError, match="E_past is empty"):
         adapt(base, [], [], np.random.default_rng(0), SessionSettings())
+
+
+def test_an_agent_saved_and_restored_goes_on_as_it_would_have(patrol, expert):
+    """`saved` is plain data (through JSON and back) from which `restored` makes the agent
+    again: its next steps (verdicts, adaptations with their retrieval's random ties and the
+    fallback search's draws) are those of the agent that went on."""
+    import json
+
+    settings = SessionSettings(explain_with=expert)
+    ends = [HALT, HALT, DONE, HALT, HALT, HALT, HALT, HALT, HALT, DONE, HALT, HALT]
+    going_on, saved_once = agent(patrol, settings), agent(patrol, settings)
+    for observation in ends[:7]:  # past an adaptation: E_past and the tried behaviors grow
+        going_on.observe(observation), saved_once.observe(observation)
+    saved = json.loads(json.dumps(saved_once.saved()))
+    assert saved["past"] and len(saved["evaluated"]) >= 2
+    again = TrustGuidedAgent.restored(saved_once.case_base, settings, saved)
+    for observation in ends[7:] * 3:
+        a, b = going_on.observe(observation), again.observe(observation)
+        assert (a.verdict, a.estimate, a.behavior) == (b.verdict, b.estimate, b.behavior)
+        assert (a.adaptation is None) == (b.adaptation is None)
+    assert again.saved() == going_on.saved()

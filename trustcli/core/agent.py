@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -324,6 +325,42 @@ class TrustGuidedAgent:
             capped = True
         return Step(
             behavior, number, estimate, verdict, commands, given, adaptation, gave_up, capped
+        )
+
+    def saved(self) -> dict[str, Any]:
+        """The agent's state between two commands, as plain data (JSON-able): B, the
+        behaviors tried, E_past as [B, t [s], commands], B's commands as [outcome, reason],
+        the time [s] they took, and the generator's state. `restored` makes the same agent
+        again, whose next steps and draws are those this one would have made: what a server
+        keeps between a person's commands (`trust study` keeps it in its session state)."""
+        return {
+            "behavior": self.current.as_dict(),
+            "evaluated": [b.as_dict() for b in self.evaluated],
+            "past": [[e.behavior.as_dict(), e.time_s, e.commands] for e in self.past],
+            "commands": [[c.outcome, c.reason] for c in self.commands],
+            "time_under": self.time_under,
+            "rng": self.rng.bit_generator.state,
+        }
+
+    @classmethod
+    def restored(
+        cls, case_base: CaseBase, settings: SessionSettings, saved: dict[str, Any]
+    ) -> TrustGuidedAgent:
+        """The agent `saved` describes (`TrustGuidedAgent.saved`), adapting with `case_base`
+        and `settings`; its behaviors are read in the case base's behavior space."""
+        state = saved["rng"]
+        rng = np.random.Generator(getattr(np.random, state["bit_generator"])())
+        rng.bit_generator.state = state
+        space = case_base.space
+        return cls(
+            case_base,
+            settings,
+            rng,
+            space.behavior(saved["behavior"]),
+            past=[EvaluatedPair(space.behavior(b), t, c) for b, t, c in saved["past"]],
+            evaluated=[space.behavior(b) for b in saved["evaluated"]],
+            commands=[Command(o, r) for o, r in saved["commands"]],
+            time_under=saved["time_under"],
         )
 
     def restart(self) -> None:

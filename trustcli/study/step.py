@@ -9,8 +9,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
-
 from trustcli.core.agent import (
     ExplicitAdaptation,
     Observation,
@@ -18,7 +16,7 @@ from trustcli.core.agent import (
     TrustGuidedAgent,
 )
 from trustcli.core.cases import EvaluatedPair
-from trustcli.core.trust import TRUSTWORTHY, Command
+from trustcli.core.trust import TRUSTWORTHY
 from trustcli.files.events import (
     GAVE_UP,
     LENGTH,
@@ -114,8 +112,6 @@ class Steps:
         in `run_session`), restored from the session's state and saved back into it."""
         study = self.study
         condition = study.condition(state["condition"])
-        rng = np.random.default_rng()
-        rng.bit_generator.state = state["agent"]
         settings = SessionSettings(
             trust=study.trust,
             max_behaviors=study.spec.length.max_behaviors,
@@ -129,15 +125,10 @@ class Steps:
             # as `trust adapt --learn --use-feedback` (the paper's ref. [2]).
             use_feedback=condition.feedback_base if condition.adapt_with == "feedback" else None,
         )
-        agent = TrustGuidedAgent(
-            condition.case_base,
-            settings,
-            rng,
-            self._behavior(state["behavior"]),
-            past=[EvaluatedPair(self._behavior(b), t, c) for b, t, c in state["past"]],
-            evaluated=[self._behavior(b) for b in state["evaluated"]],
-            commands=[Command(o, r) for o, r in state["commands"]],
-            time_under=state["time_under"],
+        # The agent as it was after the last command: the session's state keeps what
+        # `TrustGuidedAgent.saved` gives (its generator's state under the name `agent`).
+        agent = TrustGuidedAgent.restored(
+            condition.case_base, settings, {**state, "rng": state["agent"]}
         )
         interruption = record.get("interruption")
         step = agent.observe(
@@ -179,14 +170,9 @@ class Steps:
             if name == "adapted":
                 data["shown"] = condition.explanations and ADAPTATION in queue
             logged.append((EVENT, self._event(state, name, **data)))
-        state.update(
-            behavior=agent.current.as_dict(),
-            evaluated=[b.as_dict() for b in agent.evaluated],
-            past=[[e.behavior.as_dict(), e.time_s, e.commands] for e in agent.past],
-            commands=[[c.outcome, c.reason] for c in agent.commands],
-            time_under=agent.time_under,
-            agent=rng.bit_generator.state,
-        )
+        saved = agent.saved()
+        saved["agent"] = saved.pop("rng")  # the session state's name for it
+        state.update(saved)
         if state["end"] is not None:
             logged.append((EVENT, self.end_event(state)))
         state["queue"] = queue
