@@ -234,6 +234,21 @@ def bad_files(tmp: Path) -> dict[str, tuple[list[str], str, str]]:
             "nothing was adapted",
             "--from",
         ),
+        "a pair of one behavior twice": (
+            [
+                "explain",
+                "-f",
+                EXPERT,
+                "--pairs",
+                write(
+                    "same.yaml",
+                    "kind: behavior-pairs\nschema_version: 1\npairs:\n"
+                    f"- {{from: '{FROM}', to: '{TO}'}}\n- {{from: '{FROM}', to: '{FROM}'}}\n",
+                ),
+            ],
+            "nothing was adapted",
+            "line 5, column 3 (pairs[1])",
+        ),
         "bad pairs": (
             [
                 "explain",

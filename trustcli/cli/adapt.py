@@ -330,7 +330,7 @@ def _learn(patrol, operators, cases, settings, adapt_with, seed, out, log, as_js
     from trustcli.files.load import case_base_data
     from trustcli.report import learning_progress
     from trustcli.sim.precompile import compile_kernels
-    from trustcli.sim.session import learn_case_base
+    from trustcli.sim.session import SESSIONS_PER_CASE, learn_case_base
 
     compile_kernels(note=lambda text: print(text, file=sys.stderr))
     lines: list[str] = []
@@ -361,7 +361,11 @@ def _learn(patrol, operators, cases, settings, adapt_with, seed, out, log, as_js
             f"note: {capped} of {len(sessions)} sessions gave up after --max-commands"
             f" {settings.max_commands} commands of one behavior;"
             f" {len(base)} of {cases} cases learned"
-            + ("" if len(base) == cases else f" (sessions are capped at {50 * cases:,})"),
+            + (
+                ""
+                if len(base) == cases
+                else f" (sessions are capped at {SESSIONS_PER_CASE * cases:,})"
+            ),
             file=sys.stderr,
         )
     if as_json:

@@ -104,16 +104,14 @@ def explain(
     world = scenario_from(scenario)
     base = load_feedback_base(shipped(feedback_base), world)
     if pairs is not None:
-        todo = load_pairs(shipped(pairs), world)
+        todo = load_pairs(shipped(pairs), world)  # refuses a pair of one behavior twice
     else:
         todo = [(load_behavior(b_curr, world, "--from"), load_behavior(b_adapt, world, "--to"))]
-    for i, (b_from, b_to) in enumerate(todo):
-        if b_from == b_to:
-            where = f"pair {i}" if pairs is not None else "--from, --to"
+        if todo[0][0] == todo[0][1]:
             raise InputError(
-                f"the two behaviors are the same ({b_from}): nothing was adapted",
-                source=str(pairs) if pairs else "trust explain",
-                place=where,
+                f"the two behaviors are the same ({todo[0][0]}): nothing was adapted",
+                source="trust explain",
+                place="--from, --to",
             )
 
     explanations = [

@@ -9,6 +9,7 @@ from typing import Annotated, Any
 import numpy as np
 import typer
 
+from trustcli.core.cases import LEARNING
 from trustcli.core.explanation import SELECTORS
 from trustcli.core.scenario import Scenario
 from trustcli.core.trust import InverseTrust
@@ -23,11 +24,8 @@ MAX_RUNS = 100_000
 MAX_CASES = 10_000
 
 
-class Learning(StrEnum):
-    """How a learning session adapts (trustcli.sim.session.LEARNING)."""
-
-    search = "search"
-    case_base = "case-base"
+#: --adapt-with: how a learning session adapts (`trustcli.core.cases.LEARNING`).
+Learning = StrEnum("Learning", {name: name for name in LEARNING})
 
 
 #: --format: a picture format, or none (no figures: a sweep's many evaluations, a script

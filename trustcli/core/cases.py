@@ -151,6 +151,11 @@ class Retrieval:
 
 Search = Callable[[BehaviorSpace, set[tuple[int, ...]], np.random.Generator], Behavior]
 
+#: How a learning session adapts (`trustcli.sim.session.learn_case_base`): by the fallback
+#: search alone (the paper's "Patrol Random": the cases of a search that knows no cases yet)
+#: or with the cases learned so far.
+LEARNING = ("search", "case-base")
+
 SEARCHES: Registry[Search] = Registry(
     "search",
     """The fallback searches by name (`SessionSettings.fallback`): each is called with the

@@ -184,17 +184,21 @@ def write_feedback_base(
 
 
 def load_pairs(path: str | Path, scenario: Scenario) -> list[tuple[Behavior, Behavior]]:
-    """The (B_curr, B_adapt) pairs of a kind: behavior-pairs file."""
+    """The (B_curr, B_adapt) pairs of a kind: behavior-pairs file; InputError at a pair whose
+    two behaviors are the same (nothing was adapted, so there is nothing to explain)."""
     document = read_document(path, "behavior-pairs")
     spec = document.validate(BehaviorPairsFile)
     space = scenario.space
-    return [
-        (
-            behavior_from(pair.from_, space, document, "pairs", i, "from"),
-            behavior_from(pair.to, space, document, "pairs", i, "to"),
-        )
-        for i, pair in enumerate(spec.pairs)
-    ]
+    pairs = []
+    for i, pair in enumerate(spec.pairs):
+        b_from = behavior_from(pair.from_, space, document, "pairs", i, "from")
+        b_to = behavior_from(pair.to, space, document, "pairs", i, "to")
+        if b_from == b_to:
+            raise document.error(
+                f"the two behaviors are the same ({b_from}): nothing was adapted", ("pairs", i)
+            )
+        pairs.append((b_from, b_to))
+    return pairs
 
 
 def explanation_data(explanation: Explanation, scenario: Scenario) -> dict[str, Any]:

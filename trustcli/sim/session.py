@@ -34,7 +34,7 @@ import numpy as np
 
 from trustcli.core.agent import Observation, SessionSettings, TrustGuidedAgent
 from trustcli.core.behavior import Behavior
-from trustcli.core.cases import Case, CaseBase, EvaluatedPair
+from trustcli.core.cases import LEARNING, Case, CaseBase, EvaluatedPair
 from trustcli.core.trust import WEIGHT_KEYS, InverseTrust
 from trustcli.errors import InputError
 from trustcli.files.events import (
@@ -53,6 +53,7 @@ __all__ = [
     "GAVE_UP",
     "LEARNING",
     "SCHEMA_VERSION",
+    "SESSIONS_PER_CASE",
     "TRUSTWORTHY_END",
     "SessionResult",
     "SessionSettings",
@@ -194,9 +195,8 @@ def run_session(
     return result
 
 
-#: How a learning session adapts: by the fallback search alone (the paper's "Patrol Random":
-#: the cases of a search that knows no cases yet) or with the cases learned so far.
-LEARNING = ("search", "case-base")
+#: At most this many sessions a case asked for (`learn_case_base`'s `max_sessions` by default).
+SESSIONS_PER_CASE = 50
 
 
 def learn_case_base(
@@ -262,7 +262,7 @@ def _learning(patrol, operators, cases, settings, seed, adapt_with, start, max_s
     """`learn_case_base`'s sessions, its arguments checked."""
     empty = CaseBase(patrol.scenario.space, ())
     base = start if start is not None else empty
-    limit = max_sessions if max_sessions is not None else 50 * cases
+    limit = max_sessions if max_sessions is not None else SESSIONS_PER_CASE * cases
     session = 0
     # At most `limit` sessions: a campaign whose sessions cannot find cases (thresholds out
     # of reach, say) stops there with what it learned, and the caller says so.
