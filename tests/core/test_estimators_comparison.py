@@ -42,11 +42,10 @@ def test_the_truth_is_the_real_operators_rate_of_runs_not_completed(world, opera
     completed under the real operator; and the probability computed from the operator's own
     probabilities, averaged, is the real operator's rate of runs not completed."""
     from trustcli.sim.engine import simulate_run
-    from trustcli.study.spec import silent
 
     behavior = world.scenario.space.behavior(values)
     model = world.operator(operator)
-    quiet = silent(model)
+    quiet = model.silent()
     runs = 300
     q, real = [], []
     for n in range(runs):

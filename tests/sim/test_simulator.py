@@ -284,3 +284,19 @@ def test_runs_in_one_call_are_the_runs_one_at_a_time(world, room, monkeypatch):
             }
     assert {w[0] for w in ways} == {"completed", "interrupted", "failed"}, ways
     assert (len(alone) > 50) if room == "too little" else not alone
+
+
+def test_a_silent_operator_never_interrupts_and_keeps_the_rest():
+    """Every interruption probability (each `p_` field, whatever fields are added) is 0; the
+    rest (its time limit, its feedback, its name) is the operator's."""
+    from dataclasses import fields
+
+    from tests.conftest import PATROL
+    from trustcli.sim.world import load_patrol
+
+    operator = load_patrol(PATROL).operator("detection-focused")
+    quiet = operator.silent()
+    for f in fields(operator):
+        expected = 0.0 if f.name.startswith("p_") else getattr(operator, f.name)
+        assert getattr(quiet, f.name) == expected, f.name
+    assert any(getattr(operator, f.name) > 0 for f in fields(operator) if f.name.startswith("p_"))

@@ -12,7 +12,6 @@ from trustcli.study.bots import Bot, DriverFace
 from trustcli.study.driver import Driver
 from trustcli.study.live import MAIN, cut_record, precompute
 from trustcli.study.phases import StepError
-from trustcli.study.spec import silent
 from trustcli.study.store import Store
 
 pytestmark = pytest.mark.usefixtures("kernels")
@@ -28,7 +27,7 @@ def test_a_silent_run_cut_at_the_interruption_is_the_interrupted_run(world, oper
         "speed=7.0,padding=0.2,scan_time=1.0,scan_distance=1.0"
     )
     model = world.operator(operator)
-    live = precompute(world, behavior, silent(model), 11, 0, MAIN, run)
+    live = precompute(world, behavior, model.silent(), 11, 0, MAIN, run)
     real = simulate_run(world, behavior, model, session_seed(11, 0, MAIN, run), run=run, seed=11)
     assert live.result.interruption is None
     if real.interruption is None:
@@ -74,7 +73,7 @@ def test_a_click_must_be_at_a_frame_of_the_run(world):
     behavior = world.scenario.space.parse_inline(
         "speed=3.0,padding=0.5,scan_time=2.0,scan_distance=0.5"
     )
-    live = precompute(world, behavior, silent(world.operator("speed-focused")), 1, 0, MAIN, 0)
+    live = precompute(world, behavior, world.operator("speed-focused").silent(), 1, 0, MAIN, 0)
     for t in (-1.0, live.duration_s + 1, float("nan")):
         with pytest.raises(ValueError, match="outside the run"):
             cut_record(live, t, None, "speed", "speed up", operator="human")

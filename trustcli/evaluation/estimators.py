@@ -190,10 +190,9 @@ def truth(protocol: Experiment, spec, repetition: int, k: int, behavior, operato
     """q_B of trial k's behavior under its operator, its 95% interval, and the verdict it
     gives (module docstring)."""
     from trustcli.sim.engine import simulate_run
-    from trustcli.study.spec import silent
 
     model = protocol.patrol.operator(operator)
-    quiet = silent(model)
+    quiet = model.silent()
     q = []
     for n in range(spec.truth.runs):
         rng = np.random.default_rng(

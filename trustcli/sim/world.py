@@ -9,7 +9,7 @@ Lengths are metres, times seconds, speeds m/s.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -184,6 +184,14 @@ class OperatorModel:
             "false_negative": self.p_misclassified,
             "contact": self.p_contact,
         }[reason]
+
+    def silent(self) -> OperatorModel:
+        """This operator with every interruption probability (each `p_` field) 0. Its draws
+        still happen (a draw is made whether or not it interrupts), so its runs equal this
+        operator's up to the interruption: the prefix property a study's live runs rest on,
+        and what an estimator comparison's silent runs read."""
+        quiet = {f.name: 0.0 for f in fields(self) if f.name.startswith("p_")}
+        return replace(self, **quiet)
 
 
 @dataclass(frozen=True, slots=True)

@@ -84,18 +84,9 @@ class Study:
     def human(self) -> OperatorModel:
         """The silent operator a human's runs are precomputed with: it never interrupts and
         has no time limit of its own (the time cap still ends a run)."""
-        return silent(
-            OperatorModel("human", "human", self.patrol.timing.time_cap_s, 0, 0, 0, 0, {})
-        )
-
-
-def silent(operator: OperatorModel) -> OperatorModel:
-    """`operator` with every interruption probability 0. Its draws still happen (a draw is
-    made whether or not it interrupts), so its runs equal `operator`'s up to the
-    interruption: the prefix property live mode rests on."""
-    return dataclasses.replace(
-        operator, p_late=0.0, p_missed=0.0, p_misclassified=0.0, p_contact=0.0
-    )
+        return OperatorModel(
+            "human", "human", self.patrol.timing.time_cap_s, 0, 0, 0, 0, {}
+        ).silent()
 
 
 def _sha256(path: Path) -> str:

@@ -13,7 +13,7 @@ from trustcli.core.behavior import Behavior
 from trustcli.sim.session import PRACTICE, session_generators
 from trustcli.study.live import MAIN, LiveRun, precompute
 from trustcli.study.phases import PRACTICE_RUN, RUN, StepError, one_at_a_time
-from trustcli.study.spec import Study, silent
+from trustcli.study.spec import Study
 
 
 class Streams:
@@ -54,7 +54,7 @@ class Streams:
         operator = (
             self.study.human()
             if state["operator"] == "human"
-            else silent(patrol.operator(state["operator"]))
+            else patrol.operator(state["operator"]).silent()
         )
         live = precompute(
             patrol, behavior, operator, self.study.spec.seed, state["number"], stream, index
