@@ -74,6 +74,11 @@ def test_score_reports_the_papers_metrics_per_condition(piloted):
         0 <= r["most_common"] <= r["matched_one"] <= 1 for r in results if r["explanations"]
     )
     assert all(r["mean_rank"] >= 1 for r in results if r["explanations"])
+    table = run_cli("study", "score", data, env={"COLUMNS": "120"})  # the same, for people
+    assert table.code == 0, table.stderr
+    for r in results:
+        assert r["condition"] in table.stdout
+    assert "Most Common" in table.stdout and "Mean Rank" in table.stdout
 
 
 def test_replay_reproduces_every_session_exactly(piloted):

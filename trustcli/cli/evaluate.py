@@ -196,6 +196,6 @@ def _compare(path: Path, overrides: tuple, workers: int, out: Path, figure_forma
     if as_json:
         print(json.dumps(results, indent=1))
         return
-    from trustcli.report_estimators import print_comparison
+    from trustcli.report.estimators import print_comparison
 
     print_comparison(results, out, figure=figure_format is not figure_format.none)

@@ -108,7 +108,7 @@ def simulate(
 ) -> None:
     """Run the patrol command N times with one behavior, watched by one simulated operator."""
     from trustcli.report import print_simulation, print_trust
-    from trustcli.report_estimators import print_estimates
+    from trustcli.report.estimators import print_estimates
     from trustcli.sim.campaign import Summary
     from trustcli.sim.precompile import compile_kernels
     from trustcli.sim.world import load_patrol
@@ -212,6 +212,6 @@ def _draw(patrol, results, assessments, trust, render, render_trust, width, titl
         estimates = [a.estimate for a in assessments]
         render_trust_estimate(estimates, trust, render_trust, title=title, width_in=width)
     elif render_trust is not None:
-        from trustcli.render_estimators import render_estimates
+        from trustcli.render.estimators import render_estimates
 
         render_estimates({trust.name: (trust, assessments)}, render_trust, title=title)

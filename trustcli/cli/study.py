@@ -151,35 +151,9 @@ def score(
     if as_json:
         print(json.dumps([asdict(r) for r in results]))
         return
-    from rich.console import Console
-    from rich.table import Table
+    from trustcli.report import print_score
 
-    table = Table(title=f"explanations scored against the participants' feedback ({data})")
-    for column in (
-        "condition",
-        "people",
-        "explanations",
-        "none found",
-        "Most Common",
-        "Matched One",
-        "Mean Rank",
-        "agreed",
-    ):
-        table.add_column(column, justify="left" if column == "condition" else "right")
-    for r in results:
-        agreed = "—" if r.agreed is None else f"{r.agreed:.0%}"
-        scored = r.explanations > 0  # a condition with no adaptation yet is listed, unscored
-        table.add_row(
-            r.condition,
-            str(r.participants),
-            str(r.explanations),
-            str(r.unexplained),
-            f"{r.most_common:.0%}" if scored else "—",
-            f"{r.matched_one:.0%}" if scored else "—",
-            f"{r.mean_rank:.2f}" if scored else "—",
-            agreed,
-        )
-    Console(width=max(Console().width, 110)).print(table)
+    print_score(results, f"explanations scored against the participants' feedback ({data})")
 
 
 @study_app.command()

@@ -73,7 +73,7 @@ def draw_sessions(comparison: Comparison, trials: list[dict[str, Any]], out: Pat
     first trial of repetition 0 of each truth (a behavior the operator would trust, a
     borderline one, one it will not trust; those the repetition has), the truth beside the
     probability estimates."""
-    from trustcli.render_estimators import render_sessions
+    from trustcli.render.estimators import render_sessions
 
     first = [t for t in trials if t["repetition"] == 0]
     panels = []

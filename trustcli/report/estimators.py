@@ -10,13 +10,13 @@ from rich.table import Table
 from rich.text import Text
 
 from trustcli.evaluation.comparison_table import heading, legend_text, table_rows
-from trustcli.report import _console
+from trustcli.report import make_console
 
 
 def print_estimates(assessments, estimator) -> None:
     """The running estimate of any estimator: the first runs, where it first reached each
     verdict, and the last run, each with its band where it has one."""
-    console = _console()
+    console = make_console()
     parameters = ", ".join(f"{k} = {v:g}" for k, v in estimator.describe().items() if k != "name")
     table = Table(title=f"{estimator.name} ({parameters})", title_justify="left")
     table.add_column("after run", justify="right")
@@ -53,7 +53,7 @@ def print_estimates(assessments, estimator) -> None:
 def print_comparison(results: dict[str, Any], out, figure: bool = True) -> None:
     """The comparison's table (one line per estimator and operator), its legend, and where
     the files are (`figure`: whether estimates.* was drawn)."""
-    console = _console()
+    console = make_console()
     for n, (headings, rows) in enumerate(table_rows(results)):
         table = Table(title=heading(results) if n == 0 else None, title_justify="left")
         for h in headings:

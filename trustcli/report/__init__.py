@@ -49,7 +49,7 @@ class _Console(Console):
         super().print(*objects, **kwargs)
 
 
-def _console() -> Console:
+def make_console() -> Console:
     return _Console(highlight=False)
 
 
@@ -87,7 +87,7 @@ def describe_changes(explanation: Explanation) -> str:
 
 def print_explanation(explanation: Explanation, base_name: str) -> None:
     """The sentence, R, and the candidates Algorithm 1 weighed."""
-    console = _console()
+    console = make_console()
     selection = explanation.selection
     if explanation.sentence is None:
         console.print(
@@ -148,7 +148,7 @@ def print_kinds(kinds: dict[str, str]) -> None:
     itself at the terminal's width (80 columns when piped)."""
     import textwrap
 
-    console = _console()
+    console = make_console()
     indent = " " * (max(map(len, kinds)) + 2)
     for name, description in kinds.items():
         text = textwrap.fill(
@@ -164,7 +164,7 @@ def print_kinds(kinds: dict[str, str]) -> None:
 
 def print_pairs_summary(explanations: Sequence[Explanation], out: Path) -> None:
     """How many pairs were explained, and with which feedback types."""
-    console = _console()
+    console = make_console()
     counts = Counter(e.expected_category or "(no explanation)" for e in explanations)
     _print_table(
         console,
@@ -209,7 +209,7 @@ def print_simulation(summary, behavior, operator, seed: int) -> None:
     """The campaign's outcomes, the feedback the operator gave, and the means per run.
 
     `operator` is the operator model, whose feedback map names each reason's category."""
-    console = _console()
+    console = make_console()
     console.print(
         Text(
             f"{summary.runs} run{'s' * (summary.runs != 1)} of {behavior} with the"
@@ -255,7 +255,7 @@ def print_simulation(summary, behavior, operator, seed: int) -> None:
 
 def print_adaptation(retrieval, past, base, explanation) -> None:
     """The proposed behavior, the cases weighed, and the explanation if one was asked for."""
-    console = _console()
+    console = make_console()
     console.print(Text(f"Adapt {past[-1].behavior}  →  {retrieval.proposed}", style="bold"))
     if retrieval.fallback is not None:
         why = (
@@ -348,7 +348,7 @@ def learning_progress(cases: int, quiet: bool = False):
 
 
 def print_learning(sessions, base, out) -> None:
-    console = _console()
+    console = make_console()
     runs = sum(s.runs for s in sessions)
     found = sum(s.case is not None for s in sessions)
     console.print(
@@ -376,7 +376,7 @@ def print_learning(sessions, base, out) -> None:
 def print_feedback_base(base, out, observations: int, top: int | None = None) -> None:
     """A feedback base: its relationships and counts by feedback type, then the `top` most
     counted relationships (all of them when None), and how many more the file holds."""
-    console = _console()
+    console = make_console()
     console.print(
         Text(
             f"{len(base)} feedback relationships from {observations} pieces of feedback → {out}",
@@ -416,7 +416,7 @@ def print_feedback_base(base, out, observations: int, top: int | None = None) ->
 
 def print_trust(estimates, trust) -> None:
     """The running inverse trust estimate: where it first reached each threshold."""
-    console = _console()
+    console = make_console()
     table = Table(
         title=f"Inverse trust Trust_B ({trust.weights} weights,"
         f" τ_T = {trust.trustworthy:g}, τ_U = {trust.untrustworthy:g})",
@@ -467,7 +467,7 @@ WIDE = 160
 def print_evaluation(results: dict, out) -> None:
     """The evaluation: one table on a wide terminal; on a narrow one (or piped, where rich
     assumes 80 columns) two, intervals as ±, labels wrapped and numbers never cut."""
-    console = _console()
+    console = make_console()
     reps = results["repetitions"]
     scored = sum(r["scored"] for r in reps)
     trials = sum(r["trials"] for r in reps)
@@ -533,3 +533,26 @@ def print_pilot(rows: list[dict], title: str) -> None:
     for row in rows:
         table.add_row(*(str(value) for value in row.values()))
     Console(width=max(Console().width, 100)).print(table)
+
+
+def print_score(results: Sequence, title: str) -> None:
+    """`trust study score`'s table: a row per condition (`study.export.score`'s
+    `ConditionScore`s), the paper's three figures of its explanations; a condition with no
+    adaptation yet is listed, unscored."""
+    table = Table(title=title)
+    for column in ("condition", "people", "explanations", "none found", "Most Common",
+                   "Matched One", "Mean Rank", "agreed"):  # fmt: skip
+        table.add_column(column, justify="left" if column == "condition" else "right")
+    for r in results:
+        scored = r.explanations > 0
+        table.add_row(
+            r.condition,
+            str(r.participants),
+            str(r.explanations),
+            str(r.unexplained),
+            f"{r.most_common:.0%}" if scored else "—",
+            f"{r.matched_one:.0%}" if scored else "—",
+            f"{r.mean_rank:.2f}" if scored else "—",
+            "—" if r.agreed is None else f"{r.agreed:.0%}",
+        )
+    Console(width=max(Console().width, 110)).print(table)
