@@ -193,3 +193,19 @@ def test_the_library_never_imports_the_command_line():
         if target.startswith("trustcli.cli")
     )
     assert upward == []
+
+
+def test_every_package_of_trustcli_is_installed():
+    """pyproject.toml lists the packages a regular install holds: a package missing there
+    works in the clone's editable install and is absent from a wheel."""
+    import tomllib
+
+    from tests.conftest import ROOT
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+                 ["packages"])  # fmt: skip
+    packages = {
+        ".".join(init.parent.relative_to(ROOT).parts)
+        for init in (ROOT / "trustcli").rglob("__init__.py")
+    }
+    assert packages <= listed, packages - listed
