@@ -107,14 +107,10 @@ def evaluate(
     from trustcli.evaluation.experiment import load_experiment
     from trustcli.evaluation.report_md import write_report
     from trustcli.evaluation.run import check_outputs, run_experiment
-    from trustcli.files.preconditions import check_folder_writable
+    from trustcli.files.preconditions import check_output_folder
     from trustcli.stopping import sigterm_raises
 
-    if out.exists() and not out.is_dir():
-        raise InputError("is a file, not a folder", source=str(out))
-    if not out.parent.is_dir():
-        raise InputError(f"cannot be written: no folder '{out.parent}'", source=str(out))
-    check_folder_writable(out if out.is_dir() else out.parent, str(out))
+    check_output_folder(out)
     count = workers if workers is not None else (os.cpu_count() or 1)
     if not 1 <= count <= 1024:
         raise InputError(f"must be in 1 … 1024, not {count}", source="--workers")

@@ -52,18 +52,9 @@ def init(
     ],
 ) -> None:
     """Copy the shipped scenarios, case bases and examples into DIR, to edit and run."""
-    if folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
-        raise InputError(
-            "is not an empty folder: name a new or empty one"
-            if folder.is_dir()
-            else "is a file, not a folder",
-            source=str(folder),
-        )
-    if not folder.parent.is_dir():
-        raise InputError(f"cannot be written: no folder '{folder.parent}'", source=str(folder))
-    from trustcli.files.preconditions import check_folder_writable
+    from trustcli.files.preconditions import check_output_folder
 
-    check_folder_writable(folder if folder.is_dir() else folder.parent, str(folder))
+    check_output_folder(folder, empty=True)
     copied = copy_shipped(folder)
     print(f"{len(copied)} files → {folder}: {', '.join(f'{p}/' for p in SHIPPED)}")
     print(f"Try: cd {folder} && trust evaluate scenarios/quick.yaml")

@@ -208,11 +208,11 @@ def check_operators(patrol, names, option: str = "--operator") -> None:
             raise error.within(source=option) from None
 
 
-def operator_names(operator: str | None) -> list[str]:
-    """The names of --operator (comma-separated); InputError when none is given."""
+def operator_names(operator: str | None, option: str = "--operator") -> list[str]:
+    """The names of `option` (comma-separated); InputError when none is given."""
     names = [name.strip() for name in (operator or "").split(",") if name.strip()]
     if not names:
-        raise InputError("name a simulated operator: --operator NAME[,NAME…]", source="--operator")
+        raise InputError(f"name a simulated operator: {option} NAME[,NAME…]", source=option)
     return names
 
 

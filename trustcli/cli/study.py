@@ -14,7 +14,7 @@ from typing import Annotated
 
 import typer
 
-from trustcli.cli.options import check_operators
+from trustcli.cli.options import check_operators, operator_names
 from trustcli.errors import InputError, missing_extra
 
 study_app = typer.Typer(
@@ -105,7 +105,7 @@ def pilot(
     if not 1 <= bots <= 10_000:
         raise InputError(f"must be 1 … 10000, not {bots}", source="--bots")
     loaded = _study(study)
-    names = [n.strip() for n in operators.split(",") if n.strip()]
+    names = operator_names(operators, "--operators")
     check_operators(loaded.patrol, names, "--operators")
     store = Store(data)
     try:

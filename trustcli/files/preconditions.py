@@ -27,6 +27,21 @@ def check_picture(path: str | Path) -> Path:
     return path
 
 
+def check_output_folder(folder: str | Path, *, empty: bool = False) -> Path:
+    """`folder` as a command's output folder: a folder, or a new name in a folder that
+    exists, that takes new files; with `empty`, one that holds nothing yet. Checked before
+    any work is done, as `check_writable` checks a file."""
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise InputError("is a file, not a folder", source=str(folder))
+    if empty and folder.is_dir() and any(folder.iterdir()):
+        raise InputError("is not an empty folder: name a new or empty one", source=str(folder))
+    if not folder.parent.is_dir():
+        raise InputError(f"cannot be written: no folder '{folder.parent}'", source=str(folder))
+    check_folder_writable(folder if folder.is_dir() else folder.parent, str(folder))
+    return folder
+
+
 def check_writable(path: str | Path) -> Path:
     """`path` as an output file: not a folder, in a folder that exists and takes new files.
 
