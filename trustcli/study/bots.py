@@ -185,12 +185,15 @@ def pilot(study: Study, store, bots: int, operators: list[str]) -> list[dict[str
     bot: who, its operator and condition, its runs and behaviors, how its session ended.
 
     Raises:
-        InputError: the study refused a bot (the route's error).
+        InputError: no operator model given, or the study refused a bot (the route's error).
     """
     from starlette.testclient import TestClient
 
     from trustcli.errors import InputError
     from trustcli.study.app import create_app
+
+    if not operators:
+        raise InputError("name at least one operator model for the bots")
 
     app = create_app(study, store)
     secret = {"x-researcher-token": app.state.researcher_token}
