@@ -24,7 +24,7 @@ from trustcli.cli.options import (
     rng_from,
     scenario_from,
 )
-from trustcli.core.explanation import FALLBACKS, find_explanation
+from trustcli.core.explanation import check_fallback, find_explanation
 from trustcli.errors import InputError
 from trustcli.files import (
     explanation_data,
@@ -78,10 +78,10 @@ def explain(
 ) -> None:
     """Explain an adaptation B_curr → B_adapt (Algorithm 1): what would the operator have said?"""
     check_selector(method)
-    if fallback is not None and fallback not in FALLBACKS:
-        raise InputError(
-            f"unknown fallback '{fallback}' (known: {', '.join(FALLBACKS)})", source="--fallback"
-        )
+    try:
+        check_fallback(fallback)
+    except InputError as error:
+        raise error.within(source="--fallback") from None
     if pairs is None and (b_curr is None or b_adapt is None):
         raise InputError("give --from and --to, or --pairs", source="trust explain")
     if pairs is not None and (b_curr is not None or b_adapt is not None):

@@ -100,6 +100,12 @@ SELECTORS: Registry[Selector] = Registry(
 FALLBACKS = ("nearest",)
 
 
+def check_fallback(name: str | None) -> None:
+    """InputError unless `name` is None (no fallback, the paper's) or one of `FALLBACKS`."""
+    if name is not None and name not in FALLBACKS:
+        raise InputError(f"unknown fallback '{name}' (known: {', '.join(FALLBACKS)})")
+
+
 @dataclass(frozen=True, slots=True)
 class Explanation:
     """The record of one run of Algorithm 1.
@@ -164,11 +170,9 @@ def find_explanation(
     r = relationship(b_curr, b_adapt)  # line 2
     candidates = feedback_base.with_relationship(r)
     nearest: tuple[str, ...] = ()
-    if fallback is not None:
-        if fallback not in FALLBACKS:
-            raise InputError(f"unknown fallback '{fallback}' (known: {', '.join(FALLBACKS)})")
-        if not candidates:
-            nearest, candidates = feedback_base.nearest(r)
+    check_fallback(fallback)
+    if fallback is not None and not candidates:
+        nearest, candidates = feedback_base.nearest(r)
     vocabulary = feedback_base.vocabulary
     selection = select_feedback(candidates, vocabulary, rng)  # line 6
     sentence = None if selection is None else _sentence(vocabulary, selection.category)

@@ -10,7 +10,7 @@ from pathlib import Path
 from trustcli.core.cases import CaseBase
 from trustcli.core.context import FeedbackCase, FeedbackCaseBase
 from trustcli.core.estimators import DEFAULT_ESTIMATOR, TrustEstimator, make_estimator
-from trustcli.core.explanation import FALLBACKS, SELECTORS
+from trustcli.core.explanation import SELECTORS, check_fallback
 from trustcli.core.feedback import FeedbackBase
 from trustcli.core.registry import check_file_code
 from trustcli.core.trust import WEIGHT_KEYS, InverseTrust
@@ -186,11 +186,10 @@ def load_experiment(
             raise document.error(
                 f"no feedback base '{base}' (the bases are {', '.join(bases)})", ("fallbacks", base)
             )
-        if fallback not in FALLBACKS:
-            raise document.error(
-                f"unknown fallback '{fallback}' (known: {', '.join(FALLBACKS)})",
-                ("fallbacks", base),
-            )
+        try:
+            check_fallback(fallback)
+        except InputError as error:
+            raise document.error(error.problem, ("fallbacks", base)) from None
         variants += [
             Variant(f"{base}/{selector}/{fallback}", base, selector, fallback)
             for selector in spec.selectors
