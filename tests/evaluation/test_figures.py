@@ -235,12 +235,8 @@ def test_an_unknown_variant_or_width_is_refused_before_anything_runs(capsys, tmp
     assert not out.exists()
 
 
-@pytest.mark.usefixtures("kernels")
-def test_the_progress_counts_the_comparators_fitting_trials_first(tmp_path):
-    from trustcli.evaluation.experiment import load_experiment
-    from trustcli.evaluation.run import fitting_trials, run_experiment
-
-    path = tmp_path / "experiment.yaml"
+def tiny_experiment(path, rest: str):
+    """A small experiment file at `path`: one base, one selector, then `rest` (its counts)."""
     path.write_text(
         f"""kind: experiment
 schema_version: 1
@@ -251,11 +247,19 @@ case_base: {ROOT}/casebases/patrol-random.yaml
 feedback_bases:
   expert: {ROOT}/casebases/expert-feedback.yaml
 selectors: [highest-count]
-comparators: {{seed: 5, trials: 12}}
-trials: 4
-repetitions: 1
-seed: 4
-"""
+{rest}"""
+    )
+    return path
+
+
+@pytest.mark.usefixtures("kernels")
+def test_the_progress_counts_the_comparators_fitting_trials_first(tmp_path):
+    from trustcli.evaluation.experiment import load_experiment
+    from trustcli.evaluation.run import fitting_trials, run_experiment
+
+    path = tiny_experiment(
+        tmp_path / "experiment.yaml",
+        "comparators: {seed: 5, trials: 12}\ntrials: 4\nrepetitions: 1\nseed: 4\n",
     )
     experiment = load_experiment(path)
     steps: list[int] = []
@@ -282,22 +286,7 @@ def test_the_overrides_load_experiment_was_given_reach_the_workers(tmp_path):
     ones were refused as if the files had been edited), and the folder is checked first."""
     import trustcli as t
 
-    path = tmp_path / "experiment.yaml"
-    path.write_text(
-        f"""kind: experiment
-schema_version: 1
-name: tiny
-scenario: {ROOT}/scenarios/patrol.yaml
-operators: [speed-focused, detection-focused]
-case_base: {ROOT}/casebases/patrol-random.yaml
-feedback_bases:
-  expert: {ROOT}/casebases/expert-feedback.yaml
-selectors: [highest-count]
-trials: 40
-repetitions: 3
-seed: 4
-"""
-    )
+    path = tiny_experiment(tmp_path / "experiment.yaml", "trials: 40\nrepetitions: 3\nseed: 4\n")
     experiment = t.load_experiment(path, trials=3, repetitions=2, seed=9)
     results = t.run_experiment(experiment, tmp_path / "out", workers=2)
     assert (results["trials_per_repetition"], len(results["repetitions"]), results["seed"]) == (
