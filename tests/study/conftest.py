@@ -66,8 +66,8 @@ def stream_to(driver, token: str, run: str, upto_s: float | None = None) -> dict
     """What the server's stream does for a page, without the wait: run `run`'s frames up to
     the one at `upto_s` (default: its end) marked streamed. The last frame sent."""
     live = driver.live(token)
-    for frame in live.frames(0.0, driver.step_s):
-        driver.streaming(token, run, frame["t"], frame["end"])
+    for frame in live.frames(0.0, driver.streams.step_s):
+        driver.streams.streaming(token, run, frame["t"], frame["end"])
         if upto_s is not None and frame["t"] >= round(upto_s, 3) - 5e-4:
             return frame
     return frame

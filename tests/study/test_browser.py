@@ -378,7 +378,7 @@ def test_a_refused_step_shows_the_servers_state(page, server):
     wait_for_time(page, 1)
     # Another tab ends the practice meanwhile: this page's click is refused (409) and it
     # shows where the session is.
-    t = server.driver.streamed(token, server.driver.state(token))[0]
+    t = server.driver.streams.streamed(token, server.driver.state(token))[0]
     server.driver.interrupt(token, "p0", t, "speed")
     page.locator("button[data-category='safety']").click()
     phase(page, "run")
@@ -433,7 +433,8 @@ def test_a_phone_is_asked_for_a_larger_screen_and_nothing_streams(browser, serve
         phase(page, "practice")
         assert page.locator(".notice").is_visible() and not page.locator("#patrol").is_visible()
         assert page.locator("#note").inner_text() == "Paused"
-        assert server.driver.streamed(token_of(page), server.driver.state(token_of(page)))[0] == 0
+        driver = server.driver
+        assert driver.streams.streamed(token_of(page), driver.state(token_of(page)))[0] == 0
         page.set_viewport_size({"width": 1280, "height": 800})  # a wider window: it plays
         wait_for_time(page, 1)
     finally:

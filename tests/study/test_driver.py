@@ -368,7 +368,7 @@ def test_frames_sit_on_one_grid_and_the_end_is_a_frame(driver):
     token = driver.join("kim")
     driver.consent(token, True)
     driver.begin(token)
-    live, step = driver.live(token), driver.step_s
+    live, step = driver.live(token), driver.streams.step_s
     frames = list(live.frames(0.0, step))
     assert frames[-1]["end"] and frames[-1]["t"] == round(live.duration_s, 3)
     for frame in frames:  # every frame is found where a page shows it

@@ -283,15 +283,15 @@ def create_app(
         if isinstance(state, Response):
             return state
         run = request.query_params.get("run")
-        if run is None or driver.run_id(state) != run:
+        if run is None or driver.streams.run_id(state) != run:
             return _error(409, f"run '{run}' is not the one being watched")
         live = await call(driver.live, token, state)
         if isinstance(live, Response):
             return live
         playback = study.spec.playback
         interval = 1.0 / playback.frame_rate
-        step_s = driver.step_s
-        far, _ = driver.streamed(token, state)
+        step_s = driver.streams.step_s
+        far, _ = driver.streams.streamed(token, state)
         try:
             start = float(request.query_params.get("from", far))
         except ValueError:
@@ -316,11 +316,11 @@ def create_app(
             }
             for o in live.result.objects
         ]
-        behavior = driver.run_behavior(state)
+        behavior = driver.streams.run_behavior(state)
         route = study.patrol.planner_for(behavior.as_dict()["padding"]).plan(
             study.patrol.world.start, study.patrol.world.goal
         )
-        deadline = driver.deadline(state) if state["by"] != "bot" else None
+        deadline = driver.streams.deadline(state) if state["by"] != "bot" else None
         mine = next(opened)
         streams[token] = mine  # a newer stream of the session replaces this one
         frames_left = live.last_frame(step_s) - live.first_frame(start, step_s) + 1
@@ -357,7 +357,7 @@ def create_app(
                     ):
                         yield _sse("over", {"message": "Time is up for the patrols."})
                         break
-                    driver.streaming(token, run, frame["t"], frame["end"])
+                    driver.streams.streaming(token, run, frame["t"], frame["end"])
                     yield _sse("frame", frame)
                     shown = frame["t"]
                     if time.monotonic() - saved >= SAVE_EVERY_S or frame["end"]:

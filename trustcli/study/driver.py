@@ -8,10 +8,12 @@ study seed. The agent's decisions draw from one generator whose state is saved w
 session, in the order `trust adapt --learn` draws them (trustcli.sim.session), so a bot
 participant's session is that of `run_session` with the same operator and seed.
 
-This module holds `Driver` and its steps (join, consent, begin, interrupt, watched, time up,
-answer); its parts live beside it: the phases and StepError in trustcli.study.phases, the
-runs and their streams in trustcli.study.stream, what follows a run's outcome in
-trustcli.study.step, what the page shows in trustcli.study.pages.
+This module holds `Driver` and its steps (join, consent, begin, interrupt, watched, watching,
+time up, answer); the rest lives beside it: the phases and StepError in
+trustcli.study.phases; the runs and their streams in trustcli.study.stream, a part the driver
+holds (`driver.streams`, which owns the run cache and the stream marks); what follows a run's
+outcome in trustcli.study.step and what the page shows in trustcli.study.pages, the two
+bases of `Driver`.
 """
 
 from __future__ import annotations
@@ -19,7 +21,6 @@ from __future__ import annotations
 import secrets
 import threading
 import time
-from collections import OrderedDict
 from typing import Any
 
 from trustcli.errors import InputError
@@ -61,21 +62,19 @@ def session_state(phase: str, number: int, participant: str, condition: str, by:
     }
 
 
-class Driver(Streams, Steps, Pages):
-    """The sessions of one study, kept in `store`."""
+class Driver(Steps, Pages):
+    """The sessions of one study, kept in `store`; their runs and streams are its part
+    `streams` (`trustcli.study.stream.Streams`)."""
 
     def __init__(self, study: Study, store: Store, *, cache: int = 256, clock=time.time):
         """`clock()` is the server's wall clock [s]: the review window and `length.minutes`
         are kept by it (a test passes one it moves by hand)."""
         self.study, self.store, self.clock = study, store, clock
         self.version = code_version()
-        self._runs: OrderedDict[tuple, LiveRun] = OrderedDict()
-        self._cache = cache
+        self.streams = Streams(study, clock, cache)
+        # A lock per session (`one_at_a_time`), made under the guard.
         self._guard = threading.Lock()
         self._locks: dict[str, threading.Lock] = {}
-        #: How far each session's stream has got, in memory (the state keeps it every
-        #: SAVE_EVERY_S): token → (run, the last frame's time [s], wall time of its end's frame).
-        self._streamed: dict[str, tuple[str, float, float | None]] = {}
         found = store.bind(study.name, study.hashes[str(study.path)])
         if found is not None:
             raise InputError(
@@ -115,6 +114,12 @@ class Driver(Streams, Steps, Pages):
         if state["phase"] not in phases:
             raise StepError(f"the session is at '{state['phase']}', not {' or '.join(phases)}")
 
+    def live(self, token: str, state: dict | None = None) -> LiveRun:
+        """The session's current run, precomputed (`Streams.live`); StepError between runs."""
+        state = state or self.state(token)
+        self._expect(state, PRACTICE_RUN, RUN)
+        return self.streams.live(state)
+
     # ---- consent and instructions ----------------------------------------------------------
     @one_at_a_time
     def consent(self, token: str, agree: bool) -> None:
@@ -144,16 +149,27 @@ class Driver(Streams, Steps, Pages):
         self.store.save(token, state, logged)
 
     @one_at_a_time
+    def watching(self, token: str, run: str, t_s: float, end: bool = False) -> None:
+        """Where the stream of run `run` has got to, so a reload resumes there."""
+        state = self.state(token)
+        if self.streams.run_id(state) != run:
+            return
+        state["watched_s"] = max(float(t_s), state.get("watched_s", 0.0))
+        if end and state.get("ended_at") is None:
+            state["ended_at"] = self.streams.streamed(token, state)[1] or self.clock()
+        self.store.save(token, state)
+
+    @one_at_a_time
     def time_up(self, token: str, run: str) -> bool:
         """End the session at `length.minutes`, within run `run`: the run is cut unrecorded
         (a cut the participant did not make says nothing about trust) and the final
         questionnaire follows. Whether it ended the session."""
         state = self.state(token)
-        deadline = self.deadline(state)
-        if self.run_id(state) != run or deadline is None or self.clock() < deadline:
+        deadline = self.streams.deadline(state)
+        if self.streams.run_id(state) != run or deadline is None or self.clock() < deadline:
             return False
         state["end"] = LENGTH
-        streamed = self.streamed(token, state)[0]
+        streamed = self.streams.streamed(token, state)[0]
         logged = [
             (STUDY, {"event": "time-up", "run": state["runs"], "watched_s": streamed}),
             (EVENT, self.end_event(state)),
@@ -179,7 +195,7 @@ class Driver(Streams, Steps, Pages):
         feedback of `category` (one of the buttons' phrases, default the first)."""
         state = self.state(token)
         self._expect(state, PRACTICE_RUN, RUN)
-        self._same_run(state, run)
+        self.streams.same_run(state, run)
         vocabulary = self.study.patrol.scenario.vocabulary
         try:
             kind = vocabulary.category(category)
@@ -190,7 +206,7 @@ class Driver(Streams, Steps, Pages):
             raise StepError(f"'{phrase}' is not a phrase of feedback type '{category}'", 422)
         live = self.live(token, state)
         if state["by"] != "bot":
-            t_s = self._shown(token, state, live, t_s)
+            t_s = self.streams.shown(token, state, live, t_s)
         try:
             record = cut_record(
                 live, t_s, events_seen, category, phrase, operator=state["operator"], text=text
@@ -204,10 +220,10 @@ class Driver(Streams, Steps, Pages):
         """Run `run` played to its end and the review window passed without an interruption."""
         state = self.state(token)
         self._expect(state, PRACTICE_RUN, RUN)
-        self._same_run(state, run)
+        self.streams.same_run(state, run)
         live = self.live(token, state)
         if state["by"] != "bot":
-            self._watched_to_end(token, state, live)
+            self.streams.watched_to_end(token, state, live)
         record = ordered(watched_record(live, operator=state["operator"]), by=state["by"])
         return self._outcome(token, state, record, live.duration_s)
 

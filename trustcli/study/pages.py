@@ -11,12 +11,15 @@ from typing import Any
 from trustcli.study import phases
 from trustcli.study.phases import StepError
 from trustcli.study.spec import Item, Study
+from trustcli.study.stream import Streams
 
 
 class Pages:
-    """The driver's pages (a base of `Driver`, which has the steps and runs they show)."""
+    """The driver's pages (a base of `Driver`, which has the steps they show, and the runs in
+    its part `streams`)."""
 
     study: Study
+    streams: Streams
 
     def items(self, state: dict) -> tuple[Item, ...]:
         form = state.get("form")
@@ -28,9 +31,9 @@ class Pages:
     def view(self, token: str) -> dict[str, Any]:
         """What the participant's page shows now: never the condition or the agent's state."""
         state = self.state(token)
-        deadline = self.deadline(state)
+        deadline = self.streams.deadline(state)
         if deadline is not None and state["by"] != "bot" and self.clock() >= deadline:
-            self.time_up(token, self.run_id(state))  # a page away past the time: its end
+            self.time_up(token, self.streams.run_id(state))  # a page away past the time: its end
             state = self.state(token)
         spec, phase = self.study.spec, state["phase"]
         page: dict[str, Any] = {"phase": phase, "title": spec.title or spec.name}
@@ -42,7 +45,7 @@ class Pages:
         elif phase in (phases.PRACTICE_RUN, phases.RUN):
             practice = phase == phases.PRACTICE_RUN
             page.update(
-                run=self.run_id(state),
+                run=self.streams.run_id(state),
                 practice=practice,
                 number=(state["practice"] if practice else state["runs"]) + 1,
                 of=spec.practice.runs if practice else spec.length.commands,
@@ -52,7 +55,7 @@ class Pages:
             )
             if state["by"] == "bot":
                 page["bot"] = {
-                    "behavior": self.run_behavior(state).as_dict(),
+                    "behavior": self.streams.run_behavior(state).as_dict(),
                     "number": state["number"],
                 }
         elif phase in (phases.QUESTIONNAIRE, phases.FINAL):

@@ -36,15 +36,17 @@ from trustcli.study.phases import (
 )
 from trustcli.study.spec import Study
 from trustcli.study.store import EVENT, STUDY, Store
+from trustcli.study.stream import Streams
 
 
 class Steps:
     """The driver's agent steps (a base of `Driver`, which sets `study`, `store`, `clock`,
-    `version` and has `_behavior` from `Streams`)."""
+    `version` and its part `streams`)."""
 
     study: Study
     store: Store
     version: str
+    streams: Streams
 
     def start_main(self, state: dict, logged: list) -> None:
         """The main part begins: the agent's initial behavior drawn from the session's
@@ -208,13 +210,13 @@ class Steps:
 
     def end_event(self, state: dict) -> dict[str, Any]:
         """The session-end event of the session in `state` (`session_end_data`)."""
-        past = [EvaluatedPair(self._behavior(b), t, c) for b, t, c in state["past"]]
+        past = [EvaluatedPair(self.streams.behavior(b), t, c) for b, t, c in state["past"]]
         final = state.get("final")
         end = session_end_data(
             state["end"],
             state["runs"],
             len(state["evaluated"]),
-            None if final is None else self._behavior(final),
+            None if final is None else self.streams.behavior(final),
             past,
         )
         return self._event(state, "session-end", **end)

@@ -1,7 +1,8 @@
-"""The runs of a session as the participant sees them: which run the session is at, its
-precomputed `LiveRun` (cached), how far its stream of frames has got, the frame a click
-snaps to, and the `length.minutes` deadline. A part of `trustcli.study.driver.Driver`
-(the state it reads is the driver's: `study`, `clock`, the run cache and the stream marks).
+"""The runs of a study's sessions as the participants see them: which run a session is at,
+its precomputed `LiveRun` (cached), how far its stream of frames has got, the frame a click
+snaps to, and the `length.minutes` deadline. `Streams` is a part of
+`trustcli.study.driver.Driver` (`driver.streams`) and owns what it keeps: the run cache and,
+in memory, how far each session's stream has got, under a lock of its own.
 """
 
 from __future__ import annotations
@@ -12,34 +13,42 @@ from collections import OrderedDict
 from trustcli.core.behavior import Behavior
 from trustcli.sim.session import PRACTICE, session_generators
 from trustcli.study.live import MAIN, LiveRun, precompute
-from trustcli.study.phases import PRACTICE_RUN, RUN, StepError, one_at_a_time
+from trustcli.study.phases import PRACTICE_RUN, RUN, StepError
 from trustcli.study.spec import Study
 
 
 class Streams:
-    """The driver's runs and streams (a base of `Driver`, which sets the attributes below)."""
+    """The runs and streams of one study's sessions, read from a session's state (the dict
+    the driver loads from its store); nothing here writes the store."""
 
-    study: Study
-    clock: object
-    _runs: OrderedDict
-    _cache: int
-    _guard: threading.Lock
-    _streamed: dict[str, tuple[str, float, float | None]]
+    def __init__(self, study: Study, clock, cache: int = 256):
+        """`clock()` is the server's wall clock [s]; `cache` how many precomputed runs are
+        kept (the least recently asked for goes first)."""
+        self.study, self.clock = study, clock
+        self._runs: OrderedDict[tuple, LiveRun] = OrderedDict()
+        self._cache = cache
+        self._guard = threading.Lock()
+        #: How far each session's stream has got: token → (run, the last frame's time [s],
+        #: wall time of its end's frame). The state keeps it too, every SAVE_EVERY_S.
+        self._streamed: dict[str, tuple[str, float, float | None]] = {}
 
-    def run_id(self, state: dict) -> str | None:
+    @staticmethod
+    def run_id(state: dict) -> str | None:
+        """The current run's name ("p0" a practice run, "m3" the fourth main run), or None
+        between runs."""
         if state["phase"] == PRACTICE_RUN:
             return f"p{state['practice']}"
         if state["phase"] == RUN:
             return f"m{state['runs']}"
         return None
 
-    def _behavior(self, values: dict) -> Behavior:
+    def behavior(self, values: dict) -> Behavior:
+        """A behavior of the study's scenario from its values."""
         return self.study.patrol.scenario.space.behavior(values)
 
-    def live(self, token: str, state: dict | None = None) -> LiveRun:
-        """The current run, precomputed with the session's silent operator (cached)."""
-        state = state or self.state(token)
-        self._expect(state, PRACTICE_RUN, RUN)
+    def live(self, state: dict) -> LiveRun:
+        """The current run of the session in `state` (a practice or a main run),
+        precomputed with the session's silent operator (cached)."""
         behavior = self.run_behavior(state)
         stream, index = (
             (PRACTICE, state["practice"])
@@ -68,7 +77,7 @@ class Streams:
         """The behavior of the current run; a practice run's is the study's or, by default,
         the session's initial behavior."""
         if state["phase"] == RUN:
-            return self._behavior(state["behavior"])
+            return self.behavior(state["behavior"])
         if self.study.practice_behavior is not None:
             return self.study.practice_behavior
         _, agent = session_generators(self.study.spec.seed, state["number"])
@@ -103,24 +112,13 @@ class Streams:
             ended = ended if was[2] is None else was[2]
         return far, ended
 
-    @one_at_a_time
-    def watching(self, token: str, run: str, t_s: float, end: bool = False) -> None:
-        """Where the stream of run `run` has got to, so a reload resumes there."""
-        state = self.state(token)
-        if self.run_id(state) != run:
-            return
-        state["watched_s"] = max(float(t_s), state.get("watched_s", 0.0))
-        if end and state.get("ended_at") is None:
-            state["ended_at"] = self.streamed(token, state)[1] or self.clock()
-        self.store.save(token, state)
-
     def deadline(self, state: dict) -> float | None:
         """When the main part's `length.minutes` are up [wall time, s], in a main run."""
         if state["phase"] != RUN:
             return None
         return state["main_started"] + 60 * self.study.spec.length.minutes
 
-    def _shown(self, token: str, state: dict, live: LiveRun, t_s: float) -> float:
+    def shown(self, token: str, state: dict, live: LiveRun, t_s: float) -> float:
         """A person's click time snapped to the frame streamed there; StepError (409) when
         no frame is there or it has not been streamed. (A bot, created with the researcher's
         token, clicks at its operator model's exact time, as `run_session` does.)"""
@@ -134,7 +132,7 @@ class Streams:
             )
         return frame
 
-    def _watched_to_end(self, token: str, state: dict, live: LiveRun) -> None:
+    def watched_to_end(self, token: str, state: dict, live: LiveRun) -> None:
         """StepError (409) unless the run's end has been streamed and the review window at
         the goal has passed on the server's clock."""
         far, ended = self.streamed(token, state)
@@ -146,6 +144,7 @@ class Streams:
         if left > 0:
             raise StepError(f"the review at the goal is still open ({left:.1f} s left)")
 
-    def _same_run(self, state: dict, run: str) -> None:
+    def same_run(self, state: dict, run: str) -> None:
+        """StepError (409) unless `run` is the session's current run."""
         if self.run_id(state) != run:
             raise StepError(f"run '{run}' is over; the session is at '{self.run_id(state)}'")
