@@ -125,7 +125,7 @@ class InverseTrust:
             `check_reasons`), weights finite and ≥ 0. Refused with ``uniform`` and
             ``recency``, which never read it; free with a weighting of your own.
 
-    Every value is checked when the estimate is made: an InputError's `loc` names the
+    Every value is checked when the InverseTrust is made: an InputError's `loc` names the
     attribute at fault (("reason_weights", key) for a weight).
 
     Examples:

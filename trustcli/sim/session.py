@@ -195,7 +195,7 @@ def run_session(
     return result
 
 
-#: At most this many sessions a case asked for (`learn_case_base`'s `max_sessions` by default).
+#: How many sessions `learn_case_base` runs at most for each case asked for (by default).
 SESSIONS_PER_CASE = 50
 
 
