@@ -10,10 +10,11 @@ participant's session is that of `run_session` with the same operator and seed.
 
 This module holds `Driver` and its steps (join, consent, begin, interrupt, watched, watching,
 time up, answer); the rest lives beside it: the phases and StepError in
-trustcli.study.phases; the runs and their streams in trustcli.study.stream, a part the driver
-holds (`driver.streams`, which owns the run cache and the stream marks); what follows a run's
-outcome in trustcli.study.step and what the page shows in trustcli.study.pages, the two
-bases of `Driver`.
+trustcli.study.phases; two parts the driver holds, the runs and their streams
+(trustcli.study.stream, `driver.streams`, which owns the run cache and the stream marks) and
+what the session's agent does (trustcli.study.step, `driver.steps`); and what the page shows
+(trustcli.study.pages, `Pages`, the driver's one base: a page shown past the time limit is
+itself a step, `time_up`).
 """
 
 from __future__ import annotations
@@ -62,9 +63,10 @@ def session_state(phase: str, number: int, participant: str, condition: str, by:
     }
 
 
-class Driver(Steps, Pages):
-    """The sessions of one study, kept in `store`; their runs and streams are its part
-    `streams` (`trustcli.study.stream.Streams`)."""
+class Driver(Pages):
+    """The sessions of one study, kept in `store`. Its parts: `streams`, the sessions' runs and
+    streams (`trustcli.study.stream.Streams`), and `steps`, what a session's agent does
+    (`trustcli.study.step.Steps`)."""
 
     def __init__(self, study: Study, store: Store, *, cache: int = 256, clock=time.time):
         """`clock()` is the server's wall clock [s]: the review window and `length.minutes`
@@ -72,6 +74,7 @@ class Driver(Steps, Pages):
         self.study, self.store, self.clock = study, store, clock
         self.version = code_version()
         self.streams = Streams(study, clock, cache)
+        self.steps = Steps(study, clock, self.version)
         # A lock per session (`one_at_a_time`), made under the guard.
         self._guard = threading.Lock()
         self._locks: dict[str, threading.Lock] = {}
@@ -145,7 +148,7 @@ class Driver(Steps, Pages):
         if self.study.spec.practice.runs > 0:
             state.update(phase=PRACTICE_RUN, practice=0, watched_s=0.0)
         else:
-            self.start_main(state, logged)
+            self.steps.start_main(state, logged)
         self.store.save(token, state, logged)
 
     @one_at_a_time
@@ -172,10 +175,10 @@ class Driver(Steps, Pages):
         streamed = self.streams.streamed(token, state)[0]
         logged = [
             (STUDY, {"event": "time-up", "run": state["runs"], "watched_s": streamed}),
-            (EVENT, self.end_event(state)),
+            (EVENT, self.steps.end_event(state)),
         ]
         state["queue"] = []
-        self._advance(state)
+        self.steps.advance(state)
         self.store.save(token, state, logged)
         return True
 
@@ -227,6 +230,22 @@ class Driver(Steps, Pages):
         record = ordered(watched_record(live, operator=state["operator"]), by=state["by"])
         return self._outcome(token, state, record, live.duration_s)
 
+    def _outcome(self, token: str, state: dict, record: dict, duration_s: float) -> dict:
+        """A run's outcome recorded: a practice run counted (the main part starts after the
+        last), or the agent's step after a main run; the state saved with what was logged."""
+        logged: list = []
+        if state["phase"] == PRACTICE_RUN:
+            logged.append((STUDY, {"event": "practice", "record": record}))
+            state["practice"] += 1
+            state["watched_s"], state["ended_at"] = 0.0, None
+            if state["practice"] >= self.study.spec.practice.runs:
+                self.steps.start_main(state, logged)
+            self.store.save(token, state, logged)
+            return record
+        self.steps.agent_step(state, record, duration_s, logged)
+        self.store.save(token, state, logged)
+        return record
+
     # ---- answers ---------------------------------------------------------------------------
     @one_at_a_time
     def answer(
@@ -265,5 +284,5 @@ class Driver(Steps, Pages):
         if state["phase"] == FINAL:
             state["phase"], state["form"] = DONE, None
         else:
-            self._advance(state)
+            self.steps.advance(state)
         self.store.save(token, state, [(ANSWER, record)])

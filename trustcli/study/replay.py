@@ -97,7 +97,7 @@ def _rerun(driver: Driver, start: dict, log: list[dict]) -> list[dict]:
     state = session_state(RUN, start["session"], start["participant"], start["condition"],
                           start["by"], start["operator"])  # fmt: skip
     logged: list = []
-    driver.start_main(state, logged)
+    driver.steps.start_main(state, logged)
     for event in log:
         if event["event"] != "run" or state["end"] is not None:
             continue
@@ -118,12 +118,12 @@ def _rerun(driver: Driver, start: dict, log: list[dict]) -> list[dict]:
             duration = click["click_s"]
         else:
             cut, duration = watched_record(live, operator=state["operator"]), live.duration_s
-        driver.agent_step(state, ordered(cut, by=state["by"]), duration, logged)
+        driver.steps.agent_step(state, ordered(cut, by=state["by"]), duration, logged)
         state["queue"] = []
         if state["end"] is None:
             state["phase"] = RUN
     ended = log[-1]["event"] == "session-end" and log[-1]["outcome"] == LENGTH
     if ended and state["end"] is None:
         state["end"] = LENGTH
-        logged.append((None, driver.end_event(state)))
+        logged.append((None, driver.steps.end_event(state)))
     return [data for _, data in logged]

@@ -1,8 +1,8 @@
-"""What follows a run's outcome: the start of the main part (the agent's generator and
-initial behavior), a practice run counted, the agent's trust-guided step after a main run
-(`TrustGuidedAgent.observe`, restored from and saved into the session's state), the
-adaptation page's content, the session-end event and the next page. A part of
-`trustcli.study.driver.Driver`.
+"""What a session's agent does: the start of the main part (the agent's generator and
+initial behavior), the agent's trust-guided step after a main run (`TrustGuidedAgent.observe`,
+restored from and saved into the session's state), the adaptation page's content, the
+session-end event and the next page. `Steps` is a part of `trustcli.study.driver.Driver`
+(`driver.steps`).
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from trustcli.core.agent import (
     SessionSettings,
     TrustGuidedAgent,
 )
+from trustcli.core.behavior import Behavior
 from trustcli.core.cases import EvaluatedPair
 from trustcli.core.trust import TRUSTWORTHY
 from trustcli.files.events import (
@@ -30,29 +31,30 @@ from trustcli.study.phases import (
     ADAPTATION,
     DONE,
     FINAL,
-    PRACTICE_RUN,
     QUESTIONNAIRE,
     RUN,
 )
 from trustcli.study.spec import Study
-from trustcli.study.store import EVENT, STUDY, Store
-from trustcli.study.stream import Streams
+from trustcli.study.store import EVENT
 
 
 class Steps:
-    """The driver's agent steps (a base of `Driver`, which sets `study`, `store`, `clock`,
-    `version` and its part `streams`)."""
+    """What a session's agent does, over the session's state (the dict the driver loads from
+    its store and saves): the main part's start, the trust-guided step after a main run, the
+    session-end event, and the next page. A part of the driver (`driver.steps`); `trust study
+    replay` runs the same steps on a logged session. Nothing here reads or writes the store."""
 
-    study: Study
-    store: Store
-    version: str
-    streams: Streams
+    def __init__(self, study: Study, clock, version: str):
+        """`clock()` is the server's wall clock [s]; `version` the code's, logged with each
+        session's start."""
+        self.study, self.clock, self.version = study, clock, version
+
+    def _behavior(self, values: dict) -> Behavior:
+        return self.study.patrol.scenario.space.behavior(values)
 
     def start_main(self, state: dict, logged: list) -> None:
         """The main part begins: the agent's initial behavior drawn from the session's
-        stream, and the session-start event logged. (`start_main`, `agent_step` and
-        `end_event` are what a session's agent does, which the driver's pages and `trust study
-        replay` take alike.)"""
+        stream, and the session-start event logged."""
         _, agent = session_generators(self.study.spec.seed, state["number"])
         space = self.study.patrol.scenario.space
         initial = space.random_behavior(agent)
@@ -94,20 +96,6 @@ class Steps:
 
     def _event(self, state: dict, name: str, **data: Any) -> dict[str, Any]:
         return event(state["number"], name, **data)
-
-    def _outcome(self, token: str, state: dict, record: dict, duration_s: float) -> dict:
-        logged: list = []
-        if state["phase"] == PRACTICE_RUN:
-            logged.append((STUDY, {"event": "practice", "record": record}))
-            state["practice"] += 1
-            state["watched_s"], state["ended_at"] = 0.0, None
-            if state["practice"] >= self.study.spec.practice.runs:
-                self.start_main(state, logged)
-            self.store.save(token, state, logged)
-            return record
-        self.agent_step(state, record, duration_s, logged)
-        self.store.save(token, state, logged)
-        return record
 
     def agent_step(self, state: dict, record: dict, duration_s: float, logged: list) -> None:
         """After a main run: the agent's trust-guided step (`TrustGuidedAgent.observe`, as
@@ -178,7 +166,7 @@ class Steps:
         if state["end"] is not None:
             logged.append((EVENT, self.end_event(state)))
         state["queue"] = queue
-        self._advance(state)
+        self.advance(state)
 
     def _pending(self, state: dict, step, condition) -> dict[str, Any]:
         """What the adaptation page shows: the paper's sentence (when the condition shows
@@ -210,18 +198,18 @@ class Steps:
 
     def end_event(self, state: dict) -> dict[str, Any]:
         """The session-end event of the session in `state` (`session_end_data`)."""
-        past = [EvaluatedPair(self.streams.behavior(b), t, c) for b, t, c in state["past"]]
+        past = [EvaluatedPair(self._behavior(b), t, c) for b, t, c in state["past"]]
         final = state.get("final")
         end = session_end_data(
             state["end"],
             state["runs"],
             len(state["evaluated"]),
-            None if final is None else self.streams.behavior(final),
+            None if final is None else self._behavior(final),
             past,
         )
         return self._event(state, "session-end", **end)
 
-    def _advance(self, state: dict) -> None:
+    def advance(self, state: dict) -> None:
         """To the next page: the queued forms, then the next run or the final questionnaire."""
         if state["queue"]:
             head = state["queue"][0]
