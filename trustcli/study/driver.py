@@ -230,22 +230,6 @@ class Driver(Pages):
         record = ordered(watched_record(live, operator=state["operator"]), by=state["by"])
         return self._outcome(token, state, record, live.duration_s)
 
-    def _outcome(self, token: str, state: dict, record: dict, duration_s: float) -> dict:
-        """A run's outcome recorded: a practice run counted (the main part starts after the
-        last), or the agent's step after a main run; the state saved with what was logged."""
-        logged: list = []
-        if state["phase"] == PRACTICE_RUN:
-            logged.append((STUDY, {"event": "practice", "record": record}))
-            state["practice"] += 1
-            state["watched_s"], state["ended_at"] = 0.0, None
-            if state["practice"] >= self.study.spec.practice.runs:
-                self.steps.start_main(state, logged)
-            self.store.save(token, state, logged)
-            return record
-        self.steps.agent_step(state, record, duration_s, logged)
-        self.store.save(token, state, logged)
-        return record
-
     # ---- answers ---------------------------------------------------------------------------
     @one_at_a_time
     def answer(
@@ -286,3 +270,18 @@ class Driver(Pages):
         else:
             self.steps.advance(state)
         self.store.save(token, state, [(ANSWER, record)])
+
+    def _outcome(self, token: str, state: dict, record: dict, duration_s: float) -> dict:
+        """A run's outcome recorded: a practice run counted (the main part starts after the
+        last), or the agent's step after a main run; the state saved with what was logged."""
+        logged: list = []
+        if state["phase"] == PRACTICE_RUN:
+            logged.append((STUDY, {"event": "practice", "record": record}))
+            state["practice"] += 1
+            state["watched_s"], state["ended_at"] = 0.0, None
+            if state["practice"] >= self.study.spec.practice.runs:
+                self.steps.start_main(state, logged)
+        else:
+            self.steps.agent_step(state, record, duration_s, logged)
+        self.store.save(token, state, logged)
+        return record
