@@ -43,6 +43,9 @@ Figures:
     paper_protocol_estimate_s  that plus 25,000 trials at the all-core rate
     parallel_efficiency        the second / (the first × cores)
     evaluate_repeats           the runs each of the four figures above is the quickest of
+    evaluate_trials            paper.yaml's trials in each of those runs (`--evaluate-trials`,
+                               400: a run also starts its pool and writes its results, which
+                               a longer run spreads over more trials)
 """
 
 from __future__ import annotations
@@ -351,6 +354,7 @@ def bench_evaluate(figures: dict, trials: int = 400, repeats: int = 3) -> None:
             quickest = min(quickest, time.perf_counter() - start)
     figures["comparators_fit_s_all"] = round(quickest, 2)
     figures["evaluate_repeats"] = repeats
+    figures["evaluate_trials"] = trials
     figures["parallel_efficiency"] = round(
         figures["evaluate_trials_per_s_all"] / (figures["evaluate_trials_per_s_1"] * cores), 2
     )
@@ -375,10 +379,17 @@ def main() -> None:
     parser.add_argument(
         "--evaluate-repeats", type=int, default=3, help="runs of each evaluation (the quickest)"
     )
+    parser.add_argument(
+        "--evaluate-trials",
+        type=int,
+        default=400,
+        help="paper.yaml's trials in each evaluation (more: the pool's start matters less)",
+    )
     parser.add_argument("--out", default=str(ROOT / "bench.json"))
     args = parser.parse_args()
     for option, value in (("--run-repeats", args.run_repeats),
-                          ("--evaluate-repeats", args.evaluate_repeats)):  # fmt: skip
+                          ("--evaluate-repeats", args.evaluate_repeats),
+                          ("--evaluate-trials", args.evaluate_trials)):  # fmt: skip
         if value < 1:
             parser.error(f"{option} must be at least 1, not {value}")
 
@@ -398,7 +409,7 @@ def main() -> None:
     if args.only in (None, "retrieval"):
         bench_retrieval(figures)
     if args.only in (None, "evaluate"):
-        bench_evaluate(figures, repeats=args.evaluate_repeats)
+        bench_evaluate(figures, args.evaluate_trials, args.evaluate_repeats)
 
     from rich.console import Console
     from rich.table import Table
