@@ -61,8 +61,9 @@ def test_docs_api_lists_exactly_the_public_names():
 
 
 def test_docs_api_says_where_each_name_lives_and_what_it_is():
-    """Each name's line ("kind · `module` — what it is"): the module it is defined in, and
-    its kind, as the package has them (a hand-kept page drifts)."""
+    """Each name's line ("kind · `module` — what it is"): the module `trustcli` says it lives
+    in (`_HOMES`, which `test_type_checkers_see_each_name_reexported_from_its_home` holds to the
+    package), and its kind (a hand-kept page drifts)."""
     entries = re.findall(r"^### `([A-Za-z_]+)`\n\n(\w+) · `([\w.]+)` — ", API_DOC.read_text(), re.M)
     assert {name for name, *_ in entries} == set(trustcli.__all__) - {"__version__"}
     for name, kind, module in entries:

@@ -464,8 +464,8 @@ def test_learning_with_thresholds_out_of_reach_is_refused_and_a_capped_session_s
         ("--max-behaviors", "1", "--max-behaviors: must be at least 2 to learn cases, not 1"),
         ("--max-behaviors", "0", "--max-behaviors: must be at least 2 to learn cases, not 0"),
         ("--step", "0", "--step: must be a whole number ≥ 1, not 0"),
-        ("--feedback-rate", "1.5", "--feedback-rate: must be a probability (0 … 1), not 1.5"),
-        ("--feedback-rate", "nan", "--feedback-rate: must be a probability (0 … 1), not nan"),
+        ("--feedback-rate", "1.5", "--feedback-rate: must be a probability in [0, 1], not 1.5"),
+        ("--feedback-rate", "nan", "--feedback-rate: must be a probability in [0, 1], not nan"),
         ("--cases", "0", "--cases: must be in 1 … 10,000, not 0"),
         ("--max-commands", "0", "--max-commands: must be in 1 … 100,000, not 0"),
     ],
@@ -473,8 +473,9 @@ def test_learning_with_thresholds_out_of_reach_is_refused_and_a_capped_session_s
 def test_a_learning_setting_out_of_its_range_names_its_option(
     capsys, monkeypatch, tmp_path, option, value, says
 ):
-    """The library's own checks (`SessionSettings`, `check_learning`), named by the option
-    rather than the setting, and made before the scenario is loaded."""
+    """The library's own checks (`SessionSettings`, `check_learning`: --max-behaviors,
+    --step, --feedback-rate) and the command's bounds (--cases, --max-commands), each named
+    by the option, all made before the scenario is loaded."""
     import trustcli.sim.world
 
     def loaded(*args):

@@ -171,3 +171,40 @@ def test_an_agent_saved_and_restored_goes_on_as_it_would_have(patrol, expert):
         assert (a.verdict, a.estimate, a.behavior) == (b.verdict, b.estimate, b.behavior)
         assert (a.adaptation is None) == (b.adaptation is None)
     assert again.saved() == going_on.saved()
+
+
+@pytest.mark.parametrize("bit_generator", ["MT19937", "Philox", "SFC64", "PCG64DXSM"])
+def test_an_agent_with_another_bit_generator_is_restored_too(patrol, expert, bit_generator):
+    """Restored from the dict itself (their states hold numpy arrays, which JSON does not)."""
+    settings = SessionSettings(explain_with=expert)
+    base = load_case_base(ROOT / "casebases" / "patrol-random.yaml", patrol)
+    current = patrol.space.parse_inline(START)
+
+    def made():
+        rng = np.random.Generator(getattr(np.random, bit_generator)(7))
+        return TrustGuidedAgent(base, settings, rng, current)
+
+    going_on, saved_once = made(), made()
+    for observation in [HALT] * 5:
+        going_on.observe(observation), saved_once.observe(observation)
+    again = TrustGuidedAgent.restored(base, settings, saved_once.saved())
+    for _ in range(10):
+        a, b = going_on.observe(HALT), again.observe(HALT)
+        assert (a.verdict, a.behavior) == (b.verdict, b.behavior)
+
+
+@pytest.mark.parametrize(
+    ("change", "says"),
+    [
+        (lambda s: s.pop("past"), "not an agent's saved state \\(KeyError"),
+        (lambda s: s["rng"].update(bit_generator="Mine"), "unknown bit generator 'Mine'"),
+        (lambda s: s["rng"].update(bit_generator="Generator"), "unknown bit generator"),
+        (lambda s: s.update(commands=[["completed"]]), "not an agent's saved state"),
+    ],
+)
+def test_a_state_that_is_not_an_agents_is_refused_in_one_line(patrol, change, says):
+    a = agent(patrol, SessionSettings())
+    saved = a.saved()
+    change(saved)
+    with pytest.raises(InputError, match=says):
+        TrustGuidedAgent.restored(a.case_base, a.settings, saved)

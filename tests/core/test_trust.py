@@ -107,3 +107,53 @@ def test_a_weighting_of_your_own_may_read_any_table(monkeypatch):
     monkeypatch.setitem(WEIGHTS._parts, "hourly", hourly)
     trust = InverseTrust(weights="hourly", reason_weights={"hour": 2.0})
     assert trust.estimate([Command("completed")]) == 2.0
+
+
+ENDS = [
+    Command("completed"),
+    Command("failed", "stuck"),
+    *(Command("interrupted", r) for r in ("late", "contact", "false_positive", "missed")),
+]
+ESTIMATORS = [
+    InverseTrust(),
+    InverseTrust(trustworthy=3.5, untrustworthy=-2.0),
+    InverseTrust(weights="per-reason", reason_weights={"contact": 2.5, "completed": 0.5}),
+    InverseTrust(weights="per-reason", untrustworthy=-1.0, reason_weights={"late": 0.0}),
+]
+
+
+@pytest.mark.parametrize("trust", ESTIMATORS, ids=lambda t: f"{t.weights}-{t.trustworthy}")
+@given(
+    st.lists(st.sampled_from(ENDS), max_size=12),
+    st.lists(st.lists(st.sampled_from(ENDS), min_size=30, max_size=30), min_size=8, max_size=8),
+)
+def test_fewest_to_verdict_is_a_bound_and_a_tight_one(trust, commands, futures):
+    """No further commands fewer than `fewest_to_verdict` reach a verdict, whichever they
+    are (random ones, and the extremes: all completed, all of the heaviest end); with the
+    behavior still undecided, the extremes reach one in exactly that many."""
+    fewest = trust.fewest_to_verdict(commands)
+    assert fewest >= 1
+    heaviest = min(ENDS[1:], key=lambda c: trust.estimate([c]))  # the one weighing most
+    extremes = [[Command("completed")] * 30, [heaviest] * 30]
+    undecided = trust.verdict(trust.estimate(commands)) == "undecided"
+    for future in [*futures, *extremes]:
+        for n in range(1, min(fewest, 30)):
+            assert trust.verdict(trust.estimate(commands + future[:n])) == "undecided"
+    if undecided and fewest < 30:
+        reached = [trust.verdict(trust.estimate(commands + e[: int(fewest)])) for e in extremes]
+        assert set(reached) != {"undecided"}
+
+
+def test_recency_weights_give_no_bound():
+    assert InverseTrust(weights="recency").fewest_to_verdict([Command("completed")] * 3) == 1
+
+
+def test_a_threshold_may_be_any_real_number():
+    """numpy's scalars too: a sweep over `np.arange(1, 10)` makes its estimators from them."""
+    import numpy as np
+
+    for tau in (np.int64(5), np.float32(5.0), 5, 5.0):
+        assert InverseTrust(trustworthy=tau).verdict(5.0) == "trustworthy"
+    with pytest.raises(InputError, match="must be a number, not '5'") as raised:
+        InverseTrust(trustworthy="5")
+    assert raised.value.loc == ("trustworthy",)

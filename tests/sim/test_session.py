@@ -355,3 +355,14 @@ def test_a_weight_of_a_reason_the_simulator_never_gives_is_refused_before_a_run(
         run_session(object(), "speed-focused", None, SessionSettings(trust=trust), 0, 0)
     with pytest.raises(InputError, match="unknown reason 'contacts'"):
         learn_case_base(object(), ["speed-focused"], 5, SessionSettings(trust=trust), 0)
+
+
+def test_learning_without_operators_or_sessions_is_refused_when_it_is_asked_for(world):
+    """As `check_learning`'s refusals: at the call, before any session."""
+    for operators, max_sessions, says in (
+        ([], None, "name at least one operator"),
+        (["speed-focused", "nobody"], None, "nobody"),
+        (["speed-focused"], 0, "max_sessions: must be a whole number ≥ 1, not 0"),
+    ):
+        with pytest.raises(InputError, match=says):
+            learn_case_base(world, operators, 5, SessionSettings(), 0, max_sessions=max_sessions)

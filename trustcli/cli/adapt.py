@@ -44,6 +44,7 @@ from trustcli.core.agent import SessionSettings
 from trustcli.errors import InputError
 from trustcli.files import load_feedback_base, shipped, write_atomic, write_document
 from trustcli.files.preconditions import (
+    PICTURE_NAMES,
     check_picture,
     check_writable,
     refuse_overwriting_inputs,
@@ -182,7 +183,7 @@ RenderTrustOption = Annotated[
     typer.Option(
         "--render-trust",
         help="With --learn: plot Trust_B over the first session, its adaptations and"
-        " explanations marked (.png, .svg or .pdf).",
+        f" explanations marked ({PICTURE_NAMES}).",
         rich_help_panel=OUTPUT,
     ),
 ]

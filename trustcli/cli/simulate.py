@@ -34,7 +34,12 @@ from trustcli.cli.options import (
 )
 from trustcli.errors import InputError, Stopped
 from trustcli.files import load_behavior, shipped
-from trustcli.files.preconditions import check_picture, check_writable, refuse_overwriting_inputs
+from trustcli.files.preconditions import (
+    PICTURE_NAMES,
+    check_picture,
+    check_writable,
+    refuse_overwriting_inputs,
+)
 from trustcli.files.write import LineStream
 from trustcli.stopping import Terminated, exit_code, signal_name, sigterm_raises
 
@@ -69,7 +74,7 @@ def simulate(
         Path | None,
         typer.Option(
             "--render",
-            help="Draw the first run over the map (.png, .svg or .pdf).",
+            help=f"Draw the first run over the map ({PICTURE_NAMES}).",
             rich_help_panel=OUTPUT,
         ),
     ] = None,
@@ -94,7 +99,7 @@ def simulate(
         Path | None,
         typer.Option(
             "--render-trust",
-            help="Plot the trust estimate over the runs (.png, .svg or .pdf).",
+            help=f"Plot the trust estimate over the runs ({PICTURE_NAMES}).",
             rich_help_panel=OUTPUT,
         ),
     ] = None,

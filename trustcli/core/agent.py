@@ -109,7 +109,9 @@ class SessionSettings:
             raise InputError(f"must be a number ≥ 0, not {self.time_weight!r}", place="time_weight")
         rate = self.feedback_rate
         if rate is not None and not 0.0 <= rate <= 1.0:  # NaN fails too
-            raise InputError(f"must be a probability (0 … 1), not {rate!r}", place="feedback_rate")
+            raise InputError(
+                f"must be a probability in [0, 1], not {rate!r}", place="feedback_rate"
+            )
         SELECTORS.get(self.selector)  # InputError naming the known ones
         SEARCHES.get(self.fallback)
 
@@ -328,11 +330,16 @@ class TrustGuidedAgent:
         )
 
     def saved(self) -> dict[str, Any]:
-        """The agent's state between two commands, as plain data (JSON-able): B, the
-        behaviors tried, E_past as [B, t [s], commands], B's commands as [outcome, reason],
-        the time [s] they took, and the generator's state. `restored` makes the same agent
-        again, whose next steps and draws are those this one would have made: what a server
-        keeps between a person's commands (`trust study` keeps it in its session state)."""
+        """The agent's state between two commands, as plain data: B, the behaviors tried,
+        E_past as [B, t [s], commands], B's commands as [outcome, reason], the time [s] they
+        took, and the generator's state (`bit_generator.state`). `restored` makes the same
+        agent again, whose next steps and draws are those this one would have made: what a
+        server keeps between a person's commands (`trust study` keeps it in its session
+        state).
+
+        With numpy's default generator (PCG64, `np.random.default_rng`) or the simulator's,
+        all of it is JSON (its 128-bit integers need a JSON that keeps big integers, as
+        Python's does); MT19937's, Philox's and SFC64's states hold numpy arrays."""
         return {
             "behavior": self.current.as_dict(),
             "evaluated": [b.as_dict() for b in self.evaluated],
@@ -347,21 +354,36 @@ class TrustGuidedAgent:
         cls, case_base: CaseBase, settings: SessionSettings, saved: dict[str, Any]
     ) -> TrustGuidedAgent:
         """The agent `saved` describes (`TrustGuidedAgent.saved`), adapting with `case_base`
-        and `settings`; its behaviors are read in the case base's behavior space."""
-        state = saved["rng"]
-        rng = np.random.Generator(getattr(np.random, state["bit_generator"])())
-        rng.bit_generator.state = state
-        space = case_base.space
-        return cls(
-            case_base,
-            settings,
-            rng,
-            space.behavior(saved["behavior"]),
-            past=[EvaluatedPair(space.behavior(b), t, c) for b, t, c in saved["past"]],
-            evaluated=[space.behavior(b) for b in saved["evaluated"]],
-            commands=[Command(o, r) for o, r in saved["commands"]],
-            time_under=saved["time_under"],
-        )
+        and `settings`; its behaviors are read in the case base's behavior space. Its
+        generator is numpy's, of the bit generator the state names (PCG64, MT19937, …);
+        InputError for a state that is not an agent's or a bit generator numpy lacks."""
+        try:
+            state = saved["rng"]
+            kind = getattr(np.random, state["bit_generator"], None)
+            if not (isinstance(kind, type) and issubclass(kind, np.random.BitGenerator)):
+                raise InputError(
+                    f"unknown bit generator {state['bit_generator']!r} (numpy's are PCG64,"
+                    " PCG64DXSM, MT19937, Philox, SFC64)",
+                    loc=("rng", "bit_generator"),
+                )
+            rng = np.random.Generator(kind())
+            rng.bit_generator.state = state
+            space = case_base.space
+            return cls(
+                case_base,
+                settings,
+                rng,
+                space.behavior(saved["behavior"]),
+                past=[EvaluatedPair(space.behavior(b), t, c) for b, t, c in saved["past"]],
+                evaluated=[space.behavior(b) for b in saved["evaluated"]],
+                commands=[Command(o, r) for o, r in saved["commands"]],
+                time_under=saved["time_under"],
+            )
+        except (KeyError, TypeError, ValueError) as error:
+            if isinstance(error, InputError):
+                raise
+            problem = f"not an agent's saved state ({type(error).__name__}: {error})"
+            raise InputError(problem) from None
 
     def restart(self) -> None:
         """Count B's commands afresh (after an adaptation, or to go on once B is trusted)."""

@@ -153,7 +153,11 @@ class InverseTrust:
             ("trustworthy", self.trustworthy),
             ("untrustworthy", self.untrustworthy),
         ):
-            if not (isinstance(value, int | float) and math.isfinite(value)):
+            try:  # any real number: a float, an int, numpy's scalars (a sweep's np.arange)
+                finite = math.isfinite(value)
+            except TypeError:
+                raise InputError(f"must be a number, not {value!r}", loc=(name,)) from None
+            if not finite:
                 raise InputError(
                     f"the thresholds must be finite numbers, not τ_U = {self.untrustworthy},"
                     f" τ_T = {self.trustworthy}",

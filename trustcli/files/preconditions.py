@@ -15,6 +15,8 @@ from trustcli.errors import InputError
 #: The picture formats every figure is drawn in, by file suffix (here rather than with the
 #: drawing, `trustcli.render`, so that a command checks a name without importing matplotlib).
 PICTURE_FORMATS = ("png", "svg", "pdf")
+#: Their suffixes as a sentence says them: ".png, .svg or .pdf".
+PICTURE_NAMES = ", ".join(f".{f}" for f in PICTURE_FORMATS[:-1]) + f" or .{PICTURE_FORMATS[-1]}"
 
 
 def check_picture(path: str | Path) -> Path:
@@ -22,8 +24,7 @@ def check_picture(path: str | Path) -> Path:
     (any case)."""
     path = Path(path)
     if path.suffix.lower().lstrip(".") not in PICTURE_FORMATS:
-        *first, last = (f".{f}" for f in PICTURE_FORMATS)
-        raise InputError(f"name it {', '.join(first)} or {last}", source=str(path))
+        raise InputError(f"name it {PICTURE_NAMES}", source=str(path))
     return path
 
 

@@ -11,7 +11,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from trustcli.files.preconditions import PICTURE_FORMATS
+from trustcli.files.preconditions import PICTURE_FORMATS, PICTURE_NAMES
 from trustcli.files.write import write_bytes_atomic
 
 #: The picture formats written, by file suffix.
@@ -22,7 +22,7 @@ def figure_format(path: str | Path) -> str:
     """'png', 'svg' or 'pdf', by the suffix of `path` (ValueError otherwise)."""
     suffix = Path(path).suffix.lower().lstrip(".")
     if suffix not in FORMATS:
-        raise ValueError(f"a picture is named .png, .svg or .pdf, not '{Path(path).name}'")
+        raise ValueError(f"a picture is named {PICTURE_NAMES}, not '{Path(path).name}'")
     return suffix
 
 

@@ -225,6 +225,12 @@ def learn_case_base(
     """
     check_learning(cases, settings.max_behaviors, adapt_with)
     check_trust(settings)
+    if not operators:
+        raise InputError("name at least one operator", place="operators")
+    for name in operators:
+        patrol.operator(name)  # InputError for one the scenario lacks, before any session
+    if max_sessions is not None and (isinstance(max_sessions, bool) or max_sessions < 1):
+        raise InputError(f"must be a whole number ≥ 1, not {max_sessions!r}", place="max_sessions")
     return _learning(patrol, operators, cases, settings, seed, adapt_with, start, max_sessions,
                      on_run, on_session)  # fmt: skip
 

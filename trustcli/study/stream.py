@@ -2,7 +2,8 @@
 its precomputed `LiveRun` (cached), how far its stream of frames has got, the frame a click
 snaps to, and the `length.minutes` deadline. `Streams` is a part of
 `trustcli.study.driver.Driver` (`driver.streams`) and owns what it keeps: the run cache and,
-in memory, how far each session's stream has got, under a lock of its own.
+in memory, how far each session's stream has got, both read and changed under a lock of its
+own (the routes run in several threads).
 """
 
 from __future__ import annotations
@@ -56,9 +57,13 @@ class Streams:
             else (MAIN, state["runs"])
         )
         key = (state["number"], stream, index, behavior.indices, state["operator"])
-        if key in self._runs:
-            self._runs.move_to_end(key)
-            return self._runs[key]
+        # The routes ask from several threads at once: the cache is read and changed under
+        # the lock, and the run (a simulation) is made outside it. Two threads may both make a
+        # run not yet there; they make the same one, and the second's replaces the first's.
+        with self._guard:
+            if key in self._runs:
+                self._runs.move_to_end(key)
+                return self._runs[key]
         patrol = self.study.patrol
         operator = (
             self.study.human()
@@ -68,9 +73,10 @@ class Streams:
         live = precompute(
             patrol, behavior, operator, self.study.spec.seed, state["number"], stream, index
         )
-        self._runs[key] = live
-        while len(self._runs) > self._cache:
-            self._runs.popitem(last=False)
+        with self._guard:
+            self._runs[key] = live
+            while len(self._runs) > self._cache:
+                self._runs.popitem(last=False)
         return live
 
     def run_behavior(self, state: dict) -> Behavior:
