@@ -50,6 +50,13 @@ class InputError(ValueError):
         return InputError(self.problem, self.source, self.place, (*prefix, *self.loc))
 
 
+def check_count(name: str, value: object, least: int) -> None:
+    """InputError unless `value` is a whole number ≥ `least` (a bool is not one); its place is
+    `name`, for a caller that took the value from an option or a field to name that instead."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < least:
+        raise InputError(f"must be a whole number ≥ {least}, not {value!r}", place=name)
+
+
 class Stopped(Exception):
     """A run stopped before its end, by a signal or a fault outside the input (a lost
     cluster): what it saved is named in the message. `code` is the command line's exit code

@@ -233,8 +233,8 @@ def trust_options(
         trust = InverseTrust(threshold_t, threshold_u, weights, reason_weights=table)
         trust.check_reasons(WEIGHT_KEYS)
     except InputError as error:
-        where = error.loc[0] if error.loc else "weights"  # every one has a loc; to be safe
-        raise InputError(error.problem, source=_TRUST_OPTIONS.get(where, "--weights")) from None
+        where = _TRUST_OPTIONS.get(error.loc[0] if error.loc else None, "--weights")
+        raise InputError(error.problem, source=where) from None
     return trust
 
 

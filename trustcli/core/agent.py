@@ -46,7 +46,7 @@ from trustcli.core.trust import (
     Command,
     InverseTrust,
 )
-from trustcli.errors import InputError
+from trustcli.errors import InputError, check_count
 
 __all__ = [
     "Adaptation",
@@ -101,10 +101,10 @@ class SessionSettings:
         # Checked when the settings are made, not at the first adaptation, which may come
         # many commands into a session.
         for name in ("max_behaviors", "step"):
-            _check_count(name, getattr(self, name), 1)
-        _check_count("ranked", self.ranked, 0)
+            check_count(name, getattr(self, name), 1)
+        check_count("ranked", self.ranked, 0)
         if self.max_commands is not None:
-            _check_count("max_commands", self.max_commands, 1)
+            check_count("max_commands", self.max_commands, 1)
         if not (math.isfinite(self.time_weight) and self.time_weight >= 0):
             raise InputError(f"must be a number ≥ 0, not {self.time_weight!r}", place="time_weight")
         rate = self.feedback_rate
@@ -114,13 +114,6 @@ class SessionSettings:
             )
         SELECTORS.get(self.selector)  # InputError naming the known ones
         SEARCHES.get(self.fallback)
-
-
-def _check_count(name: str, value: object, least: int) -> None:
-    """A setting's count: the error's place is the setting's name, for a caller that took it
-    from an option or a file to name that instead (`InputError.problem` is the rest)."""
-    if isinstance(value, bool) or not isinstance(value, int) or value < least:
-        raise InputError(f"must be a whole number ≥ {least}, not {value!r}", place=name)
 
 
 @dataclass(frozen=True)
@@ -379,9 +372,9 @@ class TrustGuidedAgent:
                 commands=[Command(o, r) for o, r in saved["commands"]],
                 time_under=saved["time_under"],
             )
+        except InputError:
+            raise
         except (KeyError, TypeError, ValueError) as error:
-            if isinstance(error, InputError):
-                raise
             problem = f"not an agent's saved state ({type(error).__name__}: {error})"
             raise InputError(problem) from None
 

@@ -36,7 +36,7 @@ from trustcli.core.agent import Observation, SessionSettings, TrustGuidedAgent
 from trustcli.core.behavior import Behavior
 from trustcli.core.cases import LEARNING, Case, CaseBase, EvaluatedPair
 from trustcli.core.trust import WEIGHT_KEYS, InverseTrust
-from trustcli.errors import InputError
+from trustcli.errors import InputError, check_count
 from trustcli.files.events import (
     GAVE_UP,
     SCHEMA_VERSION,
@@ -229,8 +229,8 @@ def learn_case_base(
         raise InputError("name at least one operator", place="operators")
     for name in operators:
         patrol.operator(name)  # InputError for one the scenario lacks, before any session
-    if max_sessions is not None and (isinstance(max_sessions, bool) or max_sessions < 1):
-        raise InputError(f"must be a whole number ≥ 1, not {max_sessions!r}", place="max_sessions")
+    if max_sessions is not None:
+        check_count("max_sessions", max_sessions, 1)
     return _learning(patrol, operators, cases, settings, seed, adapt_with, start, max_sessions,
                      on_run, on_session)  # fmt: skip
 
@@ -248,8 +248,7 @@ def check_learning(cases: int, max_behaviors: int, adapt_with: str = "search") -
     argument's name): fewer than one case, an unknown strategy, or sessions of at most one
     behavior (`SessionSettings.max_behaviors`), which never adapt and so never make a case
     (`SessionResult.case`)."""
-    if isinstance(cases, bool) or not isinstance(cases, int) or cases < 1:
-        raise InputError(f"must be a whole number ≥ 1, not {cases!r}", place="cases")
+    check_count("cases", cases, 1)
     if adapt_with not in LEARNING:
         raise InputError(
             f"unknown learning strategy '{adapt_with}' (known: {', '.join(LEARNING)})",

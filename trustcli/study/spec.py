@@ -81,6 +81,10 @@ class Study:
                 return c
         raise InputError(f"unknown condition '{name}'", source=str(self.path))
 
+    def behavior(self, values: dict) -> Behavior:
+        """A behavior of the study's scenario from its values (as a session's state keeps it)."""
+        return self.patrol.scenario.space.behavior(values)
+
     def human(self) -> OperatorModel:
         """The silent operator a human's runs are precomputed with: it never interrupts and
         has no time limit of its own (the time cap still ends a run)."""

@@ -15,7 +15,6 @@ from trustcli.core.agent import (
     SessionSettings,
     TrustGuidedAgent,
 )
-from trustcli.core.behavior import Behavior
 from trustcli.core.cases import EvaluatedPair
 from trustcli.core.trust import TRUSTWORTHY
 from trustcli.files.events import (
@@ -48,9 +47,6 @@ class Steps:
         """`clock()` is the server's wall clock [s]; `version` the code's, logged with each
         session's start."""
         self.study, self.clock, self.version = study, clock, version
-
-    def _behavior(self, values: dict) -> Behavior:
-        return self.study.patrol.scenario.space.behavior(values)
 
     def start_main(self, state: dict, logged: list) -> None:
         """The main part begins: the agent's initial behavior drawn from the session's
@@ -198,13 +194,13 @@ class Steps:
 
     def end_event(self, state: dict) -> dict[str, Any]:
         """The session-end event of the session in `state` (`session_end_data`)."""
-        past = [EvaluatedPair(self._behavior(b), t, c) for b, t, c in state["past"]]
+        past = [EvaluatedPair(self.study.behavior(b), t, c) for b, t, c in state["past"]]
         final = state.get("final")
         end = session_end_data(
             state["end"],
             state["runs"],
             len(state["evaluated"]),
-            None if final is None else self._behavior(final),
+            None if final is None else self.study.behavior(final),
             past,
         )
         return self._event(state, "session-end", **end)

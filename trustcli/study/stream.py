@@ -43,10 +43,6 @@ class Streams:
             return f"m{state['runs']}"
         return None
 
-    def behavior(self, values: dict) -> Behavior:
-        """A behavior of the study's scenario from its values."""
-        return self.study.patrol.scenario.space.behavior(values)
-
     def live(self, state: dict) -> LiveRun:
         """The current run of the session in `state` (a practice or a main run),
         precomputed with the session's silent operator (cached)."""
@@ -83,7 +79,7 @@ class Streams:
         """The behavior of the current run; a practice run's is the study's or, by default,
         the session's initial behavior."""
         if state["phase"] == RUN:
-            return self.behavior(state["behavior"])
+            return self.study.behavior(state["behavior"])
         if self.study.practice_behavior is not None:
             return self.study.practice_behavior
         _, agent = session_generators(self.study.spec.seed, state["number"])
