@@ -6,6 +6,7 @@ import pickle
 import numpy as np
 import pytest
 
+from trustcli.sim import compiled
 from trustcli.sim.draws import RunSeed, SeededGenerator
 
 KEY = (0, 3, 2, 12345)
@@ -86,3 +87,61 @@ def test_a_trial_is_the_same_with_its_runs_made_one_at_a_time(monkeypatch):
     for bound in (1, 40):
         monkeypatch.setattr(trials, "fewest_to_verdict", lambda trust, commands, b=bound: b)
         assert [trials.simulate_trial(experiment, 0, k)[0] for k in range(12)] == batched
+
+
+#: A fresh process that has run nothing starts a pool as `run_experiment` does, and asks its
+#: worker what it has loaded (each kernel's compiled versions, the patrol's planners) before
+#: and after six trials of the paper's protocol.
+_WORKER_START = """
+import json, sys
+from trustcli.evaluation.executors import executor_for
+from trustcli.evaluation.experiment import load_experiment
+from trustcli.evaluation.trials import run_trial
+from trustcli.sim.compiled import KERNELS
+from trustcli.sim.engine import plan_ahead
+
+experiment = load_experiment(sys.argv[1], trials=6, repetitions=1)
+
+
+def loaded():
+    kernels = {name: len(kernel.overloads) for name, kernel in KERNELS.items()}
+    return kernels, sorted(experiment.patrol._planners)
+
+
+def trials():
+    before = loaded()
+    for k in range(6):
+        run_trial(experiment, 0, k)
+    return before, loaded()
+
+
+assert not loaded()[0]["trustcli.sim.mission.execute"], "this process has run a patrol already"
+plan_ahead(experiment.patrol)
+with executor_for(1, None) as (pool, _):
+    before, after = pool.submit(trials).result()
+print(json.dumps([before, after]))
+"""
+
+
+@pytest.mark.usefixtures("kernels")
+@pytest.mark.skipif(compiled.PURE_PYTHON, reason="nothing is compiled in plain Python")
+def test_a_pools_workers_start_with_what_their_trials_use_loaded():
+    """`executor_for` loads the kernels into the process its pool forks from (as
+    `run_experiment` called from Python uses it, without the command line's own call), and
+    `plan_ahead` builds every planner a run can ask for there: a worker's trials then load no
+    kernel (from the cache, or on a cold one compile it) and build no planner of their own."""
+    import json
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT
+
+    done = subprocess.run(
+        [sys.executable, "-c", _WORKER_START, str(ROOT / "scenarios" / "paper.yaml")],
+        capture_output=True, text=True, cwd=ROOT,
+        timeout=600,  # a bound for a hang, not a measure
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    before, after = json.loads(done.stdout.splitlines()[-1])
+    assert before[0]["trustcli.sim.mission.execute"] >= 1
+    assert after == before

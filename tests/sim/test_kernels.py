@@ -367,6 +367,7 @@ def test_a_damaged_kernel_cache_is_removed_and_compiled_again(tmp_path, monkeypa
     (cache / "mission.execute-1.py311.nbi").write_bytes(b"")
     monkeypatch.setattr(compiled, "CACHE", cache)
     monkeypatch.setattr(compiled, "PURE_PYTHON", False)
+    monkeypatch.setattr(precompile, "_READY", False)  # as in a process that has none loaded
     tried = []
 
     def warm_up(runs):
@@ -385,6 +386,21 @@ def test_a_damaged_kernel_cache_is_removed_and_compiled_again(tmp_path, monkeypa
     ]
     assert tried == [1, 3] and not (cache / "mission.execute-1.py311.nbi").exists()
     assert (cache / f"compiled-{precompile._machine()}").exists()  # compiled, stamped again
+
+
+def test_kernels_made_ready_once_are_not_made_ready_again(monkeypatch):
+    """A process calls `compile_kernels` once per pool it starts (`executor_for`) besides the
+    command line's own call: after the first, a call neither runs nor compiles anything."""
+    from trustcli.sim import precompile
+
+    def reached(*args, **kwargs):
+        raise AssertionError("the kernels were made ready a second time")
+
+    monkeypatch.setattr(compiled, "PURE_PYTHON", False)
+    monkeypatch.setattr(precompile, "_READY", True)
+    monkeypatch.setattr(precompile, "_warm_up", reached)
+    monkeypatch.setattr(precompile, "_compile_apart", reached)
+    assert precompile.compile_kernels(note=reached) is False
 
 
 @pytest.mark.parametrize("code", ["HELPER", "SIGNATURES"])

@@ -115,12 +115,21 @@ def _worker_start(parent: int) -> None:
 
 
 @contextmanager
-def executor_for(workers: int, scheduler: str | None):
+def executor_for(workers: int, scheduler: str | None, note: Callable[[str], None] | None = None):
     """(an Executor, the Dask client or None): a process pool of `workers`, or the Executor
-    of a Dask cluster at `scheduler`."""
+    of a Dask cluster at `scheduler`. A pool's kernels are made ready in this process first
+    (`compile_kernels`, which tells `note` when it compiles)."""
     if scheduler is None:
         import os
 
+        from trustcli.sim.precompile import compile_kernels
+
+        # The workers fork from this process: with the kernels loaded here, each has them
+        # from its first trial, instead of loading them itself (about 0.1 s of CPU a worker,
+        # more than a short run's trials take) or, on a cold cache, each compiling them all.
+        # The command line has done it already, before its progress bar; from Python it is
+        # done here.
+        compile_kernels(note)
         pool = ProcessPoolExecutor(
             max_workers=workers, initializer=_worker_start, initargs=(os.getpid(),)
         )

@@ -36,11 +36,28 @@ def _provenance(experiment: Experiment) -> dict[str, Any]:
     }
 
 
-def _checksum(trials: Any) -> str:
+def _canonical(trial: Any) -> str:
+    """A trial's canonical JSON (sorted keys, no spaces), which the checksum reads."""
+    return json.dumps(trial, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
+
+
+def trial_texts(trial: dict[str, Any]) -> tuple[str, str]:
+    """A trial as its repetition file holds it (JSON as `json.dumps` writes it), and as the
+    file's checksum reads it (`_canonical`): made by the worker that ran the trial, so that
+    the parent only joins them when the repetition's last trial is in."""
+    return json.dumps(trial), _canonical(trial)
+
+
+def _digest(canonical: list[str]) -> str:
+    """SHA-256 of the trials as saved, from each trial's canonical JSON: the list's canonical
+    JSON is theirs joined by commas in brackets."""
+    return hashlib.sha256(("[" + ",".join(canonical) + "]").encode()).hexdigest()
+
+
+def _checksum(trials: list) -> str:
     """SHA-256 of the trials as saved (canonical JSON): a hand edit that keeps the file valid
     JSON still changes it."""
-    text = json.dumps(trials, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
-    return hashlib.sha256(text.encode()).hexdigest()
+    return _digest([_canonical(t) for t in trials])
 
 
 def _reusable(path: Path, experiment: Experiment, r: int) -> tuple[list | None, str]:
@@ -122,17 +139,25 @@ def prepare_folder(
 
 def save_repetition(folder: Path, experiment: Experiment, r: int, trials: list) -> None:
     """Write repetition `r`'s trials, in trial order, with what they were computed from."""
+    texts, canonical = zip(*map(trial_texts, trials), strict=True) if trials else ((), ())
+    save_repetition_texts(folder, experiment, r, list(texts), list(canonical))
+
+
+def save_repetition_texts(
+    folder: Path, experiment: Experiment, r: int, texts: list[str], canonical: list[str]
+) -> None:
+    """`save_repetition` from each trial's two texts (`trial_texts`), in trial order: the
+    same bytes as `json.dumps` of the whole file, whose "trials" list is the last field and
+    is its items joined by ", " in brackets."""
+    head = json.dumps(
+        {
+            "kind": "evaluation-repetition",
+            "schema_version": 1,
+            **_provenance(experiment),
+            "repetition": r,
+            "checksum": _digest(canonical),
+        }
+    )
     write_atomic(
-        repetition_file(folder, r),
-        json.dumps(
-            {
-                "kind": "evaluation-repetition",
-                "schema_version": 1,
-                **_provenance(experiment),
-                "repetition": r,
-                "checksum": _checksum(trials),
-                "trials": trials,
-            }
-        )
-        + "\n",
+        repetition_file(folder, r), head[:-1] + ', "trials": [' + ", ".join(texts) + "]}\n"
     )

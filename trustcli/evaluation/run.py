@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections import Counter
 from collections.abc import Callable
 from concurrent.futures import Executor
 from contextlib import contextmanager
@@ -19,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from trustcli.errors import WriteFailed
+from trustcli.evaluation.chunks import Chunk, fit_chunk, run_chunk
 from trustcli.evaluation.comparators import fit_for
 from trustcli.evaluation.executors import (
     EvaluationStopped,
@@ -29,10 +31,11 @@ from trustcli.evaluation.executors import (
 )
 from trustcli.evaluation.experiment import Experiment
 from trustcli.evaluation.report_md import FIGURES
-from trustcli.evaluation.resume import prepare_folder, save_repetition
-from trustcli.evaluation.summary import repetition_metrics, summarise
-from trustcli.evaluation.trials import LOADED, collector_spared, fit_chunk, run_chunk
+from trustcli.evaluation.resume import prepare_folder, save_repetition_texts
+from trustcli.evaluation.summary import metrics, summarise, tally
+from trustcli.evaluation.trials import LOADED, collector_spared
 from trustcli.files.write import write_atomic, write_atomic_replacing
+from trustcli.sim.engine import plan_ahead
 from trustcli.stopping import HELD, Terminated, exit_code, signal_name
 
 #: Trials per task: enough that handing a task over (pickling it and its results, in the
@@ -147,13 +150,19 @@ def run_experiment(
     path = str(experiment.path.resolve())
     overrides = experiment.overrides
     LOADED.keep(path, overrides, experiment)  # before the pool's workers fork from this process
-    with collector_spared(), executor_for(workers, scheduler) as (pool, client):
+    if scheduler is None:
+        plan_ahead(experiment.patrol)  # so do its planners
+    with collector_spared(), executor_for(workers, scheduler, note) as (pool, client):
         out.mkdir(exist_ok=True)
         with folder_lock(out):
             folder.mkdir(exist_ok=True)
-            done = prepare_folder(folder, experiment, resume, note)
+            # Each repetition's tally (`summary.tally`): of those kept, from their trials.
+            done = {
+                r: tally(trials, experiment.variants)
+                for r, trials in prepare_folder(folder, experiment, resume, note).items()
+            }
             if progress is not None:
-                progress(sum(len(t) for t in done.values()))
+                progress(sum(counts["trials"] for counts in done.values()))
             todo = [r for r in range(experiment.repetitions) if r not in done]
             if progress is not None and not todo:  # nothing to run, so nothing to fit
                 progress(fitting_trials(experiment))
@@ -187,9 +196,7 @@ def _kept(done: dict[int, list], experiment: Experiment, folder: Path) -> str:
 
 def _write_results(experiment, out, done, todo, started, workers, scheduler):
     elapsed = time.perf_counter() - started
-    repetitions = [
-        repetition_metrics(done[r], experiment.variants) for r in range(experiment.repetitions)
-    ]
+    repetitions = [metrics(done[r], experiment.variants) for r in range(experiment.repetitions)]
     results = {
         "kind": "evaluation-results",
         "schema_version": 1,
@@ -205,7 +212,7 @@ def _write_results(experiment, out, done, todo, started, workers, scheduler):
     # with them; the same results keep theirs (a --resume that draws another format).
     text = json.dumps(results, indent=1) + "\n"
     write_atomic_replacing(out / "results.json", text, [out / name for name in FIGURES])
-    trials = sum(len(done[r]) for r in todo)
+    trials = sum(done[r]["trials"] for r in todo)
     write_atomic(
         out / "timing.json",
         json.dumps(
@@ -258,7 +265,7 @@ def _fit_comparators(pool: Executor, path, overrides, experiment, progress=None)
 def _collect(pool: Executor, client, path, overrides, todo, done, folder, experiment, progress):
     """Run the trials of `todo` on the pool, a bounded number in flight, saving each
     repetition as soon as all its trials are in (results are put in trial order first, so
-    the order they finish in never matters)."""
+    the order they finish in never matters), and putting its tally in `done`."""
     from concurrent.futures import FIRST_COMPLETED, wait
 
     comparators = _fit_comparators(pool, path, overrides, experiment, progress) if todo else None
@@ -276,7 +283,8 @@ def _collect(pool: Executor, client, path, overrides, todo, done, folder, experi
         for r in todo
         for k in range(0, experiment.trials, per_task)
     )
-    pending: dict[int, list] = {r: [] for r in todo}
+    pending: dict[int, list[Chunk]] = {r: [] for r in todo}
+    arrived: dict[int, int] = dict.fromkeys(todo, 0)  # trials in, per repetition
     workers = getattr(pool, "_max_workers", None) or dask_workers(client) or 1
     limit = max(4, IN_FLIGHT_PER_WORKER * workers)  # a cluster may grow after the start
     in_flight: dict[Any, tuple] = {}
@@ -299,14 +307,20 @@ def _collect(pool: Executor, client, path, overrides, todo, done, folder, experi
         no_workers_since = None
         for future in finished:
             task = in_flight.pop(future)
-            chunk = task_result(future, client)
+            chunk: Chunk = task_result(future, client)
             r = task[3]
-            pending[r].extend(chunk)
+            pending[r].append(chunk)
+            arrived[r] += len(chunk.texts)
             if progress is not None:
-                progress(len(chunk))
-            if len(pending[r]) == experiment.trials:
-                trials = sorted(pending.pop(r), key=lambda t: t["trial"])
+                progress(len(chunk.texts))
+            if arrived[r] == experiment.trials:
+                chunks = sorted(pending.pop(r), key=lambda c: c.first)
+                counts: Counter = Counter()
+                for part in chunks:
+                    counts.update(part.counts)
+                texts = [text for part in chunks for text in part.texts]
+                canonical = [text for part in chunks for text in part.canonical]
                 with HELD:  # a stop waits until the file is saved and counted
-                    save_repetition(folder, experiment, r, trials)
-                    done[r] = trials
+                    save_repetition_texts(folder, experiment, r, texts, canonical)
+                    done[r] = counts
         submit_more()

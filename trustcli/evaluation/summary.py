@@ -3,6 +3,7 @@ then across repetitions the means, 95% intervals and paired t-tests of results.j
 
 from __future__ import annotations
 
+from collections import Counter
 from typing import Any
 
 from trustcli.evaluation.experiment import BASELINE, Experiment
@@ -20,37 +21,74 @@ RANGES = {
 }
 
 
-def repetition_metrics(trials: list[dict[str, Any]], variants) -> dict[str, Any]:
-    """One repetition's figures: per variant, overall and per operator."""
-    scored = [t for t in trials if t["outcome"] == UNTRUSTWORTHY_TRIAL]
-    operators = sorted({t["operator"] for t in trials})
+#: The fields of a trial's score whose sums a tally keeps per variant (and "explained",
+#: counted where it is None: no candidate).
+_SUMMED = ("most_common", "most_common_strict", "matched_one", "rank")
 
-    def figures(subset):
+
+def tally(trials: list[dict[str, Any]], variants) -> Counter:
+    """Integer counts of some of one repetition's trials, from which `metrics` makes its
+    figures: trials and their outcomes, trials per operator ("trials of", operator), scored
+    trials overall and per operator ("scored of", None or operator), and per variant the sums
+    of their scores ("sum", None or operator, variant, field). Integers, so that the
+    tallies of a repetition's parts add up (`Counter.update`) to the whole's in any grouping,
+    exactly: each worker tallies the trials it ran."""
+    counts: Counter = Counter()
+    names = [v.name for v in variants]
+    for t in trials:
+        operator = t["operator"]
+        counts["trials"] += 1
+        counts["trials of", operator] += 1
+        outcome = t["outcome"]
+        if outcome != UNTRUSTWORTHY_TRIAL:
+            counts[outcome] += 1
+            continue
+        counts["scored"] += 1
+        scores = t["scores"]
+        for scope in (None, operator):
+            counts["scored of", scope] += 1
+            for name in names:
+                x = scores[name]
+                for field in _SUMMED:
+                    counts["sum", scope, name, field] += x[field]
+                counts["sum", scope, name, "explained"] += x["explained"] is None
+    return counts
+
+
+def metrics(counts: Counter, variants) -> dict[str, Any]:
+    """One repetition's figures from its tally: per variant, overall and per operator."""
+
+    def figures(scope):
+        n = counts["scored of", scope]
         out = {}
         for v in variants:
-            s = [t["scores"][v.name] for t in subset]
-            n = len(s)
+
+            def share(field, name=v.name):
+                return 100.0 * counts["sum", scope, name, field] / n if n else None
+
             out[v.name] = {
-                "most_common": 100.0 * sum(x["most_common"] for x in s) / n if n else None,
-                "most_common_strict": 100.0 * sum(x["most_common_strict"] for x in s) / n
-                if n
-                else None,
-                "matched_one": 100.0 * sum(x["matched_one"] for x in s) / n if n else None,
-                "mean_rank": sum(x["rank"] for x in s) / n if n else None,
-                "no_candidates": 100.0 * sum(x["explained"] is None for x in s) / n if n else None,
+                "most_common": share("most_common"),
+                "most_common_strict": share("most_common_strict"),
+                "matched_one": share("matched_one"),
+                "mean_rank": counts["sum", scope, v.name, "rank"] / n if n else None,
+                "no_candidates": share("explained"),
             }
         return out
 
+    operators = sorted(k[1] for k in counts if isinstance(k, tuple) and k[0] == "trials of")
     return {
-        "trials": len(trials),
-        "scored": len(scored),
-        "trustworthy": sum(t["outcome"] == "trustworthy" for t in trials),
-        "undecided": sum(t["outcome"] == "undecided" for t in trials),
-        "overall": figures(scored),
-        "by_operator": {
-            op: figures([t for t in scored if t["operator"] == op]) for op in operators
-        },
+        "trials": counts["trials"],
+        "scored": counts["scored"],
+        "trustworthy": counts["trustworthy"],
+        "undecided": counts["undecided"],
+        "overall": figures(None),
+        "by_operator": {op: figures(op) for op in operators},
     }
+
+
+def repetition_metrics(trials: list[dict[str, Any]], variants) -> dict[str, Any]:
+    """One repetition's figures: per variant, overall and per operator."""
+    return metrics(tally(trials, variants), variants)
 
 
 def summarise(experiment: Experiment, repetitions: list[dict[str, Any]]) -> dict[str, Any]:

@@ -238,17 +238,7 @@ def collector_spared() -> Iterator[None]:
         gc.unfreeze()
 
 
-def run_chunk(task: tuple) -> list[dict[str, Any]]:
-    """Trials first … last − 1 of one repetition, on whichever worker gets them; with the
-    comparators fitted once by the parent (None when the experiment has none)."""
-    path, overrides, digest, repetition, first, last, comparators = task
-    experiment = LOADED.get(path, overrides, digest)
-    if comparators is not None:
-        _FITTED[digest] = comparators
-    return [run_trial(experiment, repetition, k) for k in range(first, last)]
-
-
-def fit_chunk(task: tuple) -> list:
-    """The observations of trials first … last − 1 of the comparators' fitting campaign."""
-    path, overrides, digest, first, last = task
-    return fitting_observations(LOADED.get(path, overrides, digest), first, last)
+def keep_comparators(digest: str, comparators: Comparators) -> None:
+    """Use `comparators` (fitted once by the parent) for the experiment of `digest` in this
+    process, rather than fitting them here (`comparators_for`)."""
+    _FITTED[digest] = comparators

@@ -66,7 +66,7 @@ from trustcli.sim.operator import (
 )
 from trustcli.sim.physics import PymunkShapes, contact_kinds
 from trustcli.sim.placing import SuspiciousObject, objects_of, placing_arrays
-from trustcli.sim.world import REASONS, OperatorModel, Patrol
+from trustcli.sim.world import PADDING, REASONS, OperatorModel, Patrol
 from trustcli.stopping import HELD
 
 __all__ = [
@@ -79,6 +79,7 @@ __all__ = [
     "RunResult",
     "RunSeed",
     "SuspiciousObject",
+    "plan_ahead",
     "run_generator",
     "simulate_run",
     "simulate_runs",
@@ -91,6 +92,15 @@ _SAID = ("harmless", "dangerous")
 _LOG_ROWS = 64
 #: Runs' inputs kept per patrol: a trial's runs share one; trials come one after another.
 _KEPT_INPUTS = 16
+
+
+def plan_ahead(patrol: Patrol) -> None:
+    """Build now every planner a run of `patrol` can ask for (`Patrol.planner_for`): one per
+    padding its behaviors can have, and the detours'. For a process about to fork workers:
+    they then all have them, instead of each building those its trials ask for (for the
+    paper's space 21, of about 13 ms each, in every worker of every run)."""
+    for padding in (*patrol.scenario.space.component(PADDING).values, DETOUR_MARGIN_M):
+        patrol.planner_for(padding)
 
 
 class RunInputs:

@@ -59,11 +59,18 @@ def _machine() -> str:
     return hashlib.sha256(f"{cpu} {features}".encode()).hexdigest()[:16]
 
 
+#: Whether this process has its kernels ready (compiled or loaded by `compile_kernels`): a
+#: second call, and one in a worker forked after the first, then does nothing.
+_READY = False
+
+
 def compile_kernels(note=None) -> bool:
     """Compile the simulator's kernels into their cache (`compiled.CACHE`) unless this
     machine's are there already, saying so first through `note` ("compiling the simulator,
-    first run only"). Call it in the parent before workers start: they then load the machine
-    code from the cache instead of each compiling it. Returns whether it compiled.
+    first run only"), and load them into this process. Call it in the parent before workers
+    start: forked workers then have them loaded, and any other loads the machine code from
+    the cache instead of compiling it. Returns whether it compiled; once this process has
+    them, a call does nothing and returns False.
 
     The two largest kernels below `mission.execute`, `plan` and `follow`, call nothing of
     each other's: with more than one core, another process (the helper) compiles the
@@ -73,7 +80,8 @@ def compile_kernels(note=None) -> bool:
     from trustcli.sim import motion
     from trustcli.sim.compiled import CACHE, PURE_PYTHON
 
-    if PURE_PYTHON:
+    global _READY
+    if PURE_PYTHON or _READY:
         return False
     stamp = None if CACHE is None else CACHE / f"compiled-{_machine()}"
     if stamp is None:
@@ -83,6 +91,7 @@ def compile_kernels(note=None) -> bool:
         if stamp.exists():
             try:  # one short run loads every kernel from the cache
                 _warm_up(runs=1)
+                _READY = True
                 return False
             except Exception as error:  # a damaged cache: numba's own unpickling errors
                 _discard(CACHE)
@@ -135,6 +144,7 @@ def compile_kernels(note=None) -> bool:
             stamp.touch()
         except OSError:  # a cache that cannot be written: numba compiles in memory every time
             pass
+    _READY = True
     return True
 
 
@@ -146,9 +156,13 @@ def _python(code: str) -> list[str]:
 
 
 def _warm_up(runs: int) -> None:
-    """`runs` runs of each of the warm-up behaviors (`_WARM_UP`), which call every kernel."""
+    """`runs` runs of each of the warm-up behaviors (`_WARM_UP`), which call every kernel a
+    run calls, and one draw of the integers an agent draws (`SeededGenerator.integers`)."""
     from trustcli.files.shipped_files import shipped
+    from trustcli.sim.draws import RunSeed, SeededGenerator
     from trustcli.sim.world import load_patrol
+
+    SeededGenerator(RunSeed(0, (0,))).integers(2)
 
     patrol = load_patrol(shipped("scenarios/patrol.yaml"))
     operator = patrol.operator("speed-focused")
