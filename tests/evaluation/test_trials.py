@@ -145,3 +145,28 @@ def test_a_pools_workers_start_with_what_their_trials_use_loaded():
     before, after = json.loads(done.stdout.splitlines()[-1])
     assert before[0]["trustcli.sim.mission.execute"] >= 1
     assert after == before
+
+
+@pytest.mark.parametrize(
+    "repetitions, trials, workers", [(1, 400, 2), (25, 1000, 2), (5, 60, 1), (3, 7, 4)]
+)
+def test_the_tasks_hold_every_trial_once_in_order_and_shrink_at_the_end(
+    repetitions, trials, workers
+):
+    """`task_bounds`: each repetition's trials 0 … trials − 1 once, in order, in tasks of at
+    most TRIALS_PER_TASK, the last few small (a worker's last task ends close to the
+    others'), none but a repetition's last below FEWEST_PER_TASK."""
+    from trustcli.evaluation.run import FEWEST_PER_TASK, TRIALS_PER_TASK, task_bounds
+
+    todo = list(range(repetitions))
+    bounds = list(task_bounds(todo, trials, workers))
+    for r in todo:
+        mine = [(first, last) for rr, first, last in bounds if rr == r]
+        assert [first for first, _ in mine] == [0, *[last for _, last in mine[:-1]]]
+        assert mine[-1][1] == trials
+        assert all(0 < last - first <= TRIALS_PER_TASK for first, last in mine)
+        assert all(last - first >= FEWEST_PER_TASK for first, last in mine if last < trials)
+    assert [rr for rr, _, _ in bounds] == sorted(rr for rr, _, _ in bounds)
+    if repetitions * trials > 4 * TRIALS_PER_TASK * workers:
+        sizes = [last - first for _, first, last in bounds]
+        assert sizes[0] == TRIALS_PER_TASK and max(sizes[-3:]) <= FEWEST_PER_TASK

@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import time
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from concurrent.futures import Executor
 from contextlib import contextmanager
 from importlib.metadata import PackageNotFoundError, version
@@ -38,10 +38,16 @@ from trustcli.files.write import write_atomic, write_atomic_replacing
 from trustcli.sim.engine import plan_ahead
 from trustcli.stopping import HELD, Terminated, exit_code, signal_name
 
-#: Trials per task: enough that handing a task over (pickling it and its results, in the
-#: parent and in the worker) costs little beside the trials (about 1.5 ms of the parent's
-#: CPU a task, which on two cores the workers lose), few enough that progress moves often.
-TRIALS_PER_TASK = 10
+#: Trials per task, at most: enough that handing a task over (pickling it and its results,
+#: in the parent and in the worker) costs little beside the trials (about 1.5 ms of the
+#: parent's CPU a task, which on two cores the workers lose; a trial takes about 2 ms), few
+#: enough that progress moves often and a stop is quick (a task is about 0.1 s).
+TRIALS_PER_TASK = 50
+#: Trials per task, at least, when the run nears its end (`task_bounds`).
+FEWEST_PER_TASK = 5
+#: Near the end a task holds 1/(this × workers) of the trials left, so that the workers'
+#: last tasks end close together, rather than one worker running a long last task alone.
+_SHARE_OF_WHAT_IS_LEFT = 4
 #: Tasks in flight per worker: enough to keep every worker busy, few enough that Ctrl-C
 #: or a lost cluster stops the run within about two tasks per worker.
 IN_FLIGHT_PER_WORKER = 2
@@ -262,6 +268,23 @@ def _fit_comparators(pool: Executor, path, overrides, experiment, progress=None)
     return fit_for(experiment, observations)
 
 
+def task_bounds(todo: list[int], trials: int, workers: int) -> Iterator[tuple[int, int, int]]:
+    """(repetition, first, last) of each task in turn, trials first … last − 1 of one of the
+    repetitions `todo`: `TRIALS_PER_TASK` trials, then, as the trials left grow few, a
+    share of them (1/`_SHARE_OF_WHAT_IS_LEFT` per worker) and at least `FEWEST_PER_TASK`.
+    Which task runs a trial changes nothing in its result (`trials`), only how evenly the
+    workers end."""
+    left = len(todo) * trials
+    for r in todo:
+        first = 0
+        while first < trials:
+            share = left // (_SHARE_OF_WHAT_IS_LEFT * workers)
+            last = min(first + max(FEWEST_PER_TASK, min(TRIALS_PER_TASK, share)), trials)
+            yield r, first, last
+            left -= last - first
+            first = last
+
+
 def _collect(pool: Executor, client, path, overrides, todo, done, folder, experiment, progress):
     """Run the trials of `todo` on the pool, a bounded number in flight, saving each
     repetition as soon as all its trials are in (results are put in trial order first, so
@@ -269,23 +292,13 @@ def _collect(pool: Executor, client, path, overrides, todo, done, folder, experi
     from concurrent.futures import FIRST_COMPLETED, wait
 
     comparators = _fit_comparators(pool, path, overrides, experiment, progress) if todo else None
-    per_task = TRIALS_PER_TASK
+    workers = getattr(pool, "_max_workers", None) or dask_workers(client) or 1
     tasks = iter(
-        (
-            path,
-            overrides,
-            experiment.digest,
-            r,
-            k,
-            min(k + per_task, experiment.trials),
-            comparators,
-        )
-        for r in todo
-        for k in range(0, experiment.trials, per_task)
+        (path, overrides, experiment.digest, r, first, last, comparators)
+        for r, first, last in task_bounds(todo, experiment.trials, workers)
     )
     pending: dict[int, list[Chunk]] = {r: [] for r in todo}
     arrived: dict[int, int] = dict.fromkeys(todo, 0)  # trials in, per repetition
-    workers = getattr(pool, "_max_workers", None) or dask_workers(client) or 1
     limit = max(4, IN_FLIGHT_PER_WORKER * workers)  # a cluster may grow after the start
     in_flight: dict[Any, tuple] = {}
     no_workers_since: float | None = None
