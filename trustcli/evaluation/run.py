@@ -9,6 +9,7 @@ seed gives the same results.json with one worker, many, or a Dask cluster.
 
 from __future__ import annotations
 
+import functools
 import json
 import time
 from collections import Counter
@@ -77,7 +78,11 @@ def check_outputs(experiment: Experiment, out: Path) -> None:
             )
 
 
+@functools.cache
 def package_versions() -> dict[str, str]:
+    """The installed versions of the packages results depend on, looked up once per process
+    (the modules it runs were imported from those). Reading their metadata takes about
+    8 ms, which `_collect` spends while the first trials run."""
     out = {}
     for name in ("trustcli", "numpy", "scipy", "pymunk", "pydantic"):
         try:
@@ -208,7 +213,7 @@ def _write_results(experiment, out, done, todo, started, workers, scheduler):
         "schema_version": 1,
         "experiment": json.loads(experiment.spec.model_dump_json()),
         "seed": experiment.seed,
-        "packages": package_versions(),
+        "packages": dict(package_versions()),
         "inputs": dict(sorted(experiment.inputs.items())),
         "trials_per_repetition": experiment.trials,
         "repetitions": repetitions,
@@ -311,6 +316,7 @@ def _collect(pool: Executor, client, path, overrides, todo, done, folder, experi
             in_flight[pool.submit(run_chunk, task)] = task
 
     submit_more()
+    package_versions()  # read now, while the first tasks run, rather than after the last
     while in_flight:
         finished, _ = wait(in_flight, timeout=1.0, return_when=FIRST_COMPLETED)
         if not finished:
