@@ -7,6 +7,8 @@ import shutil
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from tests.conftest import ROOT
 from trustcli import provenance
@@ -112,3 +114,33 @@ def test_a_full_disk_names_the_file_what_was_saved_and_how_to_go_on(
     monkeypatch.setattr(write.os, "fsync", real)
     said = evaluate(capsys, path, out, "--resume")
     assert "1 of 2 repetitions reused" in said
+
+
+_JSON = st.recursive(
+    st.none() | st.booleans() | st.integers() | st.floats() | st.text(),
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(), inner, max_size=4),
+    max_leaves=12,
+)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.dictionaries(st.text(), _JSON, max_size=5), max_size=4))
+def test_a_repetition_written_from_its_trials_texts_is_json_dumps_of_the_whole(trials):
+    """`save_repetition_texts` joins each trial's two texts (`trial_texts`, made by the
+    worker) into the file `json.dumps` would write of the whole document, and its checksum
+    into the one `_checksum` computes of the trials: whatever the trials hold (non-ASCII
+    text, NaN, nested values, none at all)."""
+    import tempfile
+    from types import SimpleNamespace
+
+    from trustcli.evaluation import resume
+
+    experiment = SimpleNamespace()
+    provenance_ = {"experiment": "e", "inputs": {"a": "ü"}, "seed": 3}
+    with tempfile.TemporaryDirectory() as folder, pytest.MonkeyPatch.context() as patch:
+        patch.setattr(resume, "_provenance", lambda _: provenance_)
+        resume.save_repetition(Path(folder), experiment, 2, trials)
+        written = resume.repetition_file(Path(folder), 2).read_text()
+    whole = {"kind": "evaluation-repetition", "schema_version": 1, **provenance_,
+             "repetition": 2, "checksum": resume._checksum(trials), "trials": trials}  # fmt: skip
+    assert written == json.dumps(whole) + "\n"

@@ -89,18 +89,19 @@ def test_a_trial_is_the_same_with_its_runs_made_one_at_a_time(monkeypatch):
         assert [trials.simulate_trial(experiment, 0, k)[0] for k in range(12)] == batched
 
 
-#: A fresh process that has run nothing starts a pool as `run_experiment` does, and asks its
-#: worker what it has loaded (each kernel's compiled versions, the patrol's planners) before
-#: and after six trials of the paper's protocol.
+#: A fresh process that has run no patrol runs an experiment with `run_experiment` on one
+#: worker, as from Python (no command line's `compile_kernels` first), its tasks wrapped to
+#: write down, in the worker, what it has loaded (each kernel's compiled versions, the
+#: patrol's planners) before and after each.
 _WORKER_START = """
-import json, sys
-from trustcli.evaluation.executors import executor_for
+import json, os, sys, tempfile
+from pathlib import Path
+from trustcli.evaluation import run
 from trustcli.evaluation.experiment import load_experiment
-from trustcli.evaluation.trials import run_trial
 from trustcli.sim.compiled import KERNELS
-from trustcli.sim.engine import plan_ahead
 
-experiment = load_experiment(sys.argv[1], trials=6, repetitions=1)
+experiment = load_experiment(Path(sys.argv[1]), trials=6, repetitions=1)
+ORIGINAL = {"run": run.run_chunk, "fit": run.fit_chunk}
 
 
 def loaded():
@@ -108,43 +109,58 @@ def loaded():
     return kernels, sorted(experiment.patrol._planners)
 
 
-def trials():
+def noted(kind, task):
     before = loaded()
-    for k in range(6):
-        run_trial(experiment, 0, k)
-    return before, loaded()
+    out = ORIGINAL[kind](task)
+    with open(sys.argv[2], "a") as seen:
+        seen.write(json.dumps([os.getpid(), kind, before, loaded()]) + "\\n")
+    return out
+
+
+def run_chunk(task):
+    return noted("run", task)
+
+
+def fit_chunk(task):
+    return noted("fit", task)
 
 
 assert not loaded()[0]["trustcli.sim.mission.execute"], "this process has run a patrol already"
-plan_ahead(experiment.patrol)
-with executor_for(1, None) as (pool, _):
-    before, after = pool.submit(trials).result()
-print(json.dumps([before, after]))
+run.run_chunk, run.fit_chunk = run_chunk, fit_chunk
+with tempfile.TemporaryDirectory() as out:
+    run.run_experiment(experiment, Path(out), workers=1)
+print(os.getpid())
 """
 
 
 @pytest.mark.usefixtures("kernels")
 @pytest.mark.skipif(compiled.PURE_PYTHON, reason="nothing is compiled in plain Python")
-def test_a_pools_workers_start_with_what_their_trials_use_loaded():
-    """`executor_for` loads the kernels into the process its pool forks from (as
-    `run_experiment` called from Python uses it, without the command line's own call), and
-    `plan_ahead` builds every planner a run can ask for there: a worker's trials then load no
-    kernel (from the cache, or on a cold one compile it) and build no planner of their own."""
+def test_a_pools_workers_start_with_what_their_trials_use_loaded(tmp_path):
+    """`run_experiment` from Python, as from the command line, has the process its pool
+    forks from load the kernels (`executor_for` calls `compile_kernels`) and build every
+    planner a run can ask for (`plan_ahead`): a worker's tasks, the comparators' fitting
+    campaign's and the trials', then load no kernel (from the cache, or on a cold one compile
+    it) and build no planner of their own."""
     import json
     import subprocess
     import sys
 
     from tests.conftest import ROOT
 
+    seen = tmp_path / "seen.jsonl"
     done = subprocess.run(
-        [sys.executable, "-c", _WORKER_START, str(ROOT / "scenarios" / "paper.yaml")],
+        [sys.executable, "-c", _WORKER_START, str(ROOT / "tests" / "data" / "portable.yaml"),
+         str(seen)],
         capture_output=True, text=True, cwd=ROOT,
         timeout=600,  # a bound for a hang, not a measure
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
-    before, after = json.loads(done.stdout.splitlines()[-1])
-    assert before[0]["trustcli.sim.mission.execute"] >= 1
-    assert after == before
+    tasks = [json.loads(line) for line in seen.read_text().splitlines()]
+    assert {kind for _, kind, _, _ in tasks} == {"fit", "run"}
+    assert str(tasks[0][0]) != done.stdout.split()[-1]  # run by a worker, not the parent
+    first, last = tasks[0][2], tasks[-1][3]
+    assert first[0]["trustcli.sim.mission.execute"] >= 1
+    assert last == first
 
 
 @pytest.mark.parametrize(

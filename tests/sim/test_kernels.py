@@ -388,7 +388,7 @@ def test_a_damaged_kernel_cache_is_removed_and_compiled_again(tmp_path, monkeypa
     assert (cache / f"compiled-{precompile._machine()}").exists()  # compiled, stamped again
 
 
-def test_kernels_made_ready_once_are_not_made_ready_again(monkeypatch):
+def test_kernels_made_ready_once_are_not_made_ready_again(tmp_path, monkeypatch):
     """A process calls `compile_kernels` once per pool it starts (`executor_for`) besides the
     command line's own call: after the first, a call neither runs nor compiles anything."""
     from trustcli.sim import precompile
@@ -397,6 +397,9 @@ def test_kernels_made_ready_once_are_not_made_ready_again(monkeypatch):
         raise AssertionError("the kernels were made ready a second time")
 
     monkeypatch.setattr(compiled, "PURE_PYTHON", False)
+    # Were the memo lost, the failed warm-up would read as a damaged cache: this one's.
+    monkeypatch.setattr(compiled, "CACHE", tmp_path)
+    monkeypatch.setattr(precompile, "_discard", reached)
     monkeypatch.setattr(precompile, "_READY", True)
     monkeypatch.setattr(precompile, "_warm_up", reached)
     monkeypatch.setattr(precompile, "_compile_apart", reached)

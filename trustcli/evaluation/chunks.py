@@ -19,9 +19,10 @@ class Chunk:
     holds it, and as the file's checksum reads it) and the trials' tally (`summary.tally`).
 
     The parent joins the texts into the repetition's file and adds up the tallies for the
-    figures; it never unpickles, serialises or scores a trial itself. On two cores whatever
-    the parent does while the trials run is taken from a worker, and what it did at the end
-    (the last repetition's file and every repetition's figures) was time no worker ran."""
+    figures; it never unpickles, serialises or scores a trial the workers ran (only those
+    `--resume` reads from their files). On two cores whatever the parent does while the
+    trials run is taken from a worker, and what it did at the end (the last repetition's file
+    and every repetition's figures) was time no worker ran."""
 
     first: int
     texts: list[str]

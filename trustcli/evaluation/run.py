@@ -2,9 +2,10 @@
 each repetition saved as it finishes (`resume`), then results.json from the figures of every
 repetition (`summary`) and timing.json.
 
-Determinism: every trial is a function of (experiment, repetition, trial) (see `trials`), and
-results are ordered by (repetition, trial) before anything is computed from them, so the same
-seed gives the same results.json with one worker, many, or a Dask cluster.
+Determinism: every trial is a function of (experiment, repetition, trial) (see `trials`), a
+repetition's trials are put in trial order before its file is written, and its figures are
+made from sums of integer counts (`summary.tally`), which no order of adding changes: the same
+seed gives the same files with one worker, many, or a Dask cluster, whatever task ran a trial.
 """
 
 from __future__ import annotations
@@ -161,9 +162,9 @@ def run_experiment(
     path = str(experiment.path.resolve())
     overrides = experiment.overrides
     LOADED.keep(path, overrides, experiment)  # before the pool's workers fork from this process
-    if scheduler is None:
-        plan_ahead(experiment.patrol)  # so do its planners
-    with collector_spared(), executor_for(workers, scheduler, note) as (pool, client):
+    # The pool loads the kernels here (`executor_for`); what this process holds then is left
+    # out of the collector's passes, and its workers fork from it at the first task.
+    with executor_for(workers, scheduler, note) as (pool, client), collector_spared():
         out.mkdir(exist_ok=True)
         with folder_lock(out):
             folder.mkdir(exist_ok=True)
@@ -177,6 +178,9 @@ def run_experiment(
             todo = [r for r in range(experiment.repetitions) if r not in done]
             if progress is not None and not todo:  # nothing to run, so nothing to fit
                 progress(fitting_trials(experiment))
+            if todo and scheduler is None:
+                # Before the first task, at which the pool forks its workers: they have them.
+                plan_ahead(experiment.patrol)
             try:
                 _collect(pool, client, path, overrides, todo, done, folder, experiment, progress)
             except (KeyboardInterrupt, Terminated) as stop:
@@ -201,7 +205,7 @@ def run_experiment(
     return results
 
 
-def _kept(done: dict[int, list], experiment: Experiment, folder: Path) -> str:
+def _kept(done: dict[int, Counter], experiment: Experiment, folder: Path) -> str:
     return f"{len(done)} of {experiment.repetitions} repetitions are saved in {folder}"
 
 
