@@ -281,8 +281,8 @@ def task_bounds(todo: list[int], trials: int, workers: int) -> Iterator[tuple[in
     """(repetition, first, last) of each task in turn, trials first … last − 1 of one of the
     repetitions `todo`: `TRIALS_PER_TASK` trials, then, as the trials left grow few, a
     share of them (1/`_SHARE_OF_WHAT_IS_LEFT` per worker) and at least `FEWEST_PER_TASK`.
-    Which task runs a trial changes nothing in its result (`trials`), only how evenly the
-    workers end."""
+    Which task runs a trial changes nothing in its result (`evaluation.trials`), only how
+    evenly the workers end."""
     left = len(todo) * trials
     for r in todo:
         first = 0
