@@ -9,10 +9,10 @@ from typing import Any
 
 from trustcli.evaluation.comparison_summary import comparison_results
 from trustcli.evaluation.estimators import BORDERLINE, NOT_TRUSTED, TRUSTED, Comparison
-from trustcli.evaluation.report_md import FIGURE_FORMATS
+from trustcli.files.preconditions import PICTURE_FORMATS
 
 #: Every name the figure of each estimate may have in OUT (`write_comparison`).
-ESTIMATES = tuple(f"estimates.{fmt}" for fmt in FIGURE_FORMATS)
+ESTIMATES = tuple(f"estimates.{fmt}" for fmt in PICTURE_FORMATS)
 
 
 def write_comparison(

@@ -18,11 +18,9 @@ from trustcli.evaluation.table import (
 from trustcli.files.preconditions import PICTURE_FORMATS
 from trustcli.files.write import write_atomic
 
-#: The formats a figure is drawn in.
-FIGURE_FORMATS = PICTURE_FORMATS
-
-#: Every name an evaluation's figures may have in OUT (fig3 only with a budget curve).
-FIGURES = tuple(f"fig{n}.{fmt}" for n in (1, 2, 3) for fmt in FIGURE_FORMATS)
+#: Every name an evaluation's figures may have in OUT (fig3 only with a budget curve), in
+#: every picture format.
+FIGURES = tuple(f"fig{n}.{fmt}" for n in (1, 2, 3) for fmt in PICTURE_FORMATS)
 
 
 def write_report(results: dict, out: Path, fmt: str = "png", options=None) -> list[Path]:
