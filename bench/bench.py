@@ -1,7 +1,8 @@
 """`make bench`: the project's speed figures, printed as a table and written to bench.json.
 
-Each figure is measured on one core in this process; bench.json is a flat mapping of figure
-name → number, so runs can be compared with a diff.
+Each figure is measured on one core in this process, but the evaluation's, which run on every
+core from a process of their own, as `trust evaluate` does (`evaluate_in_own_process`).
+bench.json is a flat mapping of figure name → number, so runs can be compared with a diff.
 
 Figures:
     feedback_base_load_s   seconds to load (parse, validate, index) a feedback base file of
@@ -326,6 +327,7 @@ def bench_evaluate(figures: dict, trials: int = 400, repeats: int = 3) -> None:
 
     from trustcli.evaluation.experiment import load_experiment
     from trustcli.evaluation.run import _fit_comparators, run_experiment
+    from trustcli.sim.engine import plan_ahead
 
     cores = os.cpu_count() or 1
     paper = ROOT / "scenarios" / "paper.yaml"
@@ -338,21 +340,25 @@ def bench_evaluate(figures: dict, trials: int = 400, repeats: int = 3) -> None:
         without = Path(folder) / "paper-without-comparators.yaml"
         without.write_text(text + "\n")
         experiment = load_experiment(without, trials=trials, repetitions=1)
-        for workers, suffix in ((1, "1"), (cores, "all")):
-            quickest = float("inf")
-            for _ in range(repeats):
+        # By turns, one worker then every core, so that a slow minute of the host (this VM's
+        # speed moves by ±20 % over seconds) weighs on both rates rather than on one.
+        quickest = {1: float("inf"), cores: float("inf")}
+        for _ in range(repeats):
+            for workers in quickest:
                 with tempfile.TemporaryDirectory() as tmp:
                     start = time.perf_counter()
                     run_experiment(experiment, Path(tmp), workers=workers)
-                    quickest = min(quickest, time.perf_counter() - start)
-            figures[f"evaluate_trials_per_s_{suffix}"] = round(trials / quickest, 2)
-    quickest = float("inf")
+                    quickest[workers] = min(quickest[workers], time.perf_counter() - start)
+        figures["evaluate_trials_per_s_1"] = round(trials / quickest[1], 2)
+        figures["evaluate_trials_per_s_all"] = round(trials / quickest[cores], 2)
+    plan_ahead(full.patrol)  # as run_experiment does before its pool forks
+    quickest_fit = float("inf")
     for _ in range(repeats):
         with ProcessPoolExecutor(cores) as pool:
             start = time.perf_counter()
             _fit_comparators(pool, str(paper.resolve()), (trials, 1, None), full)
-            quickest = min(quickest, time.perf_counter() - start)
-    figures["comparators_fit_s_all"] = round(quickest, 2)
+            quickest_fit = min(quickest_fit, time.perf_counter() - start)
+    figures["comparators_fit_s_all"] = round(quickest_fit, 2)
     figures["evaluate_repeats"] = repeats
     figures["evaluate_trials"] = trials
     figures["parallel_efficiency"] = round(
@@ -361,6 +367,28 @@ def bench_evaluate(figures: dict, trials: int = 400, repeats: int = 3) -> None:
     figures["paper_protocol_estimate_s"] = round(
         figures["comparators_fit_s_all"] + 25_000 / figures["evaluate_trials_per_s_all"], 1
     )
+
+
+def evaluate_in_own_process(trials: int, repeats: int) -> dict:
+    """`bench_evaluate`'s figures from a process of their own (this script with --only
+    evaluate), as `trust evaluate` runs in one: a pool forks from its parent, and after the
+    figures above this process holds a heap a third larger (the 1,000,000-relationship base
+    and the 100,000 cases, freed but still mapped), whose pages every fork copies the tables
+    of and every worker's exit tears down. Measured here, parallel_efficiency read 0.83
+    where the same runs in a process of their own read 0.91."""
+    import subprocess
+
+    with tempfile.TemporaryDirectory() as folder:
+        out = Path(folder) / "evaluate.json"
+        subprocess.run(
+            [sys.executable, __file__, "--only", "evaluate", "--out", str(out),
+             "--evaluate-trials", str(trials), "--evaluate-repeats", str(repeats)],
+            check=True,
+            stdout=subprocess.DEVNULL,  # its own table; the figures come back in its file
+        )  # fmt: skip
+        figures = json.loads(out.read_text())
+    figures.pop("compile_s")  # this process's is the one that counts
+    return figures
 
 
 def main() -> None:
@@ -408,8 +436,10 @@ def main() -> None:
         bench_run(figures, args.run_trials, args.run_repeats)
     if args.only in (None, "retrieval"):
         bench_retrieval(figures)
-    if args.only in (None, "evaluate"):
+    if args.only == "evaluate":
         bench_evaluate(figures, args.evaluate_trials, args.evaluate_repeats)
+    elif args.only is None:
+        figures.update(evaluate_in_own_process(args.evaluate_trials, args.evaluate_repeats))
 
     from rich.console import Console
     from rich.table import Table

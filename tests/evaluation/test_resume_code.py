@@ -72,6 +72,19 @@ def test_a_hand_edited_repetition_is_recomputed(run, capsys):
     assert (out / "results.json").read_bytes() == before
 
 
+def test_a_repetition_of_another_file_format_is_recomputed(run, capsys):
+    """A repetition file of another schema (1: its checksum read the trials' canonical JSON)
+    is not reused, and the one line says why."""
+    path, out = run
+    before = (out / "results.json").read_bytes()
+    saved_path = out / "repetitions" / "repetition-000.json"
+    text = saved_path.read_text()
+    saved_path.write_text(text.replace('"schema_version": 2', '"schema_version": 1'))
+    said = evaluate(capsys, path, out, "--resume")
+    assert "1 of 2 repetitions reused" in said and "file format" in said, said
+    assert (out / "results.json").read_bytes() == before
+
+
 def test_the_source_digest_follows_every_byte_of_the_source(tmp_path):
     copy = tmp_path / "trustcli"
     shutil.copytree(ROOT / "trustcli", copy, ignore=shutil.ignore_patterns("__pycache__"))
@@ -126,10 +139,11 @@ _JSON = st.recursive(
 @settings(max_examples=60, deadline=None)
 @given(st.lists(st.dictionaries(st.text(), _JSON, max_size=5), max_size=4))
 def test_a_repetition_written_from_its_trials_texts_is_json_dumps_of_the_whole(trials):
-    """`save_repetition_texts` joins each trial's two texts (`trial_texts`, made by the
-    worker) into the file `json.dumps` would write of the whole document, and its checksum
-    into the one `_checksum` computes of the trials: whatever the trials hold (non-ASCII
-    text, NaN, nested values, none at all)."""
+    """`save_repetition_texts` joins each trial's text (`trial_text`, made by the worker) into
+    the file `json.dumps` would write of the whole document, with the checksum of its trials
+    as written; read back, the trials give that checksum again (`_checksum`): whatever they
+    hold (non-ASCII text, NaN, −0.0, nested values, none at all)."""
+    import hashlib
     import tempfile
     from types import SimpleNamespace
 
@@ -141,6 +155,8 @@ def test_a_repetition_written_from_its_trials_texts_is_json_dumps_of_the_whole(t
         patch.setattr(resume, "_provenance", lambda _: provenance_)
         resume.save_repetition(Path(folder), experiment, 2, trials)
         written = resume.repetition_file(Path(folder), 2).read_text()
-    whole = {"kind": "evaluation-repetition", "schema_version": 1, **provenance_,
-             "repetition": 2, "checksum": resume._checksum(trials), "trials": trials}  # fmt: skip
+    checksum = hashlib.sha256(json.dumps(trials).encode()).hexdigest()
+    whole = {"kind": "evaluation-repetition", "schema_version": 2, **provenance_,
+             "repetition": 2, "checksum": checksum, "trials": trials}  # fmt: skip
     assert written == json.dumps(whole) + "\n"
+    assert resume._checksum(json.loads(written)["trials"]) == checksum

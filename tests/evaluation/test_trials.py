@@ -186,3 +186,28 @@ def test_the_tasks_hold_every_trial_once_in_order_and_shrink_at_the_end(
     if repetitions * trials > 4 * TRIALS_PER_TASK * workers:
         sizes = [last - first for _, first, last in bounds]
         assert sizes[0] == TRIALS_PER_TASK and max(sizes[-3:]) <= FEWEST_PER_TASK
+
+
+def test_a_pool_wound_down_has_its_workers_gone_when_it_is_left():
+    """`wind_down` lets a pool's workers exit while its process goes on; `executor_for`
+    waits for them at its end, whether the block ends normally or by an error (whose
+    workers are killed). Twice is once, and a Dask executor is left alone."""
+    import os
+
+    from trustcli.evaluation.executors import executor_for, wind_down
+
+    with executor_for(2, None) as (pool, _):
+        assert pool.submit(os.getpid).result() != os.getpid()
+        processes = list(pool._processes.values())
+        wind_down(pool)
+        wind_down(pool)
+    assert processes and all(p.exitcode is not None for p in processes)
+
+    with pytest.raises(ZeroDivisionError), executor_for(2, None) as (pool, _):
+        pool.submit(os.getpid).result()
+        processes = list(pool._processes.values())
+        wind_down(pool)
+        1 / 0  # noqa: B018 (an error after the wind-down)
+    assert processes and all(p.exitcode is not None for p in processes)
+
+    wind_down(object())  # not a process pool: nothing to do

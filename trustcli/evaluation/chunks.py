@@ -7,7 +7,7 @@ from __future__ import annotations
 from collections import Counter
 from dataclasses import dataclass
 
-from trustcli.evaluation.resume import trial_texts
+from trustcli.evaluation.resume import trial_text
 from trustcli.evaluation.summary import tally
 from trustcli.evaluation.trials import LOADED, fitting_observations, keep_comparators, run_trial
 
@@ -15,8 +15,9 @@ from trustcli.evaluation.trials import LOADED, fitting_observations, keep_compar
 @dataclass(frozen=True)
 class Chunk:
     """Trials `first` … `first` + len(`texts`) − 1 of one repetition, as the worker that ran
-    them sends them back: each trial's two texts (`resume.trial_texts`: as its repetition file
-    holds it, and as the file's checksum reads it) and the trials' tally (`summary.tally`).
+    them sends them back: each trial's text as its repetition file holds it
+    (`resume.trial_text`, which the file's checksum reads too) and the trials' tally
+    (`summary.tally`).
 
     The parent joins the texts into the repetition's file and adds up the tallies for the
     figures; it never unpickles, serialises or scores a trial the workers ran (only those
@@ -26,7 +27,6 @@ class Chunk:
 
     first: int
     texts: list[str]
-    canonical: list[str]
     counts: Counter
 
 
@@ -38,13 +38,7 @@ def run_chunk(task: tuple) -> Chunk:
     if comparators is not None:
         keep_comparators(digest, comparators)
     trials = [run_trial(experiment, repetition, k) for k in range(first, last)]
-    texts = [trial_texts(trial) for trial in trials]
-    return Chunk(
-        first,
-        [file for file, _ in texts],
-        [canonical for _, canonical in texts],
-        tally(trials, experiment.variants),
-    )
+    return Chunk(first, [trial_text(trial) for trial in trials], tally(trials, experiment.variants))
 
 
 def fit_chunk(task: tuple) -> list:

@@ -4,6 +4,7 @@ how a run notices a lost cluster."""
 from __future__ import annotations
 
 import time
+import weakref
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager, suppress
@@ -138,12 +139,21 @@ def executor_for(workers: int, scheduler: str | None, note: Callable[[str], None
         except BaseException:
             # Stop at once: cancel what has not started and end the workers now, rather than
             # wait for the trials in flight.
-            pool.shutdown(wait=False, cancel_futures=True)
-            for process in list((getattr(pool, "_processes", None) or {}).values()):
+            processes = list((getattr(pool, "_processes", None) or {}).values())
+            winding = _WINDING.pop(pool, None)
+            if winding is None:
+                pool.shutdown(wait=False, cancel_futures=True)
+            for process in processes:
                 process.kill()
+            if winding is not None:
+                winding.join()
             raise
         else:
-            pool.shutdown(wait=True)
+            winding = _WINDING.pop(pool, None)
+            if winding is None:
+                pool.shutdown(wait=True)
+            else:
+                winding.join()
         return
 
     check_scheduler(scheduler)
@@ -178,6 +188,26 @@ def executor_for(workers: int, scheduler: str | None, note: Callable[[str], None
     finally:
         with suppress(Exception):  # a scheduler already gone: nothing left to close
             client.close(timeout=5)
+
+
+#: The pools `wind_down` is shutting down, each with the thread that does it.
+_WINDING: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def wind_down(pool) -> None:
+    """Let `pool`'s workers exit now, while this process goes on (writing the results), when
+    no more tasks will be given to it: `executor_for` then waits for them at its end.
+
+    A worker's exit takes about 7 ms here (its copy of the parent's page tables torn down):
+    waited for before the results were written, that was time in which nothing ran. Nothing
+    for a Dask cluster's executor, whose workers stay."""
+    import threading
+
+    if isinstance(pool, ProcessPoolExecutor) and pool not in _WINDING:
+        _WINDING[pool] = thread = threading.Thread(
+            target=pool.shutdown, name="trust-pool-shutdown", daemon=True
+        )
+        thread.start()
 
 
 def seconds_from_environment(name: str, default: float) -> float:

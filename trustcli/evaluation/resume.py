@@ -14,6 +14,10 @@ from trustcli.evaluation.experiment import Experiment
 from trustcli.files.opener import read_bytes
 from trustcli.files.write import write_atomic
 
+#: The repetition file's schema: 2 since its checksum reads the trials as the file holds them
+#: (in 1 it read their canonical JSON, keys sorted and no spaces).
+SCHEMA_VERSION = 2
+
 
 def repetition_file(folder: Path, r: int) -> Path:
     return folder / f"repetition-{r:03d}.json"
@@ -36,28 +40,29 @@ def _provenance(experiment: Experiment) -> dict[str, Any]:
     }
 
 
-def _canonical(trial: Any) -> str:
-    """A trial's canonical JSON (sorted keys, no spaces), which the checksum reads."""
-    return json.dumps(trial, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
+def trial_text(trial: dict[str, Any]) -> str:
+    """A trial as its repetition file holds it (JSON as `json.dumps` writes it): made by the
+    worker that ran the trial, so that the parent only joins them when the repetition's last
+    trial is in."""
+    return json.dumps(trial)
 
 
-def trial_texts(trial: dict[str, Any]) -> tuple[str, str]:
-    """A trial as its repetition file holds it (JSON as `json.dumps` writes it), and as the
-    file's checksum reads it (`_canonical`): made by the worker that ran the trial, so that
-    the parent only joins them when the repetition's last trial is in."""
-    return json.dumps(trial), _canonical(trial)
+def _trials_text(texts: list[str]) -> str:
+    """The repetition file's "trials" list from its trials' texts, in trial order: the same
+    text as `json.dumps` of the list."""
+    return "[" + ", ".join(texts) + "]"
 
 
-def _digest(canonical: list[str]) -> str:
-    """SHA-256 of the trials as saved, from each trial's canonical JSON: the list's canonical
-    JSON is theirs joined by commas in brackets."""
-    return hashlib.sha256(("[" + ",".join(canonical) + "]").encode()).hexdigest()
+def _checksum_of(trials_text: str) -> str:
+    """SHA-256 of the trials as the file holds them (its "trials" list as `json.dumps` writes
+    it): a hand edit that keeps the file valid JSON still changes it."""
+    return hashlib.sha256(trials_text.encode()).hexdigest()
 
 
 def _checksum(trials: list) -> str:
-    """SHA-256 of the trials as saved (canonical JSON): a hand edit that keeps the file valid
-    JSON still changes it."""
-    return _digest([_canonical(t) for t in trials])
+    """`_checksum_of` trials read back from a file: `json.dumps` writes again exactly the
+    text it read (floats in their shortest round-trip form, keys in their order)."""
+    return _checksum_of(json.dumps(trials))
 
 
 def _reusable(path: Path, experiment: Experiment, r: int) -> tuple[list | None, str]:
@@ -71,6 +76,8 @@ def _reusable(path: Path, experiment: Experiment, r: int) -> tuple[list | None, 
         return None, f"unreadable or truncated ({type(error).__name__})"
     if not isinstance(saved, dict) or saved.get("kind") != "evaluation-repetition":
         return None, "not a repetition file"
+    if saved.get("schema_version") != SCHEMA_VERSION:
+        return None, "its file format changed"
     expected = _provenance(experiment)
     for key, label in (
         ("trustcli", "the package version"),
@@ -139,25 +146,20 @@ def prepare_folder(
 
 def save_repetition(folder: Path, experiment: Experiment, r: int, trials: list) -> None:
     """Write repetition `r`'s trials, in trial order, with what they were computed from."""
-    texts, canonical = zip(*map(trial_texts, trials), strict=True) if trials else ((), ())
-    save_repetition_texts(folder, experiment, r, list(texts), list(canonical))
+    save_repetition_texts(folder, experiment, r, [trial_text(t) for t in trials])
 
 
-def save_repetition_texts(
-    folder: Path, experiment: Experiment, r: int, texts: list[str], canonical: list[str]
-) -> None:
-    """`save_repetition` from each trial's two texts (`trial_texts`), in trial order: the
-    same bytes as `json.dumps` of the whole file, whose "trials" list is the last field and
-    is its items joined by ", " in brackets."""
+def save_repetition_texts(folder: Path, experiment: Experiment, r: int, texts: list[str]) -> None:
+    """`save_repetition` from each trial's text (`trial_text`), in trial order: the same bytes
+    as `json.dumps` of the whole file, whose "trials" list is the last field."""
+    trials_text = _trials_text(texts)
     head = json.dumps(
         {
             "kind": "evaluation-repetition",
-            "schema_version": 1,
+            "schema_version": SCHEMA_VERSION,
             **_provenance(experiment),
             "repetition": r,
-            "checksum": _digest(canonical),
+            "checksum": _checksum_of(trials_text),
         }
     )
-    write_atomic(
-        repetition_file(folder, r), head[:-1] + ', "trials": [' + ", ".join(texts) + "]}\n"
-    )
+    write_atomic(repetition_file(folder, r), head[:-1] + ', "trials": ' + trials_text + "}\n")

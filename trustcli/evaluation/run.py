@@ -30,6 +30,7 @@ from trustcli.evaluation.executors import (
     dask_workers,
     executor_for,
     task_result,
+    wind_down,
 )
 from trustcli.evaluation.experiment import Experiment
 from trustcli.evaluation.report_md import FIGURES
@@ -194,6 +195,7 @@ def run_experiment(
                     f"{stop}: {_kept(done, experiment, folder)}; rerun with --resume to go on",
                     stop.code,
                 ) from None
+            wind_down(pool)  # no more tasks: the workers exit while the results are written
             try:
                 results = _write_results(experiment, out, done, todo, started, workers, scheduler)
             except WriteFailed as failed:
@@ -342,8 +344,7 @@ def _collect(pool: Executor, client, path, overrides, todo, done, folder, experi
                 for part in chunks:
                     counts.update(part.counts)
                 texts = [text for part in chunks for text in part.texts]
-                canonical = [text for part in chunks for text in part.canonical]
                 with HELD:  # a stop waits until the file is saved and counted
-                    save_repetition_texts(folder, experiment, r, texts, canonical)
+                    save_repetition_texts(folder, experiment, r, texts)
                     done[r] = counts
         submit_more()
