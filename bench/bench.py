@@ -43,6 +43,9 @@ Figures:
     comparators_fit_s_all      the comparators' 4,000-trial campaign across every core
     paper_protocol_estimate_s  that plus 25,000 trials at the all-core rate
     parallel_efficiency        the second / (the first × cores)
+    parallel_efficiency_turns_low, _high   the least and the greatest of the same ratio within
+                               each turn (one worker, then every core, one after the other):
+                               how far the host's other load moved it in this bench
     evaluate_repeats           the runs each of the four figures above is the quickest of
     evaluate_trials            paper.yaml's trials in each of those runs (`--evaluate-trials`,
                                400: a run also starts its pool and writes its results, which
@@ -340,15 +343,20 @@ def bench_evaluate(figures: dict, trials: int = 400, repeats: int = 3) -> None:
         without = Path(folder) / "paper-without-comparators.yaml"
         without.write_text(text + "\n")
         experiment = load_experiment(without, trials=trials, repetitions=1)
-        # By turns, one worker then every core, so that a slow minute of the host (this VM's
-        # speed moves by ±20 % over seconds) weighs on both rates rather than on one.
+        # By turns, one worker then every core, so that a slow spell of the host weighs on
+        # both rates rather than on one (this VM's speed has halved for seconds at a time:
+        # docs/development.md, "A noisy host").
         quickest = {1: float("inf"), cores: float("inf")}
+        turns = []  # each turn's efficiency, to show how far the host moves it
         for _ in range(repeats):
+            took = {}
             for workers in quickest:
                 with tempfile.TemporaryDirectory() as tmp:
                     start = time.perf_counter()
                     run_experiment(experiment, Path(tmp), workers=workers)
-                    quickest[workers] = min(quickest[workers], time.perf_counter() - start)
+                    took[workers] = time.perf_counter() - start
+                    quickest[workers] = min(quickest[workers], took[workers])
+            turns.append(took[1] / (took[cores] * cores))
         figures["evaluate_trials_per_s_1"] = round(trials / quickest[1], 2)
         figures["evaluate_trials_per_s_all"] = round(trials / quickest[cores], 2)
     plan_ahead(full.patrol)  # as run_experiment does before its pool forks
@@ -364,6 +372,8 @@ def bench_evaluate(figures: dict, trials: int = 400, repeats: int = 3) -> None:
     figures["parallel_efficiency"] = round(
         figures["evaluate_trials_per_s_all"] / (figures["evaluate_trials_per_s_1"] * cores), 2
     )
+    figures["parallel_efficiency_turns_low"] = round(min(turns), 2)
+    figures["parallel_efficiency_turns_high"] = round(max(turns), 2)
     figures["paper_protocol_estimate_s"] = round(
         figures["comparators_fit_s_all"] + 25_000 / figures["evaluate_trials_per_s_all"], 1
     )
