@@ -346,6 +346,10 @@ def bench_evaluate(figures: dict, trials: int = 400, repeats: int = 3) -> None:
         # By turns, one worker then every core, so that a slow spell of the host weighs on
         # both rates rather than on one (this VM's speed has halved for seconds at a time:
         # docs/development.md, "A noisy host").
+        with tempfile.TemporaryDirectory() as tmp:
+            # Untimed: a process's first run imports scipy.stats (about 0.4 s, for the
+            # results' intervals) and builds the planners, which no later run repeats.
+            run_experiment(experiment, Path(tmp), workers=1)
         quickest = {1: float("inf"), cores: float("inf")}
         turns = []  # each turn's efficiency, to show how far the host moves it
         for _ in range(repeats):
