@@ -46,7 +46,8 @@ Figures:
     parallel_efficiency_turns_low, _high   the least and the greatest of the same ratio within
                                each turn (one worker, then every core, one after the other):
                                how far the host's other load moved it in this bench
-    evaluate_repeats           the runs each of the four figures above is the quickest of
+    evaluate_repeats           the runs (turns) each of the rates and the fit above is the
+                               quickest of
     evaluate_trials            paper.yaml's trials in each of those runs (`--evaluate-trials`,
                                400: a run also starts its pool and writes its results, which
                                a longer run spreads over more trials)

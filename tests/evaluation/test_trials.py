@@ -211,3 +211,28 @@ def test_a_pool_wound_down_has_its_workers_gone_when_it_is_left():
     assert processes and all(p.exitcode is not None for p in processes)
 
     wind_down(object())  # not a process pool: nothing to do
+
+
+def test_a_wind_down_whose_thread_cannot_start_leaves_the_error_it_met(monkeypatch):
+    """A thread that fails to start (a process limit) is not kept: the block's error is that
+    failure, and the pool is shut down and its workers killed as for any error."""
+    import os
+    import threading
+
+    from trustcli.evaluation.executors import _WINDING, executor_for, wind_down
+
+    def refuse(self):
+        raise RuntimeError("can't start new thread")
+
+    with pytest.raises(RuntimeError, match="can't start"), executor_for(2, None) as (pool, _):
+        pool.submit(os.getpid).result()
+        processes = list(pool._processes.values())
+        monkeypatch.setattr(threading.Thread, "start", refuse)
+        try:
+            wind_down(pool)
+        finally:
+            monkeypatch.undo()
+    assert pool not in _WINDING and pool._shutdown_thread
+    for process in processes:
+        process.join(timeout=60)  # killed: at once, but not waited for by the pool
+    assert all(p.exitcode is not None for p in processes)

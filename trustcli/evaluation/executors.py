@@ -198,16 +198,20 @@ def wind_down(pool) -> None:
     """Let `pool`'s workers exit now, while this process goes on (writing the results), when
     no more tasks will be given to it: `executor_for` then waits for them at its end.
 
-    A worker's exit takes about 7 ms here (its copy of the parent's page tables torn down):
-    waited for before the results were written, that was time in which nothing ran. Nothing
-    for a Dask cluster's executor, whose workers stay."""
+    A worker's exit takes about 7 ms here (its copy of the parent's page tables torn down),
+    which used to be waited for after the results were written; now it overlaps their writing.
+    Nothing for a Dask cluster's executor, whose workers stay."""
     import threading
 
+    from trustcli.stopping import HELD
+
     if isinstance(pool, ProcessPoolExecutor) and pool not in _WINDING:
-        _WINDING[pool] = thread = threading.Thread(
-            target=pool.shutdown, name="trust-pool-shutdown", daemon=True
-        )
-        thread.start()
+        thread = threading.Thread(target=pool.shutdown, name="trust-pool-shutdown", daemon=True)
+        # Kept only once started, and a stop waits for both: `executor_for` joins only a
+        # started thread, and shuts the pool down itself when the start failed.
+        with HELD:
+            thread.start()
+            _WINDING[pool] = thread
 
 
 def seconds_from_environment(name: str, default: float) -> float:
