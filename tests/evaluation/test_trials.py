@@ -233,6 +233,12 @@ def test_a_wind_down_whose_thread_cannot_start_leaves_the_error_it_met(monkeypat
         finally:
             monkeypatch.undo()
     assert pool not in _WINDING and pool._shutdown_thread
-    for process in processes:
-        process.join(timeout=60)  # killed: at once, but not waited for by the pool
+    # Killed at once, and reaped by the pool's own thread, which may take the exit status a
+    # moment before it records it (a join here meanwhile sees no child): asked until it has.
+    import time
+
+    deadline = time.monotonic() + 60
+    while any(p.exitcode is None for p in processes) and time.monotonic() < deadline:
+        for process in processes:
+            process.join(timeout=0.05)
     assert all(p.exitcode is not None for p in processes)
