@@ -46,6 +46,10 @@ Figures:
     parallel_efficiency_turns_low, _high   the least and the greatest of the same ratio within
                                each turn (one worker, then every core, one after the other):
                                how far the host's other load moved it in this bench
+    host_loop_ms_fastest, _slowest   a fixed pure-Python loop's time on each core in turn
+                               (`host_loop_ms`), before the turns and after each: where the
+                               two differ by more than a quarter, the host moved the rates
+                               (the bench says so on stderr)
     evaluate_repeats           the runs (turns) each of the rates and the fit above is the
                                quickest of
     evaluate_trials            paper.yaml's trials in each of those runs (`--evaluate-trials`,
@@ -316,6 +320,29 @@ def bench_retrieval(figures: dict, queries: int = 50) -> None:
     figures["retrieval_ms_100k"] = round((time.perf_counter() - start) / queries * 1000, 2)
 
 
+def host_loop_ms() -> list[float]:
+    """Milliseconds a fixed pure-Python loop (1,000,000 additions) takes on each core in turn,
+    this process pinned to it: a reading of what the host gives each core now, which on this
+    VM kind has halved for seconds at a time (docs/development.md, "A noisy host")."""
+    import os
+
+    if not hasattr(os, "sched_setaffinity"):
+        return []
+    cores = sorted(os.sched_getaffinity(0))
+    taken = []
+    try:
+        for core in cores:
+            os.sched_setaffinity(0, {core})
+            start = time.perf_counter()
+            x = 0
+            for i in range(1_000_000):
+                x += i
+            taken.append((time.perf_counter() - start) * 1000)
+    finally:
+        os.sched_setaffinity(0, cores)  # before any pool forks: its workers inherit it
+    return taken
+
+
 def bench_evaluate(figures: dict, trials: int = 400, repeats: int = 3) -> None:
     """Trials of paper.yaml a second on one worker and on every core, pool start-up included,
     and the comparators' fitting campaign timed on its own; each the quickest of `repeats`
@@ -353,6 +380,7 @@ def bench_evaluate(figures: dict, trials: int = 400, repeats: int = 3) -> None:
             run_experiment(experiment, Path(tmp), workers=1)
         quickest = {1: float("inf"), cores: float("inf")}
         turns = []  # each turn's efficiency, to show how far the host moves it
+        host = host_loop_ms()
         for _ in range(repeats):
             took = {}
             for workers in quickest:
@@ -362,6 +390,7 @@ def bench_evaluate(figures: dict, trials: int = 400, repeats: int = 3) -> None:
                     took[workers] = time.perf_counter() - start
                     quickest[workers] = min(quickest[workers], took[workers])
             turns.append(took[1] / (took[cores] * cores))
+            host += host_loop_ms()
         figures["evaluate_trials_per_s_1"] = round(trials / quickest[1], 2)
         figures["evaluate_trials_per_s_all"] = round(trials / quickest[cores], 2)
     plan_ahead(full.patrol)  # as run_experiment does before its pool forks
@@ -379,6 +408,16 @@ def bench_evaluate(figures: dict, trials: int = 400, repeats: int = 3) -> None:
     )
     figures["parallel_efficiency_turns_low"] = round(min(turns), 2)
     figures["parallel_efficiency_turns_high"] = round(max(turns), 2)
+    if host:
+        figures["host_loop_ms_fastest"] = round(min(host), 1)
+        figures["host_loop_ms_slowest"] = round(max(host), 1)
+        if max(host) > 1.25 * min(host):
+            print(
+                f"note: the host's speed moved during the evaluation's figures (a fixed loop"
+                f" took {min(host):.0f}–{max(host):.0f} ms on one core or another): read"
+                " parallel_efficiency with care, or run again",
+                file=sys.stderr,
+            )
     figures["paper_protocol_estimate_s"] = round(
         figures["comparators_fit_s_all"] + 25_000 / figures["evaluate_trials_per_s_all"], 1
     )
