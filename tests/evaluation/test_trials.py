@@ -242,3 +242,57 @@ def test_a_wind_down_whose_thread_cannot_start_leaves_the_error_it_met(monkeypat
         for process in processes:
             process.join(timeout=0.05)
     assert all(p.exitcode is not None for p in processes)
+
+
+@pytest.mark.usefixtures("kernels")
+def test_what_follows_a_run_is_loaded_once_its_workers_are_forked(tmp_path, monkeypatch):
+    """`run_experiment` hands the intervals' scipy.stats and what it is asked to `preload`
+    to `load_meanwhile` once, when its pool's workers exist (they fork at the first task,
+    here the comparators' campaign's), not before: a fork while another thread imports could
+    leave the child a held import lock."""
+    import multiprocessing
+
+    from tests.conftest import ROOT
+    from trustcli.evaluation import run
+    from trustcli.evaluation.experiment import load_experiment
+
+    calls = []
+    original = run.load_meanwhile
+
+    def noted(modules):
+        calls.append((tuple(modules), len(multiprocessing.active_children())))
+        original(modules)
+
+    monkeypatch.setattr(run, "load_meanwhile", noted)
+    experiment = load_experiment(ROOT / "tests" / "data" / "portable.yaml", trials=6,
+                                 repetitions=1)  # fmt: skip
+    assert experiment.spec.comparators is not None
+    run.run_experiment(experiment, tmp_path / "out", workers=2, preload=("json.tool",))
+    assert calls[0] == (("scipy.stats", "json.tool"), 2)
+    assert {modules for modules, _ in calls} == {("scipy.stats", "json.tool")}
+
+
+def test_load_meanwhile_imports_in_a_thread_and_keeps_quiet_about_a_module_it_cannot():
+    """The modules load in a thread of their own; one that cannot be loaded is left for its
+    own import to report, with nothing said here; a module asked for twice loads once."""
+    import subprocess
+    import sys
+
+    code = """
+import sys, threading
+from trustcli.evaluation.run import load_meanwhile
+assert "wave" not in sys.modules
+load_meanwhile(["no_such_module_here", "wave"])
+load_meanwhile(["wave"])
+threads = [t for t in threading.enumerate() if t.name == "trust-load-meanwhile"]
+assert len(threads) <= 1, threads
+for thread in threads:
+    thread.join(timeout=120)
+print("wave" in sys.modules)
+"""
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True,
+        timeout=600,  # a bound for a hang, not a measure
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["True"] and not done.stderr
