@@ -154,8 +154,6 @@ def evaluate(
             resume=resume,
             progress=advance,
             note=lambda text: print(text, file=sys.stderr),
-            # the figures' matplotlib, loaded while the trials run
-            preload=() if figure_format.value == "none" else ("trustcli.render.evaluation",),
         )
     write_report(results, out, figure_format.value, figures)
     if as_json:

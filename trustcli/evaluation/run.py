@@ -14,7 +14,7 @@ import functools
 import json
 import time
 from collections import Counter
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator
 from concurrent.futures import Executor
 from contextlib import contextmanager
 from importlib.metadata import PackageNotFoundError, version
@@ -140,7 +140,6 @@ def run_experiment(
     resume: bool = False,
     progress: Callable[[int], None] | None = None,
     note: Callable[[str], None] = lambda text: None,
-    preload: Sequence[str] = (),
 ) -> dict[str, Any]:
     """Run every repetition not already in `out/repetitions`, then write the results
     (results.json and timing.json; `write_report` draws the figures and report.md from them).
@@ -149,9 +148,7 @@ def run_experiment(
     whose scheduler is at `scheduler` ("tcp://host:8786"); each loads the experiment from
     its files, as `load_experiment` loaded it here (its `overrides`), and refuses to run if
     they changed. `progress` is called with the trials done since its last call; `note`
-    with each line to tell (a repetition file recomputed, say). `preload` names modules that
-    what follows the run will import (the figures' `trustcli.render.evaluation`): they are
-    loaded while the trials run (`load_meanwhile`), as the intervals' scipy.stats is.
+    with each line to tell (a repetition file recomputed, say).
 
     `out` is checked first (`check_outputs`: no file the run writes or removes is one it
     reads). The executor (and so a Dask scheduler) is reached before anything is written to `out`;
@@ -186,10 +183,7 @@ def run_experiment(
                 # Before the first task, at which the pool forks its workers: they have them.
                 plan_ahead(experiment.patrol)
             try:
-                _collect(
-                    pool, client, path, overrides, todo, done, folder, experiment, progress,
-                    ("scipy.stats", *preload),
-                )  # fmt: skip
+                _collect(pool, client, path, overrides, todo, done, folder, experiment, progress)
             except (KeyboardInterrupt, Terminated) as stop:
                 raise EvaluationStopped(
                     f"stopped by {signal_name(stop)}: {_kept(done, experiment, folder)};"
@@ -266,11 +260,10 @@ def fitting_trials(experiment: Experiment) -> int:
     return 0 if spec is None or not experiment.trials else spec.trials
 
 
-def _fit_comparators(pool: Executor, path, overrides, experiment, progress=None, started=None):
+def _fit_comparators(pool: Executor, path, overrides, experiment, progress=None):
     """The comparators, fitted once here from their campaign run across the pool (rather
     than by every worker on its own), or None when the experiment has none. `progress` is
-    told of each chunk of fitting trials as it comes in; `started` is called once the
-    campaign's tasks are given out."""
+    told of each chunk of fitting trials as it comes in."""
     spec = experiment.spec.comparators
     if not fitting_trials(experiment):
         return None
@@ -279,10 +272,7 @@ def _fit_comparators(pool: Executor, path, overrides, experiment, progress=None,
         for first in range(0, spec.trials, FIT_CHUNK)
     ]
     observations = []
-    chunks = pool.map(fit_chunk, tasks)  # every task given out now
-    if started is not None:
-        started()
-    for task, chunk in zip(tasks, chunks, strict=True):  # in trial order
+    for task, chunk in zip(tasks, pool.map(fit_chunk, tasks), strict=True):  # in trial order
         observations += chunk
         if progress is not None:
             progress(task[4] - task[3])
@@ -306,50 +296,13 @@ def task_bounds(todo: list[int], trials: int, workers: int) -> Iterator[tuple[in
             first = last
 
 
-#: The modules `load_meanwhile` has set a thread to import.
-_LOADING: set[str] = set()
-
-
-def load_meanwhile(modules: Sequence[str]) -> None:
-    """Import `modules` in a thread of this process, while the trials run: what the results
-    are made with after the last trial and takes long to load the first time (scipy.stats
-    for the intervals, about 0.5 s; matplotlib for the figures, about 0.5 s more), which a
-    run of the command line used to load after it, with no worker running.
-
-    Only once this process forks no more (its pool's workers started): a fork while another
-    thread imports could leave the child an import lock that no thread of its own holds. A
-    module that fails to load here is left to the import where it is used, which says why."""
-    import importlib
-    import sys
-    import threading
-
-    wanted = [name for name in modules if name not in sys.modules and name not in _LOADING]
-    _LOADING.update(wanted)
-
-    def load() -> None:
-        for name in wanted:
-            try:
-                importlib.import_module(name)
-            except Exception:  # its own import, later, says why
-                continue
-
-    if wanted:
-        threading.Thread(target=load, name="trust-load-meanwhile", daemon=True).start()
-
-
-def _collect(
-    pool: Executor, client, path, overrides, todo, done, folder, experiment, progress, preload
-):
+def _collect(pool: Executor, client, path, overrides, todo, done, folder, experiment, progress):
     """Run the trials of `todo` on the pool, a bounded number in flight, saving each
     repetition as soon as all its trials are in (results are put in trial order first, so
-    the order they finish in never matters), and putting its tally in `done`; `preload` is
-    loaded once the first tasks are given out (`load_meanwhile`)."""
+    the order they finish in never matters), and putting its tally in `done`."""
     from concurrent.futures import FIRST_COMPLETED, wait
 
-    loading = functools.partial(load_meanwhile, preload)  # once the workers are forked
-    comparators = (
-        _fit_comparators(pool, path, overrides, experiment, progress, loading) if todo else None
-    )
+    comparators = _fit_comparators(pool, path, overrides, experiment, progress) if todo else None
     workers = getattr(pool, "_max_workers", None) or dask_workers(client) or 1
     tasks = iter(
         (path, overrides, experiment.digest, r, first, last, comparators)
@@ -368,8 +321,7 @@ def _collect(
                 return
             in_flight[pool.submit(run_chunk, task)] = task
 
-    submit_more()  # a pool's workers are forked at its first task: none after it
-    loading()  # (nothing when the campaign's tasks started it)
+    submit_more()
     package_versions()  # read now, while the first tasks run, rather than after the last
     while in_flight:
         finished, _ = wait(in_flight, timeout=1.0, return_when=FIRST_COMPLETED)
