@@ -153,7 +153,8 @@ def test_a_repetition_written_from_its_trials_texts_is_json_dumps_of_the_whole(t
     provenance_ = {"experiment": "e", "inputs": {"a": "ü"}, "seed": 3}
     with tempfile.TemporaryDirectory() as folder, pytest.MonkeyPatch.context() as patch:
         patch.setattr(resume, "_provenance", lambda _: provenance_)
-        resume.save_repetition(Path(folder), experiment, 2, trials)
+        texts = [resume.trial_text(t) for t in trials]
+        resume.save_repetition_texts(Path(folder), experiment, 2, texts)
         written = resume.repetition_file(Path(folder), 2).read_text()
     checksum = hashlib.sha256(json.dumps(trials).encode()).hexdigest()
     whole = {"kind": "evaluation-repetition", "schema_version": 2, **provenance_,

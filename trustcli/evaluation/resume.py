@@ -144,14 +144,10 @@ def prepare_folder(
     return done
 
 
-def save_repetition(folder: Path, experiment: Experiment, r: int, trials: list) -> None:
-    """Write repetition `r`'s trials, in trial order, with what they were computed from."""
-    save_repetition_texts(folder, experiment, r, [trial_text(t) for t in trials])
-
-
 def save_repetition_texts(folder: Path, experiment: Experiment, r: int, texts: list[str]) -> None:
-    """`save_repetition` from each trial's text (`trial_text`), in trial order: the same bytes
-    as `json.dumps` of the whole file, whose "trials" list is the last field."""
+    """Write repetition `r` from each of its trials' text (`trial_text`), in trial order, with
+    what they were computed from: the same bytes as `json.dumps` of the whole file, whose
+    "trials" list is the last field."""
     trials_text = _trials_text(texts)
     head = json.dumps(
         {
