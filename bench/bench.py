@@ -38,7 +38,9 @@ Figures:
     retrieval_ms_100k      milliseconds per case-based retrieval on a base of 100,000 cases
                            (1 to 3 evaluated pairs each) of the patrol scenario
     evaluate_trials_per_s_1    trials of scenarios/paper.yaml (its variants but the comparators)
-                               per second on one worker
+                               per second on one worker, over 2 × 1,000 trials
+                               (`--evaluate-repetitions`, `--evaluate-trials`), pool start-up
+                               and results included
     evaluate_trials_per_s_all  the same on every core (a process pool)
     comparators_fit_s_all      the comparators' 4,000-trial campaign across every core
     paper_protocol_estimate_s  that plus 25,000 trials at the all-core rate
@@ -46,15 +48,21 @@ Figures:
     parallel_efficiency_turns_low, _high   the least and the greatest of the same ratio within
                                each turn (one worker, then every core, one after the other):
                                how far the host's other load moved it in this bench
+    parallel_efficiency_400    the same ratio over runs of 400 trials (one repetition), the
+                               size it was read over until 2026-12-24, where a run's fixed
+                               costs weigh five times as much (docs/development.md, "What
+                               parallel_efficiency measures")
+    evaluate_run_fixed_ms_1, _all   milliseconds a run would take with no trials, on one worker
+                               and on every core: the line through the quickest runs of the two
+                               sizes (the pool's start, the workers' first faults, the files
+                               written at the end)
     host_loop_ms_fastest, _slowest   a fixed pure-Python loop's time on each core in turn
                                (`host_loop_ms`), before the turns and after each: where the
                                two differ by more than a quarter, the host moved the rates
                                (the bench says so on stderr)
     evaluate_repeats           the runs (turns) each of the rates and the fit above is the
                                quickest of
-    evaluate_trials            paper.yaml's trials in each of those runs (`--evaluate-trials`,
-                               400: a run also starts its pool and writes its results, which
-                               a longer run spreads over more trials)
+    evaluate_trials, evaluate_repetitions   the long runs' size
 """
 
 from __future__ import annotations
@@ -343,10 +351,18 @@ def host_loop_ms() -> list[float]:
     return taken
 
 
-def bench_evaluate(figures: dict, trials: int = 400, repeats: int = 3) -> None:
+#: The short runs' trials, one repetition: the size `parallel_efficiency` was read over until
+#: 2026-12-24 (docs/development.md, "What parallel_efficiency measures").
+SHORT_TRIALS = 400
+
+
+def bench_evaluate(
+    figures: dict, trials: int = 1000, repetitions: int = 2, repeats: int = 3
+) -> None:
     """Trials of paper.yaml a second on one worker and on every core, pool start-up included,
-    and the comparators' fitting campaign timed on its own; each the quickest of `repeats`
-    runs (another process's load only slows a run).
+    over `repetitions` × `trials` and over SHORT_TRIALS; the comparators' fitting campaign
+    timed on its own; each the quickest of `repeats` runs (another process's load only slows
+    a run).
 
     The campaign (4,000 trials before paper.yaml's first) is fixed work that would swamp the
     per-trial rate of a short run, so the rates are of paper.yaml's trials with every variant
@@ -367,32 +383,44 @@ def bench_evaluate(figures: dict, trials: int = 400, repeats: int = 3) -> None:
         "scenario: patrol.yaml", f"scenario: {ROOT}/scenarios/patrol.yaml"
     )
     text = "\n".join(line for line in text.splitlines() if not line.startswith("comparators:"))
+    long_trials = trials * repetitions
     with tempfile.TemporaryDirectory() as folder:
         without = Path(folder) / "paper-without-comparators.yaml"
         without.write_text(text + "\n")
-        experiment = load_experiment(without, trials=trials, repetitions=1)
-        # By turns, one worker then every core, so that a slow spell of the host weighs on
-        # both rates rather than on one (this VM's speed has halved for seconds at a time:
-        # docs/development.md, "A noisy host").
+        sizes = {
+            "long": load_experiment(without, trials=trials, repetitions=repetitions),
+            "short": load_experiment(without, trials=SHORT_TRIALS, repetitions=1),
+        }
         with tempfile.TemporaryDirectory() as tmp:
             # Untimed: a process's first run imports scipy.stats (about 0.4 s, for the
             # results' intervals) and builds the planners, which no later run repeats.
-            run_experiment(experiment, Path(tmp), workers=1)
-        quickest = {1: float("inf"), cores: float("inf")}
-        turns = []  # each turn's efficiency, to show how far the host moves it
+            run_experiment(sizes["short"], Path(tmp), workers=1)
+        quickest = {(size, w): float("inf") for size in sizes for w in (1, cores)}
+        turns = []  # each long turn's efficiency, to show how far the host moves it
         host = host_loop_ms()
         for _ in range(repeats):
+            # By turns, one worker then every core, so that a slow spell of the host weighs
+            # on both rates rather than on one (this VM's speed has halved for seconds at a
+            # time: docs/development.md, "A noisy host").
             took = {}
-            for workers in quickest:
-                with tempfile.TemporaryDirectory() as tmp:
-                    start = time.perf_counter()
-                    run_experiment(experiment, Path(tmp), workers=workers)
-                    took[workers] = time.perf_counter() - start
-                    quickest[workers] = min(quickest[workers], took[workers])
-            turns.append(took[1] / (took[cores] * cores))
+            for size, experiment in sizes.items():
+                for workers in (1, cores):
+                    with tempfile.TemporaryDirectory() as tmp:
+                        start = time.perf_counter()
+                        run_experiment(experiment, Path(tmp), workers=workers)
+                        took[size, workers] = time.perf_counter() - start
+                    quickest[size, workers] = min(quickest[size, workers], took[size, workers])
+            turns.append(took["long", 1] / (took["long", cores] * cores))
             host += host_loop_ms()
-        figures["evaluate_trials_per_s_1"] = round(trials / quickest[1], 2)
-        figures["evaluate_trials_per_s_all"] = round(trials / quickest[cores], 2)
+    figures["evaluate_trials_per_s_1"] = round(long_trials / quickest["long", 1], 2)
+    figures["evaluate_trials_per_s_all"] = round(long_trials / quickest["long", cores], 2)
+    for workers, name in ((1, "1"), (cores, "all")):
+        # The line through the two sizes' quickest runs, at no trials.
+        per_trial = (quickest["long", workers] - quickest["short", workers]) / (
+            long_trials - SHORT_TRIALS
+        )
+        fixed = quickest["short", workers] - SHORT_TRIALS * per_trial
+        figures[f"evaluate_run_fixed_ms_{name}"] = round(1000 * fixed, 1)
     plan_ahead(full.patrol)  # as run_experiment does before its pool forks
     quickest_fit = float("inf")
     for _ in range(repeats):
@@ -403,11 +431,15 @@ def bench_evaluate(figures: dict, trials: int = 400, repeats: int = 3) -> None:
     figures["comparators_fit_s_all"] = round(quickest_fit, 2)
     figures["evaluate_repeats"] = repeats
     figures["evaluate_trials"] = trials
+    figures["evaluate_repetitions"] = repetitions
     figures["parallel_efficiency"] = round(
         figures["evaluate_trials_per_s_all"] / (figures["evaluate_trials_per_s_1"] * cores), 2
     )
     figures["parallel_efficiency_turns_low"] = round(min(turns), 2)
     figures["parallel_efficiency_turns_high"] = round(max(turns), 2)
+    figures["parallel_efficiency_400"] = round(
+        quickest["short", 1] / (quickest["short", cores] * cores), 2
+    )
     if host:
         figures["host_loop_ms_fastest"] = round(min(host), 1)
         figures["host_loop_ms_slowest"] = round(max(host), 1)
@@ -423,7 +455,7 @@ def bench_evaluate(figures: dict, trials: int = 400, repeats: int = 3) -> None:
     )
 
 
-def evaluate_in_own_process(trials: int, repeats: int) -> dict:
+def evaluate_in_own_process(trials: int, repetitions: int, repeats: int) -> dict:
     """`bench_evaluate`'s figures from a process of their own (this script with --only
     evaluate), as `trust evaluate` runs in one: a pool forks from its parent, and after the
     figures above this process holds a heap a third larger (the 1,000,000-relationship base
@@ -436,7 +468,8 @@ def evaluate_in_own_process(trials: int, repeats: int) -> dict:
         out = Path(folder) / "evaluate.json"
         subprocess.run(
             [sys.executable, __file__, "--only", "evaluate", "--out", str(out),
-             "--evaluate-trials", str(trials), "--evaluate-repeats", str(repeats)],
+             "--evaluate-trials", str(trials), "--evaluate-repetitions", str(repetitions),
+             "--evaluate-repeats", str(repeats)],
             check=True,
             stdout=subprocess.DEVNULL,  # its own table; the figures come back in its file
         )  # fmt: skip
@@ -464,14 +497,21 @@ def main() -> None:
     parser.add_argument(
         "--evaluate-trials",
         type=int,
-        default=400,
-        help="paper.yaml's trials in each evaluation (more: the pool's start matters less)",
+        default=1000,
+        help="paper.yaml's trials per repetition in the long evaluations (as the protocol's)",
+    )
+    parser.add_argument(
+        "--evaluate-repetitions",
+        type=int,
+        default=2,
+        help="repetitions in the long evaluations (parallel_efficiency is read over them)",
     )
     parser.add_argument("--out", default=str(ROOT / "bench.json"))
     args = parser.parse_args()
     for option, value in (("--run-repeats", args.run_repeats),
                           ("--evaluate-repeats", args.evaluate_repeats),
-                          ("--evaluate-trials", args.evaluate_trials)):  # fmt: skip
+                          ("--evaluate-trials", args.evaluate_trials),
+                          ("--evaluate-repetitions", args.evaluate_repetitions)):  # fmt: skip
         if value < 1:
             parser.error(f"{option} must be at least 1, not {value}")
 
@@ -491,9 +531,15 @@ def main() -> None:
     if args.only in (None, "retrieval"):
         bench_retrieval(figures)
     if args.only == "evaluate":
-        bench_evaluate(figures, args.evaluate_trials, args.evaluate_repeats)
+        bench_evaluate(
+            figures, args.evaluate_trials, args.evaluate_repetitions, args.evaluate_repeats
+        )
     elif args.only is None:
-        figures.update(evaluate_in_own_process(args.evaluate_trials, args.evaluate_repeats))
+        figures.update(
+            evaluate_in_own_process(
+                args.evaluate_trials, args.evaluate_repetitions, args.evaluate_repeats
+            )
+        )
 
     from rich.console import Console
     from rich.table import Table

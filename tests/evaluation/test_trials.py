@@ -164,14 +164,15 @@ def test_a_pools_workers_start_with_what_their_trials_use_loaded(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "repetitions, trials, workers", [(1, 400, 2), (25, 1000, 2), (5, 60, 1), (3, 7, 4)]
+    "repetitions, trials, workers",
+    [(1, 400, 2), (25, 1000, 2), (5, 60, 1), (1, 400, 1), (3, 7, 4)],
 )
 def test_the_tasks_hold_every_trial_once_in_order_and_shrink_at_the_end(
     repetitions, trials, workers
 ):
     """`task_bounds`: each repetition's trials 0 … trials − 1 once, in order, in tasks of at
-    most TRIALS_PER_TASK, the last few small (a worker's last task ends close to the
-    others'), none but a repetition's last below FEWEST_PER_TASK."""
+    most TRIALS_PER_TASK, the last few small with more than one worker (a worker's last task
+    ends close to the others'), none but a repetition's last below FEWEST_PER_TASK."""
     from trustcli.evaluation.run import FEWEST_PER_TASK, TRIALS_PER_TASK, task_bounds
 
     todo = list(range(repetitions))
@@ -183,8 +184,10 @@ def test_the_tasks_hold_every_trial_once_in_order_and_shrink_at_the_end(
         assert all(0 < last - first <= TRIALS_PER_TASK for first, last in mine)
         assert all(last - first >= FEWEST_PER_TASK for first, last in mine if last < trials)
     assert [rr for rr, _, _ in bounds] == sorted(rr for rr, _, _ in bounds)
-    if repetitions * trials > 4 * TRIALS_PER_TASK * workers:
-        sizes = [last - first for _, first, last in bounds]
+    sizes = [last - first for _, first, last in bounds]
+    if workers == 1:  # nothing to end together with: every task but a repetition's last is full
+        assert all(last - first == TRIALS_PER_TASK for _, first, last in bounds if last < trials)
+    elif repetitions * trials > 4 * TRIALS_PER_TASK * workers:
         assert sizes[0] == TRIALS_PER_TASK and max(sizes[-3:]) <= FEWEST_PER_TASK
 
 

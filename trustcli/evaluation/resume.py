@@ -12,7 +12,7 @@ from typing import Any
 from trustcli.errors import InputError
 from trustcli.evaluation.experiment import Experiment
 from trustcli.files.opener import read_bytes
-from trustcli.files.write import write_atomic
+from trustcli.files.write import write_bytes_atomic
 
 #: The repetition file's schema: 2 since its checksum reads the trials as the file holds them
 #: (in 1 it read their canonical JSON, keys sorted and no spaces).
@@ -47,22 +47,22 @@ def trial_text(trial: dict[str, Any]) -> str:
     return json.dumps(trial)
 
 
-def _trials_text(texts: list[str]) -> str:
+def _trials_text(texts: list[str]) -> bytes:
     """The repetition file's "trials" list from its trials' texts, in trial order: the same
-    text as `json.dumps` of the list."""
-    return "[" + ", ".join(texts) + "]"
+    text as `json.dumps` of the list, UTF-8 encoded (as `json.dumps` writes it, ASCII)."""
+    return ("[" + ", ".join(texts) + "]").encode()
 
 
-def _checksum_of(trials_text: str) -> str:
+def _checksum_of(trials_text: bytes) -> str:
     """SHA-256 of the trials as the file holds them (its "trials" list as `json.dumps` writes
     it): a hand edit that keeps the file valid JSON still changes it."""
-    return hashlib.sha256(trials_text.encode()).hexdigest()
+    return hashlib.sha256(trials_text).hexdigest()
 
 
 def _checksum(trials: list) -> str:
     """`_checksum_of` trials read back from a file: `json.dumps` writes again exactly the
     text it read (floats in their shortest round-trip form, keys in their order)."""
-    return _checksum_of(json.dumps(trials))
+    return _checksum_of(json.dumps(trials).encode())
 
 
 def _reusable(path: Path, experiment: Experiment, r: int) -> tuple[list | None, str]:
@@ -158,4 +158,8 @@ def save_repetition_texts(folder: Path, experiment: Experiment, r: int, texts: l
             "checksum": _checksum_of(trials_text),
         }
     )
-    write_atomic(repetition_file(folder, r), head[:-1] + ', "trials": ' + trials_text + "}\n")
+    # In pieces, not joined into one text: the trials are 4 KB each, and a copy of a whole
+    # repetition's (1.7 MB for 400 trials) took 1–2 ms, most of it faulting in new pages.
+    write_bytes_atomic(
+        repetition_file(folder, r), (head[:-1].encode() + b', "trials": ', trials_text, b"}\n")
+    )

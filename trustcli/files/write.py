@@ -4,17 +4,18 @@ from __future__ import annotations
 
 import contextlib
 import glob
-import json
 import os
 import stat
 import tempfile
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import yaml
 
 from trustcli.errors import InputError, WriteFailed
+from trustcli.files.json_text import dumps_indented
 from trustcli.files.opener import read_bytes
 from trustcli.files.preconditions import check_writable
 from trustcli.files.read import file_format
@@ -54,7 +55,7 @@ def dump_text(data: Any, fmt: str, header: str | None = None) -> str:
     a feedback relationship or a behavior stays on one line.
     """
     if fmt == "json":
-        return json.dumps(data, indent=2, ensure_ascii=False) + "\n"
+        return dumps_indented(data, 2, ensure_ascii=False) + "\n"
     body = yaml.dump(
         data,
         Dumper=_Dumper,
@@ -69,8 +70,9 @@ def dump_text(data: Any, fmt: str, header: str | None = None) -> str:
     return comment + body
 
 
-def write_bytes_atomic(path: str | Path, data: bytes) -> None:
-    """Write `data` to `path` through a temporary file renamed over it: never half-written.
+def write_bytes_atomic(path: str | Path, data: bytes | Sequence[bytes]) -> None:
+    """Write `data` (bytes, or pieces of bytes written one after another) to `path` through
+    a temporary file renamed over it: never half-written.
 
     A file replaced keeps its permission bits (a 0600 file stays 0600); a new one gets what
     open() would give. Temporary files of an earlier write of the same file that was killed
@@ -89,7 +91,10 @@ def write_bytes_atomic(path: str | Path, data: bytes) -> None:
             mode = 0o666 & ~_umask()  # mkstemp makes 0600; give what open() would
         os.chmod(tmp, mode)
         with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
+            if isinstance(data, bytes):
+                handle.write(data)
+            else:
+                handle.writelines(data)
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, path)
