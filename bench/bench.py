@@ -52,10 +52,6 @@ Figures:
                                size it was read over until 2026-12-24, where a run's fixed
                                costs weigh five times as much (docs/development.md, "What
                                parallel_efficiency measures")
-    evaluate_run_fixed_ms_1, _all   milliseconds a run would take with no trials, on one worker
-                               and on every core: the line through the quickest runs of the two
-                               sizes (the pool's start, the workers' first faults, the files
-                               written at the end)
     host_loop_ms_fastest, _slowest   a fixed pure-Python loop's time on each core in turn
                                (`host_loop_ms`), before the turns and after each: where the
                                two differ by more than a quarter, the host moved the rates
@@ -414,13 +410,6 @@ def bench_evaluate(
             host += host_loop_ms()
     figures["evaluate_trials_per_s_1"] = round(long_trials / quickest["long", 1], 2)
     figures["evaluate_trials_per_s_all"] = round(long_trials / quickest["long", cores], 2)
-    for workers, name in ((1, "1"), (cores, "all")):
-        # The line through the two sizes' quickest runs, at no trials.
-        per_trial = (quickest["long", workers] - quickest["short", workers]) / (
-            long_trials - SHORT_TRIALS
-        )
-        fixed = quickest["short", workers] - SHORT_TRIALS * per_trial
-        figures[f"evaluate_run_fixed_ms_{name}"] = round(1000 * fixed, 1)
     plan_ahead(full.patrol)  # as run_experiment does before its pool forks
     quickest_fit = float("inf")
     for _ in range(repeats):
