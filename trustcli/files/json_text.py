@@ -62,7 +62,8 @@ def _all_scalars(values) -> bool:
     return all(map(_is_scalar_type, map(type, values)))
 
 
-def _float_key(key: float) -> str:
+def _float_text(key: float) -> str:
+    """A float as the encoders write it, value or key."""
     if key != key:
         return "NaN"
     if key == _INFINITY:
@@ -77,7 +78,7 @@ def _key_text(key: Any) -> str:
     if isinstance(key, str):
         return key
     if isinstance(key, float):
-        return _float_key(key)
+        return _float_text(key)
     if key is True:
         return "true"
     if key is False:
@@ -95,12 +96,21 @@ class _Indenter:
         self.ensure_ascii = ensure_ascii
         self.string = encode_basestring_ascii if ensure_ascii else encode_basestring
         self.markers: set[int] = set()
+        # A scalar beside containers, by its exact type, as the encoders write it.
+        self.scalars: dict[type, Callable[[Any], str]] = {
+            str: self.string,
+            float: _float_text,
+            int: int.__repr__,
+            bool: lambda flag: "true" if flag else "false",
+            type(None): lambda _: "null",
+        }
 
     def encode(self, value: Any, newline: str) -> str:
         """`value` as it is written at the depth whose line break and indentation is
         `newline`."""
-        if isinstance(value, str):
-            return self.string(value)
+        scalar = self.scalars.get(type(value))
+        if scalar is not None:
+            return scalar(value)
         if not isinstance(value, dict | list | tuple):
             # A number, None, or what the encoder refuses with its own TypeError.
             return _scalars_encoder(",", self.ensure_ascii)(value)
