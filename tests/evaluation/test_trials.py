@@ -164,19 +164,27 @@ def test_a_pools_workers_start_with_what_their_trials_use_loaded(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "repetitions, trials, workers",
-    [(1, 400, 2), (25, 1000, 2), (5, 60, 1), (1, 400, 1), (3, 7, 4)],
+    "repetitions, trials, workers, alone",
+    [
+        (1, 400, 2, False),
+        (25, 1000, 2, False),
+        (5, 60, 1, False),
+        (1, 400, 1, False),  # a Dask cluster of one at the start, which may grow
+        (1, 400, 1, True),  # a pool of one
+        (5, 60, 1, True),
+        (3, 7, 4, False),
+    ],
 )
 def test_the_tasks_hold_every_trial_once_in_order_and_shrink_at_the_end(
-    repetitions, trials, workers
+    repetitions, trials, workers, alone
 ):
     """`task_bounds`: each repetition's trials 0 … trials − 1 once, in order, in tasks of at
-    most TRIALS_PER_TASK, the last few small with more than one worker (a worker's last task
+    most TRIALS_PER_TASK, the last few small unless a worker is alone (a worker's last task
     ends close to the others'), none but a repetition's last below FEWEST_PER_TASK."""
     from trustcli.evaluation.run import FEWEST_PER_TASK, TRIALS_PER_TASK, task_bounds
 
     todo = list(range(repetitions))
-    bounds = list(task_bounds(todo, trials, workers))
+    bounds = list(task_bounds(todo, trials, workers, alone=alone))
     for r in todo:
         mine = [(first, last) for rr, first, last in bounds if rr == r]
         assert [first for first, _ in mine] == [0, *[last for _, last in mine[:-1]]]
@@ -185,7 +193,7 @@ def test_the_tasks_hold_every_trial_once_in_order_and_shrink_at_the_end(
         assert all(last - first >= FEWEST_PER_TASK for first, last in mine if last < trials)
     assert [rr for rr, _, _ in bounds] == sorted(rr for rr, _, _ in bounds)
     sizes = [last - first for _, first, last in bounds]
-    if workers == 1:  # nothing to end together with: every task but a repetition's last is full
+    if alone:  # nothing to end together with: every task but a repetition's last is full
         assert all(last - first == TRIALS_PER_TASK for _, first, last in bounds if last < trials)
     elif repetitions * trials > 4 * TRIALS_PER_TASK * workers:
         assert sizes[0] == TRIALS_PER_TASK and max(sizes[-3:]) <= FEWEST_PER_TASK

@@ -9,7 +9,6 @@ from typing import Any
 
 from trustcli.evaluation.comparison_summary import comparison_results
 from trustcli.evaluation.estimators import BORDERLINE, NOT_TRUSTED, TRUSTED, Comparison
-from trustcli.files.json_text import dumps_indented
 from trustcli.files.preconditions import PICTURE_FORMATS
 
 #: Every name the figure of each estimate may have in OUT (`write_comparison`).
@@ -32,7 +31,7 @@ def write_comparison(
     results = comparison_results(comparison, trials)
     # An earlier comparison's figure (any format) goes when the results change.
     estimates = [out / name for name in ESTIMATES]
-    write_atomic_replacing(out / "results.json", dumps_indented(results, 1) + "\n", estimates)
+    write_atomic_replacing(out / "results.json", json.dumps(results, indent=1) + "\n", estimates)
     lines = "".join(json.dumps(t) + "\n" for t in trials)
     write_atomic(out / "trials.jsonl", lines)
     figure = None if figure_format == "none" else out / f"estimates.{figure_format}"

@@ -37,7 +37,6 @@ from trustcli.evaluation.report_md import FIGURES
 from trustcli.evaluation.resume import prepare_folder, save_repetition_texts
 from trustcli.evaluation.summary import metrics, summarise, tally
 from trustcli.evaluation.trials import LOADED, collector_spared
-from trustcli.files.json_text import dumps_indented
 from trustcli.files.write import write_atomic, write_atomic_replacing
 from trustcli.sim.engine import plan_ahead
 from trustcli.stopping import HELD, Terminated, exit_code, signal_name
@@ -228,7 +227,7 @@ def _write_results(experiment, out, done, todo, started, workers, scheduler):
     }
     # Figures drawn from other results (an earlier run into this folder, in any format) go
     # with them; the same results keep theirs (a --resume that draws another format).
-    text = dumps_indented(results, 1) + "\n"  # json.dumps(results, indent=1), faster
+    text = json.dumps(results, indent=1) + "\n"
     write_atomic_replacing(out / "results.json", text, [out / name for name in FIGURES])
     trials = sum(done[r]["trials"] for r in todo)
     write_atomic(
@@ -280,18 +279,21 @@ def _fit_comparators(pool: Executor, path, overrides, experiment, progress=None)
     return fit_for(experiment, observations)
 
 
-def task_bounds(todo: list[int], trials: int, workers: int) -> Iterator[tuple[int, int, int]]:
+def task_bounds(
+    todo: list[int], trials: int, workers: int, *, alone: bool = False
+) -> Iterator[tuple[int, int, int]]:
     """(repetition, first, last) of each task in turn, trials first … last − 1 of one of the
     repetitions `todo`: `TRIALS_PER_TASK` trials, then, as the trials left grow few, a
     share of them (1/`_SHARE_OF_WHAT_IS_LEFT` per worker) and at least `FEWEST_PER_TASK`.
     Which task runs a trial changes nothing in its result (`evaluation.trials`), only how
-    evenly the workers end; one worker has no other to end with, and keeps the full size
-    (400 trials in 8 tasks rather than 17, each about 1 ms handed over)."""
+    evenly the workers end. A worker `alone` (a pool of one, which no worker joins later as
+    one may join a Dask cluster) has no other to end with, and keeps the full size (400
+    trials in 8 tasks rather than 17, each about 1 ms handed over)."""
     left = len(todo) * trials
     for r in todo:
         first = 0
         while first < trials:
-            share = left // (_SHARE_OF_WHAT_IS_LEFT * workers) if workers > 1 else trials
+            share = trials if alone else left // (_SHARE_OF_WHAT_IS_LEFT * workers)
             last = min(first + max(FEWEST_PER_TASK, min(TRIALS_PER_TASK, share)), trials)
             yield r, first, last
             left -= last - first
@@ -308,7 +310,9 @@ def _collect(pool: Executor, client, path, overrides, todo, done, folder, experi
     workers = getattr(pool, "_max_workers", None) or dask_workers(client) or 1
     tasks = iter(
         (path, overrides, experiment.digest, r, first, last, comparators)
-        for r, first, last in task_bounds(todo, experiment.trials, workers)
+        for r, first, last in task_bounds(
+            todo, experiment.trials, workers, alone=client is None and workers == 1
+        )
     )
     pending: dict[int, list[Chunk]] = {r: [] for r in todo}
     arrived: dict[int, int] = dict.fromkeys(todo, 0)  # trials in, per repetition

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import glob
+import json
 import os
 import stat
 import tempfile
@@ -15,7 +16,6 @@ from typing import Any
 import yaml
 
 from trustcli.errors import InputError, WriteFailed
-from trustcli.files.json_text import dumps_indented
 from trustcli.files.opener import read_bytes
 from trustcli.files.preconditions import check_writable
 from trustcli.files.read import file_format
@@ -55,7 +55,7 @@ def dump_text(data: Any, fmt: str, header: str | None = None) -> str:
     a feedback relationship or a behavior stays on one line.
     """
     if fmt == "json":
-        return dumps_indented(data, 2, ensure_ascii=False) + "\n"
+        return json.dumps(data, indent=2, ensure_ascii=False) + "\n"
     body = yaml.dump(
         data,
         Dumper=_Dumper,
@@ -91,7 +91,7 @@ def write_bytes_atomic(path: str | Path, data: bytes | Sequence[bytes]) -> None:
             mode = 0o666 & ~_umask()  # mkstemp makes 0600; give what open() would
         os.chmod(tmp, mode)
         with os.fdopen(fd, "wb") as handle:
-            if isinstance(data, bytes):
+            if isinstance(data, bytes | bytearray | memoryview):
                 handle.write(data)
             else:
                 handle.writelines(data)
