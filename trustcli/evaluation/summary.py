@@ -7,7 +7,7 @@ from collections import Counter
 from typing import Any
 
 from trustcli.evaluation.experiment import BASELINE, Experiment
-from trustcli.evaluation.stats import interval, paired_p
+from trustcli.evaluation.stats import intervals, paired_ps
 from trustcli.evaluation.trials import UNTRUSTWORTHY_TRIAL
 
 METRICS = ("most_common", "most_common_strict", "matched_one", "mean_rank")
@@ -92,9 +92,12 @@ def repetition_metrics(trials: list[dict[str, Any]], variants) -> dict[str, Any]
 
 
 def summarise(experiment: Experiment, repetitions: list[dict[str, Any]]) -> dict[str, Any]:
-    """Means, intervals and p-values across repetitions: the content of results.json."""
+    """Means, intervals and p-values across repetitions: the content of results.json.
+
+    Every series is gathered first and its statistics made in two calls (`stats.intervals`,
+    `stats.paired_ps`), the same numbers as one call each, in a hundredth of the time."""
     variants = experiment.variants
-    rows = []
+    summarised = (*METRICS, "no_candidates")
 
     def series(name, metric, scope=None):
         values = []
@@ -105,6 +108,30 @@ def summarise(experiment: Experiment, repetitions: list[dict[str, Any]]) -> dict
                 values.append(value)
         return values
 
+    overall = {(v.name, metric): series(v.name, metric) for v in variants for metric in summarised}
+    with_values = [key for key, values in overall.items() if values]
+    found = dict(zip(with_values, intervals([overall[key] for key in with_values]), strict=True))
+    # p against the baseline, per variant and metric; then between a base's selectors
+    tests = [
+        (v.name, metric)
+        for v in variants
+        for metric in METRICS
+        if v.name != BASELINE and len(overall[BASELINE, metric]) == len(overall[v.name, metric])
+    ]
+    pairs = []
+    for base in experiment.feedback_bases:
+        names = [v.name for v in variants if v.feedback_base == base]
+        for i, a in enumerate(names):
+            pairs += [(a, b, metric) for b in names[i + 1 :] for metric in METRICS]
+    ps = paired_ps(
+        [(overall[name, metric], overall[BASELINE, metric]) for name, metric in tests]
+        + [(overall[a, metric], overall[b, metric]) for a, b, metric in pairs]
+    )
+    against_baseline = dict(zip(tests, ps[: len(tests)], strict=True))
+
+    categories = len(experiment.patrol.scenario.vocabulary.categories)
+    ranges = {**RANGES, "mean_rank": (1.0, categories + 1.0)}
+    rows = []
     for v in variants:
         row: dict[str, Any] = {
             "name": v.name,
@@ -115,50 +142,29 @@ def summarise(experiment: Experiment, repetitions: list[dict[str, Any]]) -> dict
             row["fallback"] = v.fallback
         if v.feedback_base in experiment.feedback_bases:
             row["feedback_pieces"] = feedback_pieces(experiment.feedback_bases[v.feedback_base])
-        categories = len(experiment.patrol.scenario.vocabulary.categories)
-        ranges = {**RANGES, "mean_rank": (1.0, categories + 1.0)}
-        for metric in (*METRICS, "no_candidates"):
-            values = series(v.name, metric)
-            i = interval(values) if values else None
+        for metric in summarised:
+            i = found.get((v.name, metric))
             low, high = ranges[metric]
             entry = {
                 "mean": None if i is None else round(i.mean, 6),
                 # the t interval of a few repetitions can pass the metric's bounds
                 "ci_low": None if i is None else round(max(i.low, low), 6),
                 "ci_high": None if i is None else round(min(i.high, high), 6),
-                "per_repetition": [round(x, 6) for x in values],
+                "per_repetition": [round(x, 6) for x in overall[v.name, metric]],
             }
             if metric in METRICS:
-                baseline = series(BASELINE, metric)
-                p = (
-                    None
-                    if v.name == BASELINE or len(baseline) != len(values)
-                    else paired_p(values, baseline)
-                )
+                p = against_baseline.get((v.name, metric))
                 entry["p_vs_baseline"] = None if p is None else float(f"{p:.6g}")
             row[metric] = entry
         row["by_operator"] = {
-            op: {
-                metric: _mean(series(v.name, metric, op)) for metric in (*METRICS, "no_candidates")
-            }
+            op: {metric: _mean(series(v.name, metric, op)) for metric in summarised}
             for op in experiment.spec.operators
         }
         rows.append(row)
-    comparisons = []
-    for base in experiment.feedback_bases:
-        names = [v.name for v in variants if v.feedback_base == base]
-        for i, a in enumerate(names):
-            for b in names[i + 1 :]:
-                for metric in METRICS:
-                    p = paired_p(series(a, metric), series(b, metric))
-                    comparisons.append(
-                        {
-                            "a": a,
-                            "b": b,
-                            "metric": metric,
-                            "p": None if p is None else float(f"{p:.6g}"),
-                        }
-                    )
+    comparisons = [
+        {"a": a, "b": b, "metric": metric, "p": None if p is None else float(f"{p:.6g}")}
+        for (a, b, metric), p in zip(pairs, ps[len(tests) :], strict=True)
+    ]
     return {"variants": rows, "selector_comparisons": comparisons}
 
 
