@@ -44,7 +44,7 @@ Figures:
     evaluate_trials_per_s_all  the same on every core (a process pool)
     comparators_fit_s_all      the comparators' 4,000-trial campaign across every core
     paper_protocol_estimate_s  that plus 25,000 trials at the all-core rate
-    parallel_efficiency        the second / (the first × cores)
+    parallel_efficiency        evaluate_trials_per_s_all / (evaluate_trials_per_s_1 × cores)
     parallel_efficiency_turns_low, _high   the least and the greatest of the same ratio within
                                each turn (one worker, then every core, one after the other):
                                how far the host's other load moved it in this bench
