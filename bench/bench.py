@@ -52,6 +52,15 @@ Figures:
                                size it was read over until 2026-12-24, where a run's fixed
                                costs weigh five times as much (docs/development.md, "What
                                parallel_efficiency measures")
+    evaluate_busy_1, _all      the share of its cores a long run kept busy (every process's CPU
+                               over the cores × the run's wall time; one core for one worker,
+                               whose parent's CPU counts too), in the quickest runs: what the
+                               pool loses to its start, its end and its gaps
+    evaluate_cpu_ratio         the CPU of the quickest long run on every core over that on one
+                               worker: what the same trials cost more with every core busy (the
+                               two workers' contention, the parent's share, and the host, whose
+                               slow spells this VM counts as CPU time);
+                               parallel_efficiency = busy_all / busy_1 / cpu_ratio
     host_loop_ms_fastest, _slowest   a fixed pure-Python loop's time on each core in turn
                                (`host_loop_ms`), before the turns and after each: where the
                                two differ by more than a quarter, the host moved the rates
@@ -352,6 +361,20 @@ def host_loop_ms() -> list[float]:
 SHORT_TRIALS = 400
 
 
+def processes_cpu_s() -> float:
+    """CPU seconds used so far by this process and by its children that have ended (a pool's
+    workers, once joined)."""
+    import resource
+
+    return sum(
+        usage.ru_utime + usage.ru_stime
+        for usage in (
+            resource.getrusage(resource.RUSAGE_SELF),
+            resource.getrusage(resource.RUSAGE_CHILDREN),
+        )
+    )
+
+
 def bench_evaluate(
     figures: dict, trials: int = 1000, repetitions: int = 2, repeats: int = 3
 ) -> None:
@@ -392,6 +415,7 @@ def bench_evaluate(
             # results' intervals) and builds the planners, which no later run repeats.
             run_experiment(sizes["short"], Path(tmp), workers=1)
         quickest = {(size, w): float("inf") for size in sizes for w in (1, cores)}
+        cpu = {}  # the CPU seconds of the quickest run of each, every process's
         turns = []  # each long turn's efficiency, to show how far the host moves it
         host = host_loop_ms()
         for _ in range(repeats):
@@ -402,14 +426,26 @@ def bench_evaluate(
             for size, experiment in sizes.items():
                 for workers in (1, cores):
                     with tempfile.TemporaryDirectory() as tmp:
+                        used = processes_cpu_s()
                         start = time.perf_counter()
                         run_experiment(experiment, Path(tmp), workers=workers)
                         took[size, workers] = time.perf_counter() - start
-                    quickest[size, workers] = min(quickest[size, workers], took[size, workers])
+                        used = processes_cpu_s() - used  # the pool's workers are joined
+                    if took[size, workers] < quickest[size, workers]:
+                        quickest[size, workers] = took[size, workers]
+                        cpu[size, workers] = used
             turns.append(took["long", 1] / (took["long", cores] * cores))
             host += host_loop_ms()
     figures["evaluate_trials_per_s_1"] = round(long_trials / quickest["long", 1], 2)
     figures["evaluate_trials_per_s_all"] = round(long_trials / quickest["long", cores], 2)
+    # parallel_efficiency = (busy_all / busy_1) / cpu_ratio, exactly: how fully the runs kept
+    # their cores busy, which is the pool's doing, and what a trial cost in CPU with every
+    # core busy against one, which is the trials' and the host's.
+    busy_1 = cpu["long", 1] / quickest["long", 1]
+    busy_all = cpu["long", cores] / (cores * quickest["long", cores])
+    figures["evaluate_busy_1"] = round(busy_1, 3)
+    figures["evaluate_busy_all"] = round(busy_all, 3)
+    figures["evaluate_cpu_ratio"] = round(cpu["long", cores] / cpu["long", 1], 3)
     plan_ahead(full.patrol)  # as run_experiment does before its pool forks
     quickest_fit = float("inf")
     for _ in range(repeats):
