@@ -68,10 +68,11 @@ def paired_ps(pairs: Sequence[tuple[Sequence[float], Sequence[float]]]) -> list[
     by_length: dict[int, list[tuple[int, np.ndarray, np.ndarray]]] = defaultdict(list)
     for k, (a, b) in enumerate(pairs):
         x, y = np.asarray(a, float), np.asarray(b, float)
+        if len(x) < 2:
+            continue
         if len(x) != len(y):
             raise ValueError(f"a paired t-test of {len(x)} values against {len(y)}")
-        if len(x) >= 2:
-            by_length[len(x)].append((k, x, y))
+        by_length[len(x)].append((k, x, y))
     for group in by_length.values():
         xs = np.array([x for _, x, _ in group])
         ys = np.array([y for _, _, y in group])
