@@ -81,6 +81,35 @@ def test_repetition_metrics_on_hand_made_trials():
     assert figures["by_operator"]["op1"]["a"]["most_common"] == pytest.approx(50.0)
 
 
+def test_results_of_an_experiment_without_a_baseline_have_no_p_against_it(tmp_path):
+    """`baseline: false`: every variant's figures, with no p-value against a baseline that is
+    not there (summarise once looked the baseline's series up and failed)."""
+    from trustcli.evaluation.experiment import load_experiment
+    from trustcli.evaluation.summary import METRICS, summarise
+
+    path = tmp_path / "no-baseline.yaml"
+    path.write_text(SMALL + "baseline: false\n")
+    experiment = load_experiment(path)
+    assert all(v.name != "baseline" for v in experiment.variants)
+    repetitions = [
+        {
+            "overall": {
+                v.name: {m: 10.0 * r + k for m in (*METRICS, "no_candidates")}
+                for k, v in enumerate(experiment.variants)
+            },
+            "by_operator": {},
+        }
+        for r in range(3)
+    ]
+    rows = summarise(experiment, repetitions)["variants"]
+    assert [row["name"] for row in rows] == [v.name for v in experiment.variants]
+    assert all(row[m]["p_vs_baseline"] is None for row in rows for m in METRICS)
+    assert all(
+        row["most_common"]["per_repetition"] == [k, 10.0 + k, 20.0 + k]
+        for k, row in enumerate(rows)
+    )
+
+
 def evaluate(trust, small, out, *extra):
     done = trust("evaluate", small, "--out", out, *extra)
     assert done.code == 0, done.stderr

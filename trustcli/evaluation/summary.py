@@ -111,12 +111,14 @@ def summarise(experiment: Experiment, repetitions: list[dict[str, Any]]) -> dict
     overall = {(v.name, metric): series(v.name, metric) for v in variants for metric in summarised}
     with_values = [key for key, values in overall.items() if values]
     found = dict(zip(with_values, intervals([overall[key] for key in with_values]), strict=True))
-    # p against the baseline, per variant and metric; then between a base's selectors
+    # p against the baseline (an experiment may have none: `baseline: false`), per variant
+    # and metric; then between a base's selectors
+    baseline = {metric: series(BASELINE, metric) for metric in METRICS}
     tests = [
         (v.name, metric)
         for v in variants
         for metric in METRICS
-        if v.name != BASELINE and len(overall[BASELINE, metric]) == len(overall[v.name, metric])
+        if v.name != BASELINE and len(baseline[metric]) == len(overall[v.name, metric])
     ]
     pairs = []
     for base in experiment.feedback_bases:
@@ -124,7 +126,7 @@ def summarise(experiment: Experiment, repetitions: list[dict[str, Any]]) -> dict
         for i, a in enumerate(names):
             pairs += [(a, b, metric) for b in names[i + 1 :] for metric in METRICS]
     ps = paired_ps(
-        [(overall[name, metric], overall[BASELINE, metric]) for name, metric in tests]
+        [(overall[name, metric], baseline[metric]) for name, metric in tests]
         + [(overall[a, metric], overall[b, metric]) for a, b, metric in pairs]
     )
     against_baseline = dict(zip(tests, ps[: len(tests)], strict=True))
